@@ -1,0 +1,33 @@
+# All set-up happens here, in a local virtual environment: a fresh clone needs
+# only python3 (>= 3.11) and make.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+FMU := build/MulticopterPropulsion.fmu
+SOURCES := $(wildcard fmu_src/*.py fmu_src/multicopter/*.py)
+
+.PHONY: all validate test fmu bench clean
+
+all: validate
+
+$(VENV)/.installed: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e ".[test]"
+	touch $@
+
+$(FMU): $(VENV)/.installed $(SOURCES)
+	$(PY) fmu_src/build_fmu.py $@
+
+fmu: $(FMU)
+
+# Build the FMU, check its modelDescription, run every published configuration.
+validate: $(FMU)
+	$(VENV)/bin/fmpy validate $(FMU)
+	$(PY) -m validation validate --fmu $(FMU) --out build
+
+test: $(VENV)/.installed
+	$(PY) -m pytest
+
+clean:
+	rm -rf build $(VENV)

@@ -1,0 +1,140 @@
+"""Build build/MulticopterPropulsion.fmu with pythonfmu, then complete its modelDescription.
+
+pythonfmu 0.7 writes no units, ranges or ModelStructure/InitialUnknowns, and a
+new GUID and timestamp on every build. This script
+
+* bundles the model package under a versioned name (``multicopter_0_1_0_<hash>``)
+  and the slave module likewise, so that FMUs of different builds loaded into
+  one Python interpreter never run each other's code;
+* adds UnitDefinitions, each variable's unit and min/max, and InitialUnknowns,
+  all from ``multicopter/interface.py``;
+* derives the GUID from the modelDescription's content and writes the archive
+  with fixed timestamps, so the same source gives a byte-identical FMU.
+
+Usage: python fmu_src/build_fmu.py [DEST.fmu]
+"""
+import hashlib
+import io
+import shutil
+import sys
+import tempfile
+import uuid
+import zipfile
+from pathlib import Path
+from xml.etree import ElementTree as ET
+
+HERE = Path(__file__).resolve().parent
+PACKAGE = HERE / "multicopter"
+SLAVE = HERE / "MulticopterPropulsion.py"
+DEFAULT_DEST = HERE.parent / "build" / "MulticopterPropulsion.fmu"
+BASE_UNITS = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
+ZIP_DATE = (1980, 1, 1, 0, 0, 0)
+
+sys.path.insert(0, str(HERE))
+from multicopter import __version__, interface  # noqa: E402
+
+
+def source_files():
+    """The files whose content defines the FMU, in a fixed order."""
+    return [SLAVE] + sorted(p for p in PACKAGE.rglob("*.py") if "__pycache__" not in p.parts)
+
+
+def source_tag():
+    """Version and a short content hash of the sources: the bundled module names."""
+    digest = hashlib.sha256()
+    for path in source_files():
+        digest.update(path.relative_to(HERE).as_posix().encode() + b"\0" + path.read_bytes())
+    return f"{__version__.replace('.', '_')}_{digest.hexdigest()[:10]}"
+
+
+def stage(directory):
+    """Copy the slave and the model package into ``directory`` under versioned names."""
+    tag = source_tag()
+    package = directory / f"multicopter_{tag}"
+    shutil.copytree(PACKAGE, package, ignore=shutil.ignore_patterns("__pycache__"))
+    slave = directory / f"MulticopterPropulsion_{tag}.py"
+    text = SLAVE.read_text()
+    marker = 'MODEL_PACKAGE = "multicopter"'
+    assert marker in text, "the slave must name its model package for the build to version it"
+    slave.write_text(text.replace(marker, f'MODEL_PACKAGE = "{package.name}"'))
+    return slave, package
+
+
+def _unit_definitions():
+    units = ET.Element("UnitDefinitions")
+    for name in sorted({v.unit for v in interface.VARIABLES if v.unit}):
+        spec = dict(interface.UNITS[name])
+        unit = ET.SubElement(units, "Unit", name=name)
+        base = {k: str(spec[k]) for k in BASE_UNITS if k in spec}
+        for key in ("factor", "offset"):
+            if key in spec:
+                base[key] = repr(float(spec[key]))
+        ET.SubElement(unit, "BaseUnit", base)
+    return units
+
+
+def complete_model_description(xml_bytes):
+    """The modelDescription with units, ranges, InitialUnknowns and a content GUID."""
+    root = ET.fromstring(xml_bytes)
+    root.attrib.pop("generationDateAndTime", None)
+    position = list(root).index(root.find("CoSimulation")) + 1
+    root.insert(position, _unit_definitions())
+    for sv in root.find("ModelVariables"):
+        var = interface.BY_NAME[sv.get("name")]
+        typed = sv[0]
+        if var.unit and var.type == "Real":
+            typed.set("unit", var.unit)
+        if var.type in ("Real", "Integer"):
+            fmt = repr if var.type == "Real" else (lambda x: str(int(x)))
+            if var.low is not None:
+                typed.set("min", fmt(float(var.low) if var.type == "Real" else var.low))
+            if var.high is not None:
+                typed.set("max", fmt(float(var.high) if var.type == "Real" else var.high))
+    structure = root.find("ModelStructure")
+    outputs = structure.find("Outputs")
+    initial = ET.SubElement(structure, "InitialUnknowns")
+    for unknown in outputs:
+        ET.SubElement(initial, "Unknown", index=unknown.get("index"))
+    root.set("guid", "{00000000-0000-0000-0000-000000000000}")
+    ET.indent(root)
+    content = ET.tostring(root, encoding="unicode")
+    root.set("guid", "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, hashlib.sha256(content.encode()).hexdigest()))
+             + "}")
+    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8",
+                                                                     xml_declaration=False) + b"\n"
+
+
+def rewrite_archive(raw_fmu, dest):
+    """Copy the FMU with a completed modelDescription, sorted entries and fixed timestamps."""
+    with zipfile.ZipFile(raw_fmu) as src:
+        entries = {info.filename: src.read(info) for info in src.infolist() if not info.is_dir()}
+    entries["modelDescription.xml"] = complete_model_description(entries["modelDescription.xml"])
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as out:
+        for name in sorted(entries):
+            info = zipfile.ZipInfo(name, date_time=ZIP_DATE)
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.external_attr = (0o755 if name.startswith("binaries/") else 0o644) << 16
+            out.writestr(info, entries[name])
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    dest.write_bytes(buffer.getvalue())
+
+
+def build(dest=DEFAULT_DEST):
+    """Build the FMU at ``dest``; returns its path."""
+    from pythonfmu import FmuBuilder
+
+    dest = Path(dest).resolve()
+    with tempfile.TemporaryDirectory(prefix="mcfmu_") as tmp:
+        tmp = Path(tmp)
+        staging = tmp / "stage"
+        staging.mkdir()
+        slave, package = stage(staging)
+        raw = FmuBuilder.build_FMU(slave, dest=tmp / "raw", project_files=[package])
+        rewrite_archive(raw, dest)
+        sys.modules.pop(slave.stem, None)
+    return dest
+
+
+if __name__ == "__main__":
+    print(build(*sys.argv[1:2]))

@@ -1,0 +1,107 @@
+"""Airframe in steady level flight: thrust, drag and forward speed ([1] eqs. (35)-(37), App. C)."""
+import numpy as np
+
+
+def rotor_thrust(weight, rotor_count, pitch):
+    """Thrust of one rotor that holds level flight at a pitch.
+
+    Parameters
+    ----------
+    weight : float or array_like
+        Total weight, G. [N]
+    rotor_count : float or array_like
+        Number of rotors, n_r. [1]
+    pitch : float or array_like
+        Pitch angle, theta. [rad]
+
+    Returns
+    -------
+    float or ndarray
+        T = G / (n_r cos theta). [N]
+    """
+    return weight / (rotor_count * np.cos(pitch))  # [1] eqs. (24), (65)
+
+
+def drag_coefficient(pitch, c1, c2):
+    """Whole-vehicle drag coefficient C_D(theta).
+
+    Parameters
+    ----------
+    pitch : float or array_like
+        Pitch angle, theta. [rad]
+    c1 : float or array_like
+        Drag parameter C_1. [1]
+    c2 : float or array_like
+        Drag parameter C_2. [1]
+
+    Returns
+    -------
+    float or ndarray
+        C_D. [1]
+    """
+    return c1 * (1 - np.cos(pitch) ** 3) + c2 * (1 - np.sin(pitch) ** 3)  # [1] eq. (67)
+
+
+def forward_speed(weight, pitch, density, frontal_area, c1, c2):
+    """Steady forward speed at a pitch.
+
+    Parameters
+    ----------
+    weight : float or array_like
+        Total weight, G. [N]
+    pitch : float or array_like
+        Pitch angle, theta, in [0, pi/2). [rad]
+    density : float or array_like
+        Air density rho. [kg/m3]
+    frontal_area : float or array_like
+        Maximum cross-sectional area, S. [m2]
+    c1 : float or array_like
+        Drag parameter C_1. [1]
+    c2 : float or array_like
+        Drag parameter C_2. [1]
+
+    Returns
+    -------
+    float or ndarray
+        V. [m/s]
+    """
+    cd = drag_coefficient(pitch, c1, c2)
+    return np.sqrt(2 * weight * np.tan(pitch) / (density * frontal_area * cd))  # [1] eq. (37)
+
+
+def maximum_load(total_thrust, weight):
+    """Payload that a total thrust can lift beyond the weight.
+
+    Parameters
+    ----------
+    total_thrust : float or array_like
+        Thrust of all rotors, n_r T. [N]
+    weight : float or array_like
+        Total weight, G. [N]
+
+    Returns
+    -------
+    float or ndarray
+        G_maxload. [N]
+    """
+    return total_thrust - weight  # [1] eq. (35)
+
+
+def maximum_pitch(total_thrust, weight):
+    """Largest pitch at which a total thrust still holds the weight.
+
+    Parameters
+    ----------
+    total_thrust : float or array_like
+        Thrust of all rotors, n_r T. [N]
+    weight : float or array_like
+        Total weight, G. [N]
+
+    Returns
+    -------
+    float or ndarray
+        theta_max, nan where the thrust cannot hold the weight. [rad]
+    """
+    ratio = np.asarray(weight, dtype=float) / total_thrust
+    with np.errstate(invalid="ignore"):
+        return np.where(ratio <= 1, np.arccos(np.minimum(ratio, 1.0)), np.nan)  # [1] eq. (36)

@@ -1,0 +1,296 @@
+"""The propulsion chain: propeller, motor, ESC and battery at one operating point.
+
+Two ways to fix the operating point:
+
+* :func:`trim_point`: the thrust that holds steady level flight at a pitch
+  ([1] Problems 1 and 4, eqs. (24)-(29), (38)-(40));
+* :func:`throttle_point`: a commanded duty cycle ([1] Problems 2 and 3,
+  eqs. (30)-(34)), closed form.
+
+Both work on floats and numpy arrays alike.
+"""
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from . import airframe, atmosphere, battery, esc, motor, propeller
+
+
+@dataclass(frozen=True)
+class Propulsion:
+    """Specification of a multicopter and its propulsion chain, in SI units.
+
+    Attributes
+    ----------
+    altitude : Flight altitude, h. [m]
+    temperature : Air temperature, T_t. [degC]
+    rotor_count : Number of rotors, n_r. [1]
+    frontal_area : Maximum cross-sectional area, S. [m2]
+    drag_c1, drag_c2 : Airframe drag parameters C_1, C_2 of [1] eq. (67). [1]
+    controller_current : Flight-controller current, I_control. [A]
+    diameter : Propeller diameter, D_p. [m]
+    pitch : Propeller geometric pitch, H_p. [m]
+    blade_count : Number of blades, B_p. [1]
+    aspect_ratio, downwash_factor, area_correction, position_coefficient,
+    oswald_factor, zero_lift_drag, lift_slope : A, epsilon, lambda, zeta, e,
+        C_fd [1], K_0 [1/rad] of [1] eq. (8).
+    zero_lift_angle : alpha_0. [rad]
+    kv : Nominal no-load motor constant, K_V0. [rad/(s.V)]
+    motor_max_current : I_mMax. [A]
+    no_load_current : I_m0. [A]
+    no_load_voltage : U_m0. [V]
+    motor_resistance : R_m. [Ohm]
+    esc_max_current : I_eMax. [A]
+    esc_resistance : R_e. [Ohm]
+    loaded_supply : True: the duty cycle is taken against the loaded ESC input
+        voltage U_e = U_b - I_b R_b; False: against U_b ([1] eq. (13)).
+    capacity : Battery capacity, C_b. [C]
+    battery_voltage : U_b. [V]
+    battery_resistance : R_b. [Ohm]
+    max_discharge_rate : K_b; zero when the pack has no rating. [1/s]
+    """
+
+    altitude: float = 10.0
+    temperature: float = 25.0
+    rotor_count: float = 4
+    frontal_area: float = 0.1
+    drag_c1: float = 3.0
+    drag_c2: float = 1.5
+    controller_current: float = 1.0
+    diameter: float = 0.254
+    pitch: float = 0.1143
+    blade_count: float = 2
+    aspect_ratio: float = 5.0
+    downwash_factor: float = 0.85
+    area_correction: float = 0.75
+    position_coefficient: float = 0.5
+    oswald_factor: float = 0.83
+    zero_lift_drag: float = 0.015
+    lift_slope: float = 6.11
+    zero_lift_angle: float = 0.0
+    kv: float = 890 * 2 * np.pi / 60
+    motor_max_current: float = 19.0
+    no_load_current: float = 0.5
+    no_load_voltage: float = 10.0
+    motor_resistance: float = 0.101
+    esc_max_current: float = 30.0
+    esc_resistance: float = 0.008
+    loaded_supply: bool = True
+    capacity: float = 5000 * 3.6
+    battery_voltage: float = 12.0
+    battery_resistance: float = 0.01
+    max_discharge_rate: float = 45 / 3600
+
+    @property
+    def density(self):
+        """Air density. [kg/m3]"""
+        return atmosphere.air_density(self.altitude, self.temperature)
+
+    @property
+    def thrust_coefficient(self):
+        """C_T. [1]"""
+        return propeller.thrust_coefficient(
+            self.diameter, self.pitch, self.blade_count, self.aspect_ratio, self.downwash_factor,
+            self.area_correction, self.position_coefficient, self.lift_slope, self.zero_lift_angle)
+
+    @property
+    def torque_coefficient(self):
+        """C_M. [1]"""
+        cd = propeller.blade_drag_coefficient(
+            self.diameter, self.pitch, self.aspect_ratio, self.downwash_factor, self.oswald_factor,
+            self.zero_lift_drag, self.lift_slope, self.zero_lift_angle)
+        return propeller.torque_coefficient(
+            cd, self.blade_count, self.aspect_ratio, self.area_correction, self.position_coefficient)
+
+    @property
+    def back_emf_constant(self):
+        """K_E. [V.s/rad]"""
+        return motor.back_emf_constant(self.kv, self.no_load_current, self.no_load_voltage,
+                                       self.motor_resistance)
+
+
+@dataclass(frozen=True)
+class OperatingPoint:
+    """Steady state of the chain; every attribute is per rotor unless it says so.
+
+    Attributes
+    ----------
+    motor_speed : [rad/s]
+    thrust : Thrust of one rotor. [N]
+    total_thrust : Thrust of all rotors. [N]
+    torque : Propeller torque. [N.m]
+    motor_voltage, motor_current : U_m [V], I_m [A].
+    duty_cycle : sigma, in [0, 1]. [1]
+    esc_voltage, esc_current : U_e [V], I_e [A].
+    battery_current : I_b, all rotors and the controller. [A]
+    efficiency : Propeller power over battery power, [1] eq. (32). [1]
+    forward_speed : Steady level-flight speed at the pitch, [1] eq. (37). [m/s]
+    motor_overcurrent, esc_overcurrent, battery_overcurrent : Ratings exceeded
+        (I_m > I_mMax, [1] eq. (57); I_e > I_eMax, eq. (15); I_b > C_b K_b, eq. (23)).
+    throttle_saturated : The trim needs sigma > 1; sigma = 1 is applied.
+    """
+
+    motor_speed: np.ndarray
+    thrust: np.ndarray
+    total_thrust: np.ndarray
+    torque: np.ndarray
+    motor_voltage: np.ndarray
+    motor_current: np.ndarray
+    duty_cycle: np.ndarray
+    esc_voltage: np.ndarray
+    esc_current: np.ndarray
+    battery_current: np.ndarray
+    efficiency: np.ndarray
+    forward_speed: np.ndarray
+    motor_overcurrent: np.ndarray
+    esc_overcurrent: np.ndarray
+    battery_overcurrent: np.ndarray
+    throttle_saturated: np.ndarray
+
+    def as_dict(self):
+        """The attributes by name."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+def _point(spec, speed, duty, weight, pitch, saturated):
+    """Everything downstream of a known speed and duty cycle."""
+    rho = spec.density
+    m = propeller.torque(spec.torque_coefficient, rho, speed, spec.diameter)
+    t = propeller.thrust(spec.thrust_coefficient, rho, speed, spec.diameter)
+    ke = spec.back_emf_constant
+    i_m = motor.motor_current(m, ke, spec.no_load_current)  # K_T = K_E in SI units
+    u_m = motor.motor_voltage(speed, i_m, ke, spec.motor_resistance)
+    i_e = esc.esc_current(duty, i_m)
+    i_b = battery.battery_current(i_e, spec.rotor_count, spec.controller_current)
+    u_e = esc.esc_input_voltage(spec.battery_voltage, i_b, spec.battery_resistance)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        eta = np.where(i_b > 0, spec.rotor_count * m * speed / (spec.battery_voltage * i_b), 0.0)  # [1] eq. (32)
+        v = airframe.forward_speed(weight, pitch, rho, spec.frontal_area, spec.drag_c1, spec.drag_c2)
+    i_b_max = battery.max_battery_current(spec.capacity, spec.max_discharge_rate)
+    return OperatingPoint(
+        motor_speed=speed, thrust=t, total_thrust=spec.rotor_count * t, torque=m,
+        motor_voltage=u_m, motor_current=i_m, duty_cycle=duty, esc_voltage=u_e, esc_current=i_e,
+        battery_current=i_b, efficiency=eta, forward_speed=v,
+        motor_overcurrent=i_m > spec.motor_max_current,
+        esc_overcurrent=i_e > spec.esc_max_current,
+        battery_overcurrent=(spec.max_discharge_rate > 0) & (i_b > i_b_max),
+        throttle_saturated=np.asarray(saturated))
+
+
+def throttle_speed(spec, duty):
+    """Motor speed at a commanded duty cycle.
+
+    Parameters
+    ----------
+    spec : Propulsion
+        The vehicle.
+    duty : float or array_like
+        Duty cycle sigma in [0, 1]. [1]
+
+    Returns
+    -------
+    float or ndarray
+        Rotational speed. [rad/s]
+
+    Notes
+    -----
+    [1] eqs. (30)/(33) with I_m = k w^2 / K_T + I_0 and U_m = K_E w + I_m R_m
+    give K_E w + R I_m(w) = sigma U, a quadratic in w. With the loaded supply
+    (reading notes), U = U_b - R_b I_control and R = R_m + R_e + sigma^2 R_b n_r;
+    otherwise U = U_b and R = R_m + R_e.
+    Below the duty cycle that overcomes the no-load current the motor is taken
+    as stopped (w = 0), a case the paper does not treat.
+    """
+    duty = np.asarray(duty, dtype=float)
+    ke = spec.back_emf_constant
+    k = spec.density * spec.diameter ** 5 * spec.torque_coefficient / (2 * np.pi) ** 2
+    r = spec.motor_resistance + spec.esc_resistance
+    u = spec.battery_voltage
+    if spec.loaded_supply:
+        r = r + duty ** 2 * spec.battery_resistance * spec.rotor_count
+        u = u - spec.battery_resistance * spec.controller_current
+    drive = np.maximum(duty * u - r * spec.no_load_current, 0.0)
+    a = r * k / ke
+    # 2c / (-b - sqrt(b^2 - 4ac)) for the positive root: exact as R -> 0.
+    return 2 * drive / (ke + np.sqrt(ke ** 2 + 4 * a * drive))
+
+
+def throttle_point(spec, duty, weight, pitch=0.0):
+    """Operating point at a commanded duty cycle.
+
+    Parameters
+    ----------
+    spec : Propulsion
+        The vehicle.
+    duty : float or array_like
+        Duty cycle sigma, in [0, 1]. [1]
+    weight : float or array_like
+        Total weight, G (only the forward speed uses it). [N]
+    pitch : float or array_like
+        Pitch angle theta (only the forward speed uses it). [rad]
+
+    Returns
+    -------
+    OperatingPoint
+    """
+    duty = np.asarray(duty, dtype=float)
+    return _point(spec, throttle_speed(spec, duty), duty, weight, pitch, np.zeros(duty.shape, bool))
+
+
+def trim_duty_cycle(spec, weight, pitch=0.0):
+    """Duty cycle that holds steady level flight, unlimited.
+
+    Parameters
+    ----------
+    spec : Propulsion
+        The vehicle.
+    weight : float or array_like
+        Total weight, G. [N]
+    pitch : float or array_like
+        Pitch angle theta. [rad]
+
+    Returns
+    -------
+    (speed, duty) : tuple of float or ndarray
+        Rotational speed [rad/s] and the duty cycle sigma it needs [1], which
+        may exceed 1 (inf where the loaded battery cannot supply it).
+    """
+    t = airframe.rotor_thrust(weight, spec.rotor_count, pitch)
+    speed = propeller.speed_for_thrust(t, spec.thrust_coefficient, spec.density, spec.diameter)
+    m = propeller.torque(spec.torque_coefficient, spec.density, speed, spec.diameter)  # [1] eqs. (25), (39)
+    ke = spec.back_emf_constant
+    i_m = motor.motor_current(m, ke, spec.no_load_current)  # [1] eq. (26)
+    u_m = motor.motor_voltage(speed, i_m, ke, spec.motor_resistance)
+    u_eo = esc.equivalent_dc_voltage(u_m, i_m, spec.esc_resistance)
+    if spec.loaded_supply:
+        duty = esc.loaded_duty_cycle(u_eo, i_m, spec.rotor_count, spec.battery_voltage,
+                                     spec.battery_resistance, spec.controller_current)
+    else:
+        duty = esc.duty_cycle(u_eo, spec.battery_voltage)  # [1] eqs. (18), (27)
+    return speed, duty
+
+
+def trim_point(spec, weight, pitch=0.0):
+    """Operating point of steady level flight at a pitch (hover at pitch 0).
+
+    Parameters
+    ----------
+    spec : Propulsion
+        The vehicle.
+    weight : float or array_like
+        Total weight, G. [N]
+    pitch : float or array_like
+        Pitch angle theta, in [0, pi/2). [rad]
+
+    Returns
+    -------
+    OperatingPoint
+        Where the trim needs sigma > 1, the point at sigma = 1 with
+        ``throttle_saturated`` set; its thrust then falls short of the weight.
+    """
+    speed, duty = trim_duty_cycle(spec, weight, pitch)
+    saturated = duty > 1
+    if np.any(saturated):
+        speed = np.where(saturated, throttle_speed(spec, 1.0), speed)
+        duty = np.minimum(duty, 1.0)
+    return _point(spec, speed, duty, weight, pitch, saturated)

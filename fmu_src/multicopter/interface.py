@@ -1,0 +1,217 @@
+"""The FMU's variables: names, units, ranges and defaults, in one table.
+
+The defaults are the vehicle of [1] Tables II-V. The FMU adapter declares
+these variables, checks their ranges, and converts between the units declared
+here (those of the paper's tables, e.g. rpm/V, mAh) and the SI units of the
+model (the factor ``to_si``). The build adds the units, descriptions and
+ranges to the modelDescription.xml from this table too. No FMI code here.
+"""
+import math
+from dataclasses import dataclass
+from typing import Optional
+
+RPM = 2 * math.pi / 60  # [rad/s] per rpm
+MAH = 3.6  # [C] per mAh
+PER_HOUR = 1 / 3600  # [1/s] per 1/h
+MINUTE = 60.0  # [s] per min
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One FMU variable.
+
+    ``field`` names the :class:`~.chain.Propulsion` attribute (parameters) or
+    the :class:`~.chain.OperatingPoint` attribute (outputs) it maps to;
+    ``to_si`` multiplies the FMU value to give the model's SI value.
+    ``low``/``high`` bound the allowed values, open where ``low_open`` or
+    ``high_open``.
+    """
+
+    name: str
+    type: str  # Real, Integer or Boolean
+    causality: str  # parameter, input or output
+    description: str
+    unit: str = ""
+    start: Optional[float] = None
+    low: Optional[float] = None
+    high: Optional[float] = None
+    low_open: bool = False
+    high_open: bool = False
+    field: Optional[str] = None
+    to_si: float = 1.0
+
+    @property
+    def variability(self):
+        if self.causality == "parameter":
+            return "fixed"
+        return "continuous" if self.type == "Real" else "discrete"
+
+    @property
+    def unit_suffix(self):
+        """' unit' for messages, empty for dimensionless variables."""
+        return f" {self.unit}" if self.unit not in ("", "1") else ""
+
+    def allowed(self):
+        """The allowed range as text, e.g. '(0, inf) m'."""
+        lo = "-inf" if self.low is None else f"{self.low:g}"
+        hi = "inf" if self.high is None else f"{self.high:g}"
+        left = "(" if self.low_open or self.low is None else "["
+        right = ")" if self.high_open or self.high is None else "]"
+        return f"{left}{lo}, {hi}{right}{self.unit_suffix}"
+
+    def problem(self, value):
+        """None if ``value`` is allowed, else a message naming the variable, value and range."""
+        if self.type == "Boolean":
+            return None
+        bad = (value != value  # NaN
+               or (self.low is not None and (value < self.low or (self.low_open and value == self.low)))
+               or (self.high is not None and (value > self.high or (self.high_open and value == self.high))))
+        if bad:
+            return f"{self.name} = {value!r}{self.unit_suffix} is out of range: allowed {self.allowed()}"
+        return None
+
+
+def _p(name, type_, description, unit, start, low=None, high=None, low_open=False,
+       high_open=False, field=None, to_si=1.0):
+    return Variable(name, type_, "parameter", description, unit, start, low, high, low_open,
+                    high_open, field, to_si)
+
+
+def _o(name, type_, description, unit="", field=None, to_si=1.0, low=None, high=None):
+    return Variable(name, type_, "output", description, unit, None, low, high,
+                    field=field or name, to_si=to_si)
+
+
+PARAMETERS = (
+    _p("environment.altitude", "Real", "Flight altitude above sea level, h ([1] eq. 4)", "m", 10.0,
+       -500.0, 11000.0, field="altitude"),
+    _p("environment.temperature", "Real", "Air temperature, T_t ([1] eq. 3)", "degC", 25.0,
+       -60.0, 60.0, field="temperature"),
+    _p("vehicle.rotor_count", "Integer", "Number of rotors (and ESCs), n_r", "", 4, 1, 64,
+       field="rotor_count"),
+    _p("vehicle.frontal_area", "Real",
+       "Maximum cross-sectional area S of [1] eq. 37 (not published; the default is fitted to Table V's V_max)",
+       "m2", 0.1005, 0.0, 100.0, low_open=True, field="frontal_area"),
+    _p("vehicle.drag_c1", "Real", "Airframe drag parameter C_1 of [1] eq. 67", "1", 3.0, 0.0, 100.0,
+       field="drag_c1"),
+    _p("vehicle.drag_c2", "Real", "Airframe drag parameter C_2 of [1] eq. 67", "1", 1.5, 0.0, 100.0,
+       low_open=True, field="drag_c2"),
+    _p("vehicle.controller_current", "Real", "Flight-controller current, I_control ([1] eq. 17)", "A", 1.0,
+       0.0, 1000.0, field="controller_current"),
+    _p("propeller.diameter", "Real", "Propeller diameter, D_p", "m", 0.254, 0.0, 10.0, low_open=True,
+       field="diameter"),
+    _p("propeller.pitch", "Real", "Propeller geometric pitch, H_p", "m", 0.1143, 0.0, 10.0, low_open=True,
+       field="pitch"),
+    _p("propeller.blade_count", "Integer", "Number of blades, B_p", "", 2, 1, 12, field="blade_count"),
+    _p("propeller.aspect_ratio", "Real", "Blade aspect ratio A = D_p / c_p ([1] eq. 8: 5 to 8)", "1", 5.0,
+       0.0, 100.0, low_open=True, field="aspect_ratio"),
+    _p("propeller.downwash_factor", "Real", "Downwash correction factor epsilon ([1] eq. 8: 0.85 to 0.95)",
+       "1", 0.85, 0.0, 1.0, low_open=True, field="downwash_factor"),
+    _p("propeller.area_correction", "Real",
+       "Correction coefficient of the blade airfoil area lambda ([1] eq. 8: 0.7 to 0.9)", "1", 0.75,
+       0.0, 1.0, low_open=True, field="area_correction"),
+    _p("propeller.position_coefficient", "Real",
+       "Position coefficient zeta of the mean blade airspeed ([1] eq. 8: 0.4 to 0.7)", "1", 0.5,
+       0.0, 1.0, low_open=True, field="position_coefficient"),
+    _p("propeller.oswald_factor", "Real", "Oswald factor e ([1] eq. 8: 0.7 to 0.9)", "1", 0.83, 0.0, 1.0,
+       low_open=True, field="oswald_factor"),
+    _p("propeller.zero_lift_drag", "Real", "Zero-lift drag coefficient C_fd ([1] eq. 8: 0.015)", "1", 0.015,
+       0.0, 1.0, field="zero_lift_drag"),
+    _p("propeller.zero_lift_angle", "Real", "Zero-lift angle of attack alpha_0 ([1] eq. 8: -pi/36 to 0)",
+       "rad", 0.0, -0.5, 0.5, field="zero_lift_angle"),
+    _p("propeller.lift_slope", "Real", "Slope of the lift curve K_0 ([1] eq. 8: 6.11)", "1/rad", 6.11,
+       0.0, 20.0, low_open=True, field="lift_slope"),
+    _p("motor.kv", "Real", "Nominal no-load motor constant, K_V0", "rpm/V", 890.0, 0.0, 1e5,
+       low_open=True, field="kv", to_si=RPM),
+    _p("motor.max_current", "Real", "Maximum motor current, I_mMax", "A", 19.0, 0.0, 1e4, low_open=True,
+       field="motor_max_current"),
+    _p("motor.no_load_current", "Real", "Nominal no-load current, I_m0", "A", 0.5, 0.0, 1e3,
+       field="no_load_current"),
+    _p("motor.no_load_voltage", "Real", "Nominal no-load voltage, U_m0", "V", 10.0, 0.0, 1e4, low_open=True,
+       field="no_load_voltage"),
+    _p("motor.resistance", "Real", "Motor resistance, R_m", "Ohm", 0.101, 0.0, 100.0,
+       field="motor_resistance"),
+    _p("esc.max_current", "Real", "Maximum ESC current, I_eMax", "A", 30.0, 0.0, 1e4, low_open=True,
+       field="esc_max_current"),
+    _p("esc.resistance", "Real", "ESC resistance, R_e", "Ohm", 0.008, 0.0, 100.0, field="esc_resistance"),
+    _p("esc.loaded_supply", "Boolean",
+       "true: the duty cycle is taken against the loaded ESC input U_e = U_b - I_b R_b; "
+       "false: against U_b, the approximation of [1] eq. 13", "", True, field="loaded_supply"),
+    _p("battery.capacity", "Real", "Battery capacity, C_b", "mAh", 5000.0, 0.0, 1e7, low_open=True,
+       field="capacity", to_si=MAH),
+    _p("battery.voltage", "Real", "Battery voltage, U_b", "V", 12.0, 0.0, 1e4, low_open=True,
+       field="battery_voltage"),
+    _p("battery.resistance", "Real", "Battery resistance, R_b", "Ohm", 0.01, 0.0, 100.0,
+       field="battery_resistance"),
+    _p("battery.max_discharge_rate", "Real",
+       "Maximum discharge rate K_b (the 'C' rating); 0 = not rated, no over-current check", "1/h", 45.0,
+       0.0, 1e4, field="max_discharge_rate", to_si=PER_HOUR),
+    _p("battery.reserve_fraction", "Real", "Reserve C_min / C_b kept at the end of a flight ([1] eq. 22)", "1",
+       0.2, 0.0, 1.0, high_open=True),
+    _p("battery.initial_state_of_charge", "Real", "State of charge at the start", "1", 1.0, 0.0, 1.0,
+       low_open=True),
+)
+
+INPUTS = (
+    Variable("throttle", "Real", "input",
+             "Commanded duty cycle sigma, used when trim = false; clamped to [0, 1]", "1", 0.5, 0.0, 1.0),
+    Variable("pitch", "Real", "input",
+             "Pitch angle theta of steady level flight; clamped to [0, 1.5]", "rad", 0.0, 0.0, 1.5),
+    Variable("weight", "Real", "input", "Total weight G of the vehicle with its payload", "N", 14.7, 0.0,
+             1e6, low_open=True),
+    Variable("trim", "Boolean", "input",
+             "true: the duty cycle that holds steady level flight at pitch with weight is found "
+             "([1] Problems 1, 4); false: throttle drives the chain ([1] Problems 2, 3)", "", True),
+)
+
+OUTPUTS = (
+    _o("motor_speed", "Real", "Motor speed N", "rpm", to_si=RPM, low=0.0),
+    _o("thrust", "Real", "Thrust of one rotor T ([1] eq. 1)", "N", low=0.0),
+    _o("total_thrust", "Real", "Thrust of all rotors n_r T", "N", low=0.0),
+    _o("torque", "Real", "Propeller torque M ([1] eq. 2)", "N.m", low=0.0),
+    _o("motor_voltage", "Real", "Equivalent motor voltage U_m ([1] eq. 10)", "V"),
+    _o("motor_current", "Real", "Equivalent motor current I_m ([1] eq. 10)", "A"),
+    _o("duty_cycle", "Real", "ESC duty cycle sigma applied ([1] eq. 13)", "1", low=0.0, high=1.0),
+    _o("esc_voltage", "Real", "ESC input voltage U_e ([1] eq. 16)", "V"),
+    _o("esc_current", "Real", "ESC input current I_e of one rotor ([1] eq. 14)", "A"),
+    _o("battery_current", "Real", "Battery current I_b ([1] eq. 17)", "A"),
+    _o("efficiency", "Real", "System efficiency eta, propeller power over battery power ([1] eq. 32)", "1"),
+    _o("forward_speed", "Real", "Steady level-flight speed V at the pitch ([1] eq. 37)", "m/s", low=0.0),
+    _o("remaining_capacity", "Real", "Charge left in the battery", "mAh", to_si=MAH, low=0.0),
+    _o("state_of_charge", "Real", "Charge left over capacity", "1", low=0.0, high=1.0),
+    _o("remaining_endurance", "Real",
+       "Time to the reserve at the present battery current ([1] eq. 22 on the remaining charge)", "min",
+       to_si=MINUTE, low=0.0),
+    _o("distance", "Real", "Distance flown, the integral of forward_speed", "m", low=0.0),
+    _o("motor_overcurrent", "Boolean", "motor_current exceeds motor.max_current ([1] eq. 57)"),
+    _o("esc_overcurrent", "Boolean", "esc_current exceeds esc.max_current ([1] eq. 15)"),
+    _o("battery_overcurrent", "Boolean",
+       "battery_current exceeds battery.capacity * battery.max_discharge_rate ([1] eq. 23)"),
+    _o("throttle_saturated", "Boolean", "The trim needs a duty cycle above 1; 1 is applied"),
+    _o("reserve_reached", "Boolean", "The charge has reached the reserve battery.reserve_fraction * capacity"),
+)
+
+VARIABLES = PARAMETERS + INPUTS + OUTPUTS
+BY_NAME = {v.name: v for v in VARIABLES}
+
+# Each unit of the table, in SI base units (kg, m, s, A, K, rad) and factor
+# (offset for degC), for the modelDescription's UnitDefinitions.
+UNITS = {
+    "m": dict(m=1),
+    "m2": dict(m=2),
+    "degC": dict(K=1, offset=273.15),
+    "A": dict(A=1),
+    "V": dict(kg=1, m=2, s=-3, A=-1),
+    "Ohm": dict(kg=1, m=2, s=-3, A=-2),
+    "rad": dict(rad=1),
+    "1/rad": dict(rad=-1),
+    "rpm/V": dict(kg=-1, m=-2, s=2, A=1, rad=1, factor=RPM),
+    "rpm": dict(s=-1, rad=1, factor=RPM),
+    "mAh": dict(s=1, A=1, factor=MAH),
+    "1/h": dict(s=-1, factor=PER_HOUR),
+    "N": dict(kg=1, m=1, s=-2),
+    "N.m": dict(kg=1, m=2, s=-2),
+    "m/s": dict(m=1, s=-1),
+    "min": dict(s=1, factor=MINUTE),
+    "1": dict(),
+}

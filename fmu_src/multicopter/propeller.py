@@ -1,0 +1,214 @@
+"""Fixed-pitch propeller: thrust and torque coefficients ([1] eqs. (1)-(2), (6)-(7), App. A)."""
+import numpy as np
+
+
+def blade_angle(diameter, pitch):
+    """Blade angle of a constant-pitch blade.
+
+    Parameters
+    ----------
+    diameter : float or array_like
+        Propeller diameter, D_p. [m]
+    pitch : float or array_like
+        Propeller geometric pitch, H_p. [m]
+
+    Returns
+    -------
+    float or ndarray
+        Blade angle theta_p. [rad]
+    """
+    return np.arctan(np.asarray(pitch, dtype=float) / (np.pi * np.asarray(diameter, dtype=float)))  # [1] eq. (44)
+
+
+def absolute_angle_of_attack(diameter, pitch, downwash_factor, zero_lift_angle):
+    """Absolute angle of attack of the blade.
+
+    Parameters
+    ----------
+    diameter : float or array_like
+        Propeller diameter, D_p. [m]
+    pitch : float or array_like
+        Propeller geometric pitch, H_p. [m]
+    downwash_factor : float or array_like
+        Downwash correction factor, epsilon. [1]
+    zero_lift_angle : float or array_like
+        Zero-lift angle of attack, alpha_0. [rad]
+
+    Returns
+    -------
+    float or ndarray
+        alpha_ab = epsilon * theta_p - alpha_0. [rad]
+
+    Notes
+    -----
+    The helix angle phi_0 is taken as zero, as in [1] App. A.
+    """
+    return downwash_factor * blade_angle(diameter, pitch) - zero_lift_angle  # [1] eqs. (45)-(46)
+
+
+def thrust_coefficient(diameter, pitch, blade_count, aspect_ratio, downwash_factor,
+                       area_correction, position_coefficient, lift_slope, zero_lift_angle):
+    """Thrust coefficient C_T.
+
+    Parameters
+    ----------
+    diameter : float or array_like
+        Propeller diameter, D_p. [m]
+    pitch : float or array_like
+        Propeller geometric pitch, H_p. [m]
+    blade_count : float or array_like
+        Number of blades, B_p. [1]
+    aspect_ratio : float or array_like
+        Blade aspect ratio, A. [1]
+    downwash_factor : float or array_like
+        Downwash correction factor, epsilon. [1]
+    area_correction : float or array_like
+        Correction coefficient of the blade airfoil area, lambda. [1]
+    position_coefficient : float or array_like
+        Position coefficient of the mean blade airspeed, zeta. [1]
+    lift_slope : float or array_like
+        Slope of the lift curve, K_0. [1/rad]
+    zero_lift_angle : float or array_like
+        Zero-lift angle of attack, alpha_0. [rad]
+
+    Returns
+    -------
+    float or ndarray
+        C_T of [1] eq. (1). [1]
+    """
+    alpha = absolute_angle_of_attack(diameter, pitch, downwash_factor, zero_lift_angle)
+    return (0.25 * np.pi ** 3 * area_correction * position_coefficient ** 2 * blade_count
+            * lift_slope * alpha / (np.pi * aspect_ratio + lift_slope))  # [1] eq. (6)
+
+
+def blade_drag_coefficient(diameter, pitch, aspect_ratio, downwash_factor, oswald_factor,
+                           zero_lift_drag, lift_slope, zero_lift_angle):
+    """Drag coefficient C_d of the blade airfoil.
+
+    Parameters
+    ----------
+    diameter : float or array_like
+        Propeller diameter, D_p. [m]
+    pitch : float or array_like
+        Propeller geometric pitch, H_p. [m]
+    aspect_ratio : float or array_like
+        Blade aspect ratio, A. [1]
+    downwash_factor : float or array_like
+        Downwash correction factor, epsilon. [1]
+    oswald_factor : float or array_like
+        Oswald factor, e. [1]
+    zero_lift_drag : float or array_like
+        Zero-lift drag coefficient, C_fd. [1]
+    lift_slope : float or array_like
+        Slope of the lift curve, K_0. [1/rad]
+    zero_lift_angle : float or array_like
+        Zero-lift angle of attack, alpha_0. [rad]
+
+    Returns
+    -------
+    float or ndarray
+        C_d. [1]
+    """
+    alpha = absolute_angle_of_attack(diameter, pitch, downwash_factor, zero_lift_angle)
+    return (zero_lift_drag + np.pi * aspect_ratio * lift_slope ** 2 / oswald_factor
+            * alpha ** 2 / (np.pi * aspect_ratio + lift_slope) ** 2)  # [1] eq. (7)
+
+
+def torque_coefficient(blade_drag, blade_count, aspect_ratio, area_correction, position_coefficient):
+    """Torque coefficient C_M.
+
+    Parameters
+    ----------
+    blade_drag : float or array_like
+        Blade drag coefficient C_d, from :func:`blade_drag_coefficient`. [1]
+    blade_count : float or array_like
+        Number of blades, B_p. [1]
+    aspect_ratio : float or array_like
+        Blade aspect ratio, A. [1]
+    area_correction : float or array_like
+        Correction coefficient of the blade airfoil area, lambda. [1]
+    position_coefficient : float or array_like
+        Position coefficient of the mean blade airspeed, zeta. [1]
+
+    Returns
+    -------
+    float or ndarray
+        C_M of [1] eq. (2). [1]
+
+    Notes
+    -----
+    [1] eq. (53) prints the factor as 1/84; eq. (6) gives 1/(8A), the only
+    reading that reproduces the tables.
+    """
+    return (np.pi ** 2 * blade_drag * position_coefficient ** 2 * area_correction
+            * blade_count ** 2 / (8.0 * aspect_ratio))  # [1] eq. (6)
+
+
+def thrust(thrust_coeff, density, speed, diameter):
+    """Propeller thrust.
+
+    Parameters
+    ----------
+    thrust_coeff : float or array_like
+        Thrust coefficient C_T. [1]
+    density : float or array_like
+        Air density rho. [kg/m3]
+    speed : float or array_like
+        Rotational speed. [rad/s]
+    diameter : float or array_like
+        Propeller diameter, D_p. [m]
+
+    Returns
+    -------
+    float or ndarray
+        Thrust T. [N]
+
+    Notes
+    -----
+    [1] writes N/60 with N in rpm: the revolutions per second, here speed/(2 pi).
+    """
+    return thrust_coeff * density * (speed / (2 * np.pi)) ** 2 * diameter ** 4  # [1] eq. (1)
+
+
+def torque(torque_coeff, density, speed, diameter):
+    """Propeller torque.
+
+    Parameters
+    ----------
+    torque_coeff : float or array_like
+        Torque coefficient C_M. [1]
+    density : float or array_like
+        Air density rho. [kg/m3]
+    speed : float or array_like
+        Rotational speed. [rad/s]
+    diameter : float or array_like
+        Propeller diameter, D_p. [m]
+
+    Returns
+    -------
+    float or ndarray
+        Torque M. [N.m]
+    """
+    return torque_coeff * density * (speed / (2 * np.pi)) ** 2 * diameter ** 5  # [1] eq. (2)
+
+
+def speed_for_thrust(required_thrust, thrust_coeff, density, diameter):
+    """Rotational speed at which a propeller gives a thrust.
+
+    Parameters
+    ----------
+    required_thrust : float or array_like
+        Thrust of one propeller, T. [N]
+    thrust_coeff : float or array_like
+        Thrust coefficient C_T. [1]
+    density : float or array_like
+        Air density rho. [kg/m3]
+    diameter : float or array_like
+        Propeller diameter, D_p. [m]
+
+    Returns
+    -------
+    float or ndarray
+        Rotational speed. [rad/s]
+    """
+    return 2 * np.pi * np.sqrt(required_thrust / (density * diameter ** 4 * thrust_coeff))  # [1] eqs. (25), (38)

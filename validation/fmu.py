@@ -1,0 +1,142 @@
+"""A thin fmpy driver for the propulsion FMU: set parameters and inputs by name, read outputs."""
+import shutil
+from contextlib import contextmanager
+from pathlib import Path
+
+from ctypes import byref
+
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import calloc, free
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+from fmpy.logging import addLoggerProxy
+
+STATUS = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")
+
+ROOT = Path(__file__).resolve().parent.parent
+DEFAULT_FMU = ROOT / "build" / "MulticopterPropulsion.fmu"
+
+
+class FmuError(RuntimeError):
+    """An FMI call failed; ``messages`` holds what the FMU logged."""
+
+    def __init__(self, message, messages=()):
+        super().__init__(message + ("".join(f"\n  {m}" for m in messages)))
+        self.messages = list(messages)
+
+
+class PropulsionFmu:
+    """One instance of the propulsion FMU, parameters applied and initialized.
+
+    Parameters
+    ----------
+    parameters : dict
+        FMU parameter and input start values by variable name, in the units
+        the FMU declares.
+    fmu : path, optional
+        The FMU file.
+    """
+
+    def __init__(self, parameters=None, fmu=DEFAULT_FMU, instance_name="propulsion"):
+        self.fmu_path = Path(fmu)
+        self.model_description = read_model_description(str(self.fmu_path))
+        self.variables = {v.name: v for v in self.model_description.modelVariables}
+        self.messages = []
+        self._unzipdir = extract(str(self.fmu_path))
+        self._fmu = FMU2Slave(guid=self.model_description.guid, unzipDirectory=self._unzipdir,
+                              modelIdentifier=self.model_description.coSimulation.modelIdentifier,
+                              instanceName=instance_name)
+        # kept on self: ctypes must not free the callbacks while the FMU lives
+        self._callbacks = fmi2CallbackFunctions()
+        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
+        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(byref(self._callbacks))
+        self._fmu.instantiate(loggingOn=True, callbacks=self._callbacks)
+        self.time = 0.0
+        try:
+            self._call("setupExperiment", self._fmu.setupExperiment, startTime=0.0)
+            self._call("enterInitializationMode", self._fmu.enterInitializationMode)
+            self.set(**(parameters or {}))
+            start = len(self.messages)
+            self._call("exitInitializationMode", self._fmu.exitInitializationMode)
+            errors = [m for m in self.messages[start:] if m.startswith(("[ERROR]", "[FATAL]"))]
+            if errors:  # pythonfmu cannot return fmi2Error; the FMU logs at that level instead
+                raise FmuError("exitInitializationMode: the FMU refused its parameters", errors)
+        except FmuError:
+            self.close()
+            raise
+        self.outputs = [v.name for v in self.model_description.modelVariables if v.causality == "output"]
+
+    def _log(self, env, instance, status, category, message):
+        text = message.decode() if isinstance(message, bytes) else str(message)
+        self.messages.append(f"[{STATUS[status] if 0 <= status < len(STATUS) else status}] {text}")
+
+    def _call(self, name, function, *args, **kwargs):
+        start = len(self.messages)
+        try:
+            return function(*args, **kwargs)
+        except Exception as exc:  # fmpy raises on any status above warning
+            raise FmuError(f"{name} failed: {exc}", self.messages[start:]) from None
+
+    def set(self, **values):
+        """Set variables by name: ``set(**{"weight": 14.7, "trim": True})``."""
+        for name, value in values.items():
+            if name not in self.variables:
+                raise KeyError(f"the FMU has no variable {name!r}")
+            var = self.variables[name]
+            vr = [var.valueReference]
+            if var.type == "Real":
+                self._call(f"setReal({name})", self._fmu.setReal, vr, [float(value)])
+            elif var.type == "Integer":
+                self._call(f"setInteger({name})", self._fmu.setInteger, vr, [int(value)])
+            elif var.type == "Boolean":
+                self._call(f"setBoolean({name})", self._fmu.setBoolean, vr, [bool(value)])
+            else:
+                raise TypeError(f"{name}: unsupported type {var.type}")
+
+    def get(self, names=None):
+        """Variables by name, as a dict (all outputs when ``names`` is None)."""
+        names = self.outputs if names is None else list(names)
+        by_type = {}
+        for n in names:
+            by_type.setdefault(self.variables[n].type, []).append(n)
+        result = {}
+        getters = {"Real": self._fmu.getReal, "Integer": self._fmu.getInteger, "Boolean": self._fmu.getBoolean}
+        for kind, group in by_type.items():
+            values = self._call("get" + kind, getters[kind], [self.variables[n].valueReference for n in group])
+            result.update(zip(group, values))
+        return {n: result[n] for n in names}
+
+    def step(self, step_size):
+        """Advance by ``step_size`` seconds; raises FmuError on discard (e.g. an empty battery)."""
+        self._call(f"doStep(t={self.time:g})", self._fmu.doStep, currentCommunicationPoint=self.time,
+                   communicationStepSize=step_size)
+        self.time += step_size
+
+    def close(self):
+        """Terminate and free the instance and its extracted files."""
+        if self._fmu is not None:
+            try:
+                self._fmu.terminate()
+            except Exception:
+                pass
+            self._fmu.freeInstance()
+            self._fmu = None
+        shutil.rmtree(self._unzipdir, ignore_errors=True)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+@contextmanager
+def propulsion(parameters=None, fmu=DEFAULT_FMU):
+    """``with propulsion({...}) as p:`` an initialized FMU instance, closed afterwards."""
+    p = PropulsionFmu(parameters, fmu)
+    try:
+        yield p
+    finally:
+        p.close()

@@ -1,0 +1,151 @@
+"""The paper's four problems, answered by driving the FMU.
+
+For each problem the FMU parameters that the paper's reading calls for are set
+(``../shared/reference/reading-notes.md``, "Which supply voltage the duty cycle
+sees"), and nothing else:
+
+* Problems 1 and 4 (hover, forward flight): sigma = U_eo / U_b
+  (``esc.loaded_supply = false``), I_control included;
+* Problems 2 and 3 (full throttle, sigma = 0.8): sigma against the loaded
+  U_e = U_b - I_b R_b (``esc.loaded_supply = true``), I_control left out.
+
+Every number returned comes from FMU outputs; the only arithmetic here is the
+paper's eqs. (35), (36) and (41) on them.
+"""
+import math
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+from .fmu import DEFAULT_FMU, PropulsionFmu
+
+HOVER_SETTINGS = {"esc.loaded_supply": False}
+THRUST_SETTINGS = {"esc.loaded_supply": True, "vehicle.controller_current": 0.0}
+MAX_LOAD_DUTY_CYCLE = 0.8  # [1] Section IV-C
+G = 9.8  # [m/s2]: the paper's kg of maximum load (reading notes: reproduces Table IV)
+SWEEP_POINTS = 41
+PITCH_TOLERANCE = 1e-7  # [rad]: far below the 0.1 % the maxima must be refined to
+
+
+def _instance(vehicle, settings, fmu, **inputs):
+    parameters = {**vehicle.parameters, **settings, "weight": vehicle.weight, **inputs}
+    return PropulsionFmu(parameters, fmu)
+
+
+def hover(vehicle, fmu=DEFAULT_FMU):
+    """Problem 1: hover endurance and the operating point ([1] eqs. (24)-(29)).
+
+    Returns
+    -------
+    dict
+        hover_endurance [min], hover_duty_cycle [%], hover_esc_current [A],
+        hover_esc_voltage [V], hover_battery_current [A], hover_motor_speed [rpm].
+    """
+    with _instance(vehicle, HOVER_SETTINGS, fmu, trim=True, pitch=0.0) as p:
+        out = p.get()
+    return {"hover_endurance": out["remaining_endurance"], "hover_duty_cycle": 100 * out["duty_cycle"],
+            "hover_esc_current": out["esc_current"], "hover_esc_voltage": out["esc_voltage"],
+            "hover_battery_current": out["battery_current"], "hover_motor_speed": out["motor_speed"]}
+
+
+def full_throttle(vehicle, fmu=DEFAULT_FMU):
+    """Problem 2: currents, speed and efficiency at sigma = 1 ([1] eqs. (30)-(32)).
+
+    Returns
+    -------
+    dict
+        full_throttle_esc_current [A], ..._esc_voltage [V], ..._battery_current [A],
+        ..._motor_speed [rpm], ..._efficiency [%].
+    """
+    with _instance(vehicle, THRUST_SETTINGS, fmu, trim=False, throttle=1.0) as p:
+        out = p.get()
+    return {"full_throttle_esc_current": out["esc_current"], "full_throttle_esc_voltage": out["esc_voltage"],
+            "full_throttle_battery_current": out["battery_current"],
+            "full_throttle_motor_speed": out["motor_speed"], "full_throttle_efficiency": 100 * out["efficiency"]}
+
+
+def max_load_and_pitch(vehicle, fmu=DEFAULT_FMU):
+    """Problem 3: maximum load and maximum pitch at sigma = 0.8 ([1] eqs. (33)-(36)).
+
+    Returns
+    -------
+    dict
+        max_load [kg], max_pitch [deg], and max_pitch_rad [rad].
+    """
+    with _instance(vehicle, THRUST_SETTINGS, fmu, trim=False, throttle=MAX_LOAD_DUTY_CYCLE) as p:
+        thrust = p.get(["total_thrust"])["total_thrust"]
+    ratio = vehicle.weight / thrust
+    pitch = math.acos(ratio) if ratio <= 1 else float("nan")  # [1] eq. (36)
+    return {"max_load": (thrust - vehicle.weight) / G,  # [1] eq. (35)
+            "max_pitch": math.degrees(pitch), "max_pitch_rad": pitch}
+
+
+def _maximize(f, low, high):
+    """Argmax of f over [low, high]: a sweep, then scipy's bounded search around the best point."""
+    grid = np.linspace(low, high, SWEEP_POINTS)
+    values = [f(x) for x in grid]
+    i = int(np.argmax(values))
+    lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)]
+    best = minimize_scalar(lambda x: -f(x), bounds=(lo, hi), method="bounded",
+                           options={"xatol": PITCH_TOLERANCE})
+    x = best.x if -best.fun >= values[i] else grid[i]
+    return x, f(x)
+
+
+def forward_flight(vehicle, fmu=DEFAULT_FMU, max_pitch=None):
+    """Problem 4: maximum forward speed and flight distance over [0, theta_max] ([1] eqs. (37)-(43)).
+
+    Parameters
+    ----------
+    max_pitch : float, optional
+        theta_max [rad]; by default Problem 3's.
+
+    Returns
+    -------
+    dict
+        max_speed [m/s], max_distance [m], and the pitches [deg] where they occur.
+    """
+    if max_pitch is None:
+        max_pitch = max_load_and_pitch(vehicle, fmu)["max_pitch_rad"]
+    with _instance(vehicle, HOVER_SETTINGS, fmu, trim=True) as p:
+        def flight(pitch):
+            p.set(pitch=float(pitch))
+            return p.get(["forward_speed", "remaining_endurance"])
+
+        def speed(pitch):
+            return flight(pitch)["forward_speed"]
+
+        def distance(pitch):
+            out = flight(pitch)
+            return 60 * out["forward_speed"] * out["remaining_endurance"]  # [1] eq. (41)
+
+        v_pitch, v_max = _maximize(speed, 0.0, max_pitch)  # [1] eq. (42)
+        z_pitch, z_max = _maximize(distance, 0.0, max_pitch)  # [1] eq. (43)
+    return {"max_speed": v_max, "max_distance": z_max, "max_speed_pitch": math.degrees(v_pitch),
+            "max_distance_pitch": math.degrees(z_pitch)}
+
+
+def fit_frontal_area(vehicle, max_speed, fmu=DEFAULT_FMU):
+    """The S that makes Problem 4's V_max equal a published value.
+
+    V is proportional to S^(-1/2) ([1] eq. (37)), so one run of Problem 4
+    with the file's S gives the fit exactly.
+
+    Returns
+    -------
+    float
+        S. [m2]
+    """
+    area = vehicle.parameters["vehicle.frontal_area"]
+    v = forward_flight(vehicle, fmu)["max_speed"]
+    return area * (v / max_speed) ** 2
+
+
+def all_problems(vehicle, fmu=DEFAULT_FMU):
+    """Problems 1-3, and 4 when the vehicle has a frontal area; one dict of every quantity."""
+    result = {**hover(vehicle, fmu), **full_throttle(vehicle, fmu)}
+    p3 = max_load_and_pitch(vehicle, fmu)
+    result.update(p3)
+    if "vehicle.frontal_area" in vehicle.parameters and math.isfinite(p3["max_pitch_rad"]):
+        result.update(forward_flight(vehicle, fmu, p3["max_pitch_rad"]))
+    return result

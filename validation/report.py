@@ -1,0 +1,147 @@
+"""Compare the FMU's answers with the published tables, and write the comparison."""
+import csv
+import io
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+from .fmu import DEFAULT_FMU
+from .problems import all_problems
+from .vehicles import load_vehicle
+
+PUBLISHED = Path(__file__).resolve().parent / "data" / "published.toml"
+REFERENCES = {"ecalc": "eCalc", "dji": "DJI", "experiment": "Experiment"}
+COLUMNS = ("table", "vehicle", "quantity", "unit", "source", "published", "ours", "error", "tolerance", "verdict")
+
+
+@dataclass(frozen=True)
+class Row:
+    """One published value beside the FMU's."""
+
+    table: str
+    vehicle: str
+    quantity: str
+    unit: str
+    source: str  # Proposed, eCalc, DJI or Experiment
+    published: float
+    ours: float
+    error: float  # relative, or absolute in the unit for % and deg
+    absolute: bool
+    tolerance: float
+    verdict: str  # pass, FAIL, fitted or reference
+
+    def cells(self):
+        err = (f"{self.error:+.2f} {'pt' if self.unit == '%' else self.unit}" if self.absolute
+               else f"{100 * self.error:+.2f} %")
+        tol = (f"{self.tolerance:g} {'pt' if self.unit == '%' else self.unit}" if self.absolute
+               else f"{100 * self.tolerance:g} %") if self.source == "Proposed" else ""
+        return (self.table, self.vehicle, self.quantity, self.unit, self.source, f"{self.published:g}",
+                f"{self.ours:.4g}" if abs(self.ours) < 1e4 else f"{self.ours:.1f}", err, tol, self.verdict)
+
+
+def load_published(path=PUBLISHED):
+    """The published data file: {'tolerance': ..., 'units': ..., 'value': [...]}."""
+    return tomllib.loads(Path(path).read_text())
+
+
+def tolerance_for(quantity, unit, tolerance):
+    """(tolerance, absolute) for a quantity, from the data file's [tolerance]."""
+    if unit == "deg":
+        return tolerance["angle"], True
+    if unit == "%":
+        return tolerance["percentage_points"], True
+    if quantity == "max_distance":
+        return tolerance["max_distance_relative"], False
+    return tolerance["relative"], False
+
+
+def compare(fmu=DEFAULT_FMU, published=None):
+    """Drive the FMU through every published configuration; one Row per published value."""
+    published = published or load_published()
+    results = {}
+    rows = []
+    for entry in published["value"]:
+        overrides = entry.get("parameters", {})
+        key = (entry["vehicle"], tuple(sorted(overrides.items())))
+        if key not in results:
+            vehicle = load_vehicle(entry["vehicle"]).with_parameters(**overrides)
+            results[key] = all_problems(vehicle, fmu)
+        quantity = entry["quantity"]
+        unit = published["units"][quantity]
+        ours = results[key].get(quantity, math.nan)
+        tol, absolute = tolerance_for(quantity, unit, published["tolerance"])
+        table = entry["table"] + (" (" + ", ".join(f"{k} = {v}" for k, v in overrides.items()) + ")"
+                                  if overrides else "")
+        for source_key, source in (("proposed", "Proposed"), *REFERENCES.items()):
+            if source_key not in entry:
+                continue
+            value = float(entry[source_key])
+            error = ours - value if absolute else (ours - value) / value
+            if source == "Proposed":
+                ok = abs(error) <= tol
+                verdict = "fitted" if entry.get("fitted") else ("pass" if ok else "FAIL")
+            else:
+                verdict = "reference"
+            rows.append(Row(table, entry["vehicle"], quantity, unit, source, value, ours, error, absolute, tol,
+                            verdict))
+    return rows
+
+
+def failures(rows):
+    """Every Proposed value out of tolerance (a value that could not be computed counts too)."""
+    return [r for r in rows if r.verdict == "FAIL" or (r.source == "Proposed" and not math.isfinite(r.ours))]
+
+
+def text_table(rows):
+    """A fixed-width table for the terminal."""
+    cells = [COLUMNS] + [r.cells() for r in rows]
+    widths = [max(len(c[i]) for c in cells) for i in range(len(COLUMNS))]
+    lines = ["  ".join(c[i].ljust(widths[i]) for i in range(len(COLUMNS))).rstrip() for c in cells]
+    lines.insert(1, "  ".join("-" * w for w in widths))
+    return "\n".join(lines)
+
+
+def markdown_table(rows):
+    """The same table in Markdown."""
+    lines = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
+    lines += ["| " + " | ".join(r.cells()) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def csv_text(rows):
+    """Machine-readable rows: numbers unformatted, errors as fractions or in the unit."""
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(COLUMNS + ("error_is_absolute",))
+    for r in rows:
+        writer.writerow((r.table, r.vehicle, r.quantity, r.unit, r.source, r.published, repr(r.ours),
+                         repr(r.error), repr(r.tolerance) if r.source == "Proposed" else "", r.verdict,
+                         r.absolute))
+    return buffer.getvalue()
+
+
+def summary(rows):
+    """One line: how many Proposed values pass, fail, and were fitted."""
+    proposed = [r for r in rows if r.source == "Proposed"]
+    n_fail = len(failures(rows))
+    n_fit = sum(r.verdict == "fitted" for r in proposed)
+    return (f"{len(proposed) - n_fail - n_fit} passed, {n_fail} failed, {n_fit} fitted "
+            f"(of {len(proposed)} published 'Proposed' values); "
+            f"{len(rows) - len(proposed)} eCalc/DJI/experiment values shown for reference")
+
+
+def write_report(rows, out_dir):
+    """Write validation.md and validation.csv under ``out_dir``; returns their paths."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    md = out / "validation.md"
+    md.write_text("# Validation against Shi et al. (2017)\n\n"
+                  "Every 'ours' value comes from driving build/MulticopterPropulsion.fmu with fmpy. "
+                  "Errors are relative, or in points and degrees for % and deg. eCalc, DJI and experiment "
+                  "rows show how far the model is from other estimates and from reality; they are not "
+                  "pass/fail. 'fitted': vehicle.frontal_area was fitted to that value.\n\n"
+                  + markdown_table(rows) + "\n\n" + summary(rows) + "\n")
+    path_csv = out / "validation.csv"
+    path_csv.write_text(csv_text(rows))
+    return md, path_csv
