@@ -42,6 +42,7 @@ class MulticopterPropulsion(Fmi2Slave):
         self.empty = False
         self._spec = None  # chain.Propulsion, built when parameters are checked
         self._point = None  # (inputs, OperatingPoint) of the last evaluation
+        self._last_good = None  # OperatingPoint at the last valid inputs
         self._out = None  # outputs at the present inputs and charge
         self._input_problem = None
         self._init_problems = []
@@ -132,7 +133,7 @@ class MulticopterPropulsion(Fmi2Slave):
                                     for n in ("throttle", "pitch", "weight")) if p), None)
         self._input_problem = problem
         if problem:
-            return self._point[1] if self._point else None
+            return self._last_good
         if self._spec is None:
             if self._init_problems or self._parameter_problems():
                 return None
@@ -149,6 +150,7 @@ class MulticopterPropulsion(Fmi2Slave):
                      Fmi2Status.warning)
         self._saturated = saturated
         self._point = (inputs, point)
+        self._last_good = point
         return point
 
     def _outputs(self):

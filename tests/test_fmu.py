@@ -1,0 +1,205 @@
+"""The FMU through fmpy: modelDescription, flags, bad input, charge and distance integration."""
+import math
+import zipfile
+from xml.etree import ElementTree as ET
+
+import pytest
+from fmpy import read_model_description
+from fmpy.validation import validate_fmu
+
+from validation.fmu import FmuError
+
+HOVER = {"esc.loaded_supply": False, "weight": 14.7, "trim": True, "pitch": 0.0}
+
+
+def test_fmpy_validate_is_clean(fmu):
+    assert validate_fmu(str(fmu)) == []
+
+
+def test_every_variable_has_unit_description_and_range(fmu):
+    md = read_model_description(str(fmu))
+    units = {u.name for u in md.unitDefinitions}
+    for v in md.modelVariables:
+        assert v.description, v.name
+        if v.type == "Real":
+            assert v.unit in units, v.name
+    ranged = {v.name: (v.min, v.max) for v in md.modelVariables}
+    assert ranged["throttle"] == ("0.0", "1.0")
+    assert ranged["battery.reserve_fraction"] == ("0.0", "1.0")
+    assert ranged["duty_cycle"] == ("0.0", "1.0")
+
+
+def test_model_description_declares_initial_unknowns_and_content_guid(fmu):
+    root = ET.fromstring(zipfile.ZipFile(fmu).read("modelDescription.xml"))
+    outputs = [u.get("index") for u in root.find("ModelStructure/Outputs")]
+    initial = [u.get("index") for u in root.find("ModelStructure/InitialUnknowns")]
+    assert outputs == initial and len(outputs) == 21
+    assert "generationDateAndTime" not in root.attrib
+
+
+def test_build_is_reproducible(fmu, tmp_path):
+    import build_fmu
+
+    again = build_fmu.build(tmp_path / "again.fmu")
+    assert again.read_bytes() == fmu.read_bytes()
+
+
+def test_bundled_modules_are_versioned(fmu):
+    names = zipfile.ZipFile(fmu).namelist()
+    import build_fmu
+
+    tag = build_fmu.source_tag()
+    assert f"resources/multicopter_{tag}/chain.py" in names
+    assert f"resources/MulticopterPropulsion_{tag}.py" in names
+    assert not any(n.startswith("resources/multicopter/") for n in names)
+
+
+def test_outputs_follow_inputs_without_a_step(instance):
+    p = instance(**HOVER)
+    assert p.get(["forward_speed"])["forward_speed"] == 0.0
+    p.set(pitch=0.5)
+    v = p.get(["forward_speed", "thrust"])
+    assert v["forward_speed"] > 5
+    assert v["thrust"] == pytest.approx(14.7 / (4 * math.cos(0.5)), rel=1e-12)  # [1] eq. (65)
+
+
+def test_charge_used_over_a_hover_is_current_times_time(instance):
+    p = instance(**HOVER)
+    current = p.get(["battery_current"])["battery_current"]
+    for _ in range(100):
+        p.step(0.5)
+    out = p.get(["remaining_capacity", "state_of_charge", "remaining_endurance"])
+    used = current * 50.0 / 3.6  # [mAh] after 50 s
+    assert out["remaining_capacity"] == pytest.approx(5000 - used, rel=1e-12)
+    assert out["state_of_charge"] == pytest.approx((5000 - used) / 5000, rel=1e-12)
+    # eq. (22) on what is left: (remaining - 1000 mAh) / I_b * 60/1000
+    assert out["remaining_endurance"] == pytest.approx((4000 - used) / current * 0.06, rel=1e-12)
+
+
+def test_distance_is_integrated_forward_speed(instance):
+    p = instance(**{**HOVER, "pitch": 0.4})
+    v = p.get(["forward_speed"])["forward_speed"]
+    for _ in range(10):
+        p.step(2.0)
+    assert p.get(["distance"])["distance"] == pytest.approx(20.0 * v, rel=1e-12)
+
+
+def test_reserve_flag_and_empty_battery_stop_at_the_right_time(instance):
+    # 10 mAh at I_b ~ 15.27 A: reserve (2 mAh) after 8 * 3.6 / I_b s, empty after 10 * 3.6 / I_b s.
+    p = instance(**HOVER, **{"battery.capacity": 10.0})
+    current = p.get(["battery_current"])["battery_current"]
+    p.step(1.0)
+    assert not p.get(["reserve_reached"])["reserve_reached"]
+    p.step(1.0)
+    assert p.get(["reserve_reached"])["reserve_reached"]
+    assert any("reserve reached at t = %.6g s" % (8 * 3.6 / current) in m for m in p.messages)
+    with pytest.raises(FmuError, match="discard") as err:
+        p.step(1.0)
+    assert "battery empty at t = %.6g s" % (10 * 3.6 / current) in str(err.value)
+    assert p.get(["remaining_capacity"])["remaining_capacity"] == 0.0
+    assert p.get(["remaining_endurance"])["remaining_endurance"] == 0.0
+    with pytest.raises(FmuError, match="empty"):
+        p.step(1.0)
+
+
+def test_throttle_out_of_range_is_clamped_with_a_warning(instance):
+    p = instance(**{**HOVER, "trim": False, "throttle": 1.0})
+    full = p.get(["motor_speed", "duty_cycle"])
+    p.set(throttle=1.7)
+    assert p.get(["motor_speed", "duty_cycle"]) == full
+    assert p.messages[-1] == "[WARNING] throttle = 1.7 is out of range [0, 1]: clamped to 1"
+    p.set(throttle=-0.2)
+    assert p.get(["duty_cycle", "motor_speed"]) == {"duty_cycle": 0.0, "motor_speed": 0.0}
+
+
+def test_saturated_trim_applies_full_throttle_and_warns(instance):
+    p = instance(**{**HOVER, "weight": 60.0})
+    out = p.get(["duty_cycle", "throttle_saturated", "total_thrust"])
+    assert out["duty_cycle"] == 1.0 and out["throttle_saturated"]
+    assert out["total_thrust"] < 60.0
+    assert any("trim needs a duty cycle above 1" in m for m in p.messages)
+    p.set(weight=14.7)
+    assert not p.get(["throttle_saturated"])["throttle_saturated"]
+
+
+@pytest.mark.parametrize("parameter, limit, flag", [
+    ("motor.max_current", 10.0, "motor_overcurrent"),   # I_m ~ 16.6 A at full throttle
+    ("esc.max_current", 10.0, "esc_overcurrent"),       # I_e ~ 16.6 A
+    ("battery.max_discharge_rate", 10.0, "battery_overcurrent"),  # 5 Ah * 10 C = 50 A < 66 A
+])
+def test_overcurrent_flags(instance, parameter, limit, flag):
+    p = instance(**{**HOVER, "trim": False, "throttle": 1.0, parameter: limit})
+    assert p.get([flag])[flag]
+    p.set(throttle=0.3)
+    assert not p.get([flag])[flag]
+
+
+BAD_PARAMETERS = [
+    ("propeller.diameter", 0.0, "(0, 10] m"),
+    ("propeller.diameter", -0.25, "(0, 10] m"),
+    ("motor.kv", 0.0, "(0, 100000] rpm/V"),
+    ("battery.capacity", -5000.0, "(0, 1e+07] mAh"),
+    ("battery.voltage", 0.0, "(0, 10000] V"),
+    ("motor.resistance", -0.1, "[0, 100] Ohm"),
+    ("esc.resistance", -0.1, "[0, 100] Ohm"),
+    ("battery.resistance", -0.01, "[0, 100] Ohm"),
+    ("battery.reserve_fraction", 1.0, "[0, 1)"),
+    ("battery.reserve_fraction", -0.1, "[0, 1)"),
+    ("vehicle.rotor_count", 0, "[1, 64]"),
+    ("propeller.pitch", math.nan, "(0, 10] m"),
+    ("environment.temperature", math.nan, "[-60, 60] degC"),
+    ("weight", 0.0, "(0, 1e+06] N"),
+    ("weight", math.nan, "(0, 1e+06] N"),
+]
+
+
+@pytest.mark.parametrize("name, value, allowed", BAD_PARAMETERS)
+def test_bad_parameter_is_refused_at_initialization(fmu, name, value, allowed):
+    from validation.fmu import PropulsionFmu
+
+    with pytest.raises(FmuError) as err:
+        PropulsionFmu({name: value}, fmu)
+    text = str(err.value)
+    assert f"{name} = {value!r}" in text.replace("nan", "nan") or f"{name} = {float(value)!r}" in text
+    assert f"allowed {allowed}" in text
+
+
+def test_refused_instance_discards_every_step(fmu):
+    # A host that ignores the error log still gets fmi2Discard, with the reason, on doStep.
+    from fmpy.fmi2 import FMU2Slave
+    from fmpy import extract
+
+    md = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu)),
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="bad")
+    slave.instantiate()
+    slave.setupExperiment(startTime=0)
+    slave.enterInitializationMode()
+    slave.setReal([vr["motor.kv"]], [-890.0])
+    slave.exitInitializationMode()
+    with pytest.raises(Exception, match="discard"):
+        slave.doStep(0.0, 1.0)
+    assert not any(math.isnan(x) for x in slave.getReal([vr["battery_current"], vr["motor_speed"]]))
+    slave.terminate()
+    slave.freeInstance()
+
+
+def test_derived_parameter_problems_are_named(fmu):
+    from validation.fmu import PropulsionFmu
+
+    with pytest.raises(FmuError, match="motor.no_load_current = 50.0 A with motor.resistance"):
+        PropulsionFmu({"motor.no_load_current": 50.0, "motor.resistance": 0.5}, fmu)
+    with pytest.raises(FmuError, match="propeller.zero_lift_angle = 0.3 rad leaves the blade no lift"):
+        PropulsionFmu({"propeller.zero_lift_angle": 0.3}, fmu)
+
+
+def test_bad_input_during_a_run_discards_the_step_and_keeps_outputs(instance):
+    p = instance(**HOVER)
+    before = p.get()
+    p.set(weight=math.nan)
+    assert p.get() == before  # the last good operating point, never NaN
+    with pytest.raises(FmuError, match=r"weight = nan N is out of range: allowed \(0, 1e\+06\] N"):
+        p.step(1.0)
+    p.set(weight=14.7)
+    p.step(1.0)

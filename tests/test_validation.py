@@ -1,0 +1,117 @@
+"""The harness against the published tables (validation/data/published.toml), and its command line."""
+import json
+import math
+
+import pytest
+
+from validation import problems, report
+from validation.__main__ import main
+from validation.vehicles import VehicleFileError, load_vehicle, shipped_vehicles, vehicle_from_dict
+
+PUBLISHED = report.load_published()
+
+
+@pytest.fixture(scope="module")
+def rows(fmu):
+    return report.compare(fmu)
+
+
+def _row_id(entry):
+    return f"Table {entry['table']}-{entry['vehicle']}-{entry['quantity']}"
+
+
+@pytest.mark.parametrize("index", range(len(PUBLISHED["value"])),
+                         ids=[_row_id(e) for e in PUBLISHED["value"]])
+def test_published_value_within_tolerance(rows, index):
+    entry = PUBLISHED["value"][index]
+    row = [r for r in rows if r.source == "Proposed"][index]
+    assert (row.vehicle, row.quantity, row.published) == (entry["vehicle"], entry["quantity"], entry["proposed"])
+    assert abs(row.error) <= row.tolerance, f"{row.cells()}"
+
+
+def test_the_harness_table_passes(rows):
+    assert report.failures(rows) == []
+    assert sum(r.source == "Proposed" for r in rows) == len(PUBLISHED["value"]) == 54
+    assert sum(r.verdict == "fitted" for r in rows) == 4  # the four V_max that fix S
+
+
+def test_reference_columns_are_not_pass_fail(rows):
+    refs = [r for r in rows if r.source != "Proposed"]
+    assert {r.source for r in refs} == {"eCalc", "DJI", "Experiment"}
+    assert all(r.verdict == "reference" for r in refs)
+    # Table XI: the bench tests measured 12.4 and 12.3 min; the model says less (no I_control there).
+    xi = [r for r in refs if r.source == "Experiment"]
+    assert [round(r.published, 1) for r in xi] == [12.4, 12.3] and all(r.error < 0 for r in xi)
+
+
+def test_a_wrong_model_fails_the_table(fmu):
+    # The harness must be able to fail: a 10 % larger battery is out of Table II's 2 %.
+    published = {**PUBLISHED, "value": [e for e in PUBLISHED["value"] if e["table"] == "II"]}
+    published["value"] = [{**e, "parameters": {"battery.capacity": 5500.0}} for e in published["value"]]
+    bad = report.failures(report.compare(fmu, published))
+    assert [r.quantity for r in bad] == ["hover_endurance"]
+
+
+@pytest.mark.parametrize("vehicle, max_speed", [("table2", 11.2), ("vehicle1", 10.2), ("vehicle2", 9.4),
+                                                ("vehicle3", 13.7)])
+def test_fitted_frontal_area_matches_the_vehicle_file(fmu, vehicle, max_speed):
+    # Tables V and VII: S in the file is the fit to V_max, rounded to 4 digits.
+    v = load_vehicle(vehicle)
+    assert "vehicle.frontal_area" in v.fitted
+    assert problems.fit_frontal_area(v, max_speed, fmu) == pytest.approx(v.parameters["vehicle.frontal_area"],
+                                                                         rel=1e-3)
+
+
+def test_problem_4_maxima_are_maxima(fmu):
+    v = load_vehicle("table2")
+    r = problems.forward_flight(v, fmu)
+    theta_max = problems.max_load_and_pitch(v, fmu)["max_pitch"]
+    assert r["max_speed_pitch"] == pytest.approx(theta_max, abs=1e-4)  # V rises up to theta_max
+    assert 0 < r["max_distance_pitch"] < theta_max
+    best = math.radians(r["max_distance_pitch"])
+    narrower = problems.forward_flight(v, fmu, max_pitch=best - 0.01)
+    assert narrower["max_distance"] < r["max_distance"]
+
+
+def test_shipped_vehicles_all_load():
+    vehicles = shipped_vehicles()
+    assert set(vehicles) == {"table2", "vehicle1", "vehicle2", "vehicle3", "inspire1", "test1", "test2"}
+    assert vehicles["test2"].parameters["propeller.diameter"] == pytest.approx(30 * 0.0254)
+
+
+@pytest.mark.parametrize("data, message", [
+    ({"weight": -1}, "weight = -1"),
+    ({"weight": 14.7, "propeler": {"diameter": 0.25}}, r"\[propeler\] is not a component table"),
+    ({"weight": 14.7, "motor": {"kv": "890"}}, r"\[motor\] kv = '890': a number is required"),
+])
+def test_bad_vehicle_file_names_the_field(data, message):
+    with pytest.raises(VehicleFileError, match=message):
+        vehicle_from_dict(data, "bad.toml")
+
+
+def test_unknown_parameter_is_named(fmu, capsys):
+    v = vehicle_from_dict({"weight": 14.7, "motor": {"kvv": 890}})
+    with pytest.raises(KeyError, match="motor.kvv"):
+        problems.hover(v, fmu)
+
+
+def test_cli_problems_json(fmu, capsys):
+    assert main(["--fmu", str(fmu), "problems", "table2", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["hover_endurance"] == pytest.approx(15.8, rel=0.02)  # Table II
+    assert out["max_pitch"] == pytest.approx(57.9, abs=0.5)  # Table IV
+
+
+def test_cli_validate_writes_reports(fmu, tmp_path, capsys):
+    assert main(["--fmu", str(fmu), "validate", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "50 passed, 0 failed, 4 fitted" in out
+    assert (tmp_path / "validation.md").read_text().count("| Proposed |") == 54
+    assert len((tmp_path / "validation.csv").read_text().splitlines()) == 1 + 54 + 35  # header, Proposed, eCalc (30) + DJI (3) + experiment (2)
+
+
+def test_cli_reports_a_bad_vehicle_file(fmu, tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("weight = 14.7\n[motor]\nkv = -5.0\n")
+    assert main(["--fmu", str(fmu), "problems", str(bad)]) == 2
+    assert "motor.kv = -5.0 rpm/V is out of range: allowed (0, 100000] rpm/V" in capsys.readouterr().err
