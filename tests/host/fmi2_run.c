@@ -1,0 +1,77 @@
+/* A minimal non-Python FMI 2.0 co-simulation host, for testing the FMU outside Python.
+ *
+ * usage: fmi2_run UNZIPDIR MODEL_ID GUID STEPS STEP_SIZE OUT_VRS [r:VR=VALUE | b:VR=0|1 | i:VR=VALUE ...]
+ *
+ * Sets the given Real/Boolean/Integer values during initialization, then takes
+ * STEPS steps and prints CSV: time, then the Real outputs OUT_VRS (comma-separated
+ * value references), once before the first step and after each step. FMU log
+ * messages go to stderr. Exit code: 0, or the first FMI status above warning + 10.
+ */
+#include <dlfcn.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi2Functions.h"
+
+static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status, fmi2String category,
+                   fmi2String message, ...) {
+    char buffer[4096];
+    va_list args;
+    va_start(args, message);
+    vsnprintf(buffer, sizeof buffer, message, args);
+    va_end(args);
+    fprintf(stderr, "[%d] %s\n", (int)status, buffer);
+    (void)env; (void)name; (void)category;
+}
+
+#define LOAD(name) fmi2##name##TYPE *name = (fmi2##name##TYPE *)dlsym(lib, "fmi2" #name); \
+    if (!name) { fprintf(stderr, "missing fmi2" #name "\n"); return 2; }
+#define CHECK(call) do { fmi2Status s_ = (call); if (s_ > fmi2Warning) { \
+    fprintf(stderr, "%s returned status %d\n", #call, (int)s_); return 10 + (int)s_; } } while (0)
+
+int main(int argc, char **argv) {
+    if (argc < 7) { fprintf(stderr, "usage: see the source\n"); return 2; }
+    const char *dir = argv[1], *model = argv[2], *guid = argv[3];
+    int steps = atoi(argv[4]);
+    double h = atof(argv[5]);
+    char path[4096], uri[4096];
+    snprintf(path, sizeof path, "%s/binaries/linux64/%s.so", dir, model);
+    snprintf(uri, sizeof uri, "file://%s/resources", dir);
+    void *lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (!lib) { fprintf(stderr, "dlopen: %s\n", dlerror()); return 2; }
+    LOAD(Instantiate) LOAD(SetupExperiment) LOAD(EnterInitializationMode) LOAD(ExitInitializationMode)
+    LOAD(SetReal) LOAD(SetBoolean) LOAD(SetInteger) LOAD(GetReal) LOAD(DoStep) LOAD(Terminate)
+    LOAD(FreeInstance)
+
+    fmi2ValueReference out[256];
+    int n_out = 0;
+    for (char *tok = strtok(argv[6], ","); tok && n_out < 256; tok = strtok(NULL, ",")) out[n_out++] = atoi(tok);
+
+    fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
+    fmi2Component c = Instantiate("host", fmi2CoSimulation, guid, uri, &callbacks, fmi2False, fmi2True);
+    if (!c) { fprintf(stderr, "instantiate failed\n"); return 3; }
+    CHECK(SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0));
+    CHECK(EnterInitializationMode(c));
+    for (int i = 7; i < argc; i++) {
+        char kind = argv[i][0];
+        fmi2ValueReference vr = (fmi2ValueReference)atoi(argv[i] + 2);
+        const char *value = strchr(argv[i], '=') + 1;
+        if (kind == 'r') { fmi2Real v = atof(value); CHECK(SetReal(c, &vr, 1, &v)); }
+        else if (kind == 'b') { fmi2Boolean v = atoi(value); CHECK(SetBoolean(c, &vr, 1, &v)); }
+        else { fmi2Integer v = atoi(value); CHECK(SetInteger(c, &vr, 1, &v)); }
+    }
+    CHECK(ExitInitializationMode(c));
+    double values[256];
+    for (int k = 0; k <= steps; k++) {
+        if (k > 0) CHECK(DoStep(c, (k - 1) * h, h, fmi2True));
+        CHECK(GetReal(c, out, n_out, values));
+        printf("%.17g", k * h);
+        for (int j = 0; j < n_out; j++) printf(",%.17g", values[j]);
+        printf("\n");
+    }
+    CHECK(Terminate(c));
+    FreeInstance(c);
+    return 0;
+}

@@ -1,0 +1,39 @@
+"""Documentation checks: every FMU variable documented with its unit; the README's examples run."""
+import re
+from pathlib import Path
+
+import pytest
+from fmpy import read_model_description
+
+from validation import examples
+
+README = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+
+
+def test_every_fmu_variable_is_in_the_readme_with_its_unit(fmu):
+    rows = {m.group(1): m.group(2).strip() for m in re.finditer(r"^\| `([^`]+)` \|[^|]+\|[^|]+\| ([^|]+) \|",
+                                                                  README, re.M)}
+    for v in read_model_description(str(fmu)).modelVariables:
+        assert v.name in rows, f"{v.name} is not documented in README.md"
+        assert rows[v.name] == (v.unit or "-"), f"{v.name}: README says {rows[v.name]}, FMU says {v.unit}"
+
+
+def test_readme_shows_the_two_commands():
+    assert "make validate" in README and "make test" in README
+
+
+def test_example_hover_endurance(fmu):
+    assert examples.hover_endurance_with_fmpy(fmu) == pytest.approx(15.8, rel=0.02)  # Table II
+
+
+def test_example_throttle_sweep(fmu):
+    currents = examples.battery_current_over_a_throttle_sweep(fmu)
+    assert all(b > a for a, b in zip(currents, currents[1:]))
+    # Table III is at full throttle with I_control left out; here I_control = 1 A and the loaded supply.
+    assert currents[-1] == pytest.approx(66.2 + 1.0, rel=0.02)
+
+
+def test_example_units(fmu):
+    units = examples.declared_units(fmu)
+    assert units["motor.kv"] == "rpm/V" and units["battery.capacity"] == "mAh"
+    assert units["remaining_endurance"] == "min" and units["motor_speed"] == "rpm"

@@ -1,0 +1,42 @@
+"""Examples from the README, as functions the tests run."""
+from fmpy import read_model_description, simulate_fmu
+
+from .fmu import DEFAULT_FMU
+
+
+def hover_endurance_with_fmpy(fmu=DEFAULT_FMU, weight=14.7):
+    """Hover endurance of the default (Table II) vehicle, with fmpy's own simulate_fmu.
+
+    Returns
+    -------
+    float
+        remaining_endurance at t = 0. [min]
+    """
+    result = simulate_fmu(str(fmu), stop_time=60.0, output_interval=10.0,
+                          start_values={"weight": weight, "trim": True, "esc.loaded_supply": False},
+                          output=["remaining_endurance", "battery_current", "state_of_charge"])
+    return float(result["remaining_endurance"][0])
+
+
+def battery_current_over_a_throttle_sweep(fmu=DEFAULT_FMU, throttles=(0.2, 0.4, 0.6, 0.8, 1.0)):
+    """Battery current at each throttle, one FMU instance, variables looked up by name.
+
+    Returns
+    -------
+    list of float
+        battery_current at each throttle. [A]
+    """
+    from .fmu import PropulsionFmu
+
+    with PropulsionFmu({"trim": False, "weight": 14.7}, fmu) as p:
+        currents = []
+        for throttle in throttles:
+            p.set(throttle=throttle)
+            currents.append(p.get(["battery_current"])["battery_current"])
+    return currents
+
+
+def declared_units(fmu=DEFAULT_FMU):
+    """The unit of every variable, read from the modelDescription: {name: unit}."""
+    md = read_model_description(str(fmu))
+    return {v.name: v.unit or v.declaredType for v in md.modelVariables}
