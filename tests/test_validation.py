@@ -96,14 +96,14 @@ def test_unknown_parameter_is_named(fmu, capsys):
 
 
 def test_cli_problems_json(fmu, capsys):
-    assert main(["--fmu", str(fmu), "problems", "table2", "--json"]) == 0
+    assert main(["problems", "table2", "--json", "--fmu", str(fmu)]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["hover_endurance"] == pytest.approx(15.8, rel=0.02)  # Table II
     assert out["max_pitch"] == pytest.approx(57.9, abs=0.5)  # Table IV
 
 
 def test_cli_validate_writes_reports(fmu, tmp_path, capsys):
-    assert main(["--fmu", str(fmu), "validate", "--out", str(tmp_path)]) == 0
+    assert main(["validate", "--fmu", str(fmu), "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert "50 passed, 0 failed, 4 fitted" in out
     assert (tmp_path / "validation.md").read_text().count("| Proposed |") == 54
@@ -113,5 +113,5 @@ def test_cli_validate_writes_reports(fmu, tmp_path, capsys):
 def test_cli_reports_a_bad_vehicle_file(fmu, tmp_path, capsys):
     bad = tmp_path / "bad.toml"
     bad.write_text("weight = 14.7\n[motor]\nkv = -5.0\n")
-    assert main(["--fmu", str(fmu), "problems", str(bad)]) == 2
+    assert main(["problems", str(bad), "--fmu", str(fmu)]) == 2
     assert "motor.kv = -5.0 rpm/V is out of range: allowed (0, 100000] rpm/V" in capsys.readouterr().err

@@ -50,20 +50,24 @@ def parser():
     p = argparse.ArgumentParser(prog="python -m validation",
                                 description="Drive the multicopter propulsion FMU through the problems of "
                                             "Shi et al. (2017) and compare with the published tables.")
-    p.add_argument("--fmu", default=str(DEFAULT_FMU), help="the FMU to drive (default: %(default)s)")
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--fmu", default=str(DEFAULT_FMU), help="the FMU to drive (default: %(default)s)")
     sub = p.add_subparsers(dest="command", required=True)
 
-    v = sub.add_parser("validate", help="run every published configuration and compare with the tables")
+    v = sub.add_parser("validate", parents=[common],
+                       help="run every published configuration and compare with the tables")
     v.add_argument("--out", default="build", help="folder for validation.md and validation.csv "
                                                    "(default: %(default)s)")
     v.set_defaults(run=_validate)
 
-    pr = sub.add_parser("problems", help="answer the four problems for one vehicle file")
+    pr = sub.add_parser("problems", parents=[common],
+                        help="answer the four problems for one vehicle file")
     pr.add_argument("vehicle", help="a vehicle TOML file, or the stem of a shipped one (e.g. table2)")
     pr.add_argument("--json", action="store_true", help="print JSON instead of a table")
     pr.set_defaults(run=_problems)
 
-    fa = sub.add_parser("fit-area", help="fit vehicle.frontal_area S to a published maximum speed")
+    fa = sub.add_parser("fit-area", parents=[common],
+                        help="fit vehicle.frontal_area S to a published maximum speed")
     fa.add_argument("vehicle", help="a vehicle TOML file, or the stem of a shipped one")
     fa.add_argument("max_speed", type=float, help="the published V_max [m/s]")
     fa.set_defaults(run=_fit_area)
