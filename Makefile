@@ -29,5 +29,9 @@ validate: $(FMU)
 test: $(VENV)/.installed
 	$(PY) -m pytest
 
+# A one-hour mission at 0.1 s steps, timed against a trivial pythonfmu FMU in the same process.
+bench: $(FMU)
+	$(PY) -m validation.bench $(FMU)
+
 clean:
 	rm -rf build $(VENV)

@@ -43,6 +43,7 @@ class MulticopterPropulsion(Fmi2Slave):
         self._spec = None  # chain.Propulsion, built when parameters are checked
         self._point = None  # (inputs, OperatingPoint) of the last evaluation
         self._last_good = None  # OperatingPoint at the last valid inputs
+        self._point_outputs = None  # (OperatingPoint, its outputs in FMU units): only the charge changes per step
         self._out = None  # outputs at the present inputs and charge
         self._input_problem = None
         self._init_problems = []
@@ -134,9 +135,13 @@ class MulticopterPropulsion(Fmi2Slave):
         self._input_problem = problem
         if problem:
             return self._last_good
-        if self._spec is None:
-            if self._init_problems or self._parameter_problems():
+        if self._spec is None:  # a tunable parameter changed
+            if self._init_problems:
                 return None
+            problems = self._parameter_problems()
+            if problems:
+                self._input_problem = problems[0]
+                return self._last_good
             self._spec = self._build_spec()
         trim, throttle, pitch, weight = inputs
         if trim:
@@ -162,9 +167,12 @@ class MulticopterPropulsion(Fmi2Slave):
         point = self._operating_point()
         if point is None:  # parameters not yet valid: nothing to report but zeros
             return _ZERO_OUTPUTS
-        out = {v.name: float(getattr(point, v.field)) / v.to_si if v.type == "Real"
-               else bool(getattr(point, v.field))
-               for v in interface.OUTPUTS if hasattr(point, v.field)}
+        if self._point_outputs is None or self._point_outputs[0] is not point:
+            self._point_outputs = (point, {
+                v.name: float(getattr(point, v.field)) / v.to_si if v.type == "Real"
+                else bool(getattr(point, v.field))
+                for v in interface.OUTPUTS if hasattr(point, v.field)})
+        out = dict(self._point_outputs[1])
         remaining = self._remaining_charge()
         current = out["battery_current"]
         usable = max(remaining - self._reserve_charge(), 0.0)

@@ -203,3 +203,17 @@ def test_bad_input_during_a_run_discards_the_step_and_keeps_outputs(instance):
         p.step(1.0)
     p.set(weight=14.7)
     p.step(1.0)
+
+
+def test_environment_is_tunable_between_steps(instance):
+    p = instance(**HOVER)
+    low = p.get(["battery_current"])["battery_current"]
+    p.step(1.0)
+    p.set(**{"environment.altitude": 3000.0})  # thinner air: more current for the same thrust
+    high = p.get(["battery_current", "total_thrust"])
+    assert high["battery_current"] > low and high["total_thrust"] == pytest.approx(14.7, rel=1e-12)
+    p.step(1.0)
+    p.set(**{"environment.temperature": math.nan})
+    assert p.get(["battery_current"])["battery_current"] == high["battery_current"]
+    with pytest.raises(FmuError, match="environment.temperature = nan degC is out of range"):
+        p.step(1.0)

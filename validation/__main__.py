@@ -2,19 +2,32 @@
 import argparse
 import json
 import sys
+from pathlib import Path
 
 from .fmu import DEFAULT_FMU, FmuError
+from .mission import MissionFileError
 from .vehicles import VehicleFileError, load_vehicle
+
+UNITS = {"hover_endurance": "min", "hover_duty_cycle": "%", "hover_esc_current": "A", "hover_esc_voltage": "V",
+         "hover_battery_current": "A", "hover_motor_speed": "rpm", "full_throttle_esc_current": "A",
+         "full_throttle_esc_voltage": "V", "full_throttle_battery_current": "A", "full_throttle_motor_speed": "rpm",
+         "full_throttle_efficiency": "%", "max_load": "kg", "max_pitch": "deg", "max_pitch_rad": "rad",
+         "max_speed": "m/s", "max_distance": "m", "max_speed_pitch": "deg", "max_distance_pitch": "deg"}
 
 
 def _validate(args):
     from . import report
+    from .plots import validation_plots
+    from .vehicles import shipped_vehicles
 
-    rows = report.compare(args.fmu)
+    rows, results = report.compare(args.fmu, with_results=True)
     print(report.text_table(rows))
     print()
     print(report.summary(rows))
-    md, csv_path = report.write_report(rows, args.out)
+    vehicles = shipped_vehicles()
+    plots = validation_plots(vehicles, {k: results[(k, ())] for k in vehicles if (k, ()) in results},
+                             Path(args.out) / "plots", args.fmu)
+    md, csv_path = report.write_report(rows, args.out, plots)
     print(f"written: {md}, {csv_path}")
     bad = report.failures(rows)
     for r in bad:
@@ -33,8 +46,40 @@ def _problems(args):
     else:
         print(vehicle.name)
         for k, v in result.items():
-            print(f"  {k:32s} {v:12.5g}")
+            print(f"  {k:32s} {v:12.5g}  {UNITS.get(k, '')}")
+    if args.csv:
+        with open(args.csv, "w") as f:
+            f.write("quantity,value,unit\n")
+            f.writelines(f"{k},{v!r},{UNITS.get(k, '')}\n" for k, v in result.items())
+        print(f"written: {args.csv}", file=sys.stderr)
+    if args.plot:
+        from .plots import vehicle_curves
+
+        p4 = result if "max_distance" in result else None
+        path = vehicle_curves(vehicle, Path(args.out) / "plots" / f"{vehicle.key}_curves.png", args.fmu, p4,
+                              result["max_pitch_rad"] if p4 else None)
+        print(f"written: {path}", file=sys.stderr)
     return 0
+
+
+def _mission(args):
+    from .mission import budget_json, budget_table, load_mission, run_mission, write_csv
+
+    mission = load_mission(args.file)
+    result = run_mission(mission, args.fmu, args.step)
+    if args.json:
+        print(json.dumps(budget_json(result), indent=2))
+    else:
+        print(budget_table(result))
+    stem = Path(args.file).stem
+    if args.csv:
+        print(f"written: {write_csv(result, args.csv)}", file=sys.stderr)
+    if args.plot:
+        from .plots import mission_plot
+
+        print(f"written: {mission_plot(result, Path(args.out) / 'plots' / f'mission_{stem}.png')}",
+              file=sys.stderr)
+    return 1 if (args.check and not result.feasible) else 0
 
 
 def _fit_area(args):
@@ -64,7 +109,22 @@ def parser():
                         help="answer the four problems for one vehicle file")
     pr.add_argument("vehicle", help="a vehicle TOML file, or the stem of a shipped one (e.g. table2)")
     pr.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    pr.add_argument("--csv", metavar="OUT", help="also write quantity,value,unit rows to OUT")
+    pr.add_argument("--plot", action="store_true",
+                    help="write the thrust-speed, current-speed, V(theta) and Z(theta) curves as PNG under OUTDIR/plots")
+    pr.add_argument("--out", metavar="OUTDIR", default="build", help="folder for plots (default: %(default)s)")
     pr.set_defaults(run=_problems)
+
+    mi = sub.add_parser("mission", parents=[common], help="fly a mission file through the FMU: energy budget")
+    mi.add_argument("file", help="a mission TOML file (see validation/missions/)")
+    mi.add_argument("--step", type=float, default=None,
+                    help="communication step size [s] (default: the file's step, else 1)")
+    mi.add_argument("--json", action="store_true", help="print the budget as JSON instead of a table")
+    mi.add_argument("--csv", metavar="OUT", help="write every recorded FMU output, one row per step, to OUT")
+    mi.add_argument("--plot", action="store_true", help="write the mission's time series as PNG under OUTDIR/plots")
+    mi.add_argument("--out", metavar="OUTDIR", default="build", help="folder for plots (default: %(default)s)")
+    mi.add_argument("--check", action="store_true", help="exit with status 1 when the mission is infeasible")
+    mi.set_defaults(run=_mission)
 
     fa = sub.add_parser("fit-area", parents=[common],
                         help="fit vehicle.frontal_area S to a published maximum speed")
@@ -78,7 +138,7 @@ def main(argv=None):
     args = parser().parse_args(argv)
     try:
         return args.run(args)
-    except (VehicleFileError, FmuError, KeyError) as exc:
+    except (VehicleFileError, MissionFileError, FmuError, KeyError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
 

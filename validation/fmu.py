@@ -66,7 +66,10 @@ class PropulsionFmu:
         except FmuError:
             self.close()
             raise
-        self.outputs = [v.name for v in self.model_description.modelVariables if v.causality == "output"]
+        self.outputs = tuple(v.name for v in self.model_description.modelVariables if v.causality == "output")
+        self._getters = {"Real": self._fmu.getReal, "Integer": self._fmu.getInteger,
+                         "Boolean": self._fmu.getBoolean}
+        self._get_plans = {}
 
     def _log(self, env, instance, status, category, message):
         text = message.decode() if isinstance(message, bytes) else str(message)
@@ -97,16 +100,23 @@ class PropulsionFmu:
 
     def get(self, names=None):
         """Variables by name, as a dict (all outputs when ``names`` is None)."""
-        names = self.outputs if names is None else list(names)
+        names = self.outputs if names is None else tuple(names)
+        plan = self._get_plans.get(names)
+        if plan is None:
+            plan = self._get_plans[names] = self._get_plan(names)
+        result = {}
+        for kind, group, vrs in plan:
+            result.update(zip(group, self._call("get" + kind, self._getters[kind], vrs)))
+        return result if len(plan) == 1 else {n: result[n] for n in names}
+
+    def _get_plan(self, names):
+        """(type, names, value references) per type: one FMI call each."""
         by_type = {}
         for n in names:
+            if n not in self.variables:
+                raise KeyError(f"the FMU has no variable {n!r}")
             by_type.setdefault(self.variables[n].type, []).append(n)
-        result = {}
-        getters = {"Real": self._fmu.getReal, "Integer": self._fmu.getInteger, "Boolean": self._fmu.getBoolean}
-        for kind, group in by_type.items():
-            values = self._call("get" + kind, getters[kind], [self.variables[n].valueReference for n in group])
-            result.update(zip(group, values))
-        return {n: result[n] for n in names}
+        return [(kind, group, [self.variables[n].valueReference for n in group]) for kind, group in by_type.items()]
 
     def step(self, step_size):
         """Advance by ``step_size`` seconds; raises FmuError on discard (e.g. an empty battery)."""

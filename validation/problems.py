@@ -92,6 +92,31 @@ def _maximize(f, low, high):
     return x, f(x)
 
 
+def throttle_sweep(vehicle, throttles, fmu=DEFAULT_FMU):
+    """Motor speed [rpm], thrust of one rotor [N] and ESC current [A] at each throttle (Problem 2's settings).
+
+    The thrust-speed and current-speed curves of [1] Figs. 7-8.
+    """
+    names = ("motor_speed", "thrust", "esc_current")
+    rows = []
+    with _instance(vehicle, THRUST_SETTINGS, fmu, trim=False) as p:
+        for throttle in throttles:
+            p.set(throttle=float(throttle))
+            rows.append(p.get(names))
+    return {n: np.array([r[n] for r in rows]) for n in names}
+
+
+def flight_sweep(vehicle, pitches, fmu=DEFAULT_FMU):
+    """V(theta) [m/s] and Z(theta) [m] at each pitch [rad] (Problem 4's settings)."""
+    with _instance(vehicle, HOVER_SETTINGS, fmu, trim=True) as p:
+        rows = []
+        for pitch in pitches:
+            p.set(pitch=float(pitch))
+            rows.append(p.get(["forward_speed", "remaining_endurance"]))
+    v = np.array([r["forward_speed"] for r in rows])
+    return {"speed": v, "distance": 60 * v * np.array([r["remaining_endurance"] for r in rows])}  # [1] eq. (41)
+
+
 def forward_flight(vehicle, fmu=DEFAULT_FMU, max_pitch=None):
     """Problem 4: maximum forward speed and flight distance over [0, theta_max] ([1] eqs. (37)-(43)).
 

@@ -2,6 +2,7 @@
 import csv
 import io
 import math
+import os
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -56,8 +57,11 @@ def tolerance_for(quantity, unit, tolerance):
     return tolerance["relative"], False
 
 
-def compare(fmu=DEFAULT_FMU, published=None):
-    """Drive the FMU through every published configuration; one Row per published value."""
+def compare(fmu=DEFAULT_FMU, published=None, with_results=False):
+    """Drive the FMU through every published configuration; one Row per published value.
+
+    With ``with_results``, also the problems' answers by (vehicle, overrides).
+    """
     published = published or load_published()
     results = {}
     rows = []
@@ -85,7 +89,7 @@ def compare(fmu=DEFAULT_FMU, published=None):
                 verdict = "reference"
             rows.append(Row(table, entry["vehicle"], quantity, unit, source, value, ours, error, absolute, tol,
                             verdict))
-    return rows
+    return (rows, results) if with_results else rows
 
 
 def failures(rows):
@@ -131,8 +135,20 @@ def summary(rows):
             f"{len(rows) - len(proposed)} eCalc/DJI/experiment values shown for reference")
 
 
-def write_report(rows, out_dir):
-    """Write validation.md and validation.csv under ``out_dir``; returns their paths."""
+def _plot_section(plots, out):
+    if not plots:
+        return ""
+    lines = ["", "## Curves", "",
+             "Thrust-speed and current-speed from a throttle sweep of the FMU (as [1] Figs. 7-8, Problem 2's "
+             "settings); V(theta) and Z(theta) over [0, theta_max] with the maxima marked (Problem 4's settings).",
+             ""]
+    for key, path in plots.items():
+        lines += [f"### {key}", "", f"![{key} curves]({Path(os.path.relpath(path, out)).as_posix()})", ""]
+    return "\n".join(lines)
+
+
+def write_report(rows, out_dir, plots=None):
+    """Write validation.md (embedding ``plots``, {vehicle: PNG path}) and validation.csv; their paths."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     md = out / "validation.md"
@@ -141,7 +157,7 @@ def write_report(rows, out_dir):
                   "Errors are relative, or in points and degrees for % and deg. eCalc, DJI and experiment "
                   "rows show how far the model is from other estimates and from reality; they are not "
                   "pass/fail. 'fitted': vehicle.frontal_area was fitted to that value.\n\n"
-                  + markdown_table(rows) + "\n\n" + summary(rows) + "\n")
+                  + markdown_table(rows) + "\n\n" + summary(rows) + "\n" + _plot_section(plots or {}, out))
     path_csv = out / "validation.csv"
     path_csv.write_text(csv_text(rows))
     return md, path_csv

@@ -39,11 +39,12 @@ class Variable:
     high_open: bool = False
     field: Optional[str] = None
     to_si: float = 1.0
+    tunable: bool = False  # a parameter the master may change between steps
 
     @property
     def variability(self):
         if self.causality == "parameter":
-            return "fixed"
+            return "tunable" if self.tunable else "fixed"
         return "continuous" if self.type == "Real" else "discrete"
 
     @property
@@ -72,9 +73,9 @@ class Variable:
 
 
 def _p(name, type_, description, unit, start, low=None, high=None, low_open=False,
-       high_open=False, field=None, to_si=1.0):
+       high_open=False, field=None, to_si=1.0, tunable=False):
     return Variable(name, type_, "parameter", description, unit, start, low, high, low_open,
-                    high_open, field, to_si)
+                    high_open, field, to_si, tunable)
 
 
 def _o(name, type_, description, unit="", field=None, to_si=1.0, low=None, high=None):
@@ -83,10 +84,10 @@ def _o(name, type_, description, unit="", field=None, to_si=1.0, low=None, high=
 
 
 PARAMETERS = (
-    _p("environment.altitude", "Real", "Flight altitude above sea level, h ([1] eq. 4)", "m", 10.0,
-       -500.0, 11000.0, field="altitude"),
-    _p("environment.temperature", "Real", "Air temperature, T_t ([1] eq. 3)", "degC", 25.0,
-       -60.0, 60.0, field="temperature"),
+    _p("environment.altitude", "Real", "Flight altitude above sea level, h ([1] eq. 4); tunable", "m", 10.0,
+       -500.0, 11000.0, field="altitude", tunable=True),
+    _p("environment.temperature", "Real", "Air temperature, T_t ([1] eq. 3); tunable", "degC", 25.0,
+       -60.0, 60.0, field="temperature", tunable=True),
     _p("vehicle.rotor_count", "Integer", "Number of rotors (and ESCs), n_r", "", 4, 1, 64,
        field="rotor_count"),
     _p("vehicle.frontal_area", "Real",

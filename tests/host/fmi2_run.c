@@ -6,12 +6,14 @@
  * STEPS steps and prints CSV: time, then the Real outputs OUT_VRS (comma-separated
  * value references), once before the first step and after each step. FMU log
  * messages go to stderr. Exit code: 0, or the first FMI status above warning + 10.
+ * Build: cc -I <fmpy>/c-code -o fmi2_run fmi2_run.c -ldl
  */
 #include <dlfcn.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "fmi2Functions.h"
 
@@ -73,5 +75,10 @@ int main(int argc, char **argv) {
     }
     CHECK(Terminate(c));
     FreeInstance(c);
-    return 0;
+    /* pythonfmu 0.7's library destructor reads memory that the exit handlers
+     * have already freed (valgrind: finalizePythonInterpreter), which can abort
+     * the process at exit; leave without running them. */
+    fflush(stdout);
+    fflush(stderr);
+    _exit(0);
 }

@@ -1,0 +1,85 @@
+"""PNG plots of missions and of each vehicle's curves (matplotlib, Agg backend: no display needed)."""
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .fmu import DEFAULT_FMU  # noqa: E402
+from .problems import flight_sweep, throttle_sweep  # noqa: E402
+
+MISSION_SERIES = (("state_of_charge", "state of charge [1]"), ("battery_current", "battery current [A]"),
+                  ("duty_cycle", "duty cycle [1]"), ("motor_speed", "motor speed [rpm]"),
+                  ("forward_speed", "forward speed [m/s]"), ("remaining_endurance", "remaining endurance [min]"))
+
+
+def mission_plot(result, path):
+    """Time series of a flown mission, segment boundaries marked; returns the PNG's path."""
+    t = result.series("time")
+    fig, axes = plt.subplots(len(MISSION_SERIES), 1, sharex=True, figsize=(9, 12))
+    for ax, (name, label) in zip(axes, MISSION_SERIES):
+        ax.plot(t, result.series(name), lw=1.2)
+        ax.set_ylabel(label, fontsize=8)
+        ax.grid(alpha=0.3)
+        for seg in result.segments:
+            ax.axvline(seg.start, color="0.6", lw=0.8, ls="--")
+    for seg in result.segments:
+        axes[0].annotate(seg.name, (seg.start, 1.0), xycoords=("data", "axes fraction"), rotation=90,
+                         fontsize=7, va="top", ha="right", color="0.3")
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle(f"{result.mission.name}: {result.verdict}", fontsize=9)
+    return _save(fig, path)
+
+
+def vehicle_curves(vehicle, path, fmu=DEFAULT_FMU, problem4=None, max_pitch=None):
+    """Thrust-speed and current-speed curves from a throttle sweep ([1] Figs. 7-8), and V(theta),
+    Z(theta) over [0, theta_max] with the maxima marked when ``problem4`` is given."""
+    sweep = throttle_sweep(vehicle, np.linspace(0.05, 1.0, 40), fmu)
+    ncols = 2 if problem4 is None else 4
+    fig, axes = plt.subplots(1, ncols, figsize=(4 * ncols, 3.6))
+    axes[0].plot(sweep["motor_speed"], sweep["thrust"])
+    axes[0].set(xlabel="motor speed [rpm]", ylabel="thrust of one rotor [N]", title="thrust-speed")
+    axes[1].plot(sweep["motor_speed"], sweep["esc_current"])
+    axes[1].set(xlabel="motor speed [rpm]", ylabel="ESC input current [A]", title="current-speed")
+    if problem4 is not None:
+        theta = np.linspace(0.0, max_pitch, 120)
+        fl = flight_sweep(vehicle, theta, fmu)
+        deg = np.degrees(theta)
+        axes[2].plot(deg, fl["speed"])
+        axes[2].plot(problem4["max_speed_pitch"], problem4["max_speed"], "o", label=f"V_max {problem4['max_speed']:.2f} m/s")
+        axes[2].set(xlabel="pitch [deg]", ylabel="V [m/s]", title="V(theta), eq. (37)")
+        axes[3].plot(deg, fl["distance"])
+        axes[3].plot(problem4["max_distance_pitch"], problem4["max_distance"], "o",
+                     label=f"Z_max {problem4['max_distance']:.0f} m")
+        axes[3].set(xlabel="pitch [deg]", ylabel="Z [m]", title="Z(theta), eq. (41)")
+        for ax in axes[2:]:
+            ax.legend(fontsize=8)
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    fig.suptitle(vehicle.name, fontsize=10)
+    return _save(fig, path)
+
+
+def _save(fig, path):
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def validation_plots(vehicles, results, out_dir, fmu=DEFAULT_FMU):
+    """One curves PNG per vehicle under ``out_dir``; {vehicle key: path}."""
+    paths = {}
+    for key, vehicle in vehicles.items():
+        r = results.get(key, {})
+        p4 = r if "max_distance" in r else None
+        max_pitch = r.get("max_pitch_rad") if p4 else None
+        if max_pitch is not None and not math.isfinite(max_pitch):
+            p4 = None
+        paths[key] = vehicle_curves(vehicle, Path(out_dir) / f"{key}_curves.png", fmu, p4, max_pitch)
+    return paths
