@@ -11,9 +11,12 @@ only answer with fmi2OK) and every later ``doStep`` is refused with
 fmi2Discard; bad inputs and an empty battery make ``doStep`` return
 fmi2Discard too, with a message.
 """
+import copy
+import functools
 import importlib
 import math
 
+import numpy as np
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
 from pythonfmu.enums import Fmi2Status
 
@@ -24,6 +27,25 @@ chain = importlib.import_module(MODEL_PACKAGE + ".chain")
 interface = importlib.import_module(MODEL_PACKAGE + ".interface")
 
 _TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean}
+
+
+def _guarded(fallback):
+    """Catch every exception of an FMI entry point: log it, remember it, return ``fallback``.
+
+    A Python exception reaching pythonfmu becomes fmi2Fatal and can abort the
+    host; after a caught one the instance refuses to step (fmi2Discard).
+    """
+    def wrap(method):
+        @functools.wraps(method)
+        def safe(self, *args):
+            try:
+                return method(self, *args)
+            except Exception as exc:  # noqa: BLE001 -- the host must never see it
+                self._fault = f"internal error in {method.__name__.strip('_')}: {type(exc).__name__}: {exc}"
+                self.log(self._fault, Fmi2Status.error)
+                return fallback() if callable(fallback) else fallback
+        return safe
+    return wrap
 _CLAMPED_INPUTS = ("throttle", "pitch")
 
 
@@ -47,6 +69,7 @@ class MulticopterPropulsion(Fmi2Slave):
         self._out = None  # outputs at the present inputs and charge
         self._input_problem = None
         self._init_problems = []
+        self._fault = None  # an exception caught at an FMI entry point
         self._saturated = False
         for v in interface.VARIABLES:
             self.register_variable(self._declare(v))
@@ -63,6 +86,7 @@ class MulticopterPropulsion(Fmi2Slave):
                     getter=lambda n=v.name: self.values[n], setter=lambda x, n=v.name: self._set(n, x))
 
     # -- setting ----------------------------------------------------------------
+    @_guarded(None)
     def _set(self, name, value):
         if name in _CLAMPED_INPUTS and value == value:
             var = interface.BY_NAME[name]
@@ -94,10 +118,12 @@ class MulticopterPropulsion(Fmi2Slave):
         return problems
 
     def _build_spec(self):
-        fields = {v.field: self.values[v.name] * v.to_si if v.type == "Real" else self.values[v.name]
+        # numpy floats: a degenerate parameter set gives inf or nan (caught as not finite), not an exception
+        fields = {v.field: np.float64(self.values[v.name]) * v.to_si if v.type == "Real" else self.values[v.name]
                   for v in interface.PARAMETERS if v.field}
         return chain.Propulsion(**fields)
 
+    @_guarded(None)
     def exit_initialization_mode(self):
         problems = self._parameter_problems()
         weight = interface.BY_NAME["weight"].problem(self.values["weight"])
@@ -110,6 +136,11 @@ class MulticopterPropulsion(Fmi2Slave):
             return
         self._spec = self._build_spec()
         self._point = self._out = None
+        self._operating_point()
+        if self._input_problem:
+            self._init_problems = [self._input_problem]
+            self.log(self._input_problem, Fmi2Status.error)
+            return
         self.reserve_reached = self._remaining_charge() <= self._reserve_charge()
 
     # -- evaluating -------------------------------------------------------------
@@ -148,6 +179,12 @@ class MulticopterPropulsion(Fmi2Slave):
             point = chain.trim_point(self._spec, weight, pitch)
         else:
             point = chain.throttle_point(self._spec, throttle, weight, pitch)
+        infinite = [k for k, v in point.as_dict().items() if not math.isfinite(float(v))]
+        if infinite:
+            self._input_problem = (f"the operating point is not finite ({', '.join(infinite)}) at weight = "
+                                   f"{weight!r} N, pitch = {pitch!r} rad, throttle = {throttle!r}: the "
+                                   f"parameters are beyond what the model can evaluate")
+            return self._last_good
         saturated = bool(point.throttle_saturated)
         if saturated and not self._saturated:
             self.log(f"trim needs a duty cycle above 1 for weight = {weight:g} N at pitch = {pitch:g} rad: "
@@ -158,6 +195,7 @@ class MulticopterPropulsion(Fmi2Slave):
         self._last_good = point
         return point
 
+    @_guarded(lambda: _ZERO_OUTPUTS)
     def _outputs(self):
         if self._out is None:
             self._out = self._evaluate()
@@ -184,9 +222,26 @@ class MulticopterPropulsion(Fmi2Slave):
         out["reserve_reached"] = self.reserve_reached
         return out
 
+    # -- saved state (fmi2GetFMUstate, fmi2SetFMUstate, serialization as JSON by pythonfmu) --
+    @_guarded(dict)
+    def _get_fmu_state(self):
+        return {"values": dict(self.values), **{k: copy.copy(getattr(self, k)) for k in _EVOLVING}}
+
+    @_guarded(None)
+    def _set_fmu_state(self, state):
+        self._fault = None
+        self.values = dict(state["values"])
+        for k in _EVOLVING:
+            setattr(self, k, copy.copy(state[k]))
+        self._spec = self._point = self._out = self._point_outputs = self._last_good = None
+
     # -- stepping ---------------------------------------------------------------
+    @_guarded(False)
     def do_step(self, current_time, step_size):
         self._out = None
+        if self._fault:
+            self.log(f"at t = {current_time:g} s: step refused after an {self._fault}", Fmi2Status.error)
+            return False
         if self._init_problems:
             self.log(f"at t = {current_time:g} s: step refused, the parameters are not valid: "
                      + "; ".join(self._init_problems), Fmi2Status.error)
@@ -223,4 +278,6 @@ class MulticopterPropulsion(Fmi2Slave):
         return True
 
 
+# Everything that evolves during a run, besides the variable values: what a saved state holds.
+_EVOLVING = ("used_charge", "distance", "reserve_reached", "empty", "_saturated", "_init_problems")
 _ZERO_OUTPUTS = {v.name: (0.0 if v.type == "Real" else False) for v in interface.OUTPUTS}

@@ -130,7 +130,8 @@ def build(dest=DEFAULT_DEST):
         staging = tmp / "stage"
         staging.mkdir()
         slave, package = stage(staging)
-        raw = FmuBuilder.build_FMU(slave, dest=tmp / "raw", project_files=[package])
+        raw = FmuBuilder.build_FMU(slave, dest=tmp / "raw", project_files=[package],
+                                   canGetAndSetFMUstate=True, canSerializeFMUstate=True)
         rewrite_archive(raw, dest)
         sys.modules.pop(slave.stem, None)
     return dest

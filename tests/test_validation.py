@@ -114,4 +114,4 @@ def test_cli_reports_a_bad_vehicle_file(fmu, tmp_path, capsys):
     bad = tmp_path / "bad.toml"
     bad.write_text("weight = 14.7\n[motor]\nkv = -5.0\n")
     assert main(["problems", str(bad), "--fmu", str(fmu)]) == 2
-    assert "motor.kv = -5.0 rpm/V is out of range: allowed (0, 100000] rpm/V" in capsys.readouterr().err
+    assert "motor.kv = -5.0 rpm/V is out of range: allowed [1, 100000] rpm/V" in capsys.readouterr().err

@@ -35,14 +35,17 @@ class PropulsionFmu:
         the FMU declares.
     fmu : path, optional
         The FMU file.
+    unzipdir : path, optional
+        An extraction of ``fmu`` to use (and keep) instead of extracting it anew.
     """
 
-    def __init__(self, parameters=None, fmu=DEFAULT_FMU, instance_name="propulsion"):
+    def __init__(self, parameters=None, fmu=DEFAULT_FMU, instance_name="propulsion", unzipdir=None):
         self.fmu_path = Path(fmu)
         self.model_description = read_model_description(str(self.fmu_path))
         self.variables = {v.name: v for v in self.model_description.modelVariables}
         self.messages = []
-        self._unzipdir = extract(str(self.fmu_path))
+        self._own_unzipdir = unzipdir is None
+        self._unzipdir = extract(str(self.fmu_path)) if unzipdir is None else str(unzipdir)
         self._fmu = FMU2Slave(guid=self.model_description.guid, unzipDirectory=self._unzipdir,
                               modelIdentifier=self.model_description.coSimulation.modelIdentifier,
                               instanceName=instance_name)
@@ -124,6 +127,27 @@ class PropulsionFmu:
                    communicationStepSize=step_size)
         self.time += step_size
 
+    def save_state(self):
+        """The FMU's state and the time (fmi2GetFMUstate); free it with free_state."""
+        return self._call("getFMUstate", self._fmu.getFMUstate), self.time
+
+    def restore_state(self, saved):
+        """Go back to a state from save_state or deserialize_state (fmi2SetFMUstate)."""
+        state, self.time = saved
+        self._call("setFMUstate", self._fmu.setFMUstate, state)
+
+    def free_state(self, saved):
+        self._call("freeFMUstate", self._fmu.freeFMUstate, saved[0])
+
+    def serialize_state(self, saved):
+        """(bytes, time) of a saved state (fmi2SerializeFMUstate)."""
+        return self._call("serializeFMUstate", self._fmu.serializeFMUstate, saved[0]), saved[1]
+
+    def deserialize_state(self, serialized):
+        """A saved state from serialize_state's (bytes, time), for restore_state."""
+        data, time = serialized
+        return self._call("deSerializeFMUstate", self._fmu.deSerializeFMUstate, data), time
+
     def close(self):
         """Terminate and free the instance and its extracted files."""
         if self._fmu is not None:
@@ -133,7 +157,8 @@ class PropulsionFmu:
                 pass
             self._fmu.freeInstance()
             self._fmu = None
-        shutil.rmtree(self._unzipdir, ignore_errors=True)
+        if self._own_unzipdir:
+            shutil.rmtree(self._unzipdir, ignore_errors=True)
 
     def __enter__(self):
         return self

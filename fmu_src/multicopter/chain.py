@@ -199,7 +199,10 @@ def throttle_speed(spec, duty):
     (reading notes), U = U_b - R_b I_control and R = R_m + R_e + sigma^2 R_b n_r;
     otherwise U = U_b and R = R_m + R_e.
     Below the duty cycle that overcomes the no-load current the motor is taken
-    as stopped (w = 0), a case the paper does not treat.
+    as stopped (w = 0), a case the paper does not treat. With the loaded
+    supply, past the maximum-power point (U_e < U_b / 2, only with a battery
+    resistance far above real packs') a larger duty cycle gives a lower motor
+    voltage and speed.
     """
     duty = np.asarray(duty, dtype=float)
     ke = spec.back_emf_constant

@@ -1,0 +1,149 @@
+"""Property-based tests (hypothesis) over every parameter and input value the FMU accepts."""
+import math
+
+import pytest
+from fmpy import extract
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+from multicopter import interface
+from validation.fmu import FmuError, PropulsionFmu
+
+SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+def values(v):
+    """Every value the variable's declared range allows."""
+    if v.type == "Boolean":
+        return st.booleans()
+    if v.type == "Integer":
+        return st.integers(int(v.low), int(v.high))
+    return st.floats(v.low, v.high, exclude_min=v.low_open, exclude_max=v.high_open, allow_nan=False)
+
+
+PARAMETERS = st.fixed_dictionaries({v.name: values(v) for v in interface.PARAMETERS})
+INPUTS = st.fixed_dictionaries({v.name: values(v) for v in interface.INPUTS})
+
+
+@st.composite
+def accepted_parameters(draw):
+    """Parameters in their ranges that also meet the two derived conditions the FMU checks:
+    a back-EMF (I_m0 R_m < U_m0) and lift (alpha_0 < epsilon atan(H_p / (pi D_p)))."""
+    p = draw(PARAMETERS)
+    r_m, u_0 = p["motor.resistance"], p["motor.no_load_voltage"]
+    top = min(1e3, 0.999 * u_0 / r_m) if r_m > 0 else 1e3
+    p["motor.no_load_current"] = draw(st.floats(0.0, top))
+    lift = p["propeller.downwash_factor"] * math.atan(p["propeller.pitch"] / (math.pi * p["propeller.diameter"]))
+    p["propeller.zero_lift_angle"] = draw(st.floats(-0.5, min(0.5, 0.999 * lift)))
+    return p
+
+
+@pytest.fixture(scope="module")
+def unzipped(fmu):
+    return extract(str(fmu))
+
+
+def open_fmu(fmu, unzipped, settings_):
+    """An initialized instance, or None when the FMU refused the parameters (with a named reason)."""
+    try:
+        return PropulsionFmu(settings_, fmu, unzipdir=unzipped)
+    except FmuError as exc:
+        assert exc.messages and all(m.startswith("[ERROR]") for m in exc.messages), exc.messages
+        assert all(" = " in m for m in exc.messages)  # each names a variable or the inputs
+        return None
+
+
+def check_outputs(out):
+    for name, value in out.items():
+        assert not (isinstance(value, float) and math.isnan(value)), name
+        if name != "remaining_endurance":  # inf only when no current flows
+            assert not (isinstance(value, float) and math.isinf(value)), name
+    assert out["remaining_capacity"] >= 0 and 0 <= out["state_of_charge"] <= 1
+    assert 0 <= out["duty_cycle"] <= 1 and out["distance"] >= 0
+
+
+@SETTINGS
+@given(parameters=PARAMETERS, inputs=INPUTS, steps=st.integers(1, 4), step=st.floats(1e-3, 1e3))
+def test_never_fails_the_host_never_nan_never_negative_charge(fmu, unzipped, parameters, inputs, steps, step):
+    p = open_fmu(fmu, unzipped, {**parameters, **inputs})
+    if p is None:
+        return
+    with p:
+        check_outputs(p.get())
+        for _ in range(steps):
+            try:
+                p.step(step)
+            except FmuError as exc:  # fmi2Discard: an empty battery, with its time
+                assert "[DISCARD] battery empty at t = " in str(exc) or "battery is empty" in str(exc)
+                assert p.get(["remaining_capacity"])["remaining_capacity"] == 0.0
+                break
+            check_outputs(p.get())
+        assert not any(m.startswith("[FATAL]") for m in p.messages)
+
+
+def hover_endurance(fmu, unzipped, parameters, **changes):
+    p = open_fmu(fmu, unzipped, {**parameters, "trim": True, "pitch": 0.0, **changes})
+    assume(p is not None)
+    with p:
+        return p.get(["remaining_endurance"])["remaining_endurance"]
+
+
+@SETTINGS
+@given(parameters=accepted_parameters(), weight=values(interface.BY_NAME["weight"]), more=st.floats(1.0, 10.0))
+def test_more_capacity_never_shortens_hover_endurance(fmu, unzipped, parameters, weight, more):
+    capacity = parameters["battery.capacity"]
+    assume(capacity * more <= interface.BY_NAME["battery.capacity"].high)
+    base = hover_endurance(fmu, unzipped, parameters, weight=weight)
+    bigger = hover_endurance(fmu, unzipped, parameters, weight=weight, **{"battery.capacity": capacity * more})
+    assert bigger >= base
+
+
+@SETTINGS
+@given(parameters=accepted_parameters(), weight=st.floats(0.01, 1e5), more=st.floats(1.0, 10.0))
+def test_more_weight_never_lengthens_hover_endurance(fmu, unzipped, parameters, weight, more):
+    light = hover_endurance(fmu, unzipped, parameters, weight=weight)
+    heavy = hover_endurance(fmu, unzipped, parameters, weight=weight * more)
+    assert heavy <= light * (1 + 1e-12)
+
+
+@SETTINGS
+@given(parameters=accepted_parameters(), inputs=INPUTS,
+       plan=st.lists(st.tuples(st.floats(0.0, 1.5), st.floats(1e-3, 100.0)), min_size=1, max_size=6))
+def test_charge_used_is_the_integral_of_battery_current(fmu, unzipped, parameters, inputs, plan):
+    p = open_fmu(fmu, unzipped, {**parameters, **inputs})
+    assume(p is not None)
+    with p:
+        start = p.get(["remaining_capacity"])["remaining_capacity"]
+        integral = 0.0
+        for pitch, h in plan:
+            p.set(pitch=pitch)
+            current = p.get(["battery_current"])["battery_current"]
+            try:
+                p.step(h)
+            except FmuError:
+                assume(False)  # emptied: the integral stops at the emptying time, tested elsewhere
+            integral += current * h / 3.6  # [mAh]
+        used = start - p.get(["remaining_capacity"])["remaining_capacity"]
+        assert used == pytest.approx(integral, rel=1e-9, abs=1e-9 * start)
+
+
+@SETTINGS
+@given(parameters=accepted_parameters(), weight=values(interface.BY_NAME["weight"]),
+       throttles=st.lists(st.floats(0.0, 1.0), min_size=2, max_size=8))
+def test_speed_rises_with_throttle_and_efficiency_is_a_fraction(fmu, unzipped, parameters, weight, throttles):
+    p = open_fmu(fmu, unzipped, {**parameters, "trim": False, "weight": weight, "throttle": 0.5})
+    assume(p is not None)
+    with p:
+        points = []
+        for throttle in sorted(throttles):
+            p.set(throttle=throttle)
+            out = p.get(["motor_speed", "efficiency", "torque", "esc_voltage"])
+            points.append(out)
+            assert 0 <= out["efficiency"] <= 1 + 1e-12
+            if out["motor_speed"] * out["torque"] > 0:
+                assert out["efficiency"] > 0
+    # With the loaded supply, past the maximum-power point (U_e < U_b / 2) more duty cycle gives less
+    # motor voltage: speed rises with throttle up to there (chain.throttle_speed, Notes).
+    half = parameters["battery.voltage"] / 2 if parameters["esc.loaded_supply"] else -math.inf
+    speeds = [q["motor_speed"] for q in points if q["esc_voltage"] >= half]
+    assert all(b >= a * (1 - 1e-12) for a, b in zip(speeds, speeds[1:]))
