@@ -6,7 +6,7 @@ PY := $(VENV)/bin/python
 FMU := build/MulticopterPropulsion.fmu
 SOURCES := $(wildcard fmu_src/*.py fmu_src/multicopter/*.py)
 
-.PHONY: all validate test fmu bench clean
+.PHONY: all validate test fmu bench interop clean
 
 all: validate
 
@@ -32,6 +32,20 @@ test: $(VENV)/.installed
 # A one-hour mission at 0.1 s steps, timed against a trivial pythonfmu FMU in the same process.
 bench: $(FMU)
 	$(PY) -m validation.bench $(FMU)
+
+# fmi-sim, an independent Rust FMI importer, built once per machine into a cache outside the clone.
+FMI_SIM_VERSION := 0.7.0
+TOOLS ?= $(HOME)/.cache/multicopter-fmu/fmi-sim-$(FMI_SIM_VERSION)
+FMI_SIM := $(TOOLS)/bin/fmi-sim
+
+$(FMI_SIM):
+	@command -v cargo >/dev/null || { echo "make interop needs cargo (Rust) to build fmi-sim"; exit 1; }
+	@dpkg -s libclang-dev >/dev/null 2>&1 || { apt-get update -qq && apt-get install -y -qq libclang-dev; }
+	cargo install fmi-sim --version $(FMI_SIM_VERSION) --root $(TOOLS) --quiet
+
+# The FMU in fmi-sim (no Python in the host) against fmpy, output by output.
+interop: $(FMU) $(FMI_SIM)
+	FMI_SIM=$(FMI_SIM) $(PY) -m validation.interop --fmu $(FMU)
 
 clean:
 	rm -rf build $(VENV)

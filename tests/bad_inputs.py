@@ -1,0 +1,125 @@
+"""Bad parameter and input cases: what the FMU answers a host, as README.md's table shows.
+
+Each case: (variable, value, when). "init": set before fmi2ExitInitializationMode;
+"run": set after it, before the first fmi2DoStep(0, 1 s). ``run_case`` drives
+the FMU with fmpy's low-level API and reports the statuses the host sees and
+the first message the FMU logged at warning level or above. (pythonfmu 0.7
+returns fmi2OK for every call but doStep, which can return fmi2Discard; the
+level of a problem is the log message's status.)
+"""
+import math
+from ctypes import byref
+
+from fmpy import read_model_description
+from fmpy.fmi1 import calloc, free
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+from fmpy.logging import addLoggerProxy
+
+STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
+NAN = math.nan
+
+CASES = [
+    ("propeller.diameter", 0.0, "init"),
+    ("propeller.diameter", -0.254, "init"),
+    ("propeller.diameter", NAN, "init"),
+    ("propeller.pitch", 0.0, "init"),
+    ("propeller.blade_count", 0, "init"),
+    ("propeller.aspect_ratio", 0.0, "init"),
+    ("propeller.downwash_factor", 1.5, "init"),
+    ("propeller.zero_lift_angle", 0.3, "init"),
+    ("propeller.lift_slope", -6.11, "init"),
+    ("motor.kv", 0.0, "init"),
+    ("motor.kv", -890.0, "init"),
+    ("motor.no_load_voltage", 0.0, "init"),
+    ("motor.no_load_current", 150.0, "init"),
+    ("motor.resistance", -0.1, "init"),
+    ("motor.max_current", 0.0, "init"),
+    ("esc.max_current", -30.0, "init"),
+    ("esc.resistance", -0.008, "init"),
+    ("battery.capacity", 0.0, "init"),
+    ("battery.capacity", NAN, "init"),
+    ("battery.voltage", -12.0, "init"),
+    ("battery.resistance", -0.01, "init"),
+    ("battery.reserve_fraction", 1.0, "init"),
+    ("battery.reserve_fraction", -0.2, "init"),
+    ("battery.initial_state_of_charge", 0.0, "init"),
+    ("battery.initial_state_of_charge", 1.5, "init"),
+    ("battery.max_discharge_rate", -1.0, "init"),
+    ("vehicle.rotor_count", 0, "init"),
+    ("vehicle.frontal_area", 0.0, "init"),
+    ("vehicle.drag_c2", 0.0, "init"),
+    ("vehicle.controller_current", -1.0, "init"),
+    ("environment.altitude", 20000.0, "init"),
+    ("environment.temperature", -300.0, "init"),
+    ("weight", 0.0, "init"),
+    ("weight", -14.7, "init"),
+    ("throttle", 1.5, "run"),
+    ("throttle", -0.5, "run"),
+    ("throttle", NAN, "run"),
+    ("pitch", 2.0, "run"),
+    ("pitch", -0.3, "run"),
+    ("pitch", NAN, "run"),
+    ("weight", NAN, "run"),
+    ("weight", 1e7, "run"),
+    ("weight", 60.0, "run"),
+    ("environment.temperature", NAN, "run"),
+    ("battery.capacity", 1.0, "init"),  # empties within the first 1 s step
+]
+
+
+def run_case(fmu, unzipdir, name, value, when):
+    """(answer, message): the statuses the host sees, and the first warning or worse the FMU logged."""
+    md = read_model_description(str(fmu))
+    var = {v.name: v for v in md.modelVariables}
+    log = []
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(lambda env, inst, status, cat, msg: log.append((status, msg.decode())))
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    addLoggerProxy(byref(callbacks))
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipdir), modelIdentifier=md.coSimulation.modelIdentifier,
+                      instanceName="case")
+    slave.instantiate(callbacks=callbacks, loggingOn=True)
+    statuses = []
+
+    def call(label, f, *args):
+        try:
+            f(*args)
+            statuses.append(f"{label} OK")  # fmpy returns quietly on OK and Warning; pythonfmu only gives OK
+        except Exception as exc:  # fmpy raises for statuses above warning
+            statuses.append(f"{label} {STATUS[getattr(exc, 'status', 4)]}")
+
+    def set_value(v):
+        vr = [var[name].valueReference]
+        if var[name].type == "Integer":
+            return slave.setInteger(vr, [int(v)])
+        return slave.setReal(vr, [float(v)])
+
+    try:
+        slave.setupExperiment(startTime=0.0)
+        slave.enterInitializationMode()
+        if when == "init":
+            set_value(value)
+        call("exitInitializationMode", slave.exitInitializationMode)
+        if when == "run":
+            call(f"set {name}", set_value, value)
+        call("doStep", slave.doStep, 0.0, 1.0)
+        slave.terminate()
+    finally:
+        slave.freeInstance()
+    message = next((m for s, m in log if s >= 1), "")
+    level = next((STATUS[s] for s, m in log if s >= 1), "")
+    return "; ".join(statuses), f"[{level}] {message}" if message else ""
+
+
+def render_table(rows):
+    """The README table: one row per case, with what the FMU answered."""
+    lines = ["| # | variable | value | set | FMU answers (status of each call) | first message logged |",
+             "|---|---|---|---|---|---|"]
+    for i, ((name, value, when), (answer, message)) in enumerate(zip(CASES, rows), 1):
+        shown = "NaN" if isinstance(value, float) and math.isnan(value) else f"{value:g}"
+        if name == "battery.capacity" and value == 1.0:
+            when = "init (empties in the 1st step)"
+        lines.append(f"| {i} | `{name}` | {shown} | {when} | {answer} | {message.replace('|', '/')} |")
+    return "\n".join(lines) + "\n"

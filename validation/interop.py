@@ -1,0 +1,105 @@
+"""``make interop``: the FMU in fmi-sim, an independent Rust FMI importer, against fmpy.
+
+fmi-sim (crates.io, version 0.7.0) loads the FMU's native library without
+Python, through tools/with-fmu-python. The same inputs are run in fmi-sim and
+in fmpy (validation.fmu.PropulsionFmu), 0 to 20 s, and every output column is
+compared. (fmi-sim 0.7.0 does not implement its --initial-fmu-state-file and
+writes nothing for --final-fmu-state-file, so saved states are tested with
+fmpy only.)
+
+Usage: python -m validation.interop [--fmu FMU] [--fmi-sim PATH]
+"""
+import argparse
+import csv
+import math
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+from .fmu import DEFAULT_FMU, ROOT, PropulsionFmu
+
+LAUNCHER = ROOT / "tools" / "with-fmu-python"
+SETTINGS = {"weight": 16.0, "pitch": 0.3, "esc.loaded_supply": False, "trim": True,
+            "battery.capacity": 120.0}  # the reserve is reached at about 18.9 s: a flag changes on the way
+STOP, INTERVAL = 20.0, 0.5  # [s]
+TOLERANCE = 1e-12  # relative: CSV round trips of doubles are exact; this allows for a last-digit print
+
+
+def fmi_sim(executable, fmu, out_csv, start, stop):
+    """Run fmi-sim through the launcher; returns the CompletedProcess."""
+    args = [str(LAUNCHER), "--python", sys.executable, str(executable), "-q", "--model", str(fmu),
+            "-o", str(out_csv), "co-simulation", "-s", repr(start), "-f", repr(stop),
+            "--output-interval", repr(INTERVAL)]
+    for name, value in SETTINGS.items():
+        text = str(value).lower() if isinstance(value, bool) else repr(value)
+        args += ["--init-values", f"{name}={text}"]
+    return subprocess.run(args, capture_output=True, text=True, timeout=600)
+
+
+def read_csv(path):
+    """{column: [values]} of a CSV written by fmi-sim (booleans as 0/1)."""
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    return {k.strip('"'): [1.0 if v == "true" else 0.0 if v == "false" else float(v) for v in
+                           (r[k] for r in rows)] for k in rows[0]}
+
+
+def fmpy_run(fmu, names):
+    """The same run through fmpy: {column: [values]} at the same times."""
+    steps = round(STOP / INTERVAL)
+    with PropulsionFmu(SETTINGS, fmu) as p:
+        rows = [{"time": 0.0, **p.get(names)}]
+        for _ in range(steps):
+            p.step(INTERVAL)
+            rows.append({"time": p.time, **p.get(names)})
+    return {k: [float(r[k]) for r in rows] for k in ["time", *names]}
+
+
+def compare(a, b):
+    """[(column, largest relative difference)] over the columns both runs have."""
+    result = []
+    for name in a:
+        if name not in b or len(a[name]) != len(b[name]):
+            result.append((name, math.inf))
+            continue
+        worst = max((abs(x - y) / max(abs(x), abs(y), 1e-300) if x != y else 0.0)
+                    for x, y in zip(a[name], b[name]))
+        result.append((name, worst))
+    return result
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="python -m validation.interop", description=__doc__.split("\n")[0])
+    parser.add_argument("--fmu", default=str(DEFAULT_FMU))
+    parser.add_argument("--fmi-sim", default=os.environ.get("FMI_SIM") or shutil.which("fmi-sim") or "fmi-sim",
+                        help="the fmi-sim executable (default: $FMI_SIM, else fmi-sim on PATH)")
+    args = parser.parse_args(argv)
+    with tempfile.TemporaryDirectory(prefix="interop_") as tmp:
+        out = Path(tmp) / "fmi-sim.csv"
+        run = fmi_sim(args.fmi_sim, args.fmu, out, 0.0, STOP)
+        if run.returncode != 0:
+            print(f"fmi-sim failed ({run.returncode}):\n{run.stderr[-3000:]}", file=sys.stderr)
+            return 1
+        theirs = read_csv(out)
+    names = [k for k in theirs if k != "time"]
+    ours = fmpy_run(args.fmu, names)
+    diffs = compare(theirs, ours)
+    worst = max(d for _, d in diffs)
+    bad = worst > TOLERANCE
+    print(f"fmi-sim 0.7.0 vs fmpy: {len(theirs['time'])} output points, 0 to {STOP:g} s every {INTERVAL:g} s,")
+    print(f"inputs {SETTINGS}")
+    print(f"{'column':22s} {'fmi-sim at 20 s':>22s} {'fmpy at 20 s':>22s} {'max rel. diff':>14s}")
+    for name, d in diffs:
+        print(f"{name:22s} {theirs[name][-1]:22.17g} {ours[name][-1]:22.17g} {d:14.3g}")
+    rose = [t for t, flag in zip(ours["time"], ours["reserve_reached"]) if flag]
+    print(f"reserve_reached rises at t = {rose[0]:g} s in both" if rose and
+          theirs["reserve_reached"] == ours["reserve_reached"] else "reserve_reached differs")
+    print(f"{len(diffs)} columns: largest relative difference {worst:.3g} -> {'MISMATCH' if bad else 'match'}")
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
