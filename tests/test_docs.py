@@ -37,3 +37,9 @@ def test_example_units(fmu):
     units = examples.declared_units(fmu)
     assert units["motor.kv"] == "rpm/V" and units["battery.capacity"] == "mAh"
     assert units["remaining_endurance"] == "min" and units["motor_speed"] == "rpm"
+
+
+def test_readme_variable_table_is_the_interface_table():
+    from multicopter import interface
+
+    assert interface.markdown_table() in README

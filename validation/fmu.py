@@ -1,6 +1,5 @@
 """A thin fmpy driver for the propulsion FMU: set parameters and inputs by name, read outputs."""
 import shutil
-from contextlib import contextmanager
 from pathlib import Path
 
 from ctypes import byref
@@ -166,12 +165,3 @@ class PropulsionFmu:
     def __exit__(self, *exc):
         self.close()
 
-
-@contextmanager
-def propulsion(parameters=None, fmu=DEFAULT_FMU):
-    """``with propulsion({...}) as p:`` an initialized FMU instance, closed afterwards."""
-    p = PropulsionFmu(parameters, fmu)
-    try:
-        yield p
-    finally:
-        p.close()

@@ -184,7 +184,8 @@ OUTPUTS = (
     _o("remaining_capacity", "Real", "Charge left in the battery", "mAh", to_si=MAH, low=0.0),
     _o("state_of_charge", "Real", "Charge left over capacity", "1", low=0.0, high=1.0),
     _o("remaining_endurance", "Real",
-       "Time to the reserve at the present battery current ([1] eq. 22 on the remaining charge)", "min",
+       "Time to the reserve at the present battery current ([1] eq. 22 on the remaining charge); "
+       "inf when no current flows", "min",
        to_si=MINUTE, low=0.0),
     _o("distance", "Real", "Distance flown, the integral of forward_speed", "m", low=0.0),
     _o("motor_overcurrent", "Boolean", "motor_current exceeds motor.max_current ([1] eq. 57)"),
@@ -197,6 +198,20 @@ OUTPUTS = (
 
 VARIABLES = PARAMETERS + INPUTS + OUTPUTS
 BY_NAME = {v.name: v for v in VARIABLES}
+
+
+def markdown_table():
+    """The variables as README.md's table: name, causality, type, unit, default, allowed range, description."""
+    rows = ["| name | causality | type | unit | default | allowed | description |",
+            "|---|---|---|---|---|---|---|"]
+    for v in VARIABLES:
+        default = "" if v.start is None else (str(v.start).lower() if isinstance(v.start, bool) else f"{v.start:g}")
+        ranged = v.type != "Boolean" and (v.low is not None or v.high is not None)
+        allowed = v.allowed().removesuffix(v.unit_suffix) if ranged else ""
+        rows.append(f"| `{v.name}` | {v.causality} | {v.type} | {v.unit or '-'} | {default} | {allowed} | "
+                    f"{v.description} |")
+    return "\n".join(rows) + "\n"
+
 
 # Each unit of the table, in SI base units (kg, m, s, A, K, rad) and factor
 # (offset for degC), for the modelDescription's UnitDefinitions.
