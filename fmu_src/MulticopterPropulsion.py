@@ -175,10 +175,11 @@ class MulticopterPropulsion(Fmi2Slave):
                 return self._last_good
             self._spec = self._build_spec()
         trim, throttle, pitch, weight = inputs
-        if trim:
-            point = chain.trim_point(self._spec, weight, pitch)
-        else:
-            point = chain.throttle_point(self._spec, throttle, weight, pitch)
+        with np.errstate(all="ignore"):  # a non-finite result is caught below, with a message
+            if trim:
+                point = chain.trim_point(self._spec, weight, pitch)
+            else:
+                point = chain.throttle_point(self._spec, throttle, weight, pitch)
         infinite = [k for k, v in point.as_dict().items() if not math.isfinite(float(v))]
         if infinite:
             self._input_problem = (f"the operating point is not finite ({', '.join(infinite)}) at weight = "
