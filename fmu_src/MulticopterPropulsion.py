@@ -196,12 +196,14 @@ class MulticopterPropulsion(Fmi2Slave):
         self._last_good = point
         return point
 
-    @_guarded(lambda: _ZERO_OUTPUTS)
     def _outputs(self):
-        if self._out is None:
-            self._out = self._evaluate()
-        return self._out
+        # called once per output variable on every get: kept to a cache look-up
+        out = self._out
+        if out is None:
+            out = self._out = self._evaluate()
+        return out
 
+    @_guarded(lambda: _ZERO_OUTPUTS)
     def _evaluate(self):
         point = self._operating_point()
         if point is None:  # parameters not yet valid: nothing to report but zeros

@@ -18,6 +18,7 @@ from .problems import HOVER_SETTINGS
 from .vehicles import load_vehicle
 
 STEP = 0.1  # [s]
+REPEATS = 3  # each FMU timed this many times, alternately; the fastest run counts
 HOUR = 3600.0  # [s]
 # A 25 Ah pack on the Table II-V vehicle lasts the hour: 10 min hover, 40 min cruise at 0.3 rad, 10 min hover.
 SEGMENTS = ((600.0, 0.0), (2400.0, 0.3), (600.0, 0.0))  # (duration [s], pitch [rad])
@@ -105,15 +106,19 @@ def main(fmu=DEFAULT_FMU):
     with tempfile.TemporaryDirectory(prefix="bench_") as tmp:
         trivial = build_trivial(tmp)
         measure(lambda: PropulsionFmu({}, trivial))  # warm-up: imports, first load
-        base_s, base_mem, steps = measure(lambda: PropulsionFmu({}, trivial))
-        ours_s, ours_mem, _ = measure(lambda: PropulsionFmu(parameters, fmu))
+        base, ours = [], []
+        for _ in range(REPEATS):
+            base.append(measure(lambda: PropulsionFmu({}, trivial)))
+            ours.append(measure(lambda: PropulsionFmu(parameters, fmu)))
+        base_s, base_mem, steps = min(base)
+        ours_s, ours_mem, _ = min(ours)
     mission = Mission("one hour", vehicle.with_parameters(**PARAMETERS),
                       tuple(Segment(f"segment {i + 1}", "hover" if p == 0 else "cruise", duration=d, pitch=p or None)
                             for i, (d, p) in enumerate(SEGMENTS)), step=STEP)
     start = time.perf_counter()
     result = run_mission(mission, fmu)
     runner_s = time.perf_counter() - start
-    print(f"one-hour mission, {steps} steps of {STEP} s, same loop, same process:")
+    print(f"one-hour mission, {steps} steps of {STEP} s, same loop, same process, fastest of {REPEATS}:")
     print(f"  trivial pythonfmu FMU   {base_s:8.3f} s   peak traced memory {base_mem / 1024:8.1f} KiB")
     print(f"  MulticopterPropulsion   {ours_s:8.3f} s   peak traced memory {ours_mem / 1024:8.1f} KiB")
     print(f"  ratio                   {ours_s / base_s:8.2f}     memory ratio {ours_mem / max(base_mem, 1):8.2f}")

@@ -252,9 +252,10 @@ def plan(mission, fmu=DEFAULT_FMU):
 
 
 def _record(p, seg_index):
-    out = p.get()
-    out = {k: (bool(v) if k in FLAGS else v) for k, v in out.items()}
-    return {"time": p.time, "segment": seg_index, **out}
+    out = {"time": p.time, "segment": seg_index, **p.get()}
+    for flag in FLAGS:
+        out[flag] = bool(out[flag])
+    return out
 
 
 def run_mission(mission, fmu=DEFAULT_FMU, step=None):
