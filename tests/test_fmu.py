@@ -134,34 +134,7 @@ def test_overcurrent_flags(instance, parameter, limit, flag):
     assert not p.get([flag])[flag]
 
 
-BAD_PARAMETERS = [
-    ("propeller.diameter", 0.0, "[0.01, 10] m"),
-    ("propeller.diameter", -0.25, "[0.01, 10] m"),
-    ("motor.kv", 0.0, "[1, 100000] rpm/V"),
-    ("battery.capacity", -5000.0, "[1, 1e+07] mAh"),
-    ("battery.voltage", 0.0, "[0.1, 10000] V"),
-    ("motor.resistance", -0.1, "[0, 100] Ohm"),
-    ("esc.resistance", -0.1, "[0, 100] Ohm"),
-    ("battery.resistance", -0.01, "[0, 100] Ohm"),
-    ("battery.reserve_fraction", 1.0, "[0, 1)"),
-    ("battery.reserve_fraction", -0.1, "[0, 1)"),
-    ("vehicle.rotor_count", 0, "[1, 64]"),
-    ("propeller.pitch", math.nan, "[0.001, 10] m"),
-    ("environment.temperature", math.nan, "[-60, 60] degC"),
-    ("weight", 0.0, "(0, 1e+06] N"),
-    ("weight", math.nan, "(0, 1e+06] N"),
-]
-
-
-@pytest.mark.parametrize("name, value, allowed", BAD_PARAMETERS)
-def test_bad_parameter_is_refused_at_initialization(fmu, name, value, allowed):
-    from validation.fmu import PropulsionFmu
-
-    with pytest.raises(FmuError) as err:
-        PropulsionFmu({name: value}, fmu)
-    text = str(err.value)
-    assert f"{name} = {value!r}" in text.replace("nan", "nan") or f"{name} = {float(value)!r}" in text
-    assert f"allowed {allowed}" in text
+# Out-of-range parameters and inputs, case by case: tests/test_bad_inputs.py and README.md's table.
 
 
 def test_refused_instance_discards_every_step(fmu):

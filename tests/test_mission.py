@@ -174,3 +174,12 @@ def test_bench_drives_both_fmus_the_same_way(fmu, tmp_path):
         assert bench.drive(t, ((1.0, 0.0),)) == bench.drive(p, ((1.0, 0.0),)) == 10
         assert p.get(["remaining_capacity"])["remaining_capacity"] < 5000.0
         assert math.isfinite(p.get(["battery_current"])["battery_current"])
+
+
+def test_unreadable_mission_file_names_the_file(tmp_path):
+    broken = tmp_path / "broken.toml"
+    broken.write_text("name = \n")
+    with pytest.raises(MissionFileError, match="broken.toml: "):
+        load_mission(broken)
+    with pytest.raises(MissionFileError, match="vehicle: .*nosuch.toml"):
+        mission_from_dict({"vehicle": "nosuch", "segment": [{"action": "hover", "duration": 1}]})

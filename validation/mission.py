@@ -20,7 +20,6 @@ cycle against U_b, I_control included) unless the file's ``[parameters]``
 table overrides FMU parameters. Inputs are piecewise constant per segment.
 """
 import math
-import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -29,7 +28,7 @@ from scipy.optimize import brentq
 
 from .fmu import DEFAULT_FMU, FmuError, PropulsionFmu
 from .problems import HOVER_SETTINGS, max_load_and_pitch
-from .vehicles import VehicleFileError, load_vehicle, vehicle_path
+from .vehicles import VehicleFileError, load_vehicle, read_toml, vehicle_path
 
 MISSIONS = Path(__file__).resolve().parent / "missions"
 ACTIONS = ("hover", "cruise", "payload")
@@ -122,11 +121,7 @@ def _segment(i, raw, problems):
 def load_mission(path):
     """Read and check a mission file; raises MissionFileError listing every problem."""
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except (OSError, tomllib.TOMLDecodeError) as exc:
-        raise MissionFileError(f"{path}: {exc}") from None
-    return mission_from_dict(data, path)
+    return mission_from_dict(read_toml(path, MissionFileError), path)
 
 
 def mission_from_dict(data, path=None):

@@ -51,14 +51,18 @@ def vehicle_path(name_or_path):
     return p
 
 
+def read_toml(path, error=ValueError):
+    """A TOML file's content; ``error`` naming the file if it cannot be read or parsed."""
+    try:
+        return tomllib.loads(Path(path).read_text())
+    except (OSError, tomllib.TOMLDecodeError) as exc:
+        raise error(f"{path}: {exc}") from None
+
+
 def load_vehicle(name_or_path):
     """Read a vehicle file; raises VehicleFileError naming the file and the field."""
     path = vehicle_path(name_or_path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except (OSError, tomllib.TOMLDecodeError) as exc:
-        raise VehicleFileError(f"{path}: {exc}") from None
-    return vehicle_from_dict(data, path)
+    return vehicle_from_dict(read_toml(path, VehicleFileError), path)
 
 
 def vehicle_from_dict(data, path=None):
