@@ -115,3 +115,8 @@ def test_cli_reports_a_bad_vehicle_file(fmu, tmp_path, capsys):
     bad.write_text("weight = 14.7\n[motor]\nkv = -5.0\n")
     assert main(["problems", str(bad), "--fmu", str(fmu)]) == 2
     assert "motor.kv = -5.0 rpm/V is out of range: allowed [1, 100000] rpm/V" in capsys.readouterr().err
+
+
+def test_cli_without_an_fmu_says_how_to_build_it(tmp_path, capsys):
+    assert main(["problems", "table2", "--fmu", str(tmp_path / "none.fmu")]) == 2
+    assert "make fmu" in capsys.readouterr().err

@@ -136,6 +136,9 @@ def parser():
 
 def main(argv=None):
     args = parser().parse_args(argv)
+    if not Path(args.fmu).is_file():
+        print(f"error: no FMU at {args.fmu}: build it with `make fmu` (or give --fmu)", file=sys.stderr)
+        return 2
     try:
         return args.run(args)
     except (VehicleFileError, MissionFileError, FmuError, KeyError) as exc:
