@@ -183,3 +183,12 @@ def test_unreadable_mission_file_names_the_file(tmp_path):
         load_mission(broken)
     with pytest.raises(MissionFileError, match="vehicle: .*nosuch.toml"):
         mission_from_dict({"vehicle": "nosuch", "segment": [{"action": "hover", "duration": 1}]})
+
+
+def test_readme_shows_the_survey_budget_of_this_code(flown):
+    from pathlib import Path
+
+    from validation.mission import budget_table
+
+    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+    assert budget_table(flown["survey"]) in readme

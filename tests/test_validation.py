@@ -120,3 +120,10 @@ def test_cli_reports_a_bad_vehicle_file(fmu, tmp_path, capsys):
 def test_cli_without_an_fmu_says_how_to_build_it(tmp_path, capsys):
     assert main(["problems", "table2", "--fmu", str(tmp_path / "none.fmu")]) == 2
     assert "make fmu" in capsys.readouterr().err
+
+
+def test_readme_shows_the_validation_table_of_this_code(rows):
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+    assert report.markdown_table(rows) in readme
