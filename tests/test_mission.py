@@ -78,8 +78,10 @@ def test_example_missions_verdicts(flown):
     assert bad.empty_at is not None and bad.records[-1]["remaining_capacity"] == 0.0
     assert bad.records[-1]["time"] == pytest.approx(bad.empty_at)
     assert not bad.segments[-1].completed
-    # reserve first rose with the time, in the segment where it happened
-    assert 600 < bad.segments[0].flags["reserve_reached"] < 620
+    # the reserve first rose in 'cruise out': 4000 mAh usable at 23.73 A (9 m/s) lasts 4000 * 3.6 / 23.73
+    # = 606.8 s, seen at the next 1 s record
+    current = bad.segments[0].mean_current
+    assert bad.segments[0].flags["reserve_reached"] == pytest.approx(4000 * 3.6 / current, abs=1.0)
 
 
 def test_budget_energy_and_currents(flown):
