@@ -2,19 +2,14 @@
 
 Each case: (variable, value, when). "init": set before fmi2ExitInitializationMode;
 "run": set after it, before the first fmi2DoStep(0, 1 s). ``run_case`` drives
-the FMU with fmpy's low-level API and reports the statuses the host sees and
+the FMU through validation.fmu.PropulsionFmu and reports the statuses the host sees and
 the first message the FMU logged at warning level or above. (pythonfmu 0.7
 returns fmi2OK for every call but doStep, which can return fmi2Discard; the
 level of a problem is the log message's status.)
 """
 import math
-from ctypes import byref
 
-from fmpy import read_model_description
-from fmpy.fmi1 import calloc, free
-from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
-from fmpy.logging import addLoggerProxy
+from validation.fmu import FmuError, PropulsionFmu
 
 STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 NAN = math.nan
@@ -70,47 +65,29 @@ CASES = [
 
 def run_case(fmu, unzipdir, name, value, when):
     """(answer, message): the statuses the host sees, and the first warning or worse the FMU logged."""
-    md = read_model_description(str(fmu))
-    var = {v.name: v for v in md.modelVariables}
-    log = []
-    callbacks = fmi2CallbackFunctions()
-    callbacks.logger = fmi2CallbackLoggerTYPE(lambda env, inst, status, cat, msg: log.append((status, msg.decode())))
-    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-    addLoggerProxy(byref(callbacks))
-    slave = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipdir), modelIdentifier=md.coSimulation.modelIdentifier,
-                      instanceName="case")
-    slave.instantiate(callbacks=callbacks, loggingOn=True)
     statuses = []
 
-    def call(label, f, *args):
+    def call(label, f, *args, **kwargs):
         try:
-            f(*args)
+            result = f(*args, **kwargs)
             statuses.append(f"{label} OK")  # fmpy returns quietly on OK and Warning; pythonfmu only gives OK
-        except Exception as exc:  # fmpy raises for statuses above warning
-            statuses.append(f"{label} {STATUS[getattr(exc, 'status', 4)]}")
+            return result
+        except FmuError as exc:
+            statuses.append(f"{label} {STATUS[exc.status]}")
 
-    def set_value(v):
-        vr = [var[name].valueReference]
-        if var[name].type == "Integer":
-            return slave.setInteger(vr, [int(v)])
-        return slave.setReal(vr, [float(v)])
-
-    try:
-        slave.setupExperiment(startTime=0.0)
-        slave.enterInitializationMode()
-        if when == "init":
-            set_value(value)
-        call("exitInitializationMode", slave.exitInitializationMode)
-        if when == "run":
-            call(f"set {name}", set_value, value)
-        call("doStep", slave.doStep, 0.0, 1.0)
-        slave.terminate()
-    finally:
-        slave.freeInstance()
-    message = next((m for s, m in log if s >= 1), "")
-    level = next((STATUS[s] for s, m in log if s >= 1), "")
-    return "; ".join(statuses), f"[{level}] {message}" if message else ""
+    settings = {name: value} if when == "init" else {}
+    p = call("exitInitializationMode", PropulsionFmu, settings, fmu, unzipdir=unzipdir,
+             refuse_logged_errors=False)
+    if p is not None:
+        with p:
+            if when == "run":
+                call(f"set {name}", p.set, **{name: value})
+            call("doStep", p.step, 1.0)
+        log = p.messages
+    else:
+        log = []
+    label, _, text = next((m for m in log if not m.startswith("[OK]")), "").partition("] ")
+    return "; ".join(statuses), f"[{label.lstrip('[').capitalize()}] {text}" if text else ""
 
 
 def render_table(rows):

@@ -5,6 +5,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
+README = (ROOT / "README.md").read_text()
 sys.path.insert(0, str(ROOT / "fmu_src"))
 
 import build_fmu  # noqa: E402

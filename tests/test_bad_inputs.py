@@ -1,19 +1,18 @@
 """Every bad parameter and input case of tests/bad_inputs.py, as README.md's table documents it."""
 import re
-from pathlib import Path
 
 import pytest
 from fmpy import extract
 
 from bad_inputs import CASES, render_table, run_case
 
-README = Path(__file__).resolve().parent.parent / "README.md"
+from conftest import README
 
 
 def _documented():
     """{row number: (answer, message)} from README.md's bad-input table."""
     rows = {}
-    for line in README.read_text().splitlines():
+    for line in README.splitlines():
         m = re.match(r"^\| (\d+) \| `[^`]+` \| [^|]+ \| [^|]+ \| ([^|]+) \| (.*) \|$", line)
         if m:
             rows[int(m.group(1))] = (m.group(2).strip(), m.group(3).strip())
@@ -42,4 +41,4 @@ def test_case_answers_as_documented(fmu, unzipped, number):
 
 def test_readme_table_is_the_rendered_one(fmu, unzipped):
     rows = [run_case(fmu, unzipped, *case) for case in CASES]
-    assert render_table(rows) in README.read_text()
+    assert render_table(rows) in README

@@ -1,13 +1,12 @@
 """Documentation checks: every FMU variable documented with its unit; the README's examples run."""
 import re
-from pathlib import Path
 
 import pytest
 from fmpy import read_model_description
 
 from validation import examples
 
-README = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+from conftest import README
 
 
 def test_every_fmu_variable_is_in_the_readme_with_its_unit(fmu):

@@ -188,9 +188,8 @@ def test_unreadable_mission_file_names_the_file(tmp_path):
 
 
 def test_readme_shows_the_survey_budget_of_this_code(flown):
-    from pathlib import Path
-
     from validation.mission import budget_table
 
-    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+    from conftest import README as readme
+
     assert budget_table(flown["survey"]) in readme

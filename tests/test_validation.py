@@ -123,7 +123,6 @@ def test_cli_without_an_fmu_says_how_to_build_it(tmp_path, capsys):
 
 
 def test_readme_shows_the_validation_table_of_this_code(rows):
-    from pathlib import Path
+    from conftest import README as readme
 
-    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text()
     assert report.markdown_table(rows) in readme

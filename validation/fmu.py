@@ -17,11 +17,12 @@ DEFAULT_FMU = ROOT / "build" / "MulticopterPropulsion.fmu"
 
 
 class FmuError(RuntimeError):
-    """An FMI call failed; ``messages`` holds what the FMU logged."""
+    """An FMI call failed; ``messages`` holds what the FMU logged, ``status`` the FMI status (3 if none)."""
 
-    def __init__(self, message, messages=()):
+    def __init__(self, message, messages=(), status=3):
         super().__init__(message + ("".join(f"\n  {m}" for m in messages)))
         self.messages = list(messages)
+        self.status = status
 
 
 class PropulsionFmu:
@@ -36,9 +37,14 @@ class PropulsionFmu:
         The FMU file.
     unzipdir : path, optional
         An extraction of ``fmu`` to use (and keep) instead of extracting it anew.
+    refuse_logged_errors : bool, optional
+        Raise FmuError when the FMU logs an error during exitInitializationMode
+        (pythonfmu's way of refusing parameters); False keeps the instance, to
+        see what the FMU answers next.
     """
 
-    def __init__(self, parameters=None, fmu=DEFAULT_FMU, instance_name="propulsion", unzipdir=None):
+    def __init__(self, parameters=None, fmu=DEFAULT_FMU, instance_name="propulsion", unzipdir=None,
+                 refuse_logged_errors=True):
         self.fmu_path = Path(fmu)
         self.model_description = read_model_description(str(self.fmu_path))
         self.variables = {v.name: v for v in self.model_description.modelVariables}
@@ -63,7 +69,7 @@ class PropulsionFmu:
             start = len(self.messages)
             self._call("exitInitializationMode", self._fmu.exitInitializationMode)
             errors = [m for m in self.messages[start:] if m.startswith(("[ERROR]", "[FATAL]"))]
-            if errors:  # pythonfmu cannot return fmi2Error; the FMU logs at that level instead
+            if errors and refuse_logged_errors:  # pythonfmu cannot return fmi2Error; the FMU logs it instead
                 raise FmuError("exitInitializationMode: the FMU refused its parameters", errors)
         except FmuError:
             self.close()
@@ -82,7 +88,7 @@ class PropulsionFmu:
         try:
             return function(*args, **kwargs)
         except Exception as exc:  # fmpy raises on any status above warning
-            raise FmuError(f"{name} failed: {exc}", self.messages[start:]) from None
+            raise FmuError(f"{name} failed: {exc}", self.messages[start:], getattr(exc, "status", 3)) from None
 
     def set(self, **values):
         """Set variables by name: ``set(**{"weight": 14.7, "trim": True})``."""
