@@ -37,7 +37,8 @@ def endurance(charge, reserve_charge, battery_curr):
     Returns
     -------
     float or ndarray
-        Endurance T_b, zero once the reserve is reached. [s]
+        Endurance T_b: zero once the reserve is reached, inf while charge is
+        left and no current flows. [s]
 
     Notes
     -----
@@ -45,8 +46,8 @@ def endurance(charge, reserve_charge, battery_curr):
     here charge is in coulombs and time in seconds.
     """
     usable = np.maximum(np.asarray(charge, dtype=float) - reserve_charge, 0.0)
-    with np.errstate(divide="ignore"):
-        return usable / battery_curr  # [1] eq. (22)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(usable > 0, usable / battery_curr, 0.0)  # [1] eq. (22)
 
 
 def max_battery_current(capacity, max_discharge_rate):

@@ -13,7 +13,10 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from . import airframe, atmosphere, battery, esc, motor, propeller
+from . import airframe, atmosphere, battery, esc, interface, motor, propeller
+
+# The FMU's start values in SI units, by Propulsion attribute: the one source of every default.
+_DEFAULTS = {v.field: (v.start * v.to_si if v.type == "Real" else v.start) for v in interface.PARAMETERS}
 
 
 @dataclass(frozen=True)
@@ -48,38 +51,45 @@ class Propulsion:
     battery_voltage : U_b. [V]
     battery_resistance : R_b. [Ohm]
     max_discharge_rate : K_b; zero when the pack has no rating. [1/s]
+    reserve_fraction : C_min / C_b, the charge kept at the end of a flight. [1]
+    initial_state_of_charge : Charge at the start over C_b. [1]
+
+    The defaults are the FMU's (``interface.py``): the vehicle of [1] Tables II-V.
+    Every attribute may be an array (one vehicle per element).
     """
 
-    altitude: float = 10.0
-    temperature: float = 25.0
-    rotor_count: float = 4
-    frontal_area: float = 0.1
-    drag_c1: float = 3.0
-    drag_c2: float = 1.5
-    controller_current: float = 1.0
-    diameter: float = 0.254
-    pitch: float = 0.1143
-    blade_count: float = 2
-    aspect_ratio: float = 5.0
-    downwash_factor: float = 0.85
-    area_correction: float = 0.75
-    position_coefficient: float = 0.5
-    oswald_factor: float = 0.83
-    zero_lift_drag: float = 0.015
-    lift_slope: float = 6.11
-    zero_lift_angle: float = 0.0
-    kv: float = 890 * 2 * np.pi / 60
-    motor_max_current: float = 19.0
-    no_load_current: float = 0.5
-    no_load_voltage: float = 10.0
-    motor_resistance: float = 0.101
-    esc_max_current: float = 30.0
-    esc_resistance: float = 0.008
-    loaded_supply: bool = True
-    capacity: float = 5000 * 3.6
-    battery_voltage: float = 12.0
-    battery_resistance: float = 0.01
-    max_discharge_rate: float = 45 / 3600
+    altitude: float = _DEFAULTS["altitude"]
+    temperature: float = _DEFAULTS["temperature"]
+    rotor_count: float = _DEFAULTS["rotor_count"]
+    frontal_area: float = _DEFAULTS["frontal_area"]
+    drag_c1: float = _DEFAULTS["drag_c1"]
+    drag_c2: float = _DEFAULTS["drag_c2"]
+    controller_current: float = _DEFAULTS["controller_current"]
+    diameter: float = _DEFAULTS["diameter"]
+    pitch: float = _DEFAULTS["pitch"]
+    blade_count: float = _DEFAULTS["blade_count"]
+    aspect_ratio: float = _DEFAULTS["aspect_ratio"]
+    downwash_factor: float = _DEFAULTS["downwash_factor"]
+    area_correction: float = _DEFAULTS["area_correction"]
+    position_coefficient: float = _DEFAULTS["position_coefficient"]
+    oswald_factor: float = _DEFAULTS["oswald_factor"]
+    zero_lift_drag: float = _DEFAULTS["zero_lift_drag"]
+    lift_slope: float = _DEFAULTS["lift_slope"]
+    zero_lift_angle: float = _DEFAULTS["zero_lift_angle"]
+    kv: float = _DEFAULTS["kv"]
+    motor_max_current: float = _DEFAULTS["motor_max_current"]
+    no_load_current: float = _DEFAULTS["no_load_current"]
+    no_load_voltage: float = _DEFAULTS["no_load_voltage"]
+    motor_resistance: float = _DEFAULTS["motor_resistance"]
+    esc_max_current: float = _DEFAULTS["esc_max_current"]
+    esc_resistance: float = _DEFAULTS["esc_resistance"]
+    loaded_supply: bool = _DEFAULTS["loaded_supply"]
+    capacity: float = _DEFAULTS["capacity"]
+    battery_voltage: float = _DEFAULTS["battery_voltage"]
+    battery_resistance: float = _DEFAULTS["battery_resistance"]
+    max_discharge_rate: float = _DEFAULTS["max_discharge_rate"]
+    reserve_fraction: float = _DEFAULTS["reserve_fraction"]
+    initial_state_of_charge: float = _DEFAULTS["initial_state_of_charge"]
 
     @property
     def density(self):
@@ -209,9 +219,8 @@ def throttle_speed(spec, duty):
     k = spec.density * spec.diameter ** 5 * spec.torque_coefficient / (2 * np.pi) ** 2
     r = spec.motor_resistance + spec.esc_resistance
     u = spec.battery_voltage
-    if spec.loaded_supply:
-        r = r + duty ** 2 * spec.battery_resistance * spec.rotor_count
-        u = u - spec.battery_resistance * spec.controller_current
+    r = np.where(spec.loaded_supply, r + duty ** 2 * spec.battery_resistance * spec.rotor_count, r)
+    u = np.where(spec.loaded_supply, u - spec.battery_resistance * spec.controller_current, u)
     drive = np.maximum(duty * u - r * spec.no_load_current, 0.0)
     a = r * k / ke
     # 2c / (-b - sqrt(b^2 - 4ac)) for the positive root: exact as R -> 0.
@@ -265,11 +274,10 @@ def trim_duty_cycle(spec, weight, pitch=0.0):
     i_m = motor.motor_current(m, ke, spec.no_load_current)  # [1] eq. (26)
     u_m = motor.motor_voltage(speed, i_m, ke, spec.motor_resistance)
     u_eo = esc.equivalent_dc_voltage(u_m, i_m, spec.esc_resistance)
-    if spec.loaded_supply:
-        duty = esc.loaded_duty_cycle(u_eo, i_m, spec.rotor_count, spec.battery_voltage,
-                                     spec.battery_resistance, spec.controller_current)
-    else:
-        duty = esc.duty_cycle(u_eo, spec.battery_voltage)  # [1] eqs. (18), (27)
+    duty = np.where(spec.loaded_supply,
+                    esc.loaded_duty_cycle(u_eo, i_m, spec.rotor_count, spec.battery_voltage,
+                                          spec.battery_resistance, spec.controller_current),
+                    esc.duty_cycle(u_eo, spec.battery_voltage))  # [1] eqs. (18), (27)
     return speed, duty
 
 

@@ -43,6 +43,7 @@ class Variable:
     field: Optional[str] = None
     to_si: float = 1.0
     tunable: bool = False  # a parameter the master may change between steps
+    clamped: bool = False  # an input the FMU clamps into [low, high], with a warning
 
     @property
     def variability(self):
@@ -151,16 +152,18 @@ PARAMETERS = (
        "Maximum discharge rate K_b (the 'C' rating); 0 = not rated, no over-current check", "1/h", 45.0,
        0.0, 1e4, field="max_discharge_rate", to_si=PER_HOUR),
     _p("battery.reserve_fraction", "Real", "Reserve C_min / C_b kept at the end of a flight ([1] eq. 22)", "1",
-       0.2, 0.0, 1.0, high_open=True),
+       0.2, 0.0, 1.0, high_open=True, field="reserve_fraction"),
     _p("battery.initial_state_of_charge", "Real", "State of charge at the start", "1", 1.0, 0.0, 1.0,
-       low_open=True),
+       low_open=True, field="initial_state_of_charge"),
 )
 
 INPUTS = (
     Variable("throttle", "Real", "input",
-             "Commanded duty cycle sigma, used when trim = false; clamped to [0, 1]", "1", 0.5, 0.0, 1.0),
+             "Commanded duty cycle sigma, used when trim = false; clamped to [0, 1]", "1", 0.5, 0.0, 1.0,
+             clamped=True),
     Variable("pitch", "Real", "input",
-             "Pitch angle theta of steady level flight; clamped to [0, 1.5]", "rad", 0.0, 0.0, 1.5),
+             "Pitch angle theta of steady level flight; clamped to [0, 1.5]", "rad", 0.0, 0.0, 1.5,
+             clamped=True),
     Variable("weight", "Real", "input", "Total weight G of the vehicle with its payload", "N", 14.7, 0.0,
              1e6, low_open=True),
     Variable("trim", "Boolean", "input",

@@ -1,0 +1,72 @@
+"""Long runs of the FMU whose every output is kept to the last bit (tests/data/golden.json).
+
+The file was recorded from the FMU of commit 84be6f4, before the slave's
+model code moved into ``multicopter.flight``; ``test_golden.py`` checks that
+today's FMU reproduces it exactly. Regenerate it only for a deliberate change
+of behaviour: ``python tests/golden.py FMU``.
+"""
+import json
+import sys
+from pathlib import Path
+
+from validation.fmu import FmuError, PropulsionFmu
+
+GOLDEN = Path(__file__).resolve().parent / "data" / "golden.json"
+HOVER = {"esc.loaded_supply": False, "weight": 14.7, "trim": True, "pitch": 0.0}
+
+
+def _record(p, rows):
+    rows.append([p.time, *p.get().values()])
+
+
+def hover_to_reserve(fmu):
+    """Table II hover at 1 s steps until the battery is empty (past the reserve).
+
+    Returns every output at every step, and the messages the FMU logged.
+    """
+    rows = []
+    with PropulsionFmu(HOVER, fmu) as p:
+        _record(p, rows)
+        while True:
+            try:
+                p.step(1.0)
+            except FmuError:
+                break
+            _record(p, rows)
+        _record(p, rows)
+        return rows, p.messages
+
+
+def changing_inputs(fmu):
+    """Throttle and trim mode, pitch, weight (saturating) and altitude changing step by step; as above."""
+    rows = []
+    with PropulsionFmu({"battery.capacity": 800.0, "battery.resistance": 0.05}, fmu) as p:
+        for k in range(400):
+            trim = (k // 50) % 2 == 0
+            p.set(trim=trim, throttle=(k % 37) / 36, pitch=0.004 * (k % 300), weight=10.0 + 0.12 * (k % 450),
+                  **{"environment.altitude": 10.0 + 5.0 * k})
+            _record(p, rows)
+            try:
+                p.step(0.7)
+            except FmuError:
+                break
+        _record(p, rows)
+        return rows, p.messages
+
+
+def survey_mission(fmu):
+    """The shipped survey mission through the mission runner: every record (no messages kept)."""
+    from validation.mission import MISSIONS, load_mission, run_mission
+
+    return [list(r.values()) for r in run_mission(load_mission(MISSIONS / "survey.toml"), fmu).records], []
+
+
+def record(fmu):
+    return {"hover_to_reserve": hover_to_reserve(fmu), "changing_inputs": changing_inputs(fmu),
+            "survey_mission": survey_mission(fmu)}
+
+
+if __name__ == "__main__":
+    data = record(sys.argv[1])
+    GOLDEN.write_text(json.dumps(data))  # json writes floats with repr: exact round trip
+    print(GOLDEN, {k: (len(rows), len(log)) for k, (rows, log) in data.items()})

@@ -1,0 +1,22 @@
+"""Long runs of today's FMU against the runs recorded before the flight model moved out of the slave."""
+import json
+
+import pytest
+
+import golden
+
+
+@pytest.fixture(scope="module")
+def recorded():
+    return json.loads(golden.GOLDEN.read_text())
+
+
+@pytest.mark.parametrize("run", ["hover_to_reserve", "changing_inputs", "survey_mission"])
+def test_run_is_the_recorded_one_to_the_last_bit(fmu, recorded, run):
+    rows, messages = {"hover_to_reserve": golden.hover_to_reserve, "changing_inputs": golden.changing_inputs,
+                      "survey_mission": golden.survey_mission}[run](fmu)
+    expected_rows, expected_messages = recorded[run]
+    assert len(rows) == len(expected_rows)
+    for i, (row, expected) in enumerate(zip(rows, expected_rows)):
+        assert [float(x) for x in row] == [float(x) for x in expected], f"{run}: record {i}"
+    assert messages == expected_messages
