@@ -7,7 +7,8 @@ import pytest
 
 from validation import bench, problems
 from validation.__main__ import main
-from validation.mission import MISSIONS, MissionFileError, load_mission, mission_from_dict, run_mission
+from validation.mission import run_mission
+from validation.mission_file import MISSIONS, MissionFileError, load_mission, mission_from_dict
 from validation.vehicles import load_vehicle
 
 
@@ -112,6 +113,12 @@ def test_bad_mission_names_segment_and_field(segment, message):
         mission(segment)
 
 
+def test_mission_parameters_must_be_fmu_parameters():
+    with pytest.raises(MissionFileError, match=r"\[parameters\] \[battery\] capacty: no such parameter.*"
+                                               r"did you mean capacity"):
+        mission({"action": "hover", "duration": 1}, parameters={"battery.capacty": 6000.0})
+
+
 def test_bad_mission_lists_every_problem():
     with pytest.raises(MissionFileError) as err:
         mission({"action": "hover"}, {"action": "cruise", "speed": -1, "duration": 1}, step=0)
@@ -188,7 +195,7 @@ def test_unreadable_mission_file_names_the_file(tmp_path):
 
 
 def test_readme_shows_the_survey_budget_of_this_code(flown):
-    from validation.mission import budget_table
+    from validation.budget import budget_table
 
     from conftest import README as readme
 

@@ -89,10 +89,26 @@ def test_bad_vehicle_file_names_the_field(data, message):
         vehicle_from_dict(data, "bad.toml")
 
 
-def test_unknown_parameter_is_named(fmu, capsys):
-    v = vehicle_from_dict({"weight": 14.7, "motor": {"kvv": 890}})
-    with pytest.raises(KeyError, match="motor.kvv"):
-        problems.hover(v, fmu)
+@pytest.mark.parametrize("data, message", [
+    ({"weight": 14.7, "motor": {"kvv": 890}},
+     r"\[motor\] kvv: no such parameter; allowed in \[motor\]: kv, max_current, no_load_current, "
+     r"no_load_voltage, resistance \(did you mean kv\?\)"),
+    ({"weight": 14.7, "esc": {"loaded_supply": 1}}, r"\[esc\] loaded_supply = 1: true or false is required"),
+    ({"weight": 14.7, "battery": {"voltage": True}}, r"\[battery\] voltage = True: a number is required"),
+    ({"weight": 14.7, "batery": {"voltage": 12}}, r"\[batery\] is not a component table.*did you mean battery"),
+])
+def test_unknown_or_mistyped_key_is_refused_when_read(data, message):
+    with pytest.raises(VehicleFileError, match=message):
+        vehicle_from_dict(data, "bad.toml")
+
+
+def test_cli_names_a_mistyped_key_before_loading_any_fmu(tmp_path, capsys):
+    bad = tmp_path / "typo.toml"
+    bad.write_text("weight = 14.7\n[motor]\nkvv = 890.0\n")
+    # no FMU is needed to refuse the file: the FMU given does not even exist
+    assert main(["problems", str(bad), "--fmu", str(tmp_path / "none.fmu")]) == 2
+    err = capsys.readouterr().err
+    assert f"{bad}: [motor] kvv: no such parameter" in err and "did you mean kv?" in err
 
 
 def test_cli_problems_json(fmu, capsys):

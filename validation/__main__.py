@@ -5,17 +5,15 @@ import sys
 from pathlib import Path
 
 from .fmu import DEFAULT_FMU, FmuError
-from .mission import MissionFileError
+from .mission_file import MissionFileError, load_mission
+from .report import load_published
 from .vehicles import VehicleFileError, load_vehicle
 
-UNITS = {"hover_endurance": "min", "hover_duty_cycle": "%", "hover_esc_current": "A", "hover_esc_voltage": "V",
-         "hover_battery_current": "A", "hover_motor_speed": "rpm", "full_throttle_esc_current": "A",
-         "full_throttle_esc_voltage": "V", "full_throttle_battery_current": "A", "full_throttle_motor_speed": "rpm",
-         "full_throttle_efficiency": "%", "max_load": "kg", "max_pitch": "deg", "max_pitch_rad": "rad",
-         "max_speed": "m/s", "max_distance": "m", "max_speed_pitch": "deg", "max_distance_pitch": "deg"}
+# The unit of every quantity the problems return: the published data file's, and the pitches where maxima occur.
+UNITS = {**load_published()["units"], "max_pitch_rad": "rad", "max_speed_pitch": "deg", "max_distance_pitch": "deg"}
 
 
-def _validate(args):
+def _validate(args, _):
     from . import report
     from .plots import validation_plots
     from .vehicles import shipped_vehicles
@@ -36,10 +34,9 @@ def _validate(args):
     return 1 if bad else 0
 
 
-def _problems(args):
+def _problems(args, vehicle):
     from .problems import all_problems
 
-    vehicle = load_vehicle(args.vehicle)
     result = all_problems(vehicle, args.fmu)
     if args.json:
         print(json.dumps({"vehicle": vehicle.name, **result}, indent=2))
@@ -62,10 +59,10 @@ def _problems(args):
     return 0
 
 
-def _mission(args):
-    from .mission import budget_json, budget_table, load_mission, run_mission, write_csv
+def _mission(args, mission):
+    from .budget import budget_json, budget_table, write_csv
+    from .mission import run_mission
 
-    mission = load_mission(args.file)
     result = run_mission(mission, args.fmu, args.step)
     if args.json:
         print(json.dumps(budget_json(result), indent=2))
@@ -82,10 +79,9 @@ def _mission(args):
     return 1 if (args.check and not result.feasible) else 0
 
 
-def _fit_area(args):
+def _fit_area(args, vehicle):
     from .problems import fit_frontal_area
 
-    vehicle = load_vehicle(args.vehicle)
     area = fit_frontal_area(vehicle, args.max_speed, args.fmu)
     print(f"vehicle.frontal_area = {area:.6g}  # m2, fitted to V_max = {args.max_speed:g} m/s")
     return 0
@@ -103,7 +99,7 @@ def parser():
                        help="run every published configuration and compare with the tables")
     v.add_argument("--out", default="build", help="folder for validation.md and validation.csv "
                                                    "(default: %(default)s)")
-    v.set_defaults(run=_validate)
+    v.set_defaults(run=_validate, read=lambda a: None)
 
     pr = sub.add_parser("problems", parents=[common],
                         help="answer the four problems for one vehicle file")
@@ -113,7 +109,7 @@ def parser():
     pr.add_argument("--plot", action="store_true",
                     help="write the thrust-speed, current-speed, V(theta) and Z(theta) curves as PNG under OUTDIR/plots")
     pr.add_argument("--out", metavar="OUTDIR", default="build", help="folder for plots (default: %(default)s)")
-    pr.set_defaults(run=_problems)
+    pr.set_defaults(run=_problems, read=lambda a: load_vehicle(a.vehicle))
 
     mi = sub.add_parser("mission", parents=[common], help="fly a mission file through the FMU: energy budget")
     mi.add_argument("file", help="a mission TOML file (see validation/missions/)")
@@ -124,23 +120,24 @@ def parser():
     mi.add_argument("--plot", action="store_true", help="write the mission's time series as PNG under OUTDIR/plots")
     mi.add_argument("--out", metavar="OUTDIR", default="build", help="folder for plots (default: %(default)s)")
     mi.add_argument("--check", action="store_true", help="exit with status 1 when the mission is infeasible")
-    mi.set_defaults(run=_mission)
+    mi.set_defaults(run=_mission, read=lambda a: load_mission(a.file))
 
     fa = sub.add_parser("fit-area", parents=[common],
                         help="fit vehicle.frontal_area S to a published maximum speed")
     fa.add_argument("vehicle", help="a vehicle TOML file, or the stem of a shipped one")
     fa.add_argument("max_speed", type=float, help="the published V_max [m/s]")
-    fa.set_defaults(run=_fit_area)
+    fa.set_defaults(run=_fit_area, read=lambda a: load_vehicle(a.vehicle))
     return p
 
 
 def main(argv=None):
     args = parser().parse_args(argv)
-    if not Path(args.fmu).is_file():
-        print(f"error: no FMU at {args.fmu}: build it with `make fmu` (or give --fmu)", file=sys.stderr)
-        return 2
     try:
-        return args.run(args)
+        subject = args.read(args)  # a bad vehicle or mission file is refused before any FMU is looked at
+        if not Path(args.fmu).is_file():
+            print(f"error: no FMU at {args.fmu}: build it with `make fmu` (or give --fmu)", file=sys.stderr)
+            return 2
+        return args.run(args, subject)
     except (VehicleFileError, MissionFileError, FmuError, KeyError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -13,7 +13,8 @@ import tracemalloc
 from pathlib import Path
 
 from .fmu import DEFAULT_FMU, PropulsionFmu
-from .mission import Mission, Segment, run_mission
+from .mission import run_mission
+from .mission_file import Mission, Segment
 from .problems import HOVER_SETTINGS
 from .vehicles import load_vehicle
 
@@ -102,7 +103,7 @@ def measure(make_instance):
 
 def main(fmu=DEFAULT_FMU):
     vehicle = load_vehicle("table2")
-    parameters = {**vehicle.parameters, **HOVER_SETTINGS, **PARAMETERS, "weight": vehicle.weight}
+    parameters = vehicle.start_values(HOVER_SETTINGS, PARAMETERS)
     with tempfile.TemporaryDirectory(prefix="bench_") as tmp:
         trivial = build_trivial(tmp)
         measure(lambda: PropulsionFmu({}, trivial))  # warm-up: imports, first load

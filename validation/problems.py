@@ -1,21 +1,23 @@
 """The paper's four problems, answered by driving the FMU.
 
 For each problem the FMU parameters that the paper's reading calls for are set
-(``../shared/reference/reading-notes.md``, "Which supply voltage the duty cycle
-sees"), and nothing else:
+(``docs/reading-the-paper.md``, "Which supply voltage the duty cycle sees"),
+and nothing else:
 
 * Problems 1 and 4 (hover, forward flight): sigma = U_eo / U_b
   (``esc.loaded_supply = false``), I_control included;
 * Problems 2 and 3 (full throttle, sigma = 0.8): sigma against the loaded
   U_e = U_b - I_b R_b (``esc.loaded_supply = true``), I_control left out.
 
-Every number returned comes from FMU outputs; the only arithmetic here is the
-paper's eqs. (35), (36) and (41) on them.
+Every number returned comes from FMU outputs; the paper's eqs. (35), (36) and
+(41) on them are the model's own (``multicopter.airframe``).
 """
 import math
 
 import numpy as np
 from scipy.optimize import minimize_scalar
+
+from multicopter import airframe
 
 from .fmu import DEFAULT_FMU, PropulsionFmu
 
@@ -28,8 +30,7 @@ PITCH_TOLERANCE = 1e-7  # [rad]: far below the 0.1 % the maxima must be refined 
 
 
 def _instance(vehicle, settings, fmu, **inputs):
-    parameters = {**vehicle.parameters, **settings, "weight": vehicle.weight, **inputs}
-    return PropulsionFmu(parameters, fmu)
+    return PropulsionFmu(vehicle.start_values(settings, **inputs), fmu)
 
 
 def hover(vehicle, fmu=DEFAULT_FMU):
@@ -74,9 +75,8 @@ def max_load_and_pitch(vehicle, fmu=DEFAULT_FMU):
     """
     with _instance(vehicle, THRUST_SETTINGS, fmu, trim=False, throttle=MAX_LOAD_DUTY_CYCLE) as p:
         thrust = p.get(["total_thrust"])["total_thrust"]
-    ratio = vehicle.weight / thrust
-    pitch = math.acos(ratio) if ratio <= 1 else float("nan")  # [1] eq. (36)
-    return {"max_load": (thrust - vehicle.weight) / G,  # [1] eq. (35)
+    pitch = float(airframe.maximum_pitch(thrust, vehicle.weight))  # [1] eq. (36)
+    return {"max_load": airframe.maximum_load(thrust, vehicle.weight) / G,  # [1] eq. (35)
             "max_pitch": math.degrees(pitch), "max_pitch_rad": pitch}
 
 
@@ -114,7 +114,8 @@ def flight_sweep(vehicle, pitches, fmu=DEFAULT_FMU):
             p.set(pitch=float(pitch))
             rows.append(p.get(["forward_speed", "remaining_endurance"]))
     v = np.array([r["forward_speed"] for r in rows])
-    return {"speed": v, "distance": 60 * v * np.array([r["remaining_endurance"] for r in rows])}  # [1] eq. (41)
+    endurance = 60 * np.array([r["remaining_endurance"] for r in rows])  # [s]
+    return {"speed": v, "distance": airframe.flight_distance(v, endurance)}
 
 
 def forward_flight(vehicle, fmu=DEFAULT_FMU, max_pitch=None):
@@ -142,7 +143,7 @@ def forward_flight(vehicle, fmu=DEFAULT_FMU, max_pitch=None):
 
         def distance(pitch):
             out = flight(pitch)
-            return 60 * out["forward_speed"] * out["remaining_endurance"]  # [1] eq. (41)
+            return airframe.flight_distance(out["forward_speed"], 60 * out["remaining_endurance"])
 
         v_pitch, v_max = _maximize(speed, 0.0, max_pitch)  # [1] eq. (42)
         z_pitch, z_max = _maximize(distance, 0.0, max_pitch)  # [1] eq. (43)

@@ -97,13 +97,18 @@ def failures(rows):
     return [r for r in rows if r.verdict == "FAIL" or (r.source == "Proposed" and not math.isfinite(r.ours))]
 
 
-def text_table(rows):
-    """A fixed-width table for the terminal."""
-    cells = [COLUMNS] + [r.cells() for r in rows]
-    widths = [max(len(c[i]) for c in cells) for i in range(len(COLUMNS))]
-    lines = ["  ".join(c[i].ljust(widths[i]) for i in range(len(COLUMNS))).rstrip() for c in cells]
+def fixed_width(columns, rows):
+    """Rows of strings under their column names, aligned, with a rule below the header."""
+    cells = [columns, *rows]
+    widths = [max(len(c[i]) for c in cells) for i in range(len(columns))]
+    lines = ["  ".join(c[i].ljust(widths[i]) for i in range(len(columns))).rstrip() for c in cells]
     lines.insert(1, "  ".join("-" * w for w in widths))
     return "\n".join(lines)
+
+
+def text_table(rows):
+    """The comparison as a fixed-width table for the terminal."""
+    return fixed_width(COLUMNS, [r.cells() for r in rows])
 
 
 def markdown_table(rows):

@@ -9,12 +9,21 @@ prefix, in the FMU's units::
     [propeller]
     diameter = 0.254   # [m]
 """
+import difflib
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from multicopter import interface
+
 VEHICLES = Path(__file__).resolve().parent / "vehicles"
-SECTIONS = ("environment", "vehicle", "propeller", "motor", "esc", "battery")
+# Each component table's keys: the FMU parameter names below that prefix.
+KEYS = {}
+for _v in interface.PARAMETERS:
+    _section, _key = _v.name.split(".", 1)
+    KEYS.setdefault(_section, []).append(_key)
+SECTIONS = tuple(KEYS)
+TOP_LEVEL = ("name", "source", "weight", "fitted")
 
 
 class VehicleFileError(ValueError):
@@ -41,6 +50,40 @@ class Vehicle:
         """A copy with some FMU parameters replaced."""
         return Vehicle(self.name, self.weight, {**self.parameters, **overrides}, self.source,
                        self.fitted, self.path)
+
+    def start_values(self, *settings, **inputs):
+        """FMU start values: the file's parameters, then each settings dict, the weight, then ``inputs``."""
+        merged = dict(self.parameters)
+        for s in settings:
+            merged.update(s)
+        return {**merged, "weight": self.weight, **inputs}
+
+
+def unknown_key(section, key):
+    """None if ``[section] key`` names an FMU parameter, else a message with the keys allowed there."""
+    allowed = KEYS.get(section, ())
+    if key in allowed:
+        return None
+    close = difflib.get_close_matches(key, allowed, n=1)
+    return (f"[{section}] {key}: no such parameter; allowed in [{section}]: {', '.join(allowed)}"
+            + (f" (did you mean {close[0]}?)" if close else ""))
+
+
+def parameter_problem(name, value):
+    """None if ``name = value`` can be an FMU parameter value of a file, else why not (unknown name, not a number)."""
+    section, _, key = name.partition(".")
+    if section not in KEYS:
+        close = difflib.get_close_matches(section, SECTIONS, n=1)
+        return (f"{name}: no such parameter; parameters start with {', '.join(s + '.' for s in SECTIONS)}"
+                + (f" (did you mean {close[0]}.{key}?)" if close else ""))
+    unknown = unknown_key(section, key)
+    if unknown:
+        return unknown
+    if isinstance(value, bool) != (interface.BY_NAME[name].type == "Boolean") or \
+            not isinstance(value, (int, float)):
+        kind = "true or false" if interface.BY_NAME[name].type == "Boolean" else "a number"
+        return f"[{section}] {key} = {value!r}: {kind} is required"
+    return None
 
 
 def vehicle_path(name_or_path):
@@ -74,17 +117,19 @@ def vehicle_from_dict(data, path=None):
         problems.append(f"weight = {weight!r}: a number of newtons > 0 is required")
     parameters = {}
     for key, value in data.items():
-        if key in ("name", "source", "weight", "fitted"):
+        if key in TOP_LEVEL:
             continue
         if key not in SECTIONS or not isinstance(value, dict):
-            problems.append(f"[{key}] is not a component table: allowed {', '.join(SECTIONS)}")
+            close = difflib.get_close_matches(key, SECTIONS + TOP_LEVEL, n=1)
+            problems.append(f"[{key}] is not a component table: allowed {', '.join(SECTIONS)}, and the keys "
+                            f"{', '.join(TOP_LEVEL)}" + (f" (did you mean {close[0]}?)" if close else ""))
             continue
         for name, v in value.items():
-            if isinstance(v, bool) or not isinstance(v, (int, float)):
-                if not isinstance(v, bool):
-                    problems.append(f"[{key}] {name} = {v!r}: a number is required")
-                    continue
-            parameters[f"{key}.{name}"] = v
+            problem = parameter_problem(f"{key}.{name}", v)
+            if problem:
+                problems.append(problem)
+            else:
+                parameters[f"{key}.{name}"] = v
     if problems:
         raise VehicleFileError(f"{where}: " + "; ".join(problems))
     return Vehicle(name=str(data.get("name", Path(str(where)).stem)), weight=float(weight),

@@ -1,4 +1,4 @@
-"""Airframe in steady level flight: thrust, drag and forward speed ([1] eqs. (35)-(37), App. C)."""
+"""Airframe in steady level flight: thrust, drag, forward speed and distance ([1] eqs. (35)-(37), (41), App. C)."""
 import numpy as np
 
 
@@ -105,3 +105,25 @@ def maximum_pitch(total_thrust, weight):
     ratio = np.asarray(weight, dtype=float) / total_thrust
     with np.errstate(invalid="ignore"):
         return np.where(ratio <= 1, np.arccos(np.minimum(ratio, 1.0)), np.nan)  # [1] eq. (36)
+
+
+def flight_distance(speed, endurance):
+    """Distance flown at a steady speed until the reserve.
+
+    Parameters
+    ----------
+    speed : float or array_like
+        Forward speed, V. [m/s]
+    endurance : float or array_like
+        Time until the reserve at that speed's current, T_fly. [s]
+
+    Returns
+    -------
+    float or ndarray
+        Z. [m]
+
+    Notes
+    -----
+    [1] eq. (41) takes T_fly in minutes (the factor 60); here it is in seconds.
+    """
+    return speed * endurance  # [1] eq. (41)

@@ -1,0 +1,153 @@
+"""Mission files: a flight plan as segments, read and checked before anything is flown.
+
+A mission file (TOML) names a vehicle file and lists segments::
+
+    name = "Survey"
+    vehicle = "table2"            # a shipped vehicle's stem, or a path relative to this file
+    step = 1.0                    # default step size [s] (optional; --step overrides)
+
+    [[segment]]
+    name = "cruise out"
+    action = "cruise"             # hover | cruise | payload
+    speed = 8.0                   # cruise: speed [m/s] or pitch [rad]
+    distance = 2000.0             # how long: duration [s], distance [m] or until = "reserve"
+    weight_change = 0.0           # [N] at the segment's start (+ picked up, - dropped), optional
+    altitude = 10.0               # [m], optional, held from here on
+    temperature = 25.0            # [degC], optional, held from here on
+
+An optional ``[parameters]`` table sets FMU parameters by name for the whole
+flight (checked against the FMU's variables when the file is read).
+"""
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .vehicles import VehicleFileError, load_vehicle, parameter_problem, read_toml, vehicle_path
+
+MISSIONS = Path(__file__).resolve().parent / "missions"
+ACTIONS = ("hover", "cruise", "payload")
+SEGMENT_FIELDS = {"name", "action", "duration", "distance", "until", "speed", "pitch", "weight_change",
+                  "altitude", "temperature"}
+
+
+class MissionFileError(ValueError):
+    """A mission that cannot be flown as written; the message lists every problem, by segment and field."""
+
+
+@dataclass(frozen=True)
+class Segment:
+    name: str
+    action: str
+    duration: float = None  # [s]
+    distance: float = None  # [m]
+    until_reserve: bool = False
+    speed: float = None  # [m/s]
+    pitch: float = None  # [rad]
+    weight_change: float = 0.0  # [N]
+    altitude: float = None  # [m]
+    temperature: float = None  # [degC]
+
+
+@dataclass(frozen=True)
+class Mission:
+    name: str
+    vehicle: object  # vehicles.Vehicle
+    segments: tuple
+    step: float = 1.0  # [s]
+    parameters: dict = field(default_factory=dict)
+    path: Path = None
+
+
+def _number(value):
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _segment(i, raw, problems):
+    where = f"segment {i + 1}" + (f" ({raw['name']!r})" if isinstance(raw.get("name"), str) else "")
+    bad = sorted(set(raw) - SEGMENT_FIELDS)
+    if bad:
+        problems.append(f"{where}: unknown field(s) {', '.join(bad)}: allowed {', '.join(sorted(SEGMENT_FIELDS))}")
+    action = raw.get("action")
+    if action not in ACTIONS:
+        problems.append(f"{where}: action = {action!r}: allowed {', '.join(repr(a) for a in ACTIONS)}")
+        return None
+    values = {}
+    for key, low, unit in (("duration", 0.0, "s"), ("distance", 0.0, "m"), ("speed", 0.0, "m/s"),
+                           ("pitch", 0.0, "rad"), ("altitude", -500.0, "m"), ("temperature", -60.0, "degC"),
+                           ("weight_change", None, "N")):
+        if key in raw:
+            v = raw[key]
+            if not _number(v) or (low is not None and v < low) or (low == 0.0 and v == 0 and key != "pitch"):
+                allowed = "a finite number" if low is None else (
+                    f"a number >= {low:g} {unit}" if key in ("pitch", "altitude", "temperature")
+                    else f"a number > 0 {unit}")
+                problems.append(f"{where}: {key} = {v!r}: allowed {allowed}")
+            else:
+                values[key] = float(v)
+    until = raw.get("until")
+    if until is not None and until != "reserve":
+        problems.append(f"{where}: until = {until!r}: allowed 'reserve'")
+    ends = [k for k in ("duration", "distance") if k in raw] + (["until"] if "until" in raw else [])
+    if action == "payload":
+        if "weight_change" not in raw:
+            problems.append(f"{where}: a payload segment needs weight_change [N]")
+        if ends or "speed" in raw or "pitch" in raw:
+            problems.append(f"{where}: a payload segment takes no time: allowed fields name, action, "
+                            "weight_change, altitude, temperature")
+    else:
+        if len(ends) != 1:
+            problems.append(f"{where}: give exactly one of duration [s], distance [m], until = 'reserve' "
+                            f"(found {', '.join(ends) or 'none'})")
+        if action == "hover" and ("speed" in raw or "pitch" in raw or "distance" in raw):
+            problems.append(f"{where}: a hover has no speed, pitch or distance")
+        if action == "cruise" and ("speed" in raw) == ("pitch" in raw):
+            problems.append(f"{where}: a cruise needs exactly one of speed [m/s] or pitch [rad]")
+        if action == "cruise" and values.get("pitch", 0.0) >= 1.5:
+            problems.append(f"{where}: pitch = {values['pitch']!r}: allowed [0, 1.5) rad")
+        if action == "cruise" and "distance" in raw and values.get("pitch", 1.0) == 0.0:
+            problems.append(f"{where}: a cruise at pitch 0 never covers a distance")
+    return Segment(name=str(raw.get("name", f"{action} {i + 1}")), action=action,
+                   until_reserve=until == "reserve", **values)
+
+
+def load_mission(path):
+    """Read and check a mission file; raises MissionFileError listing every problem."""
+    path = Path(path)
+    return mission_from_dict(read_toml(path, MissionFileError), path)
+
+
+def mission_from_dict(data, path=None):
+    """A Mission from the parsed content of a mission file."""
+    where = str(path or "mission")
+    problems = []
+    bad = sorted(set(data) - {"name", "vehicle", "step", "segment", "parameters"})
+    if bad:
+        problems.append(f"unknown field(s) {', '.join(bad)}: allowed name, vehicle, step, parameters, segment")
+    vehicle = None
+    ref = data.get("vehicle")
+    if not isinstance(ref, str):
+        problems.append(f"vehicle = {ref!r}: the stem of a shipped vehicle or a path to a vehicle file")
+    else:
+        local = (Path(path).parent / ref) if path else Path(ref)
+        try:
+            vehicle = load_vehicle(local if local.suffix == ".toml" else vehicle_path(ref))
+        except VehicleFileError as exc:
+            problems.append(f"vehicle: {exc}")
+    step = data.get("step", 1.0)
+    if not _number(step) or step <= 0:
+        problems.append(f"step = {step!r}: allowed a number > 0 s")
+    parameters = data.get("parameters", {})
+    if not isinstance(parameters, dict):
+        problems.append("[parameters] must be a table of FMU parameter names and values")
+        parameters = {}
+    problems += [f"[parameters] {p}" for p in (parameter_problem(k, v) for k, v in parameters.items()) if p]
+    raw_segments = data.get("segment", [])
+    if not isinstance(raw_segments, list) or not raw_segments:
+        problems.append("no [[segment]]: a mission needs at least one")
+        raw_segments = []
+    segments = [_segment(i, raw, problems) if isinstance(raw, dict) else None
+                for i, raw in enumerate(raw_segments)]
+    if problems:
+        raise MissionFileError(f"{where}: " + "; ".join(problems))
+    return Mission(name=str(data.get("name", Path(where).stem)), vehicle=vehicle, segments=tuple(segments),
+                   step=float(step), parameters=dict(parameters), path=Path(path) if path else None)
