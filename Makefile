@@ -6,7 +6,16 @@ PY := $(VENV)/bin/python
 FMU := build/MulticopterPropulsion.fmu
 SOURCES := $(wildcard fmu_src/*.py fmu_src/multicopter/*.py)
 
-.PHONY: all validate test fmu bench interop clean
+.PHONY: all validate test fmu bench interop docs clean
+
+# $(call apt,PACKAGE): a Debian package the target needs. Installed when missing where we may (as root,
+# as on CI); elsewhere the build stops with the line to run.
+define apt
+	@dpkg -s $(1) >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(1); \
+	  else echo "this needs the Debian package $(1): run  sudo apt-get install -y $(1)" >&2; exit 1; fi; }
+endef
 
 all: validate
 
@@ -40,12 +49,16 @@ FMI_SIM := $(TOOLS)/bin/fmi-sim
 
 $(FMI_SIM):
 	@command -v cargo >/dev/null || { echo "make interop needs cargo (Rust) to build fmi-sim"; exit 1; }
-	@dpkg -s libclang-dev >/dev/null 2>&1 || { apt-get update -qq && apt-get install -y -qq libclang-dev; }
+	$(call apt,libclang-dev)
 	cargo install fmi-sim --version $(FMI_SIM_VERSION) --root $(TOOLS) --quiet
 
 # The FMU in fmi-sim (no Python in the host) against fmpy, output by output.
 interop: $(FMU) $(FMI_SIM)
 	FMI_SIM=$(FMI_SIM) $(PY) -m validation.interop --fmu $(FMU)
+
+# Render every generated block of README.md from the code (make test fails when one is stale).
+docs: $(FMU) $(FMI_SIM)
+	$(PY) -m validation.docs --fmu $(FMU) --fmi-sim $(FMI_SIM)
 
 clean:
 	rm -rf build $(VENV)

@@ -1,10 +1,11 @@
-"""Every bad parameter and input case of tests/bad_inputs.py, as README.md's table documents it."""
+"""Every bad parameter and input case of validation/bad_inputs.py, as README.md's table documents it."""
 import re
 
 import pytest
 from fmpy import extract
 
-from bad_inputs import CASES, render_table, run_case
+from validation import docs
+from validation.bad_inputs import CASES, render_table, run_case
 
 from conftest import README
 
@@ -41,4 +42,5 @@ def test_case_answers_as_documented(fmu, unzipped, number):
 
 def test_readme_table_is_the_rendered_one(fmu, unzipped):
     rows = [run_case(fmu, unzipped, *case) for case in CASES]
-    assert render_table(rows) in README
+    stale = docs.stale({"bad-inputs": render_table(rows)})
+    assert stale is None, stale

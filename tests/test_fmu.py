@@ -7,6 +7,7 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
+from multicopter import interface
 from validation.fmu import FmuError
 
 HOVER = {"esc.loaded_supply": False, "weight": 14.7, "trim": True, "pitch": 0.0}
@@ -33,7 +34,7 @@ def test_model_description_declares_initial_unknowns_and_content_guid(fmu):
     root = ET.fromstring(zipfile.ZipFile(fmu).read("modelDescription.xml"))
     outputs = [u.get("index") for u in root.find("ModelStructure/Outputs")]
     initial = [u.get("index") for u in root.find("ModelStructure/InitialUnknowns")]
-    assert outputs == initial and len(outputs) == 21
+    assert outputs == initial and len(outputs) == len(interface.OUTPUTS)
     assert "generationDateAndTime" not in root.attrib
 
 

@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from multicopter import interface
 from validation import bench, problems
 from validation.__main__ import main
 from validation.mission import run_mission
@@ -179,7 +180,7 @@ def test_bench_drives_both_fmus_the_same_way(fmu, tmp_path):
 
     trivial = bench.build_trivial(tmp_path)
     with PropulsionFmu({}, trivial) as t, PropulsionFmu({"weight": 14.7}, fmu) as p:
-        assert len(t.outputs) == len(p.outputs) == 21
+        assert len(t.outputs) == len(p.outputs) == len(interface.OUTPUTS)
         assert bench.drive(t, ((1.0, 0.0),)) == bench.drive(p, ((1.0, 0.0),)) == 10
         assert p.get(["remaining_capacity"])["remaining_capacity"] < 5000.0
         assert math.isfinite(p.get(["battery_current"])["battery_current"])
@@ -195,8 +196,7 @@ def test_unreadable_mission_file_names_the_file(tmp_path):
 
 
 def test_readme_shows_the_survey_budget_of_this_code(flown):
-    from validation.budget import budget_table
+    from validation import docs
 
-    from conftest import README as readme
-
-    assert budget_table(flown["survey"]) in readme
+    stale = docs.stale({"survey-budget": docs.budget_block(flown["survey"])})
+    assert stale is None, stale

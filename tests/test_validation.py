@@ -9,6 +9,9 @@ from validation.__main__ import main
 from validation.vehicles import VehicleFileError, load_vehicle, shipped_vehicles, vehicle_from_dict
 
 PUBLISHED = report.load_published()
+N_PROPOSED = len(PUBLISHED["value"])
+N_FITTED = sum(bool(e.get("fitted")) for e in PUBLISHED["value"])  # the V_max that fix S
+N_REFERENCE = sum(k in e for e in PUBLISHED["value"] for k in report.REFERENCES)  # eCalc, DJI, experiment
 
 
 @pytest.fixture(scope="module")
@@ -31,8 +34,8 @@ def test_published_value_within_tolerance(rows, index):
 
 def test_the_harness_table_passes(rows):
     assert report.failures(rows) == []
-    assert sum(r.source == "Proposed" for r in rows) == len(PUBLISHED["value"]) == 54
-    assert sum(r.verdict == "fitted" for r in rows) == 4  # the four V_max that fix S
+    assert sum(r.source == "Proposed" for r in rows) == N_PROPOSED
+    assert sum(r.verdict == "fitted" for r in rows) == N_FITTED == 4  # Tables V and VII: four vehicles' V_max
 
 
 def test_reference_columns_are_not_pass_fail(rows):
@@ -121,9 +124,9 @@ def test_cli_problems_json(fmu, capsys):
 def test_cli_validate_writes_reports(fmu, tmp_path, capsys):
     assert main(["validate", "--fmu", str(fmu), "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    assert "50 passed, 0 failed, 4 fitted" in out
-    assert (tmp_path / "validation.md").read_text().count("| Proposed |") == 54
-    assert len((tmp_path / "validation.csv").read_text().splitlines()) == 1 + 54 + 35  # header, Proposed, eCalc (30) + DJI (3) + experiment (2)
+    assert f"{N_PROPOSED - N_FITTED} passed, 0 failed, {N_FITTED} fitted" in out
+    assert (tmp_path / "validation.md").read_text().count("| Proposed |") == N_PROPOSED
+    assert len((tmp_path / "validation.csv").read_text().splitlines()) == 1 + N_PROPOSED + N_REFERENCE
 
 
 def test_cli_reports_a_bad_vehicle_file(fmu, tmp_path, capsys):
@@ -139,6 +142,7 @@ def test_cli_without_an_fmu_says_how_to_build_it(tmp_path, capsys):
 
 
 def test_readme_shows_the_validation_table_of_this_code(rows):
-    from conftest import README as readme
+    from validation import docs
 
-    assert report.markdown_table(rows) in readme
+    stale = docs.stale({"validation": docs.validation_block(rows)})
+    assert stale is None, stale

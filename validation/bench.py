@@ -1,16 +1,19 @@
 """``make bench``: a one-hour mission at 0.1 s steps through the FMU, against a trivial pythonfmu FMU.
 
-Both FMUs have the same inputs and outputs (3 Real and 1 Boolean input; 16
-Real and 5 Boolean outputs) and are driven by the same loop in the same
+Both FMUs have the same inputs and outputs (the numbers of each type are the
+interface table's) and are driven by the same loop in the same
 process: inputs set per segment, then per step one doStep, one getReal of
 every Real output and one getBoolean of every Boolean output. The figures are
 ratios to the trivial FMU, which measures fmpy's and pythonfmu's own cost.
 """
+import string
 import sys
 import tempfile
 import time
 import tracemalloc
 from pathlib import Path
+
+from multicopter import interface
 
 from .fmu import DEFAULT_FMU, PropulsionFmu
 from .mission import run_mission
@@ -25,7 +28,8 @@ HOUR = 3600.0  # [s]
 SEGMENTS = ((600.0, 0.0), (2400.0, 0.3), (600.0, 0.0))  # (duration [s], pitch [rad])
 PARAMETERS = {"battery.capacity": 25000.0}
 
-TRIVIAL_SLAVE = '''
+# The trivial FMU's source; $-fields are filled from the interface table (trivial_slave).
+TRIVIAL_SLAVE = string.Template('''
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
 
 
@@ -34,23 +38,35 @@ class BenchTrivial(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        for name in ("throttle", "pitch", "weight"):
+        for name in $real_inputs:
             setattr(self, name, 1.0)
             self.register_variable(Real(name, causality=Fmi2Causality.input))
-        self.trim = True
-        self.register_variable(Boolean("trim", causality=Fmi2Causality.input,
-                                       variability=Fmi2Variability.discrete))
-        for i in range(16):
+        for name in $boolean_inputs:
+            setattr(self, name, True)
+            self.register_variable(Boolean(name, causality=Fmi2Causality.input,
+                                           variability=Fmi2Variability.discrete))
+        for i in range($real_outputs):
             setattr(self, f"r{i}", float(i))
             self.register_variable(Real(f"r{i}", causality=Fmi2Causality.output))
-        for i in range(5):
+        for i in range($boolean_outputs):
             setattr(self, f"b{i}", False)
             self.register_variable(Boolean(f"b{i}", causality=Fmi2Causality.output,
                                            variability=Fmi2Variability.discrete))
 
     def do_step(self, current_time, step_size):
         return True
-'''
+''')
+
+
+def trivial_slave():
+    """The trivial FMU's source, with as many inputs and outputs of each type as the propulsion FMU."""
+    def names(variables, kind):
+        return tuple(v.name for v in variables if v.type == kind)
+
+    return TRIVIAL_SLAVE.substitute(real_inputs=names(interface.INPUTS, "Real"),
+                                    boolean_inputs=names(interface.INPUTS, "Boolean"),
+                                    real_outputs=len(names(interface.OUTPUTS, "Real")),
+                                    boolean_outputs=len(names(interface.OUTPUTS, "Boolean")))
 
 
 def build_trivial(directory):
@@ -58,7 +74,7 @@ def build_trivial(directory):
     from pythonfmu import FmuBuilder
 
     script = Path(directory) / "BenchTrivial.py"
-    script.write_text(TRIVIAL_SLAVE)
+    script.write_text(trivial_slave())
     return FmuBuilder.build_FMU(script, dest=directory)
 
 

@@ -71,34 +71,44 @@ def compare(a, b):
     return result
 
 
+def run(fmu, executable):
+    """Run the comparison; (report text, True when every column matches)."""
+    with tempfile.TemporaryDirectory(prefix="interop_") as tmp:
+        out = Path(tmp) / "fmi-sim.csv"
+        done = fmi_sim(executable, fmu, out, 0.0, STOP)
+        if done.returncode != 0:
+            return f"fmi-sim failed ({done.returncode}):\n{done.stderr[-3000:]}", False
+        theirs = read_csv(out)
+    names = [k for k in theirs if k != "time"]
+    ours = fmpy_run(fmu, names)
+    diffs = compare(theirs, ours)
+    worst = max(d for _, d in diffs)
+    ok = worst <= TOLERANCE
+    lines = [f"fmi-sim 0.7.0 vs fmpy: {len(theirs['time'])} output points, 0 to {STOP:g} s every {INTERVAL:g} s,",
+             f"inputs {SETTINGS}",
+             f"{'column':22s} {'fmi-sim at 20 s':>22s} {'fmpy at 20 s':>22s} {'max rel. diff':>14s}"]
+    lines += [f"{name:22s} {theirs[name][-1]:22.17g} {ours[name][-1]:22.17g} {d:14.3g}" for name, d in diffs]
+    rose = [t for t, flag in zip(ours["time"], ours["reserve_reached"]) if flag]
+    lines.append(f"reserve_reached rises at t = {rose[0]:g} s in both" if rose and
+                 theirs["reserve_reached"] == ours["reserve_reached"] else "reserve_reached differs")
+    lines.append(f"{len(diffs)} columns: largest relative difference {worst:.3g} -> {'match' if ok else 'MISMATCH'}")
+    return "\n".join(lines), ok
+
+
 def main(argv=None):
+    from . import docs
+
     parser = argparse.ArgumentParser(prog="python -m validation.interop", description=__doc__.split("\n")[0])
     parser.add_argument("--fmu", default=str(DEFAULT_FMU))
     parser.add_argument("--fmi-sim", default=os.environ.get("FMI_SIM") or shutil.which("fmi-sim") or "fmi-sim",
                         help="the fmi-sim executable (default: $FMI_SIM, else fmi-sim on PATH)")
     args = parser.parse_args(argv)
-    with tempfile.TemporaryDirectory(prefix="interop_") as tmp:
-        out = Path(tmp) / "fmi-sim.csv"
-        run = fmi_sim(args.fmi_sim, args.fmu, out, 0.0, STOP)
-        if run.returncode != 0:
-            print(f"fmi-sim failed ({run.returncode}):\n{run.stderr[-3000:]}", file=sys.stderr)
-            return 1
-        theirs = read_csv(out)
-    names = [k for k in theirs if k != "time"]
-    ours = fmpy_run(args.fmu, names)
-    diffs = compare(theirs, ours)
-    worst = max(d for _, d in diffs)
-    bad = worst > TOLERANCE
-    print(f"fmi-sim 0.7.0 vs fmpy: {len(theirs['time'])} output points, 0 to {STOP:g} s every {INTERVAL:g} s,")
-    print(f"inputs {SETTINGS}")
-    print(f"{'column':22s} {'fmi-sim at 20 s':>22s} {'fmpy at 20 s':>22s} {'max rel. diff':>14s}")
-    for name, d in diffs:
-        print(f"{name:22s} {theirs[name][-1]:22.17g} {ours[name][-1]:22.17g} {d:14.3g}")
-    rose = [t for t, flag in zip(ours["time"], ours["reserve_reached"]) if flag]
-    print(f"reserve_reached rises at t = {rose[0]:g} s in both" if rose and
-          theirs["reserve_reached"] == ours["reserve_reached"] else "reserve_reached differs")
-    print(f"{len(diffs)} columns: largest relative difference {worst:.3g} -> {'MISMATCH' if bad else 'match'}")
-    return 1 if bad else 0
+    text, ok = run(args.fmu, args.fmi_sim)
+    print(text)
+    stale = docs.stale({"interop": docs.fenced(text)})
+    if stale:
+        print(stale, file=sys.stderr)
+    return 0 if ok and not stale else 1
 
 
 if __name__ == "__main__":

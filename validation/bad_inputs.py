@@ -1,4 +1,4 @@
-"""Bad parameter and input cases: what the FMU answers a host, as README.md's table shows.
+"""Bad parameter and input cases: what the FMU answers a host (README.md's table, tests/test_bad_inputs.py).
 
 Each case: (variable, value, when). "init": set before fmi2ExitInitializationMode;
 "run": set after it, before the first fmi2DoStep(0, 1 s). ``run_case`` drives
@@ -9,7 +9,7 @@ level of a problem is the log message's status.)
 """
 import math
 
-from validation.fmu import FmuError, PropulsionFmu
+from .fmu import FmuError, PropulsionFmu
 
 STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 NAN = math.nan
