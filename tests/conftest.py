@@ -1,4 +1,8 @@
-"""Shared fixtures: the FMU is built once per test session into a temporary folder."""
+"""Shared fixtures: both FMUs are built once per test session into a temporary folder.
+
+``fmu`` runs a test on each FMU: the pythonfmu one and the native (C) one.
+``python_fmu`` and ``native_fmu`` are for what only one of them does.
+"""
 import sys
 from pathlib import Path
 
@@ -9,12 +13,34 @@ README = (ROOT / "README.md").read_text()
 sys.path.insert(0, str(ROOT / "fmu_src"))
 
 import build_fmu  # noqa: E402
+import build_native  # noqa: E402
+
+KINDS = ("pythonfmu", "native")
 
 
 @pytest.fixture(scope="session")
-def fmu(tmp_path_factory):
-    """Path of an FMU built from this checkout's sources."""
+def python_fmu(tmp_path_factory):
+    """Path of the pythonfmu FMU built from this checkout's sources."""
     return build_fmu.build(tmp_path_factory.mktemp("fmu") / "MulticopterPropulsion.fmu")
+
+
+@pytest.fixture(scope="session")
+def native_fmu(tmp_path_factory):
+    """Path of the native FMU built from this checkout's sources."""
+    path, _ = build_native.build(tmp_path_factory.mktemp("native") / "MulticopterPropulsion.fmu")
+    return path
+
+
+@pytest.fixture(scope="session", params=KINDS)
+def fmu(request):
+    """Each FMU in turn."""
+    return request.getfixturevalue(f"{request.param.replace('pythonfmu', 'python')}_fmu")
+
+
+@pytest.fixture(scope="session")
+def kind(fmu, python_fmu):
+    """Which FMU ``fmu`` is: 'pythonfmu' or 'native'."""
+    return "pythonfmu" if fmu == python_fmu else "native"
 
 
 @pytest.fixture

@@ -1,4 +1,4 @@
-"""Every bad parameter and input case of validation/bad_inputs.py, as README.md's table documents it."""
+"""Every bad parameter and input case of validation/bad_inputs.py, on both FMUs, as README.md's table says."""
 import re
 
 import pytest
@@ -11,18 +11,23 @@ from conftest import README
 
 
 def _documented():
-    """{row number: (answer, message)} from README.md's bad-input table."""
+    """{row number: (pythonfmu answer, native answer, message)} from README.md's bad-input table."""
     rows = {}
-    for line in README.splitlines():
-        m = re.match(r"^\| (\d+) \| `[^`]+` \| [^|]+ \| [^|]+ \| ([^|]+) \| (.*) \|$", line)
+    for line in docs.blocks(README)["bad-inputs"].splitlines():
+        m = re.match(r"^\| (\d+) \| `[^`]+` \| [^|]+ \| [^|]+ \| ([^|]+) \| ([^|]+) \| (.*) \|$", line)
         if m:
-            rows[int(m.group(1))] = (m.group(2).strip(), m.group(3).strip())
+            rows[int(m.group(1))] = tuple(g.strip() for g in m.groups()[1:])
     return rows
 
 
 @pytest.fixture(scope="module")
-def unzipped(fmu):
-    return extract(str(fmu))
+def answers(python_fmu, native_fmu):
+    """{kind: [run_case result per case]} for both FMUs."""
+    result = {}
+    for kind, fmu in (("pythonfmu", python_fmu), ("native", native_fmu)):
+        unzipped = extract(str(fmu))
+        result[kind] = [run_case(fmu, unzipped, *case) for case in CASES]
+    return result
 
 
 def test_there_are_at_least_30_cases():
@@ -31,16 +36,22 @@ def test_there_are_at_least_30_cases():
 
 @pytest.mark.parametrize("number", range(1, len(CASES) + 1), ids=[f"{i}-{c[0]}={c[1]}-{c[2]}"
                                                                    for i, c in enumerate(CASES, 1)])
-def test_case_answers_as_documented(fmu, unzipped, number):
+def test_case_answers_as_documented(answers, number):
     name, value, when = CASES[number - 1]
-    answer, message = run_case(fmu, unzipped, name, value, when)
-    assert (answer, message.replace("|", "/")) == _documented()[number]
-    assert "Fatal" not in answer
-    if "Discard" in answer or message.startswith("[Error]"):
-        assert name in message or "battery empty" in message  # the message names the variable
+    python, native = answers["pythonfmu"][number - 1], answers["native"][number - 1]
+    assert python[2] == native[2]  # both FMUs log the same message
+    documented = _documented()[number]
+    assert documented[2] == python[2].replace("|", "/")
+    for (answer, level, message), shown in ((python, documented[0]), (native, documented[1])):
+        assert shown == (f"{answer}; logged at {level}" if level else answer)
+        assert "Fatal" not in answer
+        if "Discard" in answer or "Error" in answer or level == "Error":
+            assert name in message or "battery empty" in message  # the message names the variable
+    if when == "init" and python[1] == "Error":
+        # the native FMU refuses bad parameters where FMI says: at fmi2ExitInitializationMode
+        assert native[0] == "exitInitializationMode Error"
 
 
-def test_readme_table_is_the_rendered_one(fmu, unzipped):
-    rows = [run_case(fmu, unzipped, *case) for case in CASES]
-    stale = docs.stale({"bad-inputs": render_table(rows)})
+def test_readme_table_is_the_rendered_one(answers):
+    stale = docs.stale({"bad-inputs": render_table(answers)})
     assert stale is None, stale

@@ -38,15 +38,29 @@ def test_model_description_declares_initial_unknowns_and_content_guid(fmu):
     assert "generationDateAndTime" not in root.attrib
 
 
-def test_build_is_reproducible(fmu, tmp_path):
+def test_build_is_reproducible(python_fmu, native_fmu, tmp_path):
     import build_fmu
+    import build_native
 
-    again = build_fmu.build(tmp_path / "again.fmu")
-    assert again.read_bytes() == fmu.read_bytes()
+    assert build_fmu.build(tmp_path / "again.fmu").read_bytes() == python_fmu.read_bytes()
+    assert build_native.build(tmp_path / "native.fmu")[0].read_bytes() == native_fmu.read_bytes()
 
 
-def test_bundled_modules_are_versioned(fmu):
-    names = zipfile.ZipFile(fmu).namelist()
+def test_both_fmus_declare_the_same_variables(python_fmu, native_fmu):
+    # a host can swap one FMU for the other without touching its wiring
+    def declared(fmu):
+        md = read_model_description(str(fmu))
+        return md.guid, [(v.name, v.valueReference, v.type, v.causality, v.variability, v.unit, v.start, v.min,
+                          v.max, v.description) for v in md.modelVariables], \
+            [(u.name, u.baseUnit.factor, u.baseUnit.offset) for u in md.unitDefinitions]
+
+    python, native = declared(python_fmu), declared(native_fmu)
+    assert python[1:] == native[1:]
+    assert len(python[1]) == len(interface.VARIABLES)
+
+
+def test_bundled_modules_are_versioned(python_fmu):
+    names = zipfile.ZipFile(python_fmu).namelist()
     import build_fmu
 
     tag = build_fmu.source_tag()
@@ -138,8 +152,55 @@ def test_overcurrent_flags(instance, parameter, limit, flag):
 # Out-of-range parameters and inputs, case by case: tests/test_bad_inputs.py and README.md's table.
 
 
-def test_refused_instance_discards_every_step(fmu):
-    # A host that ignores the error log still gets fmi2Discard, with the reason, on doStep.
+def _slave(fmu, name):
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Slave
+
+    md = read_model_description(str(fmu))
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu)),
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+    slave.instantiate()
+    return slave, {v.name: v.valueReference for v in md.modelVariables}
+
+
+def test_native_refuses_bad_parameters_at_initialization_and_after(native_fmu):
+    slave, vr = _slave(native_fmu, "bad")
+    slave.setupExperiment(startTime=0)
+    slave.enterInitializationMode()
+    slave.setReal([vr["motor.kv"]], [-890.0])
+    with pytest.raises(Exception, match="fmi2ExitInitializationMode failed with status 3"):
+        slave.exitInitializationMode()
+    with pytest.raises(Exception, match="status 3"):  # a host that goes on gets fmi2Error on every step
+        slave.doStep(0.0, 1.0)
+    assert slave.getReal([vr["battery_current"], vr["motor_speed"]]) == [0.0, 0.0]
+    slave.reset()  # fmi2Reset: back to the start values, which are good
+    slave.setupExperiment(startTime=0)
+    slave.enterInitializationMode()
+    slave.setBoolean([vr["esc.loaded_supply"]], [False])  # Problem 1's reading of eq. (13)
+    slave.exitInitializationMode()
+    slave.doStep(0.0, 1.0)
+    assert slave.getReal([vr["battery_current"]])[0] == pytest.approx(15.27, rel=1e-3)  # Table II: 15.2 A
+    slave.terminate()
+    slave.freeInstance()
+
+
+def test_native_refuses_a_fixed_parameter_after_initialization(native_fmu):
+    slave, vr = _slave(native_fmu, "fixed")
+    slave.setupExperiment(startTime=0)
+    slave.enterInitializationMode()
+    slave.exitInitializationMode()
+    with pytest.raises(Exception, match="status 3"):
+        slave.setReal([vr["battery.capacity"]], [6000.0])
+    slave.setReal([vr["environment.altitude"]], [500.0])  # tunable
+    with pytest.raises(Exception, match="status 3"):
+        slave.setReal([vr["motor_speed"]], [1.0])  # an output
+    slave.terminate()
+    slave.freeInstance()
+
+
+def test_refused_instance_discards_every_step(python_fmu):
+    # pythonfmu: a host that ignores the error log still gets fmi2Discard, with the reason, on doStep.
+    fmu = python_fmu
     from fmpy.fmi2 import FMU2Slave
     from fmpy import extract
 

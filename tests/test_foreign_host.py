@@ -34,7 +34,8 @@ def host(tmp_path_factory):
 
 
 def run_host(host, fmu, launcher):
-    """Run the C host on the FMU with SETTINGS; its CompletedProcess."""
+    """Run the C host on the FMU with SETTINGS; its CompletedProcess. Without the launcher, in an empty
+    environment."""
     md = read_model_description(str(fmu))
     var = {v.name: v for v in md.modelVariables}
     unzipped = extract(str(fmu))
@@ -43,8 +44,9 @@ def run_host(host, fmu, launcher):
     for name, value in SETTINGS.items():
         kind = "b" if var[name].type == "Boolean" else "r"
         args.append(f"{kind}:{var[name].valueReference}={int(value) if kind == 'b' else value!r}")
-    env = {k: v for k, v in os.environ.items() if k != "LD_PRELOAD"}
+    env = {}
     if launcher:
+        env = {k: v for k, v in os.environ.items() if k != "LD_PRELOAD"}
         env["FMU_PYTHON"] = sys.executable
         args.insert(0, str(LAUNCHER))
     try:
@@ -54,7 +56,8 @@ def run_host(host, fmu, launcher):
 
 
 def test_foreign_host_matches_fmpy(host, fmu):
-    result = run_host(host, fmu, launcher=True)
+    # the native FMU needs no set-up at all: no launcher, no preload, an empty environment
+    result = run_host(host, fmu, launcher=read_model_description(str(fmu)).coSimulation.needsExecutionTool)
     assert result.returncode == 0, result.stderr
     host_rows = [[float(x) for x in row] for row in csv.reader(io.StringIO(result.stdout))]
     with PropulsionFmu(SETTINGS, fmu) as p:
@@ -66,7 +69,7 @@ def test_foreign_host_matches_fmpy(host, fmu):
     assert host_rows == ours  # the same code on the same inputs: bit for bit
 
 
-def test_foreign_host_without_libpython_fails_cleanly(host, fmu):
-    # Without the launcher the library cannot be loaded; the host says why, nothing crashes.
-    result = run_host(host, fmu, launcher=False)
+def test_foreign_host_without_libpython_fails_cleanly(host, python_fmu):
+    # Without the launcher the pythonfmu library cannot be loaded; the host says why, nothing crashes.
+    result = run_host(host, python_fmu, launcher=False)
     assert result.returncode == 2 and "undefined symbol: _Py" in result.stderr

@@ -64,16 +64,19 @@ CASES = [
 
 
 def run_case(fmu, unzipdir, name, value, when):
-    """(answer, message): the statuses the host sees, and the first warning or worse the FMU logged."""
+    """(answer, level, message): the statuses the host sees; the level and text of the first warning or
+    worse the FMU logged."""
     statuses = []
+    log = []
 
     def call(label, f, *args, **kwargs):
         try:
             result = f(*args, **kwargs)
-            statuses.append(f"{label} OK")  # fmpy returns quietly on OK and Warning; pythonfmu only gives OK
+            statuses.append(f"{label} OK")  # fmpy returns quietly on OK and Warning
             return result
         except FmuError as exc:
             statuses.append(f"{label} {STATUS[exc.status]}")
+            log.extend(exc.messages)
 
     settings = {name: value} if when == "init" else {}
     p = call("exitInitializationMode", PropulsionFmu, settings, fmu, unzipdir=unzipdir,
@@ -84,19 +87,20 @@ def run_case(fmu, unzipdir, name, value, when):
                 call(f"set {name}", p.set, **{name: value})
             call("doStep", p.step, 1.0)
         log = p.messages
-    else:
-        log = []
     label, _, text = next((m for m in log if not m.startswith("[OK]")), "").partition("] ")
-    return "; ".join(statuses), f"[{label.lstrip('[').capitalize()}] {text}" if text else ""
+    return "; ".join(statuses), label.lstrip("[").capitalize(), text
 
 
 def render_table(rows):
-    """The README table: one row per case, with what the FMU answered."""
-    lines = ["| # | variable | value | set | FMU answers (status of each call) | first message logged |",
-             "|---|---|---|---|---|---|"]
-    for i, ((name, value, when), (answer, message)) in enumerate(zip(CASES, rows), 1):
+    """The README table: one row per case, with what each FMU answered ({kind: [run_case result]})."""
+    kinds = list(rows)
+    lines = ["| # | variable | value | set | " + " | ".join(f"{k} FMU answers" for k in kinds)
+             + " | message logged (the same by both) |", "|---|---|---|---|" + "---|" * len(kinds) + "---|"]
+    for i, (name, value, when) in enumerate(CASES):
         shown = "NaN" if isinstance(value, float) and math.isnan(value) else f"{value:g}"
         if name == "battery.capacity" and value == 1.0:
             when = "init (empties in the 1st step)"
-        lines.append(f"| {i} | `{name}` | {shown} | {when} | {answer} | {message.replace('|', '/')} |")
+        answers = [f"{rows[k][i][0]}; logged at {rows[k][i][1]}" if rows[k][i][1] else rows[k][i][0] for k in kinds]
+        message = rows[kinds[0]][i][2].replace("|", "/")
+        lines.append(f"| {i + 1} | `{name}` | {shown} | {when} | " + " | ".join(answers) + f" | {message} |")
     return "\n".join(lines) + "\n"

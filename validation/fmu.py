@@ -14,6 +14,7 @@ STATUS = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_FMU = ROOT / "build" / "MulticopterPropulsion.fmu"
+DEFAULT_NATIVE = ROOT / "build" / "native" / "MulticopterPropulsion.fmu"
 
 
 class FmuError(RuntimeError):

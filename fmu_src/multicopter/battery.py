@@ -46,7 +46,7 @@ def endurance(charge, reserve_charge, battery_curr):
     here charge is in coulombs and time in seconds.
     """
     usable = np.maximum(np.asarray(charge, dtype=float) - reserve_charge, 0.0)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         return np.where(usable > 0, usable / battery_curr, 0.0)  # [1] eq. (22)
 
 

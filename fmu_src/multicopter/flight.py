@@ -217,7 +217,7 @@ def advance(spec, state, point, step, time=0.0):
     current, speed = point.battery_current, point.forward_speed
     remaining = remaining_charge(spec, state)
     reserve = reserve_charge(spec)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         duration = remaining / current  # until empty [s]
         empties = (current * step >= remaining) & (current > 0)
         used = np.where(empties, initial_charge(spec), state.used_charge + current * step)
@@ -249,13 +249,14 @@ def outputs(spec, state, point):
     dict
         Reals as numpy floats (or arrays), flags as booleans.
     """
-    out = {v.name: (getattr(point, v.field) / v.to_si if v.type == "Real" else getattr(point, v.field))
-           for v in POINT_OUTPUTS}
-    remaining = remaining_charge(spec, state)
-    out["remaining_capacity"] = remaining / interface.MAH
-    out["state_of_charge"] = remaining / spec.capacity
-    out["remaining_endurance"] = battery.endurance(remaining, reserve_charge(spec),
-                                                   point.battery_current) / interface.MINUTE  # [1] eq. (22)
+    with np.errstate(over="ignore"):  # values near the float range overflow to inf in the FMU's units, quietly
+        out = {v.name: (getattr(point, v.field) / v.to_si if v.type == "Real" else getattr(point, v.field))
+               for v in POINT_OUTPUTS}
+        remaining = remaining_charge(spec, state)
+        out["remaining_capacity"] = remaining / interface.MAH
+        out["state_of_charge"] = remaining / spec.capacity
+        out["remaining_endurance"] = battery.endurance(remaining, reserve_charge(spec),
+                                                       point.battery_current) / interface.MINUTE  # [1] eq. (22)
     out["distance"] = state.distance
     out["reserve_reached"] = state.reserve_reached
     return out

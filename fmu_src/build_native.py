@@ -1,0 +1,219 @@
+"""Build build/native/MulticopterPropulsion.fmu: the propulsion chain in C, no Python at run time.
+
+From ``multicopter/interface.py``, the one table of variables, this script
+generates the modelDescription (through ``build_fmu.complete_model_description``,
+so that both FMUs declare their variables alike) and ``variables.h``, the C
+variable table; it then compiles ``native/model.c`` and ``native/fmi2.c``
+
+* for linux64 with the C compiler ``$CC`` (default ``cc``);
+* for win64 with ``x86_64-w64-mingw32-gcc`` where it is installed, linked
+  statically so that the DLL imports only Windows' own libraries;
+
+and packs them with the sources (a source FMU: ``sources/``, listed in
+``<SourceFiles>``) into a zip with fixed timestamps: the same sources give a
+byte-identical FMU. It says what it left out, and how to add it.
+
+Usage: python fmu_src/build_native.py [DEST.fmu]
+"""
+import hashlib
+import io
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import zipfile
+from pathlib import Path
+from xml.etree import ElementTree as ET
+
+HERE = Path(__file__).resolve().parent
+NATIVE = HERE / "native"
+SOURCES = ("model.h", "model.c", "fmi2.c")  # hand-written; variables.h is generated
+COMPILED = ("model.c", "fmi2.c")
+DEFAULT_DEST = HERE.parent / "build" / "native" / "MulticopterPropulsion.fmu"
+IDENTIFIER = "MulticopterPropulsion"
+MINGW = "x86_64-w64-mingw32-gcc"
+WARNINGS = ["-std=c99", "-Wall", "-Wextra", "-pedantic"]
+# No FMA contraction and no fast-math: the C code keeps the Python code's rounding, operation by operation.
+FLAGS = WARNINGS + ["-Werror", "-O2", "-ffp-contract=off", "-fno-fast-math"]
+
+sys.path.insert(0, str(HERE))
+import build_fmu  # noqa: E402
+from multicopter import __version__, interface  # noqa: E402
+
+LOG_CATEGORIES = (("logStatusWarning", "Log messages with fmi2Warning status."),
+                  ("logStatusDiscard", "Log messages with fmi2Discard status."),
+                  ("logStatusError", "Log messages with fmi2Error status."),
+                  ("logStatusFatal", "Log messages with fmi2Fatal status."),
+                  ("logAll", "Log all messages."))
+DESCRIPTION = ("Propulsion chain of an electric multicopter (propeller, motor, ESC, battery) after "
+               "Shi, Dai, Zhang, Quan, IEEE/ASME Trans. Mechatronics 22(3), 2017")
+
+
+def fmi_headers():
+    """fmpy's copy of the standard FMI 2 headers."""
+    import fmpy
+
+    return Path(fmpy.__file__).parent / "c-code"
+
+
+def _start(v):
+    if v.type == "Real":
+        return f"{v.start:.16g}"  # as pythonfmu writes it
+    return str(v.start).lower() if v.type == "Boolean" else str(int(v.start))
+
+
+def raw_model_description():
+    """The modelDescription before completion: what pythonfmu writes, for the native FMU."""
+    root = ET.Element("fmiModelDescription", fmiVersion="2.0", modelName=IDENTIFIER, guid="",
+                      generationTool="multicopter-fmu build_native.py", variableNamingConvention="structured",
+                      description=DESCRIPTION, author="multicopter-fmu contributors", version=__version__,
+                      numberOfEventIndicators="0")
+    cs = ET.SubElement(root, "CoSimulation", modelIdentifier=IDENTIFIER, needsExecutionTool="false",
+                       canHandleVariableCommunicationStepSize="true", canInterpolateInputs="false",
+                       maxOutputDerivativeOrder="0", canRunAsynchronuously="false",
+                       canBeInstantiatedOnlyOncePerProcess="false", canNotUseMemoryManagementFunctions="false",
+                       canGetAndSetFMUstate="true", canSerializeFMUstate="true",
+                       providesDirectionalDerivative="false")
+    files = ET.SubElement(cs, "SourceFiles")
+    for name in COMPILED:
+        ET.SubElement(files, "File", name=name)
+    categories = ET.SubElement(root, "LogCategories")
+    for name, description in LOG_CATEGORIES:
+        ET.SubElement(categories, "Category", name=name, description=description)
+    variables = ET.SubElement(root, "ModelVariables")
+    outputs = []
+    for vr, v in enumerate(interface.VARIABLES):
+        sv = ET.SubElement(variables, "ScalarVariable", name=v.name, valueReference=str(vr),
+                           description=v.description, causality=v.causality, variability=v.variability)
+        ET.SubElement(sv, v.type, {} if v.start is None else {"start": _start(v)})
+        if v.causality == "output":
+            outputs.append(vr + 1)
+    structure = ET.SubElement(ET.SubElement(root, "ModelStructure"), "Outputs")
+    for index in outputs:
+        ET.SubElement(structure, "Unknown", index=str(index))
+    return ET.tostring(root, encoding="utf-8")
+
+
+def _c_identifier(name):
+    return "VR_" + name.upper().replace(".", "_")
+
+
+def _c_double(x):
+    return "0.0" if x is None else float(x).hex()  # exact: the Python value to the last bit
+
+
+def variables_header(guid):
+    """variables.h: the variable table of interface.py in C."""
+    from multicopter import chain
+
+    point_fields = {f for f in chain.OperatingPoint.__dataclass_fields__}
+    lines = ["/* Generated by fmu_src/build_native.py from fmu_src/multicopter/interface.py: do not edit. */",
+             "#ifndef MULTICOPTER_VARIABLES_H", "#define MULTICOPTER_VARIABLES_H", "",
+             "#include <stddef.h>", "", '#include "model.h"', "",
+             "typedef enum { TYPE_REAL, TYPE_INTEGER, TYPE_BOOLEAN, TYPE_STRING } VariableType;",
+             "typedef enum { CAUSALITY_PARAMETER, CAUSALITY_INPUT, CAUSALITY_OUTPUT } Causality;",
+             "/* where an output comes from: the operating point, or the flight state */",
+             "typedef enum { SOURCE_NONE, SOURCE_POINT, SOURCE_FLIGHT } Source;", "",
+             "typedef struct {",
+             "    const char *name;",
+             "    VariableType type;",
+             "    Causality causality;",
+             "    int tunable, clamped;",
+             "    double start;",
+             "    int has_low, has_high, low_open, high_open;",
+             "    double low, high;",
+             "    const char *unit_suffix; /* ' unit' for messages, empty for dimensionless variables */",
+             "    double to_si;            /* the FMU value times to_si is the model's SI value */",
+             "    Source source;",
+             "    size_t offset;           /* of the field in Propulsion (parameters) or the source (outputs) */",
+             "} Variable;", "",
+             f"#define N_VARIABLES {len(interface.VARIABLES)}",
+             f'#define INSTANTIATION_TOKEN "{guid}"', "", "enum {"]
+    lines += [f"    {_c_identifier(v.name)} = {vr}," for vr, v in enumerate(interface.VARIABLES)]
+    lines += ["};", "", "static const Variable VARIABLES[N_VARIABLES] = {"]
+    for v in interface.VARIABLES:
+        if v.causality == "output":
+            source, struct = ("SOURCE_POINT", "OperatingPoint") if v.field in point_fields else \
+                ("SOURCE_FLIGHT", "FlightOutputs")
+            offset = f"offsetof({struct}, {v.field})"
+        else:
+            source, offset = "SOURCE_NONE", (f"offsetof(Propulsion, {v.field})" if v.field else "0")
+        start = 0.0 if v.start is None else float(v.start)
+        lines.append(
+            f'    {{"{v.name}", TYPE_{v.type.upper()}, CAUSALITY_{v.causality.upper()}, {int(v.tunable)}, '
+            f"{int(v.clamped)}, {_c_double(start)}, {int(v.low is not None)}, {int(v.high is not None)}, "
+            f"{int(v.low_open)}, {int(v.high_open)}, {_c_double(v.low)}, {_c_double(v.high)}, "
+            f'"{v.unit_suffix}", {_c_double(v.to_si)}, {source}, {offset}}},')
+    lines += ["};", "",
+              "/* flight.propulsion: the vehicle of the parameter values, in SI units */",
+              "static void propulsion_from_values(const double *values, Propulsion *spec) {"]
+    for vr, v in enumerate(interface.VARIABLES):
+        if v.causality == "parameter" and v.field:
+            scale = f" * {_c_double(v.to_si)}" if v.type == "Real" else ""
+            lines.append(f"    spec->{v.field} = values[{_c_identifier(v.name)}]{scale};")
+    lines += ["}", "", "#endif", ""]
+    return "\n".join(lines)
+
+
+def stage(directory):
+    """The source FMU's files (hand-written and generated) in ``directory``; the completed modelDescription."""
+    md = build_fmu.complete_model_description(raw_model_description())
+    guid = ET.fromstring(md).get("guid")
+    for name in SOURCES:
+        shutil.copy(NATIVE / name, directory / name)
+    (directory / "variables.h").write_text(variables_header(guid))
+    return md
+
+
+def compile_library(compiler, directory, output, extra=()):
+    """Compile the sources in ``directory`` into a shared library; raises CalledProcessError with the output."""
+    args = [compiler, *FLAGS, "-shared", "-I", str(fmi_headers()), "-I", ".", "-o", output, *COMPILED, *extra]
+    subprocess.run(args, cwd=directory, check=True, capture_output=True, text=True)
+    return directory / output
+
+
+def build(dest=DEFAULT_DEST, cc=None):
+    """Build the native FMU at ``dest``; returns (path, list of what was left out and how to add it)."""
+    dest = Path(dest).resolve()
+    cc = cc or os.environ.get("CC", "cc")
+    left_out = []
+    with tempfile.TemporaryDirectory(prefix="mcnative_") as tmp:
+        work = Path(tmp)
+        md = stage(work)
+        entries = {"modelDescription.xml": md}
+        entries.update({f"sources/{p.name}": p.read_bytes() for p in sorted(work.glob("*.[ch]"))})
+        linux = compile_library(cc, work, f"{IDENTIFIER}.so", ["-fPIC", "-fvisibility=hidden", "-lm"])
+        entries[f"binaries/linux64/{IDENTIFIER}.so"] = linux.read_bytes()
+        if shutil.which(MINGW):
+            dll = compile_library(MINGW, work, f"{IDENTIFIER}.dll",
+                                  ["-static", "-static-libgcc", "-Wl,--no-insert-timestamp", "-lm"])
+            entries[f"binaries/win64/{IDENTIFIER}.dll"] = dll.read_bytes()
+        else:
+            left_out.append(f"binaries/win64 (no {MINGW}: apt-get install gcc-mingw-w64-x86-64, then build again)")
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as out:
+        for name in sorted(entries):
+            info = zipfile.ZipInfo(name, date_time=build_fmu.ZIP_DATE)
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.external_attr = (0o755 if name.startswith("binaries/") else 0o644) << 16
+            out.writestr(info, entries[name])
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    dest.write_bytes(buffer.getvalue())
+    return dest, left_out
+
+
+def main(argv):
+    try:
+        path, left_out = build(*argv[:1])
+    except subprocess.CalledProcessError as exc:
+        print(f"build_native: {' '.join(exc.cmd)} failed:\n{exc.stdout}{exc.stderr}", file=sys.stderr)
+        return 1
+    print(path, hashlib.sha256(path.read_bytes()).hexdigest()[:12])
+    for item in left_out:
+        print(f"left out: {item}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -1,0 +1,270 @@
+/* The propulsion chain and the flight model of [1] (see model.h): one section per Python module
+ * of fmu_src/multicopter, each function beside the one it mirrors. The readings of the paper and
+ * the departures from it are the Python package's, documented there and in README.md. */
+#include "model.h"
+
+#include <math.h>
+
+#define PI 3.141592653589793 /* numpy.pi */
+
+/* numpy's maximum and minimum: NaN wins (C's fmax and fmin would drop it). */
+static double maximum(double a, double b) { return (a != a || b != b) ? a + b : (a >= b ? a : b); }
+static double minimum(double a, double b) { return (a != a || b != b) ? a + b : (a <= b ? a : b); }
+
+const char *const OPERATING_POINT_NAMES[OPERATING_POINT_FIELDS] = {
+    "motor_speed", "thrust", "total_thrust", "torque", "motor_voltage", "motor_current", "duty_cycle",
+    "esc_voltage", "esc_current", "battery_current", "efficiency", "forward_speed", "motor_overcurrent",
+    "esc_overcurrent", "battery_overcurrent", "throttle_saturated"};
+
+/* ---- atmosphere.py ------------------------------------------------------------------------ */
+#define STANDARD_PRESSURE 101325.0 /* [Pa] */
+#define STANDARD_DENSITY 1.293     /* [kg/m3] */
+
+static double air_pressure(double altitude, double temperature) {
+    return STANDARD_PRESSURE * pow(1.0 - 0.0065 * altitude / (273.0 + temperature), 5.2561); /* [1] eq. (4) */
+}
+
+static double air_density(double altitude, double temperature) {
+    double p = air_pressure(altitude, temperature);
+    return 273.0 * p / (STANDARD_PRESSURE * (273.0 + temperature)) * STANDARD_DENSITY; /* [1] eq. (3) */
+}
+
+/* ---- propeller.py ------------------------------------------------------------------------- */
+static double blade_angle(double diameter, double pitch) {
+    return atan(pitch / (PI * diameter)); /* [1] eq. (44) */
+}
+
+static double absolute_angle_of_attack(const Propulsion *s) {
+    return s->downwash_factor * blade_angle(s->diameter, s->pitch) - s->zero_lift_angle; /* [1] eqs. (45)-(46) */
+}
+
+static double thrust_coefficient(const Propulsion *s) {
+    double alpha = absolute_angle_of_attack(s);
+    return 0.25 * pow(PI, 3) * s->area_correction * pow(s->position_coefficient, 2) * s->blade_count
+           * s->lift_slope * alpha / (PI * s->aspect_ratio + s->lift_slope); /* [1] eq. (6) */
+}
+
+static double blade_drag_coefficient(const Propulsion *s) {
+    double alpha = absolute_angle_of_attack(s);
+    return s->zero_lift_drag + PI * s->aspect_ratio * pow(s->lift_slope, 2) / s->oswald_factor
+           * pow(alpha, 2) / pow(PI * s->aspect_ratio + s->lift_slope, 2); /* [1] eq. (7) */
+}
+
+static double torque_coefficient(const Propulsion *s) {
+    return pow(PI, 2) * blade_drag_coefficient(s) * pow(s->position_coefficient, 2) * s->area_correction
+           * pow(s->blade_count, 2) / (8.0 * s->aspect_ratio); /* [1] eq. (6), not eq. (53)'s 1/84 */
+}
+
+static double thrust(double ct, double density, double speed, double diameter) {
+    return ct * density * pow(speed / (2 * PI), 2) * pow(diameter, 4); /* [1] eq. (1) */
+}
+
+static double torque(double cm, double density, double speed, double diameter) {
+    return cm * density * pow(speed / (2 * PI), 2) * pow(diameter, 5); /* [1] eq. (2) */
+}
+
+static double speed_for_thrust(double required, double ct, double density, double diameter) {
+    return 2 * PI * sqrt(required / (density * pow(diameter, 4) * ct)); /* [1] eqs. (25), (38) */
+}
+
+/* ---- motor.py ----------------------------------------------------------------------------- */
+static double back_emf_constant(const Propulsion *s) {
+    return (s->no_load_voltage - s->no_load_current * s->motor_resistance)
+           / (s->kv * s->no_load_voltage); /* [1] eq. (61); K_T = K_E in SI units, eqs. (62)-(63) */
+}
+
+static double motor_current(double load_torque, double torque_const, double no_load_current) {
+    return load_torque / torque_const + no_load_current; /* [1] eq. (57) */
+}
+
+static double motor_voltage(double speed, double current, double back_emf_const, double resistance) {
+    return back_emf_const * speed + current * resistance; /* [1] eq. (59) */
+}
+
+/* ---- esc.py ------------------------------------------------------------------------------- */
+static double equivalent_dc_voltage(double motor_volt, double motor_curr, double esc_resistance) {
+    return motor_volt + motor_curr * esc_resistance; /* [1] eq. (12) */
+}
+
+static double duty_cycle(double output_voltage, double supply_voltage) {
+    return output_voltage / supply_voltage; /* [1] eqs. (13), (18) */
+}
+
+/* sigma (U_b - R_b (n_r sigma I_m + I_control)) = U_eo, the smaller root; inf where none. */
+static double loaded_duty_cycle(double output_voltage, double motor_curr, double rotor_count,
+                                double battery_voltage, double battery_resistance, double controller_current) {
+    double supply = battery_voltage - battery_resistance * controller_current;
+    double quad = battery_resistance * rotor_count * motor_curr;
+    double disc = pow(supply, 2) - 4.0 * quad * output_voltage;
+    double sigma = 2.0 * output_voltage / (supply + sqrt(maximum(disc, 0.0)));
+    return (disc < 0 || supply <= 0) ? INFINITY : sigma;
+}
+
+static double esc_current(double duty, double motor_curr) { return duty * motor_curr; } /* [1] eqs. (14), (19) */
+
+static double esc_input_voltage(double battery_voltage, double battery_curr, double battery_resistance) {
+    return battery_voltage - battery_curr * battery_resistance; /* [1] eqs. (16), (20) */
+}
+
+/* ---- battery.py --------------------------------------------------------------------------- */
+static double battery_current(double esc_curr, double rotor_count, double controller_current) {
+    return rotor_count * esc_curr + controller_current; /* [1] eq. (17) */
+}
+
+static double endurance(double charge, double reserve, double battery_curr) {
+    double usable = maximum(charge - reserve, 0.0);
+    return usable > 0 ? usable / battery_curr : 0.0; /* [1] eq. (22) */
+}
+
+static double max_battery_current(double capacity, double max_discharge_rate) {
+    return capacity * max_discharge_rate; /* [1] eq. (23) */
+}
+
+/* ---- airframe.py -------------------------------------------------------------------------- */
+static double rotor_thrust(double weight, double rotor_count, double pitch) {
+    return weight / (rotor_count * cos(pitch)); /* [1] eqs. (24), (65) */
+}
+
+static double drag_coefficient(double pitch, double c1, double c2) {
+    return c1 * (1 - pow(cos(pitch), 3)) + c2 * (1 - pow(sin(pitch), 3)); /* [1] eq. (67) */
+}
+
+static double forward_speed(double weight, double pitch, double density, double area, double c1, double c2) {
+    double cd = drag_coefficient(pitch, c1, c2);
+    return sqrt(2 * weight * tan(pitch) / (density * area * cd)); /* [1] eq. (37) */
+}
+
+/* ---- chain.py ----------------------------------------------------------------------------- */
+Derived derived(const Propulsion *spec) {
+    Derived d;
+    d.density = air_density(spec->altitude, spec->temperature);
+    d.thrust_coefficient = thrust_coefficient(spec);
+    d.torque_coefficient = torque_coefficient(spec);
+    d.back_emf_constant = back_emf_constant(spec);
+    return d;
+}
+
+static OperatingPoint point_at(const Propulsion *s, const Derived *d, double speed, double duty, double weight,
+                               double pitch, int saturated) {
+    OperatingPoint p;
+    double m = torque(d->torque_coefficient, d->density, speed, s->diameter);
+    double t = thrust(d->thrust_coefficient, d->density, speed, s->diameter);
+    double ke = d->back_emf_constant;
+    double i_m = motor_current(m, ke, s->no_load_current);
+    double u_m = motor_voltage(speed, i_m, ke, s->motor_resistance);
+    double i_e = esc_current(duty, i_m);
+    double i_b = battery_current(i_e, s->rotor_count, s->controller_current);
+    double u_e = esc_input_voltage(s->battery_voltage, i_b, s->battery_resistance);
+    double i_b_max = max_battery_current(s->capacity, s->max_discharge_rate);
+    p.motor_speed = speed;
+    p.thrust = t;
+    p.total_thrust = s->rotor_count * t;
+    p.torque = m;
+    p.motor_voltage = u_m;
+    p.motor_current = i_m;
+    p.duty_cycle = duty;
+    p.esc_voltage = u_e;
+    p.esc_current = i_e;
+    p.battery_current = i_b;
+    p.efficiency = i_b > 0 ? s->rotor_count * m * speed / (s->battery_voltage * i_b) : 0.0; /* [1] eq. (32) */
+    p.forward_speed = forward_speed(weight, pitch, d->density, s->frontal_area, s->drag_c1, s->drag_c2);
+    p.motor_overcurrent = i_m > s->motor_max_current;
+    p.esc_overcurrent = i_e > s->esc_max_current;
+    p.battery_overcurrent = s->max_discharge_rate > 0 && i_b > i_b_max;
+    p.throttle_saturated = saturated;
+    return p;
+}
+
+/* K_E w + R I_m(w) = sigma U, a quadratic in w ([1] eqs. (30), (33); chain.throttle_speed). */
+static double throttle_speed(const Propulsion *s, const Derived *d, double duty) {
+    double ke = d->back_emf_constant;
+    double k = d->density * pow(s->diameter, 5) * d->torque_coefficient / pow(2 * PI, 2);
+    double r = s->motor_resistance + s->esc_resistance;
+    double u = s->battery_voltage;
+    double drive, a;
+    if (s->loaded_supply != 0) {
+        r = r + pow(duty, 2) * s->battery_resistance * s->rotor_count;
+        u = u - s->battery_resistance * s->controller_current;
+    }
+    drive = maximum(duty * u - r * s->no_load_current, 0.0);
+    a = r * k / ke;
+    return 2 * drive / (ke + sqrt(pow(ke, 2) + 4 * a * drive));
+}
+
+OperatingPoint throttle_point(const Propulsion *spec, const Derived *d, double duty, double weight, double pitch) {
+    return point_at(spec, d, throttle_speed(spec, d, duty), duty, weight, pitch, 0);
+}
+
+OperatingPoint trim_point(const Propulsion *s, const Derived *d, double weight, double pitch) {
+    double t = rotor_thrust(weight, s->rotor_count, pitch);
+    double speed = speed_for_thrust(t, d->thrust_coefficient, d->density, s->diameter);
+    double m = torque(d->torque_coefficient, d->density, speed, s->diameter); /* [1] eqs. (25), (39) */
+    double ke = d->back_emf_constant;
+    double i_m = motor_current(m, ke, s->no_load_current); /* [1] eq. (26) */
+    double u_m = motor_voltage(speed, i_m, ke, s->motor_resistance);
+    double u_eo = equivalent_dc_voltage(u_m, i_m, s->esc_resistance);
+    double duty = s->loaded_supply != 0
+                      ? loaded_duty_cycle(u_eo, i_m, s->rotor_count, s->battery_voltage, s->battery_resistance,
+                                          s->controller_current)
+                      : duty_cycle(u_eo, s->battery_voltage); /* [1] eqs. (18), (27) */
+    int saturated = duty > 1;
+    if (saturated) {
+        speed = throttle_speed(s, d, 1.0);
+        duty = minimum(duty, 1.0);
+    }
+    return point_at(s, d, speed, duty, weight, pitch, saturated);
+}
+
+/* ---- flight.py ---------------------------------------------------------------------------- */
+OperatingPoint operating_point(const Propulsion *spec, const Derived *d, int trim, double throttle,
+                               double weight, double pitch) {
+    return trim ? trim_point(spec, d, weight, pitch) : throttle_point(spec, d, throttle, weight, pitch);
+}
+
+double initial_charge(const Propulsion *spec) { return spec->initial_state_of_charge * spec->capacity; }
+
+double reserve_charge(const Propulsion *spec) { return spec->reserve_fraction * spec->capacity; }
+
+double remaining_charge(const Propulsion *spec, const FlightState *state) {
+    return maximum(initial_charge(spec) - state->used_charge, 0.0);
+}
+
+FlightState initial_state(const Propulsion *spec) {
+    FlightState state = {0.0, 0.0, 0, 0, 0};
+    state.reserve_reached = remaining_charge(spec, &state) <= reserve_charge(spec);
+    return state;
+}
+
+StepEvents advance(const Propulsion *spec, FlightState *state, const OperatingPoint *point, double step,
+                   double time) {
+    StepEvents events = {NAN, NAN};
+    double current = point->battery_current, speed = point->forward_speed;
+    double remaining = remaining_charge(spec, state);
+    double reserve = reserve_charge(spec);
+    if (current * step >= remaining && current > 0) {
+        double duration = remaining / current; /* until empty [s] */
+        state->used_charge = initial_charge(spec);
+        state->distance = state->distance + speed * duration;
+        state->reserve_reached = state->empty = 1;
+        events.empty_at = time + duration;
+        return events;
+    }
+    state->used_charge = state->used_charge + current * step;
+    state->distance = state->distance + speed * step;
+    if (!state->reserve_reached && maximum(initial_charge(spec) - state->used_charge, 0.0) <= reserve) {
+        state->reserve_reached = 1;
+        events.reserve_at = time + (remaining - reserve) / current;
+    }
+    return events;
+}
+
+FlightOutputs flight_outputs(const Propulsion *spec, const FlightState *state, const OperatingPoint *point) {
+    FlightOutputs out;
+    double remaining = remaining_charge(spec, state);
+    out.remaining_capacity = remaining;
+    out.state_of_charge = remaining / spec->capacity;
+    out.remaining_endurance = endurance(remaining, reserve_charge(spec), point->battery_current);
+    out.distance = state->distance;
+    out.reserve_reached = state->reserve_reached;
+    return out;
+}

@@ -1,0 +1,86 @@
+/* The propulsion chain and the flight model of [1], in C99: a mirror of the Python package
+ * fmu_src/multicopter (the reference). No FMI here: numbers in, numbers out.
+ *
+ * [1] D. Shi, X. Dai, X. Zhang, Q. Quan, "A Practical Performance Evaluation Method for Electric
+ *     Multicopters", IEEE/ASME Trans. Mechatronics 22(3), 2017, doi:10.1109/TMECH.2017.2675913.
+ *
+ * Every quantity is in SI units. Each function keeps the Python code's order of operations, so
+ * that the two agree to the last bits (the tests hold them to 1e-12 relative). */
+#ifndef MULTICOPTER_MODEL_H
+#define MULTICOPTER_MODEL_H
+
+#include <stddef.h>
+
+/* The vehicle: chain.Propulsion. Integer and Boolean parameters are held as doubles (0 or 1 for
+ * Booleans), so that the variable table can map every parameter by its offset. */
+typedef struct {
+    double altitude, temperature;                      /* h [m], T_t [degC] */
+    double rotor_count, frontal_area, drag_c1, drag_c2; /* n_r [1], S [m2], C_1, C_2 [1] */
+    double controller_current;                         /* I_control [A] */
+    double diameter, pitch, blade_count;               /* D_p [m], H_p [m], B_p [1] */
+    double aspect_ratio, downwash_factor, area_correction, position_coefficient;
+    double oswald_factor, zero_lift_drag, lift_slope, zero_lift_angle; /* [1], K_0 [1/rad], alpha_0 [rad] */
+    double kv, motor_max_current, no_load_current, no_load_voltage, motor_resistance; /* K_V0 [rad/(s.V)] */
+    double esc_max_current, esc_resistance, loaded_supply;
+    double capacity, battery_voltage, battery_resistance, max_discharge_rate; /* C_b [C], K_b [1/s] */
+    double reserve_fraction, initial_state_of_charge;
+} Propulsion;
+
+/* What the Propulsion properties of the Python code compute from it, evaluated once per change. */
+typedef struct {
+    double density;            /* rho [kg/m3] */
+    double thrust_coefficient; /* C_T [1] */
+    double torque_coefficient; /* C_M [1] */
+    double back_emf_constant;  /* K_E [V.s/rad] */
+} Derived;
+
+/* chain.OperatingPoint; the four flags are 0 or 1. */
+typedef struct {
+    double motor_speed, thrust, total_thrust, torque, motor_voltage, motor_current, duty_cycle;
+    double esc_voltage, esc_current, battery_current, efficiency, forward_speed;
+    double motor_overcurrent, esc_overcurrent, battery_overcurrent, throttle_saturated;
+} OperatingPoint;
+
+#define OPERATING_POINT_FIELDS 16
+extern const char *const OPERATING_POINT_NAMES[OPERATING_POINT_FIELDS];
+
+/* flight.FlightState */
+typedef struct {
+    double used_charge; /* [C] */
+    double distance;    /* [m] */
+    int reserve_reached, empty, saturated;
+} FlightState;
+
+/* The outputs of flight.outputs that follow the flight state, in SI units. */
+typedef struct {
+    double remaining_capacity;  /* [C] */
+    double state_of_charge;     /* [1] */
+    double remaining_endurance; /* [s], [1] eq. (22) */
+    double distance;            /* [m] */
+    double reserve_reached;     /* 0 or 1 */
+} FlightOutputs;
+
+/* flight.StepEvents: times [s], NaN where nothing happened. */
+typedef struct {
+    double reserve_at, empty_at;
+} StepEvents;
+
+/* chain.Propulsion's properties */
+Derived derived(const Propulsion *spec);
+
+/* chain.trim_point and chain.throttle_point */
+OperatingPoint trim_point(const Propulsion *spec, const Derived *d, double weight, double pitch);
+OperatingPoint throttle_point(const Propulsion *spec, const Derived *d, double duty, double weight, double pitch);
+
+/* flight */
+OperatingPoint operating_point(const Propulsion *spec, const Derived *d, int trim, double throttle,
+                               double weight, double pitch);
+double initial_charge(const Propulsion *spec);
+double reserve_charge(const Propulsion *spec);
+double remaining_charge(const Propulsion *spec, const FlightState *state);
+FlightState initial_state(const Propulsion *spec);
+StepEvents advance(const Propulsion *spec, FlightState *state, const OperatingPoint *point, double step,
+                   double time);
+FlightOutputs flight_outputs(const Propulsion *spec, const FlightState *state, const OperatingPoint *point);
+
+#endif

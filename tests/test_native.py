@@ -1,0 +1,114 @@
+"""The native FMU against the pythonfmu FMU (the Python model is the reference): every output to 1e-12.
+
+Published vehicles at the settings of each problem, random parameter sets and inputs over the declared
+ranges (hypothesis), and long runs (tests/test_golden.py holds the native FMU to the runs recorded from
+the Python code at this tolerance too). Then what only a C FMU can be asked: its sources compile with
+any C99 compiler and the FMI headers alone, without a warning, and it runs clean under valgrind.
+"""
+import math
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+from fmpy import extract
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from multicopter import interface
+from test_properties import accepted_parameters, values
+from validation import problems
+from validation.fmu import FmuError, PropulsionFmu
+from validation.vehicles import shipped_vehicles
+
+NATIVE_TOLERANCE = 1e-12  # relative, on every output: issue 8's bar for "the same numbers"
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def assert_close(python, native, where=""):
+    """Every value of two output dicts equal to NATIVE_TOLERANCE (flags, inf and zeros exactly)."""
+    assert python.keys() == native.keys()
+    for name, x in python.items():
+        y = native[name]
+        if isinstance(x, bool) or x == y or (math.isnan(x) and math.isnan(y)):
+            assert x == y, f"{where}{name}: {x!r} != {y!r}"
+            continue
+        assert abs(x - y) <= NATIVE_TOLERANCE * max(abs(x), abs(y)), f"{where}{name}: {x!r} vs {y!r}"
+
+
+@pytest.fixture(scope="module")
+def both(python_fmu, native_fmu):
+    """Both FMUs, each extracted once."""
+    return [(fmu, extract(str(fmu))) for fmu in (python_fmu, native_fmu)]
+
+
+@pytest.mark.parametrize("vehicle", sorted(shipped_vehicles()))
+def test_published_vehicles_at_every_problems_settings(both, vehicle):
+    v = shipped_vehicles()[vehicle]
+    cases = [(problems.HOVER_SETTINGS, {"trim": True, "pitch": p}) for p in (0.0, 0.2, 0.5, 0.9, 1.2)]
+    cases += [(problems.THRUST_SETTINGS, {"trim": False, "throttle": t}) for t in (0.05, 0.3, 0.8, 1.0)]
+    for settings_, inputs in cases:
+        runs = []
+        for fmu, unzipped in both:
+            with PropulsionFmu(v.start_values(settings_), fmu, unzipdir=unzipped) as p:
+                p.set(**inputs)
+                run = [p.get()]
+                for _ in range(5):
+                    p.step(30.0)
+                    run.append(p.get())
+                runs.append(run)
+        for k, (a, b) in enumerate(zip(*runs)):
+            assert_close(a, b, f"{vehicle} {inputs} step {k}: ")
+
+
+def _run(fmu, unzipped, parameters, plan):
+    """(accepted, outputs at each point of the plan, messages) of one FMU."""
+    try:
+        p = PropulsionFmu(parameters, fmu, unzipdir=unzipped)
+    except FmuError as exc:
+        return False, [], exc.messages
+    rows = []
+    with p:
+        rows.append(p.get())
+        for inputs, h in plan:
+            p.set(**inputs)
+            rows.append(p.get())
+            try:
+                p.step(h)
+            except FmuError:
+                rows.append(p.get())
+                break
+            rows.append(p.get())
+    return True, rows, [m.partition("] ")[2] for m in p.messages]
+
+
+INPUT_CHANGES = st.fixed_dictionaries({"pitch": values(interface.BY_NAME["pitch"]),
+                                       "throttle": values(interface.BY_NAME["throttle"]),
+                                       "weight": st.floats(0.5, 200.0), "trim": st.booleans()})
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(parameters=accepted_parameters(), inputs=st.fixed_dictionaries({v.name: values(v) for v in interface.INPUTS}),
+       plan=st.lists(st.tuples(INPUT_CHANGES, st.floats(1e-3, 300.0)), max_size=5))
+def test_random_parameters_and_inputs_agree(both, parameters, inputs, plan):
+    (python_ok, python_rows, python_log), (native_ok, native_rows, native_log) = (
+        _run(fmu, unzipped, {**parameters, **inputs}, plan) for fmu, unzipped in both)
+    assert python_ok == native_ok, (python_log, native_log)
+    assert len(python_rows) == len(native_rows)
+    for k, (a, b) in enumerate(zip(python_rows, native_rows)):
+        assert_close(a, b, f"record {k}: ")
+
+
+def test_sources_compile_with_any_c99_compiler_alone_and_without_a_warning(native_fmu, tmp_path):
+    import fmpy
+
+    cc = shutil.which("cc") or shutil.which("gcc")
+    if cc is None:
+        pytest.skip("no C compiler on this machine")
+    unzipped = Path(extract(str(native_fmu), str(tmp_path / "fmu")))
+    sources = sorted((unzipped / "sources").glob("*.c"))
+    assert [s.name for s in sources] == ["fmi2.c", "model.c"]
+    done = subprocess.run([cc, "-std=c99", "-Wall", "-Wextra", "-pedantic", "-c", "-I",
+                           str(Path(fmpy.__file__).parent / "c-code"), *map(str, sources)], cwd=tmp_path,
+                          capture_output=True, text=True)
+    assert done.returncode == 0 and done.stderr == "", done.stderr
