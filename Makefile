@@ -4,9 +4,12 @@ PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 FMU := build/MulticopterPropulsion.fmu
+NATIVE := build/native/MulticopterPropulsion.fmu
 SOURCES := $(wildcard fmu_src/*.py fmu_src/multicopter/*.py)
+NATIVE_SOURCES := $(wildcard fmu_src/native/*.c fmu_src/native/*.h) fmu_src/build_native.py fmu_src/build_fmu.py \
+	fmu_src/multicopter/interface.py fmu_src/multicopter/chain.py
 
-.PHONY: all validate test fmu bench interop docs clean
+.PHONY: all validate test fmu native bench interop docs clean
 
 # $(call apt,PACKAGE): a Debian package the target needs. Installed when missing where we may (as root,
 # as on CI); elsewhere the build stops with the line to run.
@@ -15,6 +18,15 @@ define apt
 	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
 	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(1); \
 	  else echo "this needs the Debian package $(1): run  sudo apt-get install -y $(1)" >&2; exit 1; fi; }
+endef
+
+# $(call apt_if_root,PACKAGE): a Debian package that adds to a target (the win64 DLL, the valgrind test):
+# installed when missing where we may; elsewhere the target goes on without it and says so.
+define apt_if_root
+	@dpkg -s $(1) >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(1); \
+	  else echo "note: without the Debian package $(1) (sudo apt-get install -y $(1)) part of this is left out" >&2; fi; }
 endef
 
 all: validate
@@ -30,17 +42,28 @@ $(FMU): $(VENV)/.installed $(SOURCES)
 
 fmu: $(FMU)
 
-# Build the FMU, check its modelDescription, run every published configuration.
-validate: $(FMU)
+# The native FMU: linux64, win64 where the cross-compiler is (installed as root), and the sources.
+$(NATIVE): $(VENV)/.installed $(NATIVE_SOURCES)
+	$(call apt_if_root,gcc-mingw-w64-x86-64)
+	$(PY) fmu_src/build_native.py $@
+
+native: $(NATIVE)
+
+# Build both FMUs, check their modelDescriptions, run every published configuration through each.
+validate: $(FMU) $(NATIVE)
 	$(VENV)/bin/fmpy validate $(FMU)
+	$(VENV)/bin/fmpy validate $(NATIVE)
 	$(PY) -m validation validate --fmu $(FMU) --out build
+	$(PY) -m validation validate --fmu $(NATIVE) --out build/native
 
 test: $(VENV)/.installed
+	$(call apt_if_root,gcc-mingw-w64-x86-64)
+	$(call apt_if_root,valgrind)
 	$(PY) -m pytest
 
-# A one-hour mission at 0.1 s steps, timed against a trivial pythonfmu FMU in the same process.
-bench: $(FMU)
-	$(PY) -m validation.bench $(FMU)
+# Per-step cost of both FMUs in a C host and in fmpy, and a one-hour mission, against a trivial FMU.
+bench: $(FMU) $(NATIVE)
+	$(PY) -m validation.bench --fmu $(FMU) --native $(NATIVE)
 
 # fmi-sim, an independent Rust FMI importer, built once per machine into a cache outside the clone.
 FMI_SIM_VERSION := 0.7.0
@@ -53,12 +76,12 @@ $(FMI_SIM):
 	cargo install fmi-sim --version $(FMI_SIM_VERSION) --root $(TOOLS) --quiet
 
 # The FMU in fmi-sim (no Python in the host) against fmpy, output by output.
-interop: $(FMU) $(FMI_SIM)
-	FMI_SIM=$(FMI_SIM) $(PY) -m validation.interop --fmu $(FMU)
+interop: $(FMU) $(NATIVE) $(FMI_SIM)
+	FMI_SIM=$(FMI_SIM) $(PY) -m validation.interop --fmu $(FMU) --native $(NATIVE)
 
 # Render every generated block of README.md from the code (make test fails when one is stale).
-docs: $(FMU) $(FMI_SIM)
-	$(PY) -m validation.docs --fmu $(FMU) --fmi-sim $(FMI_SIM)
+docs: $(FMU) $(NATIVE) $(FMI_SIM)
+	$(PY) -m validation.docs --fmu $(FMU) --native $(NATIVE) --fmi-sim $(FMI_SIM)
 
 clean:
 	rm -rf build $(VENV)

@@ -59,7 +59,7 @@ class MulticopterPropulsion(Fmi2Slave):
         self.refusal = None  # why every step is refused (parameters bad at initialization, an internal error)
         self._spec = None  # flight.propulsion(values), built once per parameter change
         self._dirty = True  # a value changed since the operating point was evaluated
-        self._good = None  # (spec, operating point) at the last good values
+        self._good = None  # (spec, operating point, its outputs) at the last good values
         self._problems = []  # what is wrong with the present values; the last good point is kept
         self._out = None  # the outputs, until a value changes or a step is taken
         for v in interface.VARIABLES:
@@ -121,7 +121,7 @@ class MulticopterPropulsion(Fmi2Slave):
                      f"rad: duty cycle 1 applied, thrust {float(point.total_thrust):.4g} N falls short",
                      Fmi2Status.warning)
         self.state = dataclasses.replace(self.state, saturated=saturated)
-        self._good = (self._spec, point)
+        self._good = (self._spec, point, self._plain(flight.point_outputs(point)))
 
     def _outputs(self):
         # called once per output variable on every get: kept to a cache look-up
@@ -136,8 +136,13 @@ class MulticopterPropulsion(Fmi2Slave):
             self._evaluate()
         if self._good is None:  # parameters never valid: nothing to report but zeros
             return _ZERO_OUTPUTS
-        return {k: (float(x) if isinstance(_ZERO_OUTPUTS[k], float) else bool(x))
-                for k, x in flight.outputs(self._good[0], self.state, self._good[1]).items()}
+        spec, point, point_outputs = self._good
+        return {**point_outputs, **self._plain(flight.state_outputs(spec, self.state, point))}
+
+    @staticmethod
+    def _plain(outputs):
+        """Python floats and bools, as pythonfmu hands them to the host."""
+        return {k: (float(x) if isinstance(_ZERO_OUTPUTS[k], float) else bool(x)) for k, x in outputs.items()}
 
     # -- saved state (fmi2GetFMUstate, fmi2SetFMUstate, serialization as JSON by pythonfmu) --
     @_guarded(dict)
@@ -166,7 +171,7 @@ class MulticopterPropulsion(Fmi2Slave):
         if self.state.empty:
             self.log(f"at t = {current_time:g} s: the battery is empty; step refused", Fmi2Status.discard)
             return False
-        spec, point = self._good
+        spec, point, _ = self._good
         self.state, events = flight.advance(spec, self.state, point, step_size, current_time)
         if not math.isnan(events.empty_at):
             self.log(f"battery empty at t = {events.empty_at:.6g} s (battery current "

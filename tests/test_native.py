@@ -6,8 +6,10 @@ the Python code at this tolerance too). Then what only a C FMU can be asked: its
 any C99 compiler and the FMI headers alone, without a warning, and it runs clean under valgrind.
 """
 import math
+import os
 import shutil
 import subprocess
+import zipfile
 from pathlib import Path
 
 import pytest
@@ -112,3 +114,76 @@ def test_sources_compile_with_any_c99_compiler_alone_and_without_a_warning(nativ
                            str(Path(fmpy.__file__).parent / "c-code"), *map(str, sources)], cwd=tmp_path,
                           capture_output=True, text=True)
     assert done.returncode == 0 and done.stderr == "", done.stderr
+
+
+@pytest.fixture(scope="module")
+def exercise(native_fmu, tmp_path_factory):
+    """(command, unzipped folder) of tests/host/fmi2_exercise.c built against the native FMU."""
+    import fmpy
+    from fmpy import read_model_description
+
+    cc = shutil.which("cc") or shutil.which("gcc")
+    if cc is None:
+        pytest.skip("no C compiler on this machine")
+    folder = tmp_path_factory.mktemp("exercise")
+    exe = folder / "fmi2_exercise"
+    subprocess.run([cc, "-O1", "-I", str(Path(fmpy.__file__).parent / "c-code"), "-o", str(exe),
+                    str(ROOT / "tests" / "host" / "fmi2_exercise.c"), "-ldl", "-lpthread"], check=True)
+    unzipped = Path(extract(str(native_fmu), str(folder / "fmu")))
+    md = read_model_description(str(native_fmu))
+    vr = {v.name: str(v.valueReference) for v in md.modelVariables}
+    library = unzipped / "binaries" / "linux64" / "MulticopterPropulsion.so"
+    return [str(exe), str(library), md.guid, vr["pitch"], vr["throttle"], vr["trim"], vr["battery_current"]]
+
+
+def test_instances_run_on_threads_at_once(exercise):
+    one = subprocess.run(exercise + ["1"], capture_output=True, text=True, timeout=120)
+    four = subprocess.run(exercise + ["4"], capture_output=True, text=True, timeout=120)
+    assert one.returncode == 0 and four.returncode == 0, one.stderr + four.stderr
+    assert four.stdout.split() == one.stdout.split() * 4
+
+
+def test_no_memory_error_and_no_leak_under_valgrind(exercise):
+    # instantiate, 1000 steps with changing inputs, a saved and a serialized state, reset, free
+    valgrind = shutil.which("valgrind")
+    if valgrind is None:
+        if os.environ.get("CI"):
+            pytest.fail("valgrind is missing on CI: make test installs it (apt-get install valgrind)")
+        pytest.skip("no valgrind on this machine: apt-get install valgrind")
+    done = subprocess.run([valgrind, "-q", "--error-exitcode=99", "--leak-check=full", "--errors-for-leak-kinds=all",
+                           *exercise, "1"], capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert done.stderr == ""
+
+
+def test_win64_dll_imports_only_windows_own_libraries(native_fmu):
+    names = zipfile.ZipFile(native_fmu).namelist()
+    if "binaries/win64/MulticopterPropulsion.dll" not in names:
+        if os.environ.get("CI"):
+            pytest.fail("CI must build the win64 DLL: make test installs gcc-mingw-w64-x86-64")
+        pytest.skip("no x86_64-w64-mingw32-gcc on this machine: the FMU has linux64 and sources only")
+    objdump = shutil.which("x86_64-w64-mingw32-objdump")
+    assert objdump, "the mingw cross-compiler comes with its objdump"
+    dll = Path(extract(str(native_fmu))) / "binaries" / "win64" / "MulticopterPropulsion.dll"
+    dump = subprocess.run([objdump, "-p", str(dll)], capture_output=True, text=True, check=True).stdout
+    imports = {line.split(":", 1)[1].strip().lower() for line in dump.splitlines() if "DLL Name:" in line}
+    assert imports and imports <= {"kernel32.dll", "msvcrt.dll"}, imports  # statically linked: no MinGW runtime
+    exports = dump.split("[Ordinal/Name Pointer] Table")[1]
+    assert all(f"fmi2{name}" in exports for name in ("Instantiate", "DoStep", "GetReal", "SerializeFMUstate"))
+
+
+def test_bench_host_drives_the_native_fmu_like_fmpy(native_fmu, tmp_path):
+    # make bench's C loop: the outputs after its last step are fmpy's after the same steps
+    from validation import bench
+
+    if shutil.which(os.environ.get("CC", "cc")) is None:
+        pytest.skip("no C compiler on this machine")
+    host = bench.build_host(tmp_path)
+    seconds, host_outputs = bench.host_per_step(host, native_fmu, 2500)
+    assert 0 < seconds < 1e-3
+    with PropulsionFmu({}, native_fmu) as p:
+        reals = [n for n in p.outputs if p.variables[n].type == "Real"]
+        for k in range(2500):
+            p.set(pitch=0.5 * (k % 1000) / 1000, weight=14.7, throttle=0.5)
+            p.step(bench.HOST_STEP)
+        assert host_outputs == p.get(reals)

@@ -25,7 +25,7 @@ def _validate(args, _):
     vehicles = shipped_vehicles()
     plots = validation_plots(vehicles, {k: results[(k, ())] for k in vehicles if (k, ()) in results},
                              Path(args.out) / "plots", args.fmu)
-    md, csv_path = report.write_report(rows, args.out, plots)
+    md, csv_path = report.write_report(rows, args.out, plots, args.fmu)
     print(f"written: {md}, {csv_path}")
     bad = report.failures(rows)
     for r in bad:

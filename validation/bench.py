@@ -1,21 +1,33 @@
-"""``make bench``: a one-hour mission at 0.1 s steps through the FMU, against a trivial pythonfmu FMU.
+"""``make bench``: the per-step cost of both FMUs in a C host and in fmpy, and a one-hour mission.
 
-Both FMUs have the same inputs and outputs (the numbers of each type are the
-interface table's) and are driven by the same loop in the same
-process: inputs set per segment, then per step one doStep, one getReal of
-every Real output and one getBoolean of every Boolean output. The figures are
-ratios to the trivial FMU, which measures fmpy's and pythonfmu's own cost.
+In a C host (validation/bench_host.c) each step sets three inputs, the pitch
+new every step, takes fmi2DoStep and reads every Real output: the native FMU
+against the pythonfmu one, as a ratio. In fmpy the same loop runs on both and
+on a trivial pythonfmu FMU, the baseline. Then a one-hour mission at 0.1 s
+steps through each FMU, against the trivial FMU.
+
+The trivial FMU has the same inputs and outputs (the numbers of each type are
+the interface table's); in the mission loop the inputs are set per segment,
+then per step one doStep, one getReal of every Real output and one getBoolean
+of every Boolean output. Ratios to the trivial FMU measure what the model
+adds to fmpy's and pythonfmu's own cost.
 """
+import argparse
+import os
 import string
+import subprocess
 import sys
 import tempfile
 import time
 import tracemalloc
 from pathlib import Path
 
+from fmpy import extract, read_model_description
+
 from multicopter import interface
 
-from .fmu import DEFAULT_FMU, PropulsionFmu
+from .fmu import DEFAULT_FMU, DEFAULT_NATIVE, PropulsionFmu
+from .interop import LAUNCHER
 from .mission import run_mission
 from .mission_file import Mission, Segment
 from .problems import HOVER_SETTINGS
@@ -117,32 +129,109 @@ def measure(make_instance):
     return seconds, peak, steps
 
 
-def main(fmu=DEFAULT_FMU):
+HOST = Path(__file__).resolve().parent / "bench_host.c"
+HOST_STEPS = {"native": 1_000_000, "pythonfmu": 20_000}  # each run lasts about a second
+HOST_STEP = 1e-3  # [s]: a million steps stay above the reserve of the Table II battery
+FMPY_STEPS = 20_000
+
+
+def build_host(directory):
+    """Compile validation/bench_host.c; its path."""
+    import fmpy
+
+    exe = Path(directory) / "bench_host"
+    subprocess.run([os.environ.get("CC", "cc"), "-O2", "-I", str(Path(fmpy.__file__).parent / "c-code"), "-o",
+                    str(exe), str(HOST), "-ldl"], check=True)
+    return exe
+
+
+def host_per_step(host, fmu, steps, parameters=None):
+    """(seconds per step, {Real output: value after the last step}) of ``fmu`` in the C host.
+
+    Inputs pitch, weight and throttle are set every step (the pitch new each time), then fmi2DoStep and
+    one fmi2GetReal of every Real output. A pythonfmu FMU runs through tools/with-fmu-python."""
+    md = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    reals = [v.name for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
+    with tempfile.TemporaryDirectory(prefix="benchfmu_") as tmp:
+        extract(str(fmu), tmp)
+        library = Path(tmp) / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
+        args = [str(host), str(library), (Path(tmp) / "resources").as_uri(), md.guid, str(steps), repr(HOST_STEP),
+                ",".join(str(vr[n]) for n in ("pitch", "weight", "throttle")), ",".join(str(vr[n]) for n in reals)]
+        args += [f"r:{vr[k]}={v!r}" for k, v in (parameters or {}).items()]
+        if md.coSimulation.needsExecutionTool:
+            args = [str(LAUNCHER), "--python", sys.executable, *args]
+        done = subprocess.run(args, capture_output=True, text=True, timeout=600)
+    if done.returncode != 0:
+        raise RuntimeError(f"bench host failed on {fmu}: {done.stderr}")
+    seconds, outputs = done.stdout.split()
+    return float(seconds), dict(zip(reals, map(float, outputs.split(","))))
+
+
+def fmpy_per_step(instance, steps=FMPY_STEPS):
+    """Seconds per step of the same loop as the C host's, from Python through fmpy."""
+    reals = [instance.variables[n].valueReference for n in instance.outputs if instance.variables[n].type == "Real"]
+    inputs = [instance.variables[n].valueReference for n in ("pitch", "weight", "throttle")]
+    fmu = instance._fmu
+    start = time.perf_counter()
+    for k in range(steps):
+        fmu.setReal(inputs, [0.5 * (k % 1000) / 1000, 14.7, 0.5])
+        fmu.doStep(k * HOST_STEP, HOST_STEP)
+        fmu.getReal(reals)
+    return (time.perf_counter() - start) / steps
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="python -m validation.bench", description=__doc__.split("\n")[0])
+    parser.add_argument("--fmu", default=str(DEFAULT_FMU), help="the pythonfmu FMU (default: %(default)s)")
+    parser.add_argument("--native", default=str(DEFAULT_NATIVE), help="the native FMU (default: %(default)s)")
+    args = parser.parse_args(argv)
+    fmus = {"native": args.native, "pythonfmu": args.fmu}
     vehicle = load_vehicle("table2")
     parameters = vehicle.start_values(HOVER_SETTINGS, PARAMETERS)
     with tempfile.TemporaryDirectory(prefix="bench_") as tmp:
+        host = build_host(tmp)
+        per_step = {k: min(host_per_step(host, f, HOST_STEPS[k])[0] for _ in range(REPEATS))
+                    for k, f in fmus.items()}
         trivial = build_trivial(tmp)
-        measure(lambda: PropulsionFmu({}, trivial))  # warm-up: imports, first load
-        base, ours = [], []
+        per_step_fmpy = {"trivial": [], "pythonfmu": [], "native": []}
         for _ in range(REPEATS):
-            base.append(measure(lambda: PropulsionFmu({}, trivial)))
-            ours.append(measure(lambda: PropulsionFmu(parameters, fmu)))
-        base_s, base_mem, steps = min(base)
-        ours_s, ours_mem, _ = min(ours)
+            for k, f in (("trivial", trivial), *fmus.items()):
+                with PropulsionFmu({} if k == "trivial" else parameters, f) as p:
+                    per_step_fmpy[k].append(fmpy_per_step(p))
+        fastest = {k: min(v) for k, v in per_step_fmpy.items()}
+        measure(lambda: PropulsionFmu({}, trivial))  # warm-up: imports, first load
+        runs = {"trivial": [], "pythonfmu": [], "native": []}
+        for _ in range(REPEATS):
+            runs["trivial"].append(measure(lambda: PropulsionFmu({}, trivial)))
+            for k, f in fmus.items():
+                runs[k].append(measure(lambda: PropulsionFmu(parameters, f)))
+        best = {k: min(v) for k, v in runs.items()}
+        steps = best["trivial"][2]
     mission = Mission("one hour", vehicle.with_parameters(**PARAMETERS),
                       tuple(Segment(f"segment {i + 1}", "hover" if p == 0 else "cruise", duration=d, pitch=p or None)
                             for i, (d, p) in enumerate(SEGMENTS)), step=STEP)
     start = time.perf_counter()
-    result = run_mission(mission, fmu)
+    result = run_mission(mission, args.fmu)
     runner_s = time.perf_counter() - start
+    us = 1e6
+    print("per step in a C host (set pitch, weight, throttle with the pitch new every step; fmi2DoStep; "
+          "fmi2GetReal of every Real output), fastest of 3:")
+    print(f"  native FMU      {per_step['native'] * us:9.3f} us   ({HOST_STEPS['native']} steps)")
+    print(f"  pythonfmu FMU   {per_step['pythonfmu'] * us:9.3f} us   ({HOST_STEPS['pythonfmu']} steps)")
+    print(f"  ratio pythonfmu / native {per_step['pythonfmu'] / per_step['native']:9.0f}")
+    print(f"per step in fmpy (the same loop from Python, {FMPY_STEPS} steps), fastest of 3:")
+    for k, label in (("trivial", "trivial pythonfmu FMU"), ("pythonfmu", "pythonfmu FMU"), ("native", "native FMU")):
+        print(f"  {label:22s}{fastest[k] * us:9.2f} us   ratio to the trivial FMU {fastest[k] / fastest['trivial']:6.2f}")
     print(f"one-hour mission, {steps} steps of {STEP} s, same loop, same process, fastest of {REPEATS}:")
-    print(f"  trivial pythonfmu FMU   {base_s:8.3f} s   peak traced memory {base_mem / 1024:8.1f} KiB")
-    print(f"  MulticopterPropulsion   {ours_s:8.3f} s   peak traced memory {ours_mem / 1024:8.1f} KiB")
-    print(f"  ratio                   {ours_s / base_s:8.2f}     memory ratio {ours_mem / max(base_mem, 1):8.2f}")
-    print(f"  the mission runner (records every output, budget per segment): {runner_s:.3f} s, "
+    for k, label in (("trivial", "trivial pythonfmu FMU"), ("pythonfmu", "pythonfmu FMU"), ("native", "native FMU")):
+        seconds, memory, _ = best[k]
+        print(f"  {label:22s}{seconds:8.3f} s   peak traced memory {memory / 1024:8.1f} KiB   ratios to the "
+              f"trivial FMU: time {seconds / best['trivial'][0]:5.2f}, memory {memory / max(best['trivial'][1], 1):5.2f}")
+    print(f"  the mission runner (records every output, budget per segment) on the pythonfmu FMU: {runner_s:.3f} s, "
           f"{len(result.records)} records; {result.verdict}")
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main(*sys.argv[1:2]))
+    sys.exit(main())

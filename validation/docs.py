@@ -94,7 +94,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     rendered = render(args.fmu, args.native)
     if args.fmi_sim:
-        text, ok = interop.run(args.fmu, args.fmi_sim)
+        text, ok = interop.both(args.fmu, args.native, args.fmi_sim)
         if not ok:
             print(text, file=sys.stderr)
             return 1

@@ -1,13 +1,14 @@
-"""``make interop``: the FMU in fmi-sim, an independent Rust FMI importer, against fmpy.
+"""``make interop``: both FMUs in fmi-sim, an independent Rust FMI importer, against fmpy.
 
-fmi-sim (crates.io, version 0.7.0) loads the FMU's native library without
-Python, through tools/with-fmu-python. The same inputs are run in fmi-sim and
-in fmpy (validation.fmu.PropulsionFmu), 0 to 20 s, and every output column is
-compared. (fmi-sim 0.7.0 does not implement its --initial-fmu-state-file and
+fmi-sim (crates.io, version 0.7.0) loads an FMU's library without Python: the
+pythonfmu FMU through tools/with-fmu-python, the native FMU as it is, with no
+launcher, no preload and an empty environment. The same inputs are run in
+fmi-sim and in fmpy (validation.fmu.PropulsionFmu), 0 to 20 s, and every
+output column is compared. (fmi-sim 0.7.0 does not implement its --initial-fmu-state-file and
 writes nothing for --final-fmu-state-file, so saved states are tested with
 fmpy only.)
 
-Usage: python -m validation.interop [--fmu FMU] [--fmi-sim PATH]
+Usage: python -m validation.interop [--fmu FMU] [--native FMU] [--fmi-sim PATH]
 """
 import argparse
 import csv
@@ -19,7 +20,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from .fmu import DEFAULT_FMU, ROOT, PropulsionFmu
+from .fmu import DEFAULT_FMU, DEFAULT_NATIVE, ROOT, PropulsionFmu
 
 LAUNCHER = ROOT / "tools" / "with-fmu-python"
 SETTINGS = {"weight": 16.0, "pitch": 0.3, "esc.loaded_supply": False, "trim": True,
@@ -28,15 +29,17 @@ STOP, INTERVAL = 20.0, 0.5  # [s]
 TOLERANCE = 1e-12  # relative: CSV round trips of doubles are exact; this allows for a last-digit print
 
 
-def fmi_sim(executable, fmu, out_csv, start, stop):
-    """Run fmi-sim through the launcher; returns the CompletedProcess."""
-    args = [str(LAUNCHER), "--python", sys.executable, str(executable), "-q", "--model", str(fmu),
-            "-o", str(out_csv), "co-simulation", "-s", repr(start), "-f", repr(stop),
-            "--output-interval", repr(INTERVAL)]
+def fmi_sim(executable, fmu, out_csv, start, stop, launcher):
+    """Run fmi-sim, through the launcher or in an empty environment; returns the CompletedProcess."""
+    args = [str(executable), "-q", "--model", str(fmu), "-o", str(out_csv), "co-simulation", "-s", repr(start),
+            "-f", repr(stop), "--output-interval", repr(INTERVAL)]
     for name, value in SETTINGS.items():
         text = str(value).lower() if isinstance(value, bool) else repr(value)
         args += ["--init-values", f"{name}={text}"]
-    return subprocess.run(args, capture_output=True, text=True, timeout=600)
+    if launcher:
+        return subprocess.run([str(LAUNCHER), "--python", sys.executable, *args], capture_output=True, text=True,
+                              timeout=600)
+    return subprocess.run(args, capture_output=True, text=True, timeout=600, env={})
 
 
 def read_csv(path):
@@ -71,11 +74,11 @@ def compare(a, b):
     return result
 
 
-def run(fmu, executable):
-    """Run the comparison; (report text, True when every column matches)."""
+def run(fmu, executable, launcher=True):
+    """Run the comparison for one FMU; (report text, True when every column matches)."""
     with tempfile.TemporaryDirectory(prefix="interop_") as tmp:
         out = Path(tmp) / "fmi-sim.csv"
-        done = fmi_sim(executable, fmu, out, 0.0, STOP)
+        done = fmi_sim(executable, fmu, out, 0.0, STOP, launcher)
         if done.returncode != 0:
             return f"fmi-sim failed ({done.returncode}):\n{done.stderr[-3000:]}", False
         theirs = read_csv(out)
@@ -84,7 +87,10 @@ def run(fmu, executable):
     diffs = compare(theirs, ours)
     worst = max(d for _, d in diffs)
     ok = worst <= TOLERANCE
-    lines = [f"fmi-sim 0.7.0 vs fmpy: {len(theirs['time'])} output points, 0 to {STOP:g} s every {INTERVAL:g} s,",
+    how = "pythonfmu FMU, through tools/with-fmu-python" if launcher else \
+        "native FMU, no launcher, no preload, an empty environment"
+    lines = [f"fmi-sim 0.7.0 vs fmpy, {how}:",
+             f"{len(theirs['time'])} output points, 0 to {STOP:g} s every {INTERVAL:g} s,",
              f"inputs {SETTINGS}",
              f"{'column':22s} {'fmi-sim at 20 s':>22s} {'fmpy at 20 s':>22s} {'max rel. diff':>14s}"]
     lines += [f"{name:22s} {theirs[name][-1]:22.17g} {ours[name][-1]:22.17g} {d:14.3g}" for name, d in diffs]
@@ -95,15 +101,22 @@ def run(fmu, executable):
     return "\n".join(lines), ok
 
 
+def both(fmu, native, executable):
+    """Both FMUs' comparisons as one text; True when both match."""
+    (a, ok_a), (b, ok_b) = run(fmu, executable, launcher=True), run(native, executable, launcher=False)
+    return f"{a}\n\n{b}", ok_a and ok_b
+
+
 def main(argv=None):
     from . import docs
 
     parser = argparse.ArgumentParser(prog="python -m validation.interop", description=__doc__.split("\n")[0])
-    parser.add_argument("--fmu", default=str(DEFAULT_FMU))
+    parser.add_argument("--fmu", default=str(DEFAULT_FMU), help="the pythonfmu FMU (default: %(default)s)")
+    parser.add_argument("--native", default=str(DEFAULT_NATIVE), help="the native FMU (default: %(default)s)")
     parser.add_argument("--fmi-sim", default=os.environ.get("FMI_SIM") or shutil.which("fmi-sim") or "fmi-sim",
                         help="the fmi-sim executable (default: $FMI_SIM, else fmi-sim on PATH)")
     args = parser.parse_args(argv)
-    text, ok = run(args.fmu, args.fmi_sim)
+    text, ok = both(args.fmu, args.native, args.fmi_sim)
     print(text)
     stale = docs.stale({"interop": docs.fenced(text)})
     if stale:

@@ -7,7 +7,7 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-from .fmu import DEFAULT_FMU
+from .fmu import DEFAULT_FMU, ROOT
 from .problems import all_problems
 from .vehicles import load_vehicle
 
@@ -152,13 +152,18 @@ def _plot_section(plots, out):
     return "\n".join(lines)
 
 
-def write_report(rows, out_dir, plots=None):
+def _relative(path):
+    path = Path(path).resolve()
+    return path.relative_to(ROOT).as_posix() if path.is_relative_to(ROOT) else path.as_posix()
+
+
+def write_report(rows, out_dir, plots=None, fmu=DEFAULT_FMU):
     """Write validation.md (embedding ``plots``, {vehicle: PNG path}) and validation.csv; their paths."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     md = out / "validation.md"
     md.write_text("# Validation against Shi et al. (2017)\n\n"
-                  "Every 'ours' value comes from driving build/MulticopterPropulsion.fmu with fmpy. "
+                  f"Every 'ours' value comes from driving {Path(fmu).name} ({_relative(fmu)}) with fmpy. "
                   "Errors are relative, or in points and degrees for % and deg. eCalc, DJI and experiment "
                   "rows show how far the model is from other estimates and from reality; they are not "
                   "pass/fail. 'fitted': vehicle.frontal_area was fitted to that value.\n\n"

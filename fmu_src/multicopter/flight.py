@@ -108,12 +108,17 @@ def operating_point(spec, trim, throttle, weight, pitch):
     -------
     chain.OperatingPoint
         Possibly not finite where the parameters are beyond what the model
-        can evaluate: see :func:`point_problem`.
+        can evaluate: see :func:`point_problem`. A single point holds plain
+        floats and bools, which the per-step arithmetic handles fastest.
     """
     with np.errstate(all="ignore"):
         if trim:
-            return chain.trim_point(spec, weight, pitch)
-        return chain.throttle_point(spec, throttle, weight, pitch)
+            point = chain.trim_point(spec, weight, pitch)
+        else:
+            point = chain.throttle_point(spec, throttle, weight, pitch)
+    if _is_array(point.battery_current):
+        return point
+    return chain.OperatingPoint(**{k: _plain(v) for k, v in point.as_dict().items()})
 
 
 def point_problem(point, values):
@@ -161,19 +166,24 @@ class StepEvents:
     empty_at: float = math.nan
 
 
+def _maximum(a, b):
+    """max(a, b) as the FMU has always taken it (NaN in ``a`` kept); elementwise for arrays."""
+    return np.maximum(a, b) if _is_array(a) else max(a, b)
+
+
 def initial_charge(spec):
     """Charge at the start, C_b times the initial state of charge. [C]"""
-    return spec.initial_state_of_charge * spec.capacity
+    return _plain(spec.initial_state_of_charge * spec.capacity)  # plain: the per-step arithmetic stays in floats
 
 
 def reserve_charge(spec):
     """C_min, the charge kept in reserve ([1] eq. (22)). [C]"""
-    return spec.reserve_fraction * spec.capacity
+    return _plain(spec.reserve_fraction * spec.capacity)
 
 
 def remaining_charge(spec, state):
     """Charge left in the battery. [C]"""
-    return np.maximum(initial_charge(spec) - state.used_charge, 0.0)
+    return _maximum(initial_charge(spec) - state.used_charge, 0.0)
 
 
 def initial_state(spec):
@@ -181,9 +191,14 @@ def initial_state(spec):
     return FlightState(reserve_reached=_plain(remaining_charge(spec, FlightState()) <= reserve_charge(spec)))
 
 
+def _is_array(x):
+    """True for an array of one or more dimensions; False for a number, numpy scalar or 0-d array."""
+    return isinstance(x, np.ndarray) and x.ndim > 0
+
+
 def _plain(x):
-    """A Python float or bool from a 0-d result (saved states are JSON); arrays as they are."""
-    return x.item() if np.ndim(x) == 0 and hasattr(x, "item") else x
+    """A Python float or bool from a numpy scalar or 0-d array (saved states are JSON); arrays as they are."""
+    return x.item() if isinstance(x, (np.generic, np.ndarray)) and not _is_array(x) else x
 
 
 def advance(spec, state, point, step, time=0.0):
@@ -206,7 +221,8 @@ def advance(spec, state, point, step, time=0.0):
     -------
     (FlightState, StepEvents)
         The state at the step's end, or where the battery empties within the
-        step (all its charge used, the distance flown until then).
+        step (all its charge used, the distance flown until then). For one
+        flight, plain floats and bools when the point and the step are.
 
     Notes
     -----
@@ -215,21 +231,70 @@ def advance(spec, state, point, step, time=0.0):
     battery empties reports only the emptying (the reserve flag rises with it).
     """
     current, speed = point.battery_current, point.forward_speed
+    initial, reserve = initial_charge(spec), reserve_charge(spec)
+    remaining = _maximum(initial - state.used_charge, 0.0)
+    empties = (current * step >= remaining) & (current > 0)
+    if not _is_array(empties):  # one flight: plain arithmetic, and only the branch taken
+        if empties:
+            flown = remaining / current  # [s] until empty
+            return (FlightState(initial, state.distance + speed * flown, True, True, state.saturated),
+                    StepEvents(empty_at=time + flown))
+        used = state.used_charge + current * step
+        rises = not state.reserve_reached and max(initial - used, 0.0) <= reserve
+        return (FlightState(used, state.distance + speed * step, state.reserve_reached or rises, state.empty,
+                            state.saturated),
+                StepEvents(reserve_at=time + (remaining - reserve) / current if rises else math.nan))
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # many: both branches, per element
+        flown = np.where(empties, remaining / current, step)
+        used = np.where(empties, initial, state.used_charge + current * step)
+        rises = ~empties & ~np.asarray(state.reserve_reached) & (np.maximum(initial - used, 0.0) <= reserve)
+        events = StepEvents(reserve_at=np.where(rises, time + (remaining - reserve) / current, math.nan),
+                            empty_at=np.where(empties, time + flown, math.nan))
+    return (FlightState(used, state.distance + speed * flown, state.reserve_reached | empties | rises,
+                        state.empty | empties, state.saturated), events)
+
+
+def point_outputs(point):
+    """The FMU outputs that the operating point gives, by variable name, in the FMU's units.
+
+    Parameters
+    ----------
+    point : chain.OperatingPoint
+        The present operating point.
+
+    Returns
+    -------
+    dict
+        Reals as numpy floats (or arrays), flags as booleans.
+    """
+    with np.errstate(over="ignore"):  # values near the float range overflow to inf in the FMU's units, quietly
+        return {v.name: (getattr(point, v.field) / v.to_si if v.type == "Real" else getattr(point, v.field))
+                for v in POINT_OUTPUTS}
+
+
+def state_outputs(spec, state, point):
+    """The FMU outputs that follow the flight state, by variable name, in the FMU's units.
+
+    Parameters
+    ----------
+    spec : chain.Propulsion
+        The vehicle.
+    state : FlightState
+        The flight so far.
+    point : chain.OperatingPoint
+        The present operating point.
+
+    Returns
+    -------
+    dict
+        remaining_capacity, state_of_charge, remaining_endurance ([1] eq. (22)
+        on the charge left), distance, reserve_reached.
+    """
     remaining = remaining_charge(spec, state)
-    reserve = reserve_charge(spec)
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        duration = remaining / current  # until empty [s]
-        empties = (current * step >= remaining) & (current > 0)
-        used = np.where(empties, initial_charge(spec), state.used_charge + current * step)
-        distance = state.distance + speed * np.where(empties, duration, step)
-        rises = ~empties & ~np.asarray(state.reserve_reached) & \
-            (np.maximum(initial_charge(spec) - used, 0.0) <= reserve)
-        reserve_at = np.where(rises, time + (remaining - reserve) / current, math.nan)
-        empty_at = np.where(empties, time + duration, math.nan)
-    new = FlightState(used_charge=_plain(used), distance=_plain(distance),
-                      reserve_reached=_plain(state.reserve_reached | empties | rises),
-                      empty=_plain(state.empty | empties), saturated=state.saturated)
-    return new, StepEvents(reserve_at=_plain(reserve_at), empty_at=_plain(empty_at))
+    endurance = battery.endurance(remaining, reserve_charge(spec), point.battery_current)  # [1] eq. (22)
+    return {"remaining_capacity": remaining / interface.MAH, "state_of_charge": remaining / spec.capacity,
+            "remaining_endurance": endurance / interface.MINUTE, "distance": state.distance,
+            "reserve_reached": state.reserve_reached}
 
 
 def outputs(spec, state, point):
@@ -247,16 +312,6 @@ def outputs(spec, state, point):
     Returns
     -------
     dict
-        Reals as numpy floats (or arrays), flags as booleans.
+        :func:`point_outputs` and :func:`state_outputs`.
     """
-    with np.errstate(over="ignore"):  # values near the float range overflow to inf in the FMU's units, quietly
-        out = {v.name: (getattr(point, v.field) / v.to_si if v.type == "Real" else getattr(point, v.field))
-               for v in POINT_OUTPUTS}
-        remaining = remaining_charge(spec, state)
-        out["remaining_capacity"] = remaining / interface.MAH
-        out["state_of_charge"] = remaining / spec.capacity
-        out["remaining_endurance"] = battery.endurance(remaining, reserve_charge(spec),
-                                                       point.battery_current) / interface.MINUTE  # [1] eq. (22)
-    out["distance"] = state.distance
-    out["reserve_reached"] = state.reserve_reached
-    return out
+    return {**point_outputs(point), **state_outputs(spec, state, point)}

@@ -158,9 +158,8 @@ static void build_spec(Model *m, int log_all) {
     char text[MESSAGE_SIZE], a[64], b[64], c[64];
     const double *v = m->s.values;
     int i;
-    for (i = 0; i < N_VARIABLES; i++)
-        if (VARIABLES[i].causality == CAUSALITY_PARAMETER && range_problem(text, sizeof text, &VARIABLES[i], v[i]))
-            note_problem(m, log_all, text);
+    for (i = 0; i < FIRST_INPUT; i++)
+        if (range_problem(text, sizeof text, &VARIABLES[i], v[i])) note_problem(m, log_all, text);
     if (m->problems) return;
     propulsion_from_values(v, &m->spec);
     m->derived = derived(&m->spec);
@@ -205,9 +204,8 @@ static void evaluate(Model *m, int log_all) {
     m->dirty = 0;
     m->problems = 0;
     if (m->spec_stale) build_spec(m, log_all);
-    for (i = 0; i < N_VARIABLES; i++)
-        if (VARIABLES[i].causality == CAUSALITY_INPUT && range_problem(text, sizeof text, &VARIABLES[i], v[i]))
-            note_problem(m, log_all, text);
+    for (i = FIRST_INPUT; i < FIRST_OUTPUT; i++)
+        if (range_problem(text, sizeof text, &VARIABLES[i], v[i])) note_problem(m, log_all, text);
     if (m->problems) return;
     point = operating_point(&m->spec, &m->derived, v[VR_TRIM] != 0, v[VR_THROTTLE], v[VR_WEIGHT], v[VR_PITCH]);
     if (point_problem(text, sizeof text, &point, v)) {
@@ -235,12 +233,10 @@ static void refresh_outputs(Model *m) {
     m->outputs_fresh = 1;
     if (!m->good) return; /* parameters never valid: nothing to report but zeros */
     flight = flight_outputs(&m->good_spec, &m->s.state, &m->point);
-    for (i = 0; i < N_VARIABLES; i++) {
+    for (i = FIRST_OUTPUT; i < N_VARIABLES; i++) {
         const Variable *v = &VARIABLES[i];
         const char *source = v->source == SOURCE_POINT ? (const char *)&m->point : (const char *)&flight;
-        double x;
-        if (v->causality != CAUSALITY_OUTPUT) continue;
-        x = *(const double *)(source + v->offset);
+        double x = *(const double *)(source + v->offset);
         m->outputs[i] = v->type == TYPE_BOOLEAN ? (x != 0) : x / v->to_si;
     }
 }
@@ -497,28 +493,31 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
                       fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
     Model *m = (Model *)c;
-    char t[64];
+    char t[64]; /* the time as messages give it, formatted only for one */
     StepEvents events;
     (void)noSetFMUStatePriorToCurrentPoint;
     if (!m) return fmi2Error;
     if (m->mode != STEPPING) return misplaced(m, "fmi2DoStep", "allowed only after fmi2ExitInitializationMode");
-    g(t, sizeof t, currentCommunicationPoint);
     m->outputs_fresh = 0;
     if (m->s.refusal[0]) {
-        log_message(m, fmi2Error, "at t = %s s: step refused%s", t, m->s.refusal);
+        log_message(m, fmi2Error, "at t = %s s: step refused%s", g(t, sizeof t, currentCommunicationPoint),
+                    m->s.refusal);
         return fmi2Error;
     }
     if (!(communicationStepSize > 0)) {
-        log_message(m, fmi2Error, "at t = %s s: communicationStepSize = %g s: allowed > 0", t, communicationStepSize);
+        log_message(m, fmi2Error, "at t = %s s: communicationStepSize = %g s: allowed > 0",
+                    g(t, sizeof t, currentCommunicationPoint), communicationStepSize);
         return fmi2Error;
     }
     if (m->dirty) evaluate(m, 0);
     if (m->problems) {
-        log_message(m, fmi2Discard, "at t = %s s: %s; step refused", t, m->problem);
+        log_message(m, fmi2Discard, "at t = %s s: %s; step refused", g(t, sizeof t, currentCommunicationPoint),
+                    m->problem);
         return fmi2Discard;
     }
     if (m->s.state.empty) {
-        log_message(m, fmi2Discard, "at t = %s s: the battery is empty; step refused", t);
+        log_message(m, fmi2Discard, "at t = %s s: the battery is empty; step refused",
+                    g(t, sizeof t, currentCommunicationPoint));
         return fmi2Discard;
     }
     events = advance(&m->good_spec, &m->s.state, &m->point, communicationStepSize, currentCommunicationPoint);

@@ -11,6 +11,9 @@
 static double maximum(double a, double b) { return (a != a || b != b) ? a + b : (a >= b ? a : b); }
 static double minimum(double a, double b) { return (a != a || b != b) ? a + b : (a <= b ? a : b); }
 
+/* x ** 2 as numpy squares it: x * x, exactly */
+static double square(double x) { return x * x; }
+
 const char *const OPERATING_POINT_NAMES[OPERATING_POINT_FIELDS] = {
     "motor_speed", "thrust", "total_thrust", "torque", "motor_voltage", "motor_current", "duty_cycle",
     "esc_voltage", "esc_current", "battery_current", "efficiency", "forward_speed", "motor_overcurrent",
@@ -40,31 +43,32 @@ static double absolute_angle_of_attack(const Propulsion *s) {
 
 static double thrust_coefficient(const Propulsion *s) {
     double alpha = absolute_angle_of_attack(s);
-    return 0.25 * pow(PI, 3) * s->area_correction * pow(s->position_coefficient, 2) * s->blade_count
+    return 0.25 * pow(PI, 3) * s->area_correction * square(s->position_coefficient) * s->blade_count
            * s->lift_slope * alpha / (PI * s->aspect_ratio + s->lift_slope); /* [1] eq. (6) */
 }
 
 static double blade_drag_coefficient(const Propulsion *s) {
     double alpha = absolute_angle_of_attack(s);
-    return s->zero_lift_drag + PI * s->aspect_ratio * pow(s->lift_slope, 2) / s->oswald_factor
-           * pow(alpha, 2) / pow(PI * s->aspect_ratio + s->lift_slope, 2); /* [1] eq. (7) */
+    return s->zero_lift_drag + PI * s->aspect_ratio * square(s->lift_slope) / s->oswald_factor
+           * square(alpha) / square(PI * s->aspect_ratio + s->lift_slope); /* [1] eq. (7) */
 }
 
 static double torque_coefficient(const Propulsion *s) {
-    return pow(PI, 2) * blade_drag_coefficient(s) * pow(s->position_coefficient, 2) * s->area_correction
-           * pow(s->blade_count, 2) / (8.0 * s->aspect_ratio); /* [1] eq. (6), not eq. (53)'s 1/84 */
+    return pow(PI, 2) * blade_drag_coefficient(s) * square(s->position_coefficient) * s->area_correction
+           * square(s->blade_count) / (8.0 * s->aspect_ratio); /* [1] eq. (6), not eq. (53)'s 1/84 */
 }
 
-static double thrust(double ct, double density, double speed, double diameter) {
-    return ct * density * pow(speed / (2 * PI), 2) * pow(diameter, 4); /* [1] eq. (1) */
+/* The powers of the diameter come in precomputed (Derived): D4 = D_p^4, D5 = D_p^5. */
+static double thrust(double ct, double density, double speed, double diameter4) {
+    return ct * density * square(speed / (2 * PI)) * diameter4; /* [1] eq. (1) */
 }
 
-static double torque(double cm, double density, double speed, double diameter) {
-    return cm * density * pow(speed / (2 * PI), 2) * pow(diameter, 5); /* [1] eq. (2) */
+static double torque(double cm, double density, double speed, double diameter5) {
+    return cm * density * square(speed / (2 * PI)) * diameter5; /* [1] eq. (2) */
 }
 
-static double speed_for_thrust(double required, double ct, double density, double diameter) {
-    return 2 * PI * sqrt(required / (density * pow(diameter, 4) * ct)); /* [1] eqs. (25), (38) */
+static double speed_for_thrust(double required, double ct, double density, double diameter4) {
+    return 2 * PI * sqrt(required / (density * diameter4 * ct)); /* [1] eqs. (25), (38) */
 }
 
 /* ---- motor.py ----------------------------------------------------------------------------- */
@@ -95,7 +99,7 @@ static double loaded_duty_cycle(double output_voltage, double motor_curr, double
                                 double battery_voltage, double battery_resistance, double controller_current) {
     double supply = battery_voltage - battery_resistance * controller_current;
     double quad = battery_resistance * rotor_count * motor_curr;
-    double disc = pow(supply, 2) - 4.0 * quad * output_voltage;
+    double disc = square(supply) - 4.0 * quad * output_voltage;
     double sigma = 2.0 * output_voltage / (supply + sqrt(maximum(disc, 0.0)));
     return (disc < 0 || supply <= 0) ? INFINITY : sigma;
 }
@@ -121,17 +125,30 @@ static double max_battery_current(double capacity, double max_discharge_rate) {
 }
 
 /* ---- airframe.py -------------------------------------------------------------------------- */
-static double rotor_thrust(double weight, double rotor_count, double pitch) {
-    return weight / (rotor_count * cos(pitch)); /* [1] eqs. (24), (65) */
+/* The pitch comes in as its cosine, sine and tangent, each evaluated once per operating point. */
+typedef struct {
+    double cos, sin, tan;
+} Attitude;
+
+static Attitude attitude(double pitch) {
+    Attitude a;
+    a.cos = cos(pitch);
+    a.sin = sin(pitch);
+    a.tan = tan(pitch);
+    return a;
 }
 
-static double drag_coefficient(double pitch, double c1, double c2) {
-    return c1 * (1 - pow(cos(pitch), 3)) + c2 * (1 - pow(sin(pitch), 3)); /* [1] eq. (67) */
+static double rotor_thrust(double weight, double rotor_count, const Attitude *a) {
+    return weight / (rotor_count * a->cos); /* [1] eqs. (24), (65) */
 }
 
-static double forward_speed(double weight, double pitch, double density, double area, double c1, double c2) {
-    double cd = drag_coefficient(pitch, c1, c2);
-    return sqrt(2 * weight * tan(pitch) / (density * area * cd)); /* [1] eq. (37) */
+static double drag_coefficient(const Attitude *a, double c1, double c2) {
+    return c1 * (1 - pow(a->cos, 3)) + c2 * (1 - pow(a->sin, 3)); /* [1] eq. (67) */
+}
+
+static double forward_speed(double weight, const Attitude *a, double density, double area, double c1, double c2) {
+    double cd = drag_coefficient(a, c1, c2);
+    return sqrt(2 * weight * a->tan / (density * area * cd)); /* [1] eq. (37) */
 }
 
 /* ---- chain.py ----------------------------------------------------------------------------- */
@@ -141,14 +158,17 @@ Derived derived(const Propulsion *spec) {
     d.thrust_coefficient = thrust_coefficient(spec);
     d.torque_coefficient = torque_coefficient(spec);
     d.back_emf_constant = back_emf_constant(spec);
+    d.diameter4 = pow(spec->diameter, 4);
+    d.diameter5 = pow(spec->diameter, 5);
+    d.load_constant = d.density * d.diameter5 * d.torque_coefficient / pow(2 * PI, 2);
     return d;
 }
 
 static OperatingPoint point_at(const Propulsion *s, const Derived *d, double speed, double duty, double weight,
-                               double pitch, int saturated) {
+                               const Attitude *a, int saturated) {
     OperatingPoint p;
-    double m = torque(d->torque_coefficient, d->density, speed, s->diameter);
-    double t = thrust(d->thrust_coefficient, d->density, speed, s->diameter);
+    double m = torque(d->torque_coefficient, d->density, speed, d->diameter5);
+    double t = thrust(d->thrust_coefficient, d->density, speed, d->diameter4);
     double ke = d->back_emf_constant;
     double i_m = motor_current(m, ke, s->no_load_current);
     double u_m = motor_voltage(speed, i_m, ke, s->motor_resistance);
@@ -167,7 +187,7 @@ static OperatingPoint point_at(const Propulsion *s, const Derived *d, double spe
     p.esc_current = i_e;
     p.battery_current = i_b;
     p.efficiency = i_b > 0 ? s->rotor_count * m * speed / (s->battery_voltage * i_b) : 0.0; /* [1] eq. (32) */
-    p.forward_speed = forward_speed(weight, pitch, d->density, s->frontal_area, s->drag_c1, s->drag_c2);
+    p.forward_speed = forward_speed(weight, a, d->density, s->frontal_area, s->drag_c1, s->drag_c2);
     p.motor_overcurrent = i_m > s->motor_max_current;
     p.esc_overcurrent = i_e > s->esc_max_current;
     p.battery_overcurrent = s->max_discharge_rate > 0 && i_b > i_b_max;
@@ -178,27 +198,29 @@ static OperatingPoint point_at(const Propulsion *s, const Derived *d, double spe
 /* K_E w + R I_m(w) = sigma U, a quadratic in w ([1] eqs. (30), (33); chain.throttle_speed). */
 static double throttle_speed(const Propulsion *s, const Derived *d, double duty) {
     double ke = d->back_emf_constant;
-    double k = d->density * pow(s->diameter, 5) * d->torque_coefficient / pow(2 * PI, 2);
+    double k = d->load_constant;
     double r = s->motor_resistance + s->esc_resistance;
     double u = s->battery_voltage;
     double drive, a;
     if (s->loaded_supply != 0) {
-        r = r + pow(duty, 2) * s->battery_resistance * s->rotor_count;
+        r = r + square(duty) * s->battery_resistance * s->rotor_count;
         u = u - s->battery_resistance * s->controller_current;
     }
     drive = maximum(duty * u - r * s->no_load_current, 0.0);
     a = r * k / ke;
-    return 2 * drive / (ke + sqrt(pow(ke, 2) + 4 * a * drive));
+    return 2 * drive / (ke + sqrt(square(ke) + 4 * a * drive));
 }
 
 OperatingPoint throttle_point(const Propulsion *spec, const Derived *d, double duty, double weight, double pitch) {
-    return point_at(spec, d, throttle_speed(spec, d, duty), duty, weight, pitch, 0);
+    Attitude a = attitude(pitch);
+    return point_at(spec, d, throttle_speed(spec, d, duty), duty, weight, &a, 0);
 }
 
 OperatingPoint trim_point(const Propulsion *s, const Derived *d, double weight, double pitch) {
-    double t = rotor_thrust(weight, s->rotor_count, pitch);
-    double speed = speed_for_thrust(t, d->thrust_coefficient, d->density, s->diameter);
-    double m = torque(d->torque_coefficient, d->density, speed, s->diameter); /* [1] eqs. (25), (39) */
+    Attitude a = attitude(pitch);
+    double t = rotor_thrust(weight, s->rotor_count, &a);
+    double speed = speed_for_thrust(t, d->thrust_coefficient, d->density, d->diameter4);
+    double m = torque(d->torque_coefficient, d->density, speed, d->diameter5); /* [1] eqs. (25), (39) */
     double ke = d->back_emf_constant;
     double i_m = motor_current(m, ke, s->no_load_current); /* [1] eq. (26) */
     double u_m = motor_voltage(speed, i_m, ke, s->motor_resistance);
@@ -212,7 +234,7 @@ OperatingPoint trim_point(const Propulsion *s, const Derived *d, double weight, 
         speed = throttle_speed(s, d, 1.0);
         duty = minimum(duty, 1.0);
     }
-    return point_at(s, d, speed, duty, weight, pitch, saturated);
+    return point_at(s, d, speed, duty, weight, &a, saturated);
 }
 
 /* ---- flight.py ---------------------------------------------------------------------------- */

@@ -26,12 +26,15 @@ typedef struct {
     double reserve_fraction, initial_state_of_charge;
 } Propulsion;
 
-/* What the Propulsion properties of the Python code compute from it, evaluated once per change. */
+/* What the Python code computes from the vehicle alone, evaluated here once per change of it: the
+ * Propulsion properties, and the powers of D_p that eqs. (1)-(2) take. */
 typedef struct {
     double density;            /* rho [kg/m3] */
     double thrust_coefficient; /* C_T [1] */
     double torque_coefficient; /* C_M [1] */
     double back_emf_constant;  /* K_E [V.s/rad] */
+    double diameter4, diameter5; /* D_p^4 [m4], D_p^5 [m5] */
+    double load_constant;      /* k of chain.throttle_speed: rho D_p^5 C_M / (2 pi)^2 */
 } Derived;
 
 /* chain.OperatingPoint; the four flags are 0 or 1. */
