@@ -187,3 +187,20 @@ def test_bench_host_drives_the_native_fmu_like_fmpy(native_fmu, tmp_path):
             p.set(pitch=0.5 * (k % 1000) / 1000, weight=14.7, throttle=0.5)
             p.step(bench.HOST_STEP)
         assert host_outputs == p.get(reals)
+
+
+def test_log_categories_are_honoured(native_fmu):
+    with PropulsionFmu({"esc.loaded_supply": False}, native_fmu) as p:
+        p._fmu.setDebugLogging(False, ["logStatusWarning", "logAll"])  # warnings off; discards, errors on
+        p.set(throttle=1.5)  # clamped: a warning, not logged now
+        p.set(weight=math.nan)
+        with pytest.raises(FmuError):
+            p.step(1.0)  # refused: a discard, still logged
+        assert not any("clamped" in m for m in p.messages)
+        assert any("weight = nan N is out of range" in m for m in p.messages)
+        p._fmu.setDebugLogging(True, [])  # every category on
+        p.set(throttle=-1.0)
+        assert p.messages[-1] == "[WARNING] throttle = -1.0 is out of range [0, 1]: clamped to 0"
+        with pytest.raises(Exception, match="status 3"):
+            p._fmu.setDebugLogging(True, ["logNoSuchCategory"])
+        assert "unknown log category logNoSuchCategory" in p.messages[-1]

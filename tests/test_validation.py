@@ -146,3 +146,17 @@ def test_readme_shows_the_validation_table_of_this_code(rows):
 
     stale = docs.stale({"validation": docs.validation_block(rows)})
     assert stale is None, stale
+
+
+def test_table2_vehicle_file_holds_the_fmu_defaults():
+    # one source of every default: the FMU's start values (interface.py) are the vehicle of Tables II-V
+    from multicopter import chain, interface
+
+    table2 = load_vehicle("table2")
+    starts = {v.name: v.start for v in interface.PARAMETERS + interface.INPUTS}
+    assert table2.weight == starts["weight"]
+    assert {k: starts[k] for k in table2.parameters} == table2.parameters
+    missing = {v.name for v in interface.PARAMETERS} - set(table2.parameters)
+    assert missing <= {"esc.loaded_supply"}, missing  # set per problem by the harness
+    default = chain.Propulsion()
+    assert default.frontal_area == table2.parameters["vehicle.frontal_area"]  # chain's defaults are the FMU's
