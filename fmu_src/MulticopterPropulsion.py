@@ -110,7 +110,7 @@ class MulticopterPropulsion(Fmi2Slave):
         if self._problems:
             return
         v = self.values
-        point = flight.operating_point(self._spec, v["trim"], v["throttle"], v["weight"], v["pitch"])
+        point = flight.operating_point(self._spec, self.state, v)
         problem = flight.point_problem(point, v)
         if problem:
             self._problems = [problem]
@@ -163,16 +163,17 @@ class MulticopterPropulsion(Fmi2Slave):
         if self.refusal:
             self.log(f"at t = {current_time:g} s: step refused{self.refusal}", Fmi2Status.error)
             return False
+        if self.state.empty:
+            self.log(f"at t = {current_time:g} s: the battery is empty; step refused", Fmi2Status.discard)
+            return False
         if self._dirty:
             self._evaluate()
         if self._problems:
             self.log(f"at t = {current_time:g} s: {self._problems[0]}; step refused", Fmi2Status.error)
             return False
-        if self.state.empty:
-            self.log(f"at t = {current_time:g} s: the battery is empty; step refused", Fmi2Status.discard)
-            return False
         spec, point, _ = self._good
         self.state, events = flight.advance(spec, self.state, point, step_size, current_time)
+        self._dirty = bool(spec.discharge_curve)  # the battery voltage follows the charge: evaluate again
         if not math.isnan(events.empty_at):
             self.log(f"battery empty at t = {events.empty_at:.6g} s (battery current "
                      f"{float(point.battery_current):.4g} A): step stopped there", Fmi2Status.discard)

@@ -2,8 +2,10 @@
 
 The file was recorded from the FMU of commit 84be6f4, before the slave's
 model code moved into ``multicopter.flight``; ``test_golden.py`` checks that
-today's FMU reproduces it exactly. Regenerate it only for a deliberate change
-of behaviour: ``python tests/golden.py FMU``.
+today's FMU reproduces every output recorded then, exactly (outputs added
+since, such as battery_voltage, are not in it). Each run is its records, by
+output name, and the messages logged. Regenerate it only for a deliberate
+change of behaviour: ``python tests/golden.py FMU``.
 """
 import json
 import sys
@@ -16,7 +18,7 @@ HOVER = {"esc.loaded_supply": False, "weight": 14.7, "trim": True, "pitch": 0.0}
 
 
 def _record(p, rows):
-    rows.append([p.time, *p.get().values()])
+    rows.append({"time": p.time, **p.get()})
 
 
 def hover_to_reserve(fmu):
@@ -59,15 +61,16 @@ def survey_mission(fmu):
     from validation.mission import run_mission
     from validation.mission_file import MISSIONS, load_mission
 
-    return [list(r.values()) for r in run_mission(load_mission(MISSIONS / "survey.toml"), fmu).records], []
+    return run_mission(load_mission(MISSIONS / "survey.toml"), fmu).records, []
 
 
 def record(fmu):
-    return {"hover_to_reserve": hover_to_reserve(fmu), "changing_inputs": changing_inputs(fmu),
-            "survey_mission": survey_mission(fmu)}
+    return {run: dict(zip(("rows", "messages"), f(fmu))) for run, f in
+            (("hover_to_reserve", hover_to_reserve), ("changing_inputs", changing_inputs),
+             ("survey_mission", survey_mission))}
 
 
 if __name__ == "__main__":
     data = record(sys.argv[1])
     GOLDEN.write_text(json.dumps(data))  # json writes floats with repr: exact round trip
-    print(GOLDEN, {k: (len(rows), len(log)) for k, (rows, log) in data.items()})
+    print(GOLDEN, {k: (len(v["rows"]), len(v["messages"])) for k, v in data.items()})

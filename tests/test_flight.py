@@ -13,7 +13,8 @@ CAPACITY = SPEC.capacity  # [C]
 def _point(current, speed):
     """An operating point with the battery current [A] and forward speed [m/s] that advance uses."""
     fields = {f: 0.0 for f in chain.OperatingPoint.__dataclass_fields__}
-    return chain.OperatingPoint(**{**fields, "battery_current": current, "forward_speed": speed})
+    return chain.OperatingPoint(**{**fields, "battery_current": current, "forward_speed": speed,
+                                   "ground_speed": speed})
 
 
 # (used charge [C], reserve reached, battery current [A], step [s]): plain, the reserve rising within

@@ -27,14 +27,21 @@ INPUTS = st.fixed_dictionaries({v.name: values(v) for v in interface.INPUTS})
 
 @st.composite
 def accepted_parameters(draw):
-    """Parameters in their ranges that also meet the two derived conditions the FMU checks:
-    a back-EMF (I_m0 R_m < U_m0) and lift (alpha_0 < epsilon atan(H_p / (pi D_p)))."""
+    """Parameters in their ranges that also meet the derived conditions the FMU checks: a back-EMF
+    (I_m0 R_m < U_m0), lift (alpha_0 < epsilon atan(H_p / (pi D_p))) and, with the discharge curve, its
+    datasheet points in order."""
     p = draw(PARAMETERS)
     r_m, u_0 = p["motor.resistance"], p["motor.no_load_voltage"]
     top = min(1e3, 0.999 * u_0 / r_m) if r_m > 0 else 1e3
     p["motor.no_load_current"] = draw(st.floats(0.0, top))
     lift = p["propeller.downwash_factor"] * math.atan(p["propeller.pitch"] / (math.pi * p["propeller.diameter"]))
     p["propeller.zero_lift_angle"] = draw(st.floats(-0.5, min(0.5, 0.999 * lift)))
+    if p["battery.discharge_curve"]:
+        volts = sorted(draw(st.lists(st.floats(0.1, 10.0), min_size=3, max_size=3, unique=True)), reverse=True)
+        charges = sorted(draw(st.lists(st.floats(0.001, 0.999), min_size=2, max_size=2, unique=True)))
+        for k, x in zip(("full_voltage", "exponential_voltage", "nominal_voltage"), volts):
+            p[f"battery.cell_{k}"] = x
+        p["battery.cell_exponential_charge"], p["battery.cell_nominal_charge"] = charges
     return p
 
 
@@ -59,7 +66,7 @@ def check_outputs(out):
         if name != "remaining_endurance":  # inf only when no current flows
             assert not (isinstance(value, float) and math.isinf(value)), name
     assert out["remaining_capacity"] >= 0 and 0 <= out["state_of_charge"] <= 1
-    assert 0 <= out["duty_cycle"] <= 1 and out["distance"] >= 0
+    assert 0 <= out["duty_cycle"] <= 1 and out["battery_voltage"] >= 0
 
 
 @SETTINGS

@@ -12,4 +12,4 @@ References
    2017, doi:10.1109/TMECH.2017.2675913.
 """
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"

@@ -127,3 +127,26 @@ def flight_distance(speed, endurance):
     [1] eq. (41) takes T_fly in minutes (the factor 60); here it is in seconds.
     """
     return speed * endurance  # [1] eq. (41)
+
+
+def ground_speed(airspeed, head_wind):
+    """Speed over the ground in a steady wind along the flight path.
+
+    Parameters
+    ----------
+    airspeed : float or array_like
+        Forward speed through the air, V. [m/s]
+    head_wind : float or array_like
+        Wind against the direction of flight (negative: a tail wind). [m/s]
+
+    Returns
+    -------
+    float or ndarray
+        V - w, negative when the wind is the faster. [m/s]
+
+    Notes
+    -----
+    Not in [1], which flies in still air; the airspeed, and so the power, is
+    what the pitch gives, whatever the wind.
+    """
+    return airspeed - head_wind

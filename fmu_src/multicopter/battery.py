@@ -1,4 +1,11 @@
-"""Battery pack with constant voltage and linear discharge ([1] eqs. (17), (21)-(23))."""
+"""Battery pack: constant voltage ([1] eqs. (17), (21)-(23)) or the discharge curve of [2].
+
+References
+----------
+.. [2] O. Tremblay, L.-A. Dessaint, "Experimental Validation of a Battery
+   Dynamic Model for EV Applications", World Electric Vehicle Journal 3(2),
+   2009, pp. 289-298 (the model of Simscape's Battery block).
+"""
 import numpy as np
 
 
@@ -66,3 +73,46 @@ def max_battery_current(capacity, max_discharge_rate):
         C_b * K_b. [A]
     """
     return capacity * max_discharge_rate  # [1] eq. (23)
+
+
+def cell_voltage(fraction_drawn, full_voltage, exponential_voltage, exponential_charge, nominal_voltage,
+                 nominal_charge):
+    """Cell voltage E after drawing a fraction of the capacity, on the discharge curve of [2].
+
+    Parameters
+    ----------
+    fraction_drawn : float or array_like
+        Charge drawn over the capacity, q / Q, in [0, 1]. [1]
+    full_voltage : float or array_like
+        Voltage of the full cell, V_full. [V]
+    exponential_voltage : float or array_like
+        Voltage at the end of the exponential zone, V_exp. [V]
+    exponential_charge : float or array_like
+        Charge drawn there over the capacity, f_exp. [1]
+    nominal_voltage : float or array_like
+        Voltage at the end of the nominal zone, V_nom. [V]
+    nominal_charge : float or array_like
+        Charge drawn there over the capacity, f_nom. [1]
+
+    Returns
+    -------
+    float or ndarray
+        E(q) = E0 - K Q / (Q - q) q + A exp(-B q), with A = V_full - V_exp,
+        B = 3 / (f_exp Q), E0 = V_full - A and
+        K = (E0 + A exp(-B f_nom Q) - V_nom) (Q - f_nom Q) / (Q f_nom Q),
+        so that E(0) = V_full and E(f_nom Q) = V_nom; -inf at q = Q. [V]
+
+    Notes
+    -----
+    The discharge form of [2]'s model with its current-dependent term left
+    to the pack resistance (the chain's R_b). Written in x = q / Q, which the
+    charges cancel to: E = E0 - K Q x / (1 - x) + A exp(-3 x / f_exp), with
+    K Q = (E0 + A exp(-3 f_nom / f_exp) - V_nom) (1 - f_nom) / f_nom.
+    """
+    x = np.asarray(fraction_drawn, dtype=float)
+    a = full_voltage - exponential_voltage  # [2] A
+    e0 = full_voltage - a  # [2] E0
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # -inf at x = 1, quietly
+        kq = (e0 + a * np.exp(-3 * nominal_charge / exponential_charge) - nominal_voltage) \
+            * (1 - nominal_charge) / nominal_charge  # [2] K Q, from E(f_nom Q) = V_nom
+        return e0 - kq * x / (1 - x) + a * np.exp(-3 * x / exponential_charge)  # [2] eq. (1), discharge

@@ -53,6 +53,14 @@ class Propulsion:
     max_discharge_rate : K_b; zero when the pack has no rating. [1/s]
     reserve_fraction : C_min / C_b, the charge kept at the end of a flight. [1]
     initial_state_of_charge : Charge at the start over C_b. [1]
+    discharge_curve : True: U_b follows the charge on the curve of
+        ``battery.cell_voltage`` (``flight.battery_voltage`` sets
+        ``battery_voltage`` from it); False: the constant U_b of [1].
+    cell_count : Cells in series, n_s. [1]
+    cell_full_voltage, cell_exponential_voltage, cell_nominal_voltage :
+        V_full, V_exp, V_nom of one cell. [V]
+    cell_exponential_charge, cell_nominal_charge : f_exp, f_nom, the
+        fractions of the capacity drawn at V_exp and V_nom. [1]
 
     The defaults are the FMU's (``interface.py``): the vehicle of [1] Tables II-V.
     Every attribute may be an array (one vehicle per element).
@@ -90,6 +98,13 @@ class Propulsion:
     max_discharge_rate: float = _DEFAULTS["max_discharge_rate"]
     reserve_fraction: float = _DEFAULTS["reserve_fraction"]
     initial_state_of_charge: float = _DEFAULTS["initial_state_of_charge"]
+    discharge_curve: bool = _DEFAULTS["discharge_curve"]
+    cell_count: float = _DEFAULTS["cell_count"]
+    cell_full_voltage: float = _DEFAULTS["cell_full_voltage"]
+    cell_exponential_voltage: float = _DEFAULTS["cell_exponential_voltage"]
+    cell_exponential_charge: float = _DEFAULTS["cell_exponential_charge"]
+    cell_nominal_voltage: float = _DEFAULTS["cell_nominal_voltage"]
+    cell_nominal_charge: float = _DEFAULTS["cell_nominal_charge"]
 
     @property
     def density(self):
@@ -133,8 +148,10 @@ class OperatingPoint:
     duty_cycle : sigma, in [0, 1]. [1]
     esc_voltage, esc_current : U_e [V], I_e [A].
     battery_current : I_b, all rotors and the controller. [A]
+    battery_voltage : U_b the chain was evaluated at. [V]
     efficiency : Propeller power over battery power, [1] eq. (32). [1]
     forward_speed : Steady level-flight speed at the pitch, [1] eq. (37). [m/s]
+    ground_speed : forward_speed less the head wind. [m/s]
     motor_overcurrent, esc_overcurrent, battery_overcurrent : Ratings exceeded
         (I_m > I_mMax, [1] eq. (57); I_e > I_eMax, eq. (15); I_b > C_b K_b, eq. (23)).
     throttle_saturated : The trim needs sigma > 1; sigma = 1 is applied.
@@ -150,8 +167,10 @@ class OperatingPoint:
     esc_voltage: np.ndarray
     esc_current: np.ndarray
     battery_current: np.ndarray
+    battery_voltage: np.ndarray
     efficiency: np.ndarray
     forward_speed: np.ndarray
+    ground_speed: np.ndarray
     motor_overcurrent: np.ndarray
     esc_overcurrent: np.ndarray
     battery_overcurrent: np.ndarray
@@ -162,10 +181,10 @@ class OperatingPoint:
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
 
-def _point(spec, speed, duty, weight, pitch, saturated):
-    """Everything downstream of a known speed and duty cycle."""
+def _point(spec, speed, duty, weight, pitch, saturated, climb_torque=0.0, head_wind=0.0):
+    """Everything downstream of a known speed and duty cycle (and the torque a climb adds)."""
     rho = spec.density
-    m = propeller.torque(spec.torque_coefficient, rho, speed, spec.diameter)
+    m = propeller.torque(spec.torque_coefficient, rho, speed, spec.diameter) + climb_torque
     t = propeller.thrust(spec.thrust_coefficient, rho, speed, spec.diameter)
     ke = spec.back_emf_constant
     i_m = motor.motor_current(m, ke, spec.no_load_current)  # K_T = K_E in SI units
@@ -174,13 +193,15 @@ def _point(spec, speed, duty, weight, pitch, saturated):
     i_b = battery.battery_current(i_e, spec.rotor_count, spec.controller_current)
     u_e = esc.esc_input_voltage(spec.battery_voltage, i_b, spec.battery_resistance)
     with np.errstate(invalid="ignore", divide="ignore"):
-        eta = np.where(i_b > 0, spec.rotor_count * m * speed / (spec.battery_voltage * i_b), 0.0)  # [1] eq. (32)
+        power = spec.battery_voltage * i_b  # [W], zero too when an empty pack gives no voltage
+        eta = np.where(power > 0, spec.rotor_count * m * speed / power, 0.0)  # [1] eq. (32)
         v = airframe.forward_speed(weight, pitch, rho, spec.frontal_area, spec.drag_c1, spec.drag_c2)
     i_b_max = battery.max_battery_current(spec.capacity, spec.max_discharge_rate)
     return OperatingPoint(
         motor_speed=speed, thrust=t, total_thrust=spec.rotor_count * t, torque=m,
         motor_voltage=u_m, motor_current=i_m, duty_cycle=duty, esc_voltage=u_e, esc_current=i_e,
-        battery_current=i_b, efficiency=eta, forward_speed=v,
+        battery_current=i_b, battery_voltage=np.broadcast_to(spec.battery_voltage, np.shape(i_b)), efficiency=eta,
+        forward_speed=v, ground_speed=airframe.ground_speed(v, head_wind),
         motor_overcurrent=i_m > spec.motor_max_current,
         esc_overcurrent=i_e > spec.esc_max_current,
         battery_overcurrent=(spec.max_discharge_rate > 0) & (i_b > i_b_max),
@@ -227,7 +248,7 @@ def throttle_speed(spec, duty):
     return 2 * drive / (ke + np.sqrt(ke ** 2 + 4 * a * drive))
 
 
-def throttle_point(spec, duty, weight, pitch=0.0):
+def throttle_point(spec, duty, weight, pitch=0.0, head_wind=0.0):
     """Operating point at a commanded duty cycle.
 
     Parameters
@@ -240,17 +261,20 @@ def throttle_point(spec, duty, weight, pitch=0.0):
         Total weight, G (only the forward speed uses it). [N]
     pitch : float or array_like
         Pitch angle theta (only the forward speed uses it). [rad]
+    head_wind : float or array_like
+        Wind against the flight (only the ground speed uses it). [m/s]
 
     Returns
     -------
     OperatingPoint
     """
     duty = np.asarray(duty, dtype=float)
-    return _point(spec, throttle_speed(spec, duty), duty, weight, pitch, np.zeros(duty.shape, bool))
+    return _point(spec, throttle_speed(spec, duty), duty, weight, pitch, np.zeros(duty.shape, bool),
+                  head_wind=head_wind)
 
 
-def trim_duty_cycle(spec, weight, pitch=0.0):
-    """Duty cycle that holds steady level flight, unlimited.
+def trim_duty_cycle(spec, weight, pitch=0.0, climb_rate=0.0):
+    """Duty cycle that holds steady flight, level or climbing, unlimited.
 
     Parameters
     ----------
@@ -260,16 +284,25 @@ def trim_duty_cycle(spec, weight, pitch=0.0):
         Total weight, G. [N]
     pitch : float or array_like
         Pitch angle theta. [rad]
+    climb_rate : float or array_like
+        Vertical speed, up positive. [m/s]
 
     Returns
     -------
-    (speed, duty) : tuple of float or ndarray
-        Rotational speed [rad/s] and the duty cycle sigma it needs [1], which
-        may exceed 1 (inf where the loaded battery cannot supply it).
+    (speed, duty, climb_torque) : tuple of float or ndarray
+        Rotational speed [rad/s], the duty cycle sigma it needs [1], which
+        may exceed 1 (inf where the loaded battery cannot supply it), and the
+        torque the climb adds to the propeller's, Delta P / w [N.m].
+
+    Notes
+    -----
+    A climb keeps the thrust G / (n_r cos theta) (its drag neglected) and adds
+    the power ``propeller.climb_power`` at the same speed.
     """
     t = airframe.rotor_thrust(weight, spec.rotor_count, pitch)
     speed = propeller.speed_for_thrust(t, spec.thrust_coefficient, spec.density, spec.diameter)
-    m = propeller.torque(spec.torque_coefficient, spec.density, speed, spec.diameter)  # [1] eqs. (25), (39)
+    climb_torque = propeller.climb_power(t, climb_rate, spec.density, spec.diameter) / speed
+    m = propeller.torque(spec.torque_coefficient, spec.density, speed, spec.diameter) + climb_torque  # [1] (25), (39)
     ke = spec.back_emf_constant
     i_m = motor.motor_current(m, ke, spec.no_load_current)  # [1] eq. (26)
     u_m = motor.motor_voltage(speed, i_m, ke, spec.motor_resistance)
@@ -278,11 +311,11 @@ def trim_duty_cycle(spec, weight, pitch=0.0):
                     esc.loaded_duty_cycle(u_eo, i_m, spec.rotor_count, spec.battery_voltage,
                                           spec.battery_resistance, spec.controller_current),
                     esc.duty_cycle(u_eo, spec.battery_voltage))  # [1] eqs. (18), (27)
-    return speed, duty
+    return speed, duty, climb_torque
 
 
-def trim_point(spec, weight, pitch=0.0):
-    """Operating point of steady level flight at a pitch (hover at pitch 0).
+def trim_point(spec, weight, pitch=0.0, climb_rate=0.0, head_wind=0.0):
+    """Operating point of steady flight at a pitch (hover at pitch 0), level or climbing.
 
     Parameters
     ----------
@@ -292,16 +325,22 @@ def trim_point(spec, weight, pitch=0.0):
         Total weight, G. [N]
     pitch : float or array_like
         Pitch angle theta, in [0, pi/2). [rad]
+    climb_rate : float or array_like
+        Vertical speed, up positive (see ``trim_duty_cycle``). [m/s]
+    head_wind : float or array_like
+        Wind against the flight (only the ground speed uses it). [m/s]
 
     Returns
     -------
     OperatingPoint
         Where the trim needs sigma > 1, the point at sigma = 1 with
-        ``throttle_saturated`` set; its thrust then falls short of the weight.
+        ``throttle_saturated`` set; its thrust then falls short of the weight
+        (and the climb is not flown: that point is full throttle's).
     """
-    speed, duty = trim_duty_cycle(spec, weight, pitch)
+    speed, duty, climb_torque = trim_duty_cycle(spec, weight, pitch, climb_rate)
     saturated = duty > 1
     if np.any(saturated):
         speed = np.where(saturated, throttle_speed(spec, 1.0), speed)
         duty = np.minimum(duty, 1.0)
-    return _point(spec, speed, duty, weight, pitch, saturated)
+        climb_torque = np.where(saturated, 0.0, climb_torque)
+    return _point(spec, speed, duty, weight, pitch, saturated, climb_torque, head_wind)

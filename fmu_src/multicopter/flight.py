@@ -18,7 +18,7 @@ Everything works on floats and on numpy arrays (one flight per element), but
 for the trim/throttle mode, which is one for all elements.
 """
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
@@ -79,7 +79,25 @@ def checked_propulsion(values):
         problems.append(f"propeller.zero_lift_angle = {values['propeller.zero_lift_angle']!r} rad "
                         f"leaves the blade no lift: allowed < downwash_factor * atan(pitch / (pi * "
                         f"diameter))")
+    if values["battery.discharge_curve"]:
+        problems += _curve_problems(values)
     return (None if problems else spec), problems
+
+
+def _curve_problems(values):
+    """The discharge curve's datasheet points out of order, as messages naming them."""
+    v = {k: values[f"battery.cell_{k}"] for k in ("full_voltage", "exponential_voltage", "nominal_voltage",
+                                                   "exponential_charge", "nominal_charge")}
+    problems = []
+    if not v["full_voltage"] > v["exponential_voltage"] > v["nominal_voltage"]:
+        problems.append(f"battery.cell_full_voltage = {v['full_voltage']!r} V, battery.cell_exponential_voltage = "
+                        f"{v['exponential_voltage']!r} V, battery.cell_nominal_voltage = {v['nominal_voltage']!r} V "
+                        f"are out of order: allowed V_full > V_exp > V_nom > 0")
+    if not v["exponential_charge"] < v["nominal_charge"]:
+        problems.append(f"battery.cell_exponential_charge = {v['exponential_charge']!r}, "
+                        f"battery.cell_nominal_charge = {v['nominal_charge']!r} are out of order: "
+                        f"allowed 0 < f_exp < f_nom < 1")
+    return problems
 
 
 def input_problems(values):
@@ -87,22 +105,50 @@ def input_problems(values):
     return [p for p in (v.problem(values[v.name]) for v in interface.INPUTS) if p]
 
 
-def operating_point(spec, trim, throttle, weight, pitch):
-    """The chain at the FMU's inputs.
+def battery_voltage(spec, state):
+    """U_b at the charge drawn so far.
 
     Parameters
     ----------
     spec : chain.Propulsion
         The vehicle.
-    trim : bool
-        True: the duty cycle that holds level flight ([1] Problems 1, 4);
-        False: ``throttle`` drives the chain ([1] Problems 2, 3).
-    throttle : float or array_like
-        Commanded duty cycle sigma. [1]
-    weight : float or array_like
-        Total weight G. [N]
-    pitch : float or array_like
-        Pitch angle theta. [rad]
+    state : FlightState
+        The flight so far.
+
+    Returns
+    -------
+    float or ndarray
+        ``spec.battery_voltage`` without the discharge curve; with it
+        n_s max(E(q), 0), E of ``battery.cell_voltage`` at the charge drawn
+        q = C_b - remaining charge (the initial state of charge included). [V]
+
+    Notes
+    -----
+    E falls to -inf as q reaches C_b; a pack gives no negative voltage, so U_b
+    stops at 0, where the trim saturates and the motor stops.
+    """
+    if not np.any(spec.discharge_curve):
+        return spec.battery_voltage
+    drawn = (spec.capacity - remaining_charge(spec, state)) / spec.capacity
+    cell = battery.cell_voltage(drawn, spec.cell_full_voltage, spec.cell_exponential_voltage,
+                                spec.cell_exponential_charge, spec.cell_nominal_voltage, spec.cell_nominal_charge)
+    return np.where(spec.discharge_curve, spec.cell_count * np.maximum(cell, 0.0), spec.battery_voltage)
+
+
+def operating_point(spec, state, inputs):
+    """The chain at the FMU's inputs and the flight's battery voltage.
+
+    Parameters
+    ----------
+    spec : chain.Propulsion
+        The vehicle.
+    state : FlightState
+        The flight so far (the battery voltage follows its charge).
+    inputs : mapping
+        The FMU inputs by name: ``trim`` (bool; True: the duty cycle that
+        holds steady flight, [1] Problems 1, 4; False: ``throttle`` drives
+        the chain, [1] Problems 2, 3), ``throttle`` [1], ``weight`` [N],
+        ``pitch`` [rad], ``climb_rate`` [m/s] (trim only), ``head_wind`` [m/s].
 
     Returns
     -------
@@ -111,11 +157,14 @@ def operating_point(spec, trim, throttle, weight, pitch):
         can evaluate: see :func:`point_problem`. A single point holds plain
         floats and bools, which the per-step arithmetic handles fastest.
     """
+    if np.any(spec.discharge_curve):
+        spec = replace(spec, battery_voltage=battery_voltage(spec, state))
+    weight, pitch, wind = inputs["weight"], inputs["pitch"], inputs["head_wind"]
     with np.errstate(all="ignore"):
-        if trim:
-            point = chain.trim_point(spec, weight, pitch)
+        if inputs["trim"]:
+            point = chain.trim_point(spec, weight, pitch, inputs["climb_rate"], wind)
         else:
-            point = chain.throttle_point(spec, throttle, weight, pitch)
+            point = chain.throttle_point(spec, inputs["throttle"], weight, pitch, wind)
     if _is_array(point.battery_current):
         return point
     return chain.OperatingPoint(**{k: _plain(v) for k, v in point.as_dict().items()})
@@ -138,7 +187,7 @@ class FlightState:
     Attributes
     ----------
     used_charge : Charge drawn since the start. [C]
-    distance : Distance flown, the integral of the forward speed. [m]
+    distance : Distance flown over the ground, the integral of the ground speed. [m]
     reserve_reached : The remaining charge has reached C_min.
     empty : The battery is empty: no further step.
     saturated : The trim needed sigma > 1 at the last evaluation (so that a
@@ -230,7 +279,7 @@ def advance(spec, state, point, step, time=0.0):
     eq. (22)); the time is interpolated within the step. A step in which the
     battery empties reports only the emptying (the reserve flag rises with it).
     """
-    current, speed = point.battery_current, point.forward_speed
+    current, speed = point.battery_current, point.ground_speed
     initial, reserve = initial_charge(spec), reserve_charge(spec)
     remaining = _maximum(initial - state.used_charge, 0.0)
     empties = (current * step >= remaining) & (current > 0)

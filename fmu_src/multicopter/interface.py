@@ -155,6 +155,27 @@ PARAMETERS = (
        0.2, 0.0, 1.0, high_open=True, field="reserve_fraction"),
     _p("battery.initial_state_of_charge", "Real", "State of charge at the start", "1", 1.0, 0.0, 1.0,
        low_open=True, field="initial_state_of_charge"),
+    # The discharge curve of Tremblay & Dessaint (2009); the defaults are a LiPo cell read from ArduPilot's
+    # SITL table of resting voltage against state of charge (README, "Battery voltage").
+    _p("battery.discharge_curve", "Boolean",
+       "true: U_b follows the charge on the discharge curve of the cell_* points; false: the constant "
+       "battery.voltage of [1]", "", False, field="discharge_curve"),
+    _p("battery.cell_count", "Integer", "Cells in series, n_s (with the discharge curve)", "", 3, 1, 100,
+       field="cell_count"),
+    _p("battery.cell_full_voltage", "Real", "Voltage of a full cell, V_full (discharge curve)", "V", 4.173,
+       0.1, 10.0, field="cell_full_voltage"),
+    _p("battery.cell_exponential_voltage", "Real",
+       "Cell voltage at the end of the exponential zone, V_exp (discharge curve)", "V", 4.085, 0.1, 10.0,
+       field="cell_exponential_voltage"),
+    _p("battery.cell_exponential_charge", "Real",
+       "Fraction of the capacity drawn at V_exp, f_exp (discharge curve)", "1", 0.0769, 0.0, 1.0,
+       low_open=True, high_open=True, field="cell_exponential_charge"),
+    _p("battery.cell_nominal_voltage", "Real",
+       "Cell voltage at the end of the nominal zone, V_nom (discharge curve)", "V", 3.462, 0.1, 10.0,
+       field="cell_nominal_voltage"),
+    _p("battery.cell_nominal_charge", "Real",
+       "Fraction of the capacity drawn at V_nom, f_nom (discharge curve)", "1", 0.7692, 0.0, 1.0,
+       low_open=True, high_open=True, field="cell_nominal_charge"),
 )
 
 INPUTS = (
@@ -169,6 +190,12 @@ INPUTS = (
     Variable("trim", "Boolean", "input",
              "true: the duty cycle that holds steady level flight at pitch with weight is found "
              "([1] Problems 1, 4); false: throttle drives the chain ([1] Problems 2, 3)", "", True),
+    Variable("climb_rate", "Real", "input",
+             "Vertical speed v_c, up positive, flown in trim mode (momentum theory; descent at hover power)",
+             "m/s", 0.0, -50.0, 50.0),
+    Variable("head_wind", "Real", "input",
+             "Wind against the direction of flight w (negative: a tail wind); ground_speed = forward_speed - w",
+             "m/s", 0.0, -100.0, 100.0),
 )
 
 OUTPUTS = (
@@ -182,15 +209,18 @@ OUTPUTS = (
     _o("esc_voltage", "Real", "ESC input voltage U_e ([1] eq. 16)", "V"),
     _o("esc_current", "Real", "ESC input current I_e of one rotor ([1] eq. 14)", "A"),
     _o("battery_current", "Real", "Battery current I_b ([1] eq. 17)", "A"),
+    _o("battery_voltage", "Real", "Battery voltage U_b at the present charge (battery.voltage without the "
+       "discharge curve)", "V", low=0.0),
     _o("efficiency", "Real", "System efficiency eta, propeller power over battery power ([1] eq. 32)", "1"),
     _o("forward_speed", "Real", "Steady level-flight speed V at the pitch ([1] eq. 37)", "m/s", low=0.0),
+    _o("ground_speed", "Real", "Speed over the ground, forward_speed - head_wind", "m/s"),
     _o("remaining_capacity", "Real", "Charge left in the battery", "mAh", to_si=MAH, low=0.0),
     _o("state_of_charge", "Real", "Charge left over capacity", "1", low=0.0, high=1.0),
     _o("remaining_endurance", "Real",
        "Time to the reserve at the present battery current ([1] eq. 22 on the remaining charge); "
        "inf when no current flows", "min",
        to_si=MINUTE, low=0.0),
-    _o("distance", "Real", "Distance flown, the integral of forward_speed", "m", low=0.0),
+    _o("distance", "Real", "Distance flown over the ground, the integral of ground_speed", "m"),
     _o("motor_overcurrent", "Boolean", "motor_current exceeds motor.max_current ([1] eq. 57)"),
     _o("esc_overcurrent", "Boolean", "esc_current exceeds esc.max_current ([1] eq. 15)"),
     _o("battery_overcurrent", "Boolean",

@@ -1,4 +1,4 @@
-"""Fixed-pitch propeller: thrust and torque coefficients ([1] eqs. (1)-(2), (6)-(7), App. A)."""
+"""Fixed-pitch propeller: thrust and torque coefficients ([1] eqs. (1)-(2), (6)-(7), App. A), climb power."""
 import numpy as np
 
 
@@ -212,3 +212,38 @@ def speed_for_thrust(required_thrust, thrust_coeff, density, diameter):
         Rotational speed. [rad/s]
     """
     return 2 * np.pi * np.sqrt(required_thrust / (density * diameter ** 4 * thrust_coeff))  # [1] eqs. (25), (38)
+
+
+def climb_power(thrust, climb_rate, density, diameter):
+    """Power a rotor needs beyond hover to climb at a rate, from momentum theory.
+
+    Parameters
+    ----------
+    thrust : float or array_like
+        Thrust of one rotor, T. [N]
+    climb_rate : float or array_like
+        Vertical speed v_c, up positive. [m/s]
+    density : float or array_like
+        Air density rho. [kg/m3]
+    diameter : float or array_like
+        Propeller diameter, D_p. [m]
+
+    Returns
+    -------
+    float or ndarray
+        Delta P = T (v_c / 2 + sqrt(v_c^2 / 4 + v_h^2) - v_h), with the hover
+        induced velocity v_h = sqrt(T / (2 rho pi D_p^2 / 4)); zero for
+        v_c <= 0. [W]
+
+    Notes
+    -----
+    Not in [1], which has no climb: the momentum theory of an actuator disc
+    in axial climb (e.g. J. G. Leishman, Principles of Helicopter
+    Aerodynamics, 2nd ed., 2006, sec. 2.7). For descent (v_c <= 0) the hover
+    power is kept, the conservative choice: momentum theory has no solution
+    in the vortex-ring state, and a descent needs less power than a hover.
+    """
+    climb_rate = np.asarray(climb_rate, dtype=float)
+    v_h = np.sqrt(thrust / (2 * density * np.pi * diameter ** 2 / 4))  # hover induced velocity
+    excess = climb_rate / 2 + np.sqrt(climb_rate ** 2 / 4 + v_h ** 2) - v_h
+    return np.where(climb_rate > 0, thrust * excess, 0.0)

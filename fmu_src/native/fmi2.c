@@ -166,14 +166,30 @@ static void build_spec(Model *m, int log_all) {
     if (!(m->derived.back_emf_constant > 0)) {
         snprintf(text, sizeof text, "motor.no_load_current = %s A with motor.resistance = %s Ohm leaves no "
                  "back-EMF: allowed no_load_current * resistance < motor.no_load_voltage = %s V",
-                 repr(a, sizeof a, v[VR_MOTOR_NO_LOAD_CURRENT]), repr(b, sizeof b, v[VR_MOTOR_RESISTANCE]),
-                 repr(c, sizeof c, v[VR_MOTOR_NO_LOAD_VOLTAGE]));
+                 repr(a, sizeof a, v[VR_MOTOR__NO_LOAD_CURRENT]), repr(b, sizeof b, v[VR_MOTOR__RESISTANCE]),
+                 repr(c, sizeof c, v[VR_MOTOR__NO_LOAD_VOLTAGE]));
         note_problem(m, log_all, text);
     }
     if (!(m->derived.thrust_coefficient > 0)) {
         snprintf(text, sizeof text, "propeller.zero_lift_angle = %s rad leaves the blade no lift: allowed < "
-                 "downwash_factor * atan(pitch / (pi * diameter))", repr(a, sizeof a, v[VR_PROPELLER_ZERO_LIFT_ANGLE]));
+                 "downwash_factor * atan(pitch / (pi * diameter))", repr(a, sizeof a, v[VR_PROPELLER__ZERO_LIFT_ANGLE]));
         note_problem(m, log_all, text);
+    }
+    if (v[VR_BATTERY__DISCHARGE_CURVE] != 0) { /* flight._curve_problems */
+        double full = v[VR_BATTERY__CELL_FULL_VOLTAGE], expo = v[VR_BATTERY__CELL_EXPONENTIAL_VOLTAGE];
+        double nom = v[VR_BATTERY__CELL_NOMINAL_VOLTAGE];
+        if (!(full > expo && expo > nom)) {
+            snprintf(text, sizeof text, "battery.cell_full_voltage = %s V, battery.cell_exponential_voltage = %s V, "
+                     "battery.cell_nominal_voltage = %s V are out of order: allowed V_full > V_exp > V_nom > 0",
+                     repr(a, sizeof a, full), repr(b, sizeof b, expo), repr(c, sizeof c, nom));
+            note_problem(m, log_all, text);
+        }
+        if (!(v[VR_BATTERY__CELL_EXPONENTIAL_CHARGE] < v[VR_BATTERY__CELL_NOMINAL_CHARGE])) {
+            snprintf(text, sizeof text, "battery.cell_exponential_charge = %s, battery.cell_nominal_charge = %s are "
+                     "out of order: allowed 0 < f_exp < f_nom < 1", repr(a, sizeof a, v[VR_BATTERY__CELL_EXPONENTIAL_CHARGE]),
+                     repr(b, sizeof b, v[VR_BATTERY__CELL_NOMINAL_CHARGE]));
+            note_problem(m, log_all, text);
+        }
     }
     m->spec_stale = m->problems > 0;
 }
@@ -200,6 +216,7 @@ static void evaluate(Model *m, int log_all) {
     char text[MESSAGE_SIZE], a[64], b[64];
     const double *v = m->s.values;
     OperatingPoint point;
+    Inputs inputs;
     int i;
     m->dirty = 0;
     m->problems = 0;
@@ -207,7 +224,13 @@ static void evaluate(Model *m, int log_all) {
     for (i = FIRST_INPUT; i < FIRST_OUTPUT; i++)
         if (range_problem(text, sizeof text, &VARIABLES[i], v[i])) note_problem(m, log_all, text);
     if (m->problems) return;
-    point = operating_point(&m->spec, &m->derived, v[VR_TRIM] != 0, v[VR_THROTTLE], v[VR_WEIGHT], v[VR_PITCH]);
+    inputs.trim = v[VR_TRIM] != 0;
+    inputs.throttle = v[VR_THROTTLE];
+    inputs.weight = v[VR_WEIGHT];
+    inputs.pitch = v[VR_PITCH];
+    inputs.climb_rate = v[VR_CLIMB_RATE];
+    inputs.head_wind = v[VR_HEAD_WIND];
+    point = operating_point(&m->spec, &m->derived, &m->s.state, &inputs);
     if (point_problem(text, sizeof text, &point, v)) {
         note_problem(m, log_all, text);
         return;
@@ -509,18 +532,19 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
                     g(t, sizeof t, currentCommunicationPoint), communicationStepSize);
         return fmi2Error;
     }
+    if (m->s.state.empty) {
+        log_message(m, fmi2Discard, "at t = %s s: the battery is empty; step refused",
+                    g(t, sizeof t, currentCommunicationPoint));
+        return fmi2Discard;
+    }
     if (m->dirty) evaluate(m, 0);
     if (m->problems) {
         log_message(m, fmi2Discard, "at t = %s s: %s; step refused", g(t, sizeof t, currentCommunicationPoint),
                     m->problem);
         return fmi2Discard;
     }
-    if (m->s.state.empty) {
-        log_message(m, fmi2Discard, "at t = %s s: the battery is empty; step refused",
-                    g(t, sizeof t, currentCommunicationPoint));
-        return fmi2Discard;
-    }
     events = advance(&m->good_spec, &m->s.state, &m->point, communicationStepSize, currentCommunicationPoint);
+    if (m->good_spec.discharge_curve != 0) m->dirty = 1; /* the battery voltage follows the charge */
     if (!isnan(events.empty_at)) {
         m->last_successful_time = events.empty_at;
         log_message(m, fmi2Discard, "battery empty at t = %.6g s (battery current %.4g A): step stopped there",

@@ -16,8 +16,8 @@ static double square(double x) { return x * x; }
 
 const char *const OPERATING_POINT_NAMES[OPERATING_POINT_FIELDS] = {
     "motor_speed", "thrust", "total_thrust", "torque", "motor_voltage", "motor_current", "duty_cycle",
-    "esc_voltage", "esc_current", "battery_current", "efficiency", "forward_speed", "motor_overcurrent",
-    "esc_overcurrent", "battery_overcurrent", "throttle_saturated"};
+    "esc_voltage", "esc_current", "battery_current", "battery_voltage", "efficiency", "forward_speed",
+    "ground_speed", "motor_overcurrent", "esc_overcurrent", "battery_overcurrent", "throttle_saturated"};
 
 /* ---- atmosphere.py ------------------------------------------------------------------------ */
 #define STANDARD_PRESSURE 101325.0 /* [Pa] */
@@ -69,6 +69,13 @@ static double torque(double cm, double density, double speed, double diameter5) 
 
 static double speed_for_thrust(double required, double ct, double density, double diameter4) {
     return 2 * PI * sqrt(required / (density * diameter4 * ct)); /* [1] eqs. (25), (38) */
+}
+
+/* propeller.climb_power: momentum theory in axial climb; hover power (0 more) in descent */
+static double climb_power(double thrust, double climb_rate, double density, double diameter) {
+    double v_h = sqrt(thrust / (2 * density * PI * square(diameter) / 4)); /* hover induced velocity [m/s] */
+    double excess = climb_rate / 2 + sqrt(square(climb_rate) / 4 + square(v_h)) - v_h;
+    return climb_rate > 0 ? thrust * excess : 0.0;
 }
 
 /* ---- motor.py ----------------------------------------------------------------------------- */
@@ -124,6 +131,15 @@ static double max_battery_current(double capacity, double max_discharge_rate) {
     return capacity * max_discharge_rate; /* [1] eq. (23) */
 }
 
+/* battery.cell_voltage: E after drawing the fraction x of the capacity, Tremblay & Dessaint (2009) */
+static double cell_voltage(double x, const Propulsion *s) {
+    double a = s->cell_full_voltage - s->cell_exponential_voltage; /* A */
+    double e0 = s->cell_full_voltage - a;                          /* E0 */
+    double kq = (e0 + a * exp(-3 * s->cell_nominal_charge / s->cell_exponential_charge) - s->cell_nominal_voltage)
+                * (1 - s->cell_nominal_charge) / s->cell_nominal_charge; /* K Q, from E(f_nom Q) = V_nom */
+    return e0 - kq * x / (1 - x) + a * exp(-3 * x / s->cell_exponential_charge);
+}
+
 /* ---- airframe.py -------------------------------------------------------------------------- */
 /* The pitch comes in as its cosine, sine and tangent, each evaluated once per operating point. */
 typedef struct {
@@ -151,6 +167,8 @@ static double forward_speed(double weight, const Attitude *a, double density, do
     return sqrt(2 * weight * a->tan / (density * area * cd)); /* [1] eq. (37) */
 }
 
+static double ground_speed(double airspeed, double head_wind) { return airspeed - head_wind; }
+
 /* ---- chain.py ----------------------------------------------------------------------------- */
 Derived derived(const Propulsion *spec) {
     Derived d;
@@ -165,9 +183,9 @@ Derived derived(const Propulsion *spec) {
 }
 
 static OperatingPoint point_at(const Propulsion *s, const Derived *d, double speed, double duty, double weight,
-                               const Attitude *a, int saturated) {
+                               const Attitude *a, int saturated, double climb_torque, double head_wind) {
     OperatingPoint p;
-    double m = torque(d->torque_coefficient, d->density, speed, d->diameter5);
+    double m = torque(d->torque_coefficient, d->density, speed, d->diameter5) + climb_torque;
     double t = thrust(d->thrust_coefficient, d->density, speed, d->diameter4);
     double ke = d->back_emf_constant;
     double i_m = motor_current(m, ke, s->no_load_current);
@@ -176,6 +194,7 @@ static OperatingPoint point_at(const Propulsion *s, const Derived *d, double spe
     double i_b = battery_current(i_e, s->rotor_count, s->controller_current);
     double u_e = esc_input_voltage(s->battery_voltage, i_b, s->battery_resistance);
     double i_b_max = max_battery_current(s->capacity, s->max_discharge_rate);
+    double power = s->battery_voltage * i_b; /* [W], zero too when an empty pack gives no voltage */
     p.motor_speed = speed;
     p.thrust = t;
     p.total_thrust = s->rotor_count * t;
@@ -186,8 +205,10 @@ static OperatingPoint point_at(const Propulsion *s, const Derived *d, double spe
     p.esc_voltage = u_e;
     p.esc_current = i_e;
     p.battery_current = i_b;
-    p.efficiency = i_b > 0 ? s->rotor_count * m * speed / (s->battery_voltage * i_b) : 0.0; /* [1] eq. (32) */
+    p.battery_voltage = s->battery_voltage;
+    p.efficiency = power > 0 ? s->rotor_count * m * speed / power : 0.0; /* [1] eq. (32) */
     p.forward_speed = forward_speed(weight, a, d->density, s->frontal_area, s->drag_c1, s->drag_c2);
+    p.ground_speed = ground_speed(p.forward_speed, head_wind);
     p.motor_overcurrent = i_m > s->motor_max_current;
     p.esc_overcurrent = i_e > s->esc_max_current;
     p.battery_overcurrent = s->max_discharge_rate > 0 && i_b > i_b_max;
@@ -211,16 +232,20 @@ static double throttle_speed(const Propulsion *s, const Derived *d, double duty)
     return 2 * drive / (ke + sqrt(square(ke) + 4 * a * drive));
 }
 
-OperatingPoint throttle_point(const Propulsion *spec, const Derived *d, double duty, double weight, double pitch) {
+OperatingPoint throttle_point(const Propulsion *spec, const Derived *d, double duty, double weight, double pitch,
+                              double head_wind) {
     Attitude a = attitude(pitch);
-    return point_at(spec, d, throttle_speed(spec, d, duty), duty, weight, &a, 0);
+    return point_at(spec, d, throttle_speed(spec, d, duty), duty, weight, &a, 0, 0.0, head_wind);
 }
 
-OperatingPoint trim_point(const Propulsion *s, const Derived *d, double weight, double pitch) {
+/* chain.trim_point: a climb keeps the thrust and adds Delta P / w to the torque (chain.trim_duty_cycle) */
+OperatingPoint trim_point(const Propulsion *s, const Derived *d, double weight, double pitch, double climb_rate,
+                          double head_wind) {
     Attitude a = attitude(pitch);
     double t = rotor_thrust(weight, s->rotor_count, &a);
     double speed = speed_for_thrust(t, d->thrust_coefficient, d->density, d->diameter4);
-    double m = torque(d->torque_coefficient, d->density, speed, d->diameter5); /* [1] eqs. (25), (39) */
+    double climb_torque = climb_power(t, climb_rate, d->density, s->diameter) / speed;
+    double m = torque(d->torque_coefficient, d->density, speed, d->diameter5) + climb_torque; /* [1] (25), (39) */
     double ke = d->back_emf_constant;
     double i_m = motor_current(m, ke, s->no_load_current); /* [1] eq. (26) */
     double u_m = motor_voltage(speed, i_m, ke, s->motor_resistance);
@@ -230,17 +255,32 @@ OperatingPoint trim_point(const Propulsion *s, const Derived *d, double weight, 
                                           s->controller_current)
                       : duty_cycle(u_eo, s->battery_voltage); /* [1] eqs. (18), (27) */
     int saturated = duty > 1;
-    if (saturated) {
+    if (saturated) { /* full throttle's point: the thrust falls short, the climb is not flown */
         speed = throttle_speed(s, d, 1.0);
         duty = minimum(duty, 1.0);
+        climb_torque = 0.0;
     }
-    return point_at(s, d, speed, duty, weight, &a, saturated);
+    return point_at(s, d, speed, duty, weight, &a, saturated, climb_torque, head_wind);
 }
 
 /* ---- flight.py ---------------------------------------------------------------------------- */
-OperatingPoint operating_point(const Propulsion *spec, const Derived *d, int trim, double throttle,
-                               double weight, double pitch) {
-    return trim ? trim_point(spec, d, weight, pitch) : throttle_point(spec, d, throttle, weight, pitch);
+double battery_voltage(const Propulsion *spec, const FlightState *state) {
+    double drawn;
+    if (spec->discharge_curve == 0) return spec->battery_voltage;
+    drawn = (spec->capacity - remaining_charge(spec, state)) / spec->capacity;
+    return spec->cell_count * maximum(cell_voltage(drawn, spec), 0.0); /* no negative voltage: 0 at empty */
+}
+
+OperatingPoint operating_point(const Propulsion *spec, const Derived *d, const FlightState *state,
+                               const Inputs *in) {
+    Propulsion at_charge;
+    if (spec->discharge_curve != 0) { /* the chain at the present battery voltage */
+        at_charge = *spec;
+        at_charge.battery_voltage = battery_voltage(spec, state);
+        spec = &at_charge;
+    }
+    return in->trim ? trim_point(spec, d, in->weight, in->pitch, in->climb_rate, in->head_wind)
+                    : throttle_point(spec, d, in->throttle, in->weight, in->pitch, in->head_wind);
 }
 
 double initial_charge(const Propulsion *spec) { return spec->initial_state_of_charge * spec->capacity; }
@@ -260,7 +300,7 @@ FlightState initial_state(const Propulsion *spec) {
 StepEvents advance(const Propulsion *spec, FlightState *state, const OperatingPoint *point, double step,
                    double time) {
     StepEvents events = {NAN, NAN};
-    double current = point->battery_current, speed = point->forward_speed;
+    double current = point->battery_current, speed = point->ground_speed;
     double remaining = remaining_charge(spec, state);
     double reserve = reserve_charge(spec);
     if (current * step >= remaining && current > 0) {

@@ -24,6 +24,9 @@ typedef struct {
     double esc_max_current, esc_resistance, loaded_supply;
     double capacity, battery_voltage, battery_resistance, max_discharge_rate; /* C_b [C], K_b [1/s] */
     double reserve_fraction, initial_state_of_charge;
+    double discharge_curve, cell_count;                /* the discharge curve: on (1) or off (0), n_s */
+    double cell_full_voltage, cell_exponential_voltage, cell_exponential_charge; /* V_full, V_exp [V], f_exp */
+    double cell_nominal_voltage, cell_nominal_charge;  /* V_nom [V], f_nom */
 } Propulsion;
 
 /* What the Python code computes from the vehicle alone, evaluated here once per change of it: the
@@ -37,14 +40,14 @@ typedef struct {
     double load_constant;      /* k of chain.throttle_speed: rho D_p^5 C_M / (2 pi)^2 */
 } Derived;
 
-/* chain.OperatingPoint; the four flags are 0 or 1. */
+/* chain.OperatingPoint, its fields in the same order; the four flags are 0 or 1. */
 typedef struct {
     double motor_speed, thrust, total_thrust, torque, motor_voltage, motor_current, duty_cycle;
-    double esc_voltage, esc_current, battery_current, efficiency, forward_speed;
+    double esc_voltage, esc_current, battery_current, battery_voltage, efficiency, forward_speed, ground_speed;
     double motor_overcurrent, esc_overcurrent, battery_overcurrent, throttle_saturated;
 } OperatingPoint;
 
-#define OPERATING_POINT_FIELDS 16
+#define OPERATING_POINT_FIELDS 18
 extern const char *const OPERATING_POINT_NAMES[OPERATING_POINT_FIELDS];
 
 /* flight.FlightState */
@@ -72,12 +75,21 @@ typedef struct {
 Derived derived(const Propulsion *spec);
 
 /* chain.trim_point and chain.throttle_point */
-OperatingPoint trim_point(const Propulsion *spec, const Derived *d, double weight, double pitch);
-OperatingPoint throttle_point(const Propulsion *spec, const Derived *d, double duty, double weight, double pitch);
+OperatingPoint trim_point(const Propulsion *spec, const Derived *d, double weight, double pitch, double climb_rate,
+                          double head_wind);
+OperatingPoint throttle_point(const Propulsion *spec, const Derived *d, double duty, double weight, double pitch,
+                              double head_wind);
+
+/* The FMU's inputs (flight.operating_point's mapping) */
+typedef struct {
+    int trim;
+    double throttle, weight, pitch, climb_rate, head_wind;
+} Inputs;
 
 /* flight */
-OperatingPoint operating_point(const Propulsion *spec, const Derived *d, int trim, double throttle,
-                               double weight, double pitch);
+double battery_voltage(const Propulsion *spec, const FlightState *state);
+OperatingPoint operating_point(const Propulsion *spec, const Derived *d, const FlightState *state,
+                               const Inputs *inputs);
 double initial_charge(const Propulsion *spec);
 double reserve_charge(const Propulsion *spec);
 double remaining_charge(const Propulsion *spec, const FlightState *state);
