@@ -3,7 +3,7 @@
 pythonfmu 0.7 writes no units, ranges or ModelStructure/InitialUnknowns, and a
 new GUID and timestamp on every build. This script
 
-* bundles the model package under a versioned name (``multicopter_0_1_0_<hash>``)
+* bundles the model package under a versioned name (``multicopter_0_2_0_<hash>``)
   and the slave module likewise, so that FMUs of different builds loaded into
   one Python interpreter never run each other's code;
 * adds UnitDefinitions, each variable's unit and min/max, and InitialUnknowns,

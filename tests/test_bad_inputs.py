@@ -37,7 +37,7 @@ def test_there_are_at_least_30_cases():
 @pytest.mark.parametrize("number", range(1, len(CASES) + 1), ids=[f"{i}-{c[0]}={c[1]}-{c[2]}"
                                                                    for i, c in enumerate(CASES, 1)])
 def test_case_answers_as_documented(answers, number):
-    name, value, when = CASES[number - 1]
+    name, value, when, *_ = CASES[number - 1]
     python, native = answers["pythonfmu"][number - 1], answers["native"][number - 1]
     assert python[2] == native[2]  # both FMUs log the same message
     documented = _documented()[number]

@@ -100,7 +100,7 @@ def test_altitude_per_segment(fmu):
 
 
 @pytest.mark.parametrize("segment, message", [
-    ({"action": "fly", "duration": 10}, r"segment 1: action = 'fly': allowed 'hover', 'cruise', 'payload'"),
+    ({"action": "fly", "duration": 10}, r"segment 1: action = 'fly': allowed 'hover', 'climb', 'cruise', 'payload'"),
     ({"action": "hover"}, "give exactly one of duration"),
     ({"action": "hover", "duration": -5}, r"duration = -5: allowed a number > 0 s"),
     ({"action": "cruise", "duration": 5}, "a cruise needs exactly one of speed"),
@@ -199,4 +199,12 @@ def test_readme_shows_the_survey_budget_of_this_code(flown):
     from validation import docs
 
     stale = docs.stale({"survey-budget": docs.budget_block(flown["survey"])})
+    assert stale is None, stale
+
+
+def test_readme_shows_the_inspection_budget_of_this_code(fmu):
+    from validation import docs
+
+    stale = docs.stale({"inspection-budget": docs.budget_block(run_mission(load_mission(MISSIONS / "inspection.toml"),
+                                                                           fmu))})
     assert stale is None, stale

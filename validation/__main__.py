@@ -9,8 +9,38 @@ from .mission_file import MissionFileError, load_mission
 from .report import load_published
 from .vehicles import VehicleFileError, load_vehicle
 
-# The unit of every quantity the problems return: the published data file's, and the pitches where maxima occur.
-UNITS = {**load_published()["units"], "max_pitch_rad": "rad", "max_speed_pitch": "deg", "max_distance_pitch": "deg"}
+# The unit of every quantity the problems return: the published data file's, and the others'.
+UNITS = {**load_published()["units"], "max_pitch_rad": "rad", "max_speed_pitch": "deg", "max_distance_pitch": "deg",
+         "hover_battery_voltage": "V", "hover_motor_current": "A", "full_throttle_motor_current": "A",
+         "motor_max_current": "A", "esc_max_current": "A", "battery_max_current": "A"}
+PART_NAMES = {"motor": "motor", "esc": "ESC", "battery": "battery"}
+
+
+def _rating_report(result):
+    """The ratings block of the problems table: current, rating and margin per case and part, and a
+    warning line for every rating exceeded."""
+    from .problems import rating_rows
+
+    lines = ["ratings (Problem 2 is there to check them):",
+             f"  {'case':14s}{'part':9s}{'current [A]':>12s}{'rating [A]':>12s}{'margin [A]':>12s}"]
+    warnings = []
+    for case, part, current, rating, margin, exceeded in rating_rows(result):
+        label = case.replace("_", " ")
+        shown = ("not rated", "") if rating is None else (f"{rating:.4g}", f"{margin:+.4g}")
+        lines.append(f"  {label:14s}{PART_NAMES[part]:9s}{current:12.4g}{shown[0]:>12s}{shown[1]:>12s}"
+                     + ("  EXCEEDED" if exceeded else ""))
+        if exceeded:
+            warnings.append(f"WARNING: at {label} the {PART_NAMES[part]} draws {current:.4g} A, over its rating of "
+                            f"{rating:.4g} A by {-margin:.4g} A")
+    return lines + warnings
+
+
+def _with_state_of_charge(vehicle, state_of_charge):
+    """The vehicle with the discharge curve on from ``state_of_charge``; ValueError when it is not in (0, 1]."""
+    if not 0 < state_of_charge <= 1:
+        raise ValueError(f"--state-of-charge = {state_of_charge!r}: allowed (0, 1]")
+    return vehicle.with_parameters(**{"battery.discharge_curve": True,
+                                      "battery.initial_state_of_charge": state_of_charge})
 
 
 def _validate(args, _):
@@ -35,19 +65,27 @@ def _validate(args, _):
 
 
 def _problems(args, vehicle):
-    from .problems import all_problems
+    from .problems import all_problems, rating_rows
 
-    result = all_problems(vehicle, args.fmu)
+    if args.state_of_charge is not None:
+        vehicle = _with_state_of_charge(vehicle, args.state_of_charge)
+    result = all_problems(vehicle, args.fmu, args.head_wind)
+    margins = {f"{case}_{part}_margin": margin for case, part, _, _, margin, _ in rating_rows(result)}
+    conditions = {"state_of_charge": args.state_of_charge, "head_wind": args.head_wind}
     if args.json:
-        print(json.dumps({"vehicle": vehicle.name, **result}, indent=2))
+        print(json.dumps({"vehicle": vehicle.name, **conditions, **result, **margins}, indent=2))
     else:
-        print(vehicle.name)
+        print(vehicle.name + "".join(f", {k.replace('_', ' ')} {v:g}" for k, v in conditions.items() if v))
         for k, v in result.items():
-            print(f"  {k:32s} {v:12.5g}  {UNITS.get(k, '')}")
+            if not isinstance(v, bool) and v is not None:
+                print(f"  {k:32s} {v:12.5g}  {UNITS.get(k, '')}")
+        print("\n".join(_rating_report(result)))
     if args.csv:
         with open(args.csv, "w") as f:
             f.write("quantity,value,unit\n")
-            f.writelines(f"{k},{v!r},{UNITS.get(k, '')}\n" for k, v in result.items())
+            f.writelines(f"{k},{'' if v is None else str(v).lower() if isinstance(v, bool) else repr(v)},"
+                         f"{UNITS.get(k, 'A' if k.endswith('_margin') else '')}\n"
+                         for k, v in {**result, **margins}.items())
         print(f"written: {args.csv}", file=sys.stderr)
     if args.plot:
         from .plots import vehicle_curves
@@ -109,6 +147,11 @@ def parser():
     pr.add_argument("--plot", action="store_true",
                     help="write the thrust-speed, current-speed, V(theta) and Z(theta) curves as PNG under OUTDIR/plots")
     pr.add_argument("--out", metavar="OUTDIR", default="build", help="folder for plots (default: %(default)s)")
+    pr.add_argument("--state-of-charge", type=float, metavar="S",
+                    help="answer with the battery's discharge curve from state of charge S in (0, 1]: Problem 1 "
+                         "flown to the reserve, Problems 2-4 at U_b(S)")
+    pr.add_argument("--head-wind", type=float, default=0.0, metavar="W",
+                    help="head wind [m/s] for Problem 4: the maximum distance over the ground, and its pitch")
     pr.set_defaults(run=_problems, read=lambda a: load_vehicle(a.vehicle))
 
     mi = sub.add_parser("mission", parents=[common], help="fly a mission file through the FMU: energy budget")
@@ -138,7 +181,7 @@ def main(argv=None):
             print(f"error: no FMU at {args.fmu}: build it with `make fmu` (or give --fmu)", file=sys.stderr)
             return 2
         return args.run(args, subject)
-    except (VehicleFileError, MissionFileError, FmuError, KeyError) as exc:
+    except (VehicleFileError, MissionFileError, FmuError, KeyError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
 

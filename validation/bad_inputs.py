@@ -1,7 +1,8 @@
 """Bad parameter and input cases: what the FMU answers a host (README.md's table, tests/test_bad_inputs.py).
 
-Each case: (variable, value, when). "init": set before fmi2ExitInitializationMode;
-"run": set after it, before the first fmi2DoStep(0, 1 s). ``run_case`` drives
+Each case: (variable, value, when[, other settings]). "init": set before
+fmi2ExitInitializationMode (with the other settings, if any); "run": set
+after it, before the first fmi2DoStep(0, 1 s). ``run_case`` drives
 the FMU through validation.fmu.PropulsionFmu and reports the statuses the host sees and
 the first message the FMU logged at warning level or above. (pythonfmu 0.7
 returns fmi2OK for every call but doStep, which can return fmi2Discard; the
@@ -60,10 +61,18 @@ CASES = [
     ("weight", 60.0, "run"),
     ("environment.temperature", NAN, "run"),
     ("battery.capacity", 1.0, "init"),  # empties within the first 1 s step
+    ("battery.cell_count", 0, "init"),
+    ("battery.cell_exponential_charge", 0.0, "init"),
+    ("battery.cell_nominal_charge", 1.0, "init"),
+    ("battery.cell_exponential_voltage", 4.3, "init", {"battery.discharge_curve": True}),  # above V_full
+    ("battery.cell_nominal_charge", 0.05, "init", {"battery.discharge_curve": True}),  # before f_exp
+    ("climb_rate", 60.0, "run"),
+    ("climb_rate", NAN, "run"),
+    ("head_wind", -150.0, "run"),
 ]
 
 
-def run_case(fmu, unzipdir, name, value, when):
+def run_case(fmu, unzipdir, name, value, when, others=None):
     """(answer, level, message): the statuses the host sees; the level and text of the first warning or
     worse the FMU logged."""
     statuses = []
@@ -78,7 +87,7 @@ def run_case(fmu, unzipdir, name, value, when):
             statuses.append(f"{label} {STATUS[exc.status]}")
             log.extend(exc.messages)
 
-    settings = {name: value} if when == "init" else {}
+    settings = {**(others or {}), name: value} if when == "init" else {}
     p = call("exitInitializationMode", PropulsionFmu, settings, fmu, unzipdir=unzipdir,
              refuse_logged_errors=False)
     if p is not None:
@@ -96,10 +105,12 @@ def render_table(rows):
     kinds = list(rows)
     lines = ["| # | variable | value | set | " + " | ".join(f"{k} FMU answers" for k in kinds)
              + " | message logged (the same by both) |", "|---|---|---|---|" + "---|" * len(kinds) + "---|"]
-    for i, (name, value, when) in enumerate(CASES):
+    for i, (name, value, when, *others) in enumerate(CASES):
         shown = "NaN" if isinstance(value, float) and math.isnan(value) else f"{value:g}"
         if name == "battery.capacity" and value == 1.0:
             when = "init (empties in the 1st step)"
+        for k, v in (others[0] if others else {}).items():
+            when += f", with {k} = {str(v).lower()}"
         answers = [f"{rows[k][i][0]}; logged at {rows[k][i][1]}" if rows[k][i][1] else rows[k][i][0] for k in kinds]
         message = rows[kinds[0]][i][2].replace("|", "/")
         lines.append(f"| {i + 1} | `{name}` | {shown} | {when} | " + " | ".join(answers) + f" | {message} |")

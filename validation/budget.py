@@ -5,7 +5,8 @@ from pathlib import Path
 from .report import fixed_width
 
 BUDGET_COLUMNS = ("segment", "action", "start [s]", "duration [s]", "distance [m]", "charge [mAh]",
-                  "energy [Wh]", "mean I_b [A]", "peak I_b [A]", "min endurance [min]", "flags (first rose at)")
+                  "energy [Wh]", "U_b end [V]", "mean I_b [A]", "peak I_b [A]", "min endurance [min]",
+                  "flags (first rose at)")
 
 
 def budget_rows(result):
@@ -14,12 +15,13 @@ def budget_rows(result):
     for r in result.segments:
         flags = ", ".join(f"{k} ({t:.1f} s)" for k, t in r.flags.items()) or "-"
         rows.append((r.name, r.action, f"{r.start:.1f}", f"{r.duration:.1f}", f"{r.distance:.1f}",
-                     f"{r.charge:.1f}", f"{r.energy:.2f}", f"{r.mean_current:.2f}", f"{r.peak_current:.2f}",
-                     f"{r.min_endurance:.2f}", flags))
+                     f"{r.charge:.1f}", f"{r.energy:.2f}", f"{r.end_voltage:.2f}", f"{r.mean_current:.2f}",
+                     f"{r.peak_current:.2f}", f"{r.min_endurance:.2f}", flags))
     total = result.segments
     rows.append(("total", "", "0.0", f"{sum(r.duration for r in total):.1f}", f"{sum(r.distance for r in total):.1f}",
-                 f"{sum(r.charge for r in total):.1f}", f"{sum(r.energy for r in total):.2f}", "",
-                 f"{max(r.peak_current for r in total):.2f}", f"{min(r.min_endurance for r in total):.2f}", ""))
+                 f"{sum(r.charge for r in total):.1f}", f"{sum(r.energy for r in total):.2f}",
+                 f"{total[-1].end_voltage:.2f}", "", f"{max(r.peak_current for r in total):.2f}",
+                 f"{min(r.min_endurance for r in total):.2f}", ""))
     return rows
 
 
@@ -37,6 +39,7 @@ def budget_json(result):
             "empty_at_s": result.empty_at,
             "segments": [{"name": r.name, "action": r.action, "start_s": r.start, "duration_s": r.duration,
                           "distance_m": r.distance, "charge_mAh": r.charge, "energy_Wh": r.energy,
+                          "battery_voltage_end_V": r.end_voltage, "altitude_end_m": r.end_altitude,
                           "mean_battery_current_A": r.mean_current, "peak_battery_current_A": r.peak_current,
                           "min_remaining_endurance_min": r.min_endurance, "pitch_rad": r.pitch,
                           "weight_N": r.weight, "flags_first_rose_s": r.flags, "completed": r.completed}

@@ -81,6 +81,7 @@ def render(fmu=DEFAULT_FMU, native=DEFAULT_NATIVE):
         "bad-inputs": bad_inputs.render_table(answers),
         "validation": validation_block(report.compare(fmu)),
         "survey-budget": budget_block(run_mission(load_mission(MISSIONS / "survey.toml"), fmu)),
+        "inspection-budget": budget_block(run_mission(load_mission(MISSIONS / "inspection.toml"), fmu)),
     }
 
 

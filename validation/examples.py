@@ -40,3 +40,24 @@ def declared_units(fmu=DEFAULT_FMU):
     """The unit of every variable, read from the modelDescription: {name: unit}."""
     md = read_model_description(str(fmu))
     return {v.name: v.unit or v.declaredType for v in md.modelVariables}
+
+
+def hover_until_reserve(fmu=DEFAULT_FMU, step=1.0):
+    """The Table II hover flown to the reserve, with the paper's constant 12 V and with a 3S LiPo's curve.
+
+    Returns
+    -------
+    dict
+        {"constant": (minutes, battery voltage at the end [V]), "curve": (minutes, voltage)}.
+    """
+    from .mission import run_mission
+    from .mission_file import mission_from_dict
+
+    flown = {}
+    for case, curve in (("constant", False), ("curve", True)):
+        mission = mission_from_dict({"name": f"hover, {case}", "vehicle": "table2", "step": step,
+                                     "parameters": {"battery.discharge_curve": curve},
+                                     "segment": [{"action": "hover", "until": "reserve"}]})
+        result = run_mission(mission, fmu)
+        flown[case] = (result.segments[0].duration / 60, result.segments[0].end_voltage)
+    return flown

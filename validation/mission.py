@@ -2,9 +2,11 @@
 
 The FMU runs in trim mode with the settings of Problems 1 and 4 (the duty
 cycle against U_b, I_control included) unless the file's ``[parameters]``
-table overrides FMU parameters. Inputs are piecewise constant per segment;
-every FMU output is recorded at each step, and each segment summarised
-(``budget.py`` renders the budget).
+table overrides FMU parameters (e.g. ``battery.discharge_curve = true``).
+Inputs are piecewise constant per segment but for a climb's altitude, which
+the runner moves step by step (``environment.altitude``, so the density
+follows); every FMU output is recorded at each step, and each segment
+summarised (``budget.py`` renders the budget).
 """
 import math
 from dataclasses import dataclass, field, replace
@@ -12,7 +14,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.optimize import brentq
 
-from multicopter.interface import MAH
+from multicopter.interface import BY_NAME, MAH
 
 from .fmu import DEFAULT_FMU, FmuError, PropulsionFmu
 from .mission_file import Mission, MissionFileError
@@ -38,6 +40,8 @@ class SegmentReport:
     flags: dict = field(default_factory=dict)  # flag -> time it first rose [s]
     pitch: float = 0.0  # [rad]
     weight: float = 0.0  # [N]
+    end_voltage: float = 0.0  # [V], U_b at the segment's end
+    end_altitude: float = 0.0  # [m]
     completed: bool = False
 
 
@@ -82,11 +86,23 @@ def _cruise_pitch(mission, segment, weight, env, fmu):
         return brentq(lambda x: speed(x) - segment.speed, 0.0, theta_max, xtol=1e-12)
 
 
+def climb_duration(segment):
+    """How long a climb segment lasts [s]: its duration, or its height at its rate."""
+    return segment.duration if segment.duration is not None else segment.height / abs(segment.rate)
+
+
 def plan(mission, fmu=DEFAULT_FMU):
-    """Per segment (weight [N], pitch [rad], environment), checked before anything is flown."""
+    """Per segment (weight [N], pitch [rad], environment at its start), checked before anything is flown.
+
+    The environment always names the altitude: a climb moves it, and the segments after start where it
+    ended, unless they set their own.
+    """
     weight = mission.vehicle.weight
-    env = {}
+    altitude = mission.vehicle.start_values(mission.parameters).get("environment.altitude",
+                                                                      BY_NAME["environment.altitude"].start)
+    env = {"environment.altitude": altitude}
     steps, problems = [], []
+    low, high = BY_NAME["environment.altitude"].low, BY_NAME["environment.altitude"].high
     for seg in mission.segments:
         weight += seg.weight_change
         if seg.altitude is not None:
@@ -105,6 +121,12 @@ def plan(mission, fmu=DEFAULT_FMU):
             except MissionFileError as exc:
                 problems.append(str(exc))
         steps.append((weight, pitch, dict(env)))
+        if seg.action == "climb":
+            top = env["environment.altitude"] + seg.rate * climb_duration(seg)
+            if not low <= top <= high:
+                problems.append(f"segment {seg.name!r}: the climb ends at altitude {top:g} m: allowed [{low:g}, "
+                                f"{high:g}] m")
+            env["environment.altitude"] = top
     if problems:
         raise MissionFileError(f"{mission.path or mission.name}: " + "; ".join(problems))
     return steps
@@ -132,20 +154,22 @@ def run_mission(mission, fmu=DEFAULT_FMU, step=None):
     failure = None
     empty_at = None
     with PropulsionFmu(parameters, fmu) as p:
-        voltage = p.get(["battery.voltage"])["battery.voltage"]
         reserve = p.get(["battery.reserve_fraction"])["battery.reserve_fraction"] * \
             p.get(["battery.capacity"])["battery.capacity"]
         for i, (seg, (weight, pitch, env)) in enumerate(zip(mission.segments, settings)):
-            p.set(weight=weight, pitch=pitch, **env)
+            rate = seg.rate if seg.action == "climb" else 0.0
+            p.set(weight=weight, pitch=pitch, climb_rate=rate, head_wind=seg.head_wind, **env)
+            altitude = env["environment.altitude"]
             report = SegmentReport(seg.name, seg.action, start=p.time, pitch=pitch, weight=weight)
             reports.append(report)
             first = _record(p, i)
             records.append(first)
-            speed = first["forward_speed"]
             if seg.until_reserve:
                 remaining = math.inf
             elif seg.distance is not None:
-                remaining = seg.distance / speed
+                remaining = seg.distance / first["ground_speed"]
+            elif seg.action == "climb":
+                remaining = climb_duration(seg)
             else:
                 remaining = seg.duration or 0.0
             seg_records = [first]
@@ -166,9 +190,13 @@ def run_mission(mission, fmu=DEFAULT_FMU, step=None):
                     records.append(seg_records[-1])
                     break
                 remaining -= h
+                if rate:  # the climb's next step starts higher (or lower): the density follows
+                    altitude += rate * h
+                    p.set(**{"environment.altitude": altitude})
                 seg_records.append(_record(p, i))
                 records.append(seg_records[-1])
-            _summarize(report, seg_records, voltage, seg)
+            report.end_altitude = altitude
+            _summarize(report, seg_records)
             report.completed = empty_at is None
             failure = failure or _failure(report, seg)
             if empty_at is not None:
@@ -189,13 +217,16 @@ def run_mission(mission, fmu=DEFAULT_FMU, step=None):
                          last["remaining_endurance"], empty_at)
 
 
-def _summarize(report, rows, voltage, seg):
+def _summarize(report, rows):
     t = np.array([r["time"] for r in rows])
     current = np.array([r["battery_current"] for r in rows])
+    voltage = np.array([r["battery_voltage"] for r in rows])
     report.duration = t[-1] - t[0]
     report.distance = rows[-1]["distance"] - rows[0]["distance"]
     report.charge = rows[0]["remaining_capacity"] - rows[-1]["remaining_capacity"]
-    report.energy = voltage * report.charge / 1000  # constant-voltage battery, [1] Section III-D
+    # the integral of U_b I_b as the FMU steps it: each step at its starting point (explicit Euler) [Wh]
+    report.energy = float(np.sum(voltage[:-1] * current[:-1] * np.diff(t))) / 3600
+    report.end_voltage = float(voltage[-1])
     report.mean_current = report.charge * MAH / report.duration if report.duration > 0 else float(current[0])
     report.peak_current = float(current.max())
     report.min_endurance = min(r["remaining_endurance"] for r in rows)

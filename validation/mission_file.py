@@ -7,10 +7,17 @@ A mission file (TOML) names a vehicle file and lists segments::
     step = 1.0                    # default step size [s] (optional; --step overrides)
 
     [[segment]]
+    name = "climb"
+    action = "climb"              # hover | climb | cruise | payload
+    rate = 2.0                    # climb: vertical speed [m/s], negative descends
+    height = 40.0                 # how far up or down [m], or duration [s]
+
+    [[segment]]
     name = "cruise out"
-    action = "cruise"             # hover | cruise | payload
-    speed = 8.0                   # cruise: speed [m/s] or pitch [rad]
-    distance = 2000.0             # how long: duration [s], distance [m] or until = "reserve"
+    action = "cruise"
+    speed = 8.0                   # cruise: airspeed [m/s] or pitch [rad]
+    head_wind = 3.0               # [m/s] against the flight (negative: tail wind), optional
+    distance = 2000.0             # how long: duration [s], distance over the ground [m] or until = "reserve"
     weight_change = 0.0           # [N] at the segment's start (+ picked up, - dropped), optional
     altitude = 10.0               # [m], optional, held from here on
     temperature = 25.0            # [degC], optional, held from here on
@@ -25,9 +32,11 @@ from pathlib import Path
 from .vehicles import VehicleFileError, load_vehicle, parameter_problem, read_toml, vehicle_path
 
 MISSIONS = Path(__file__).resolve().parent / "missions"
-ACTIONS = ("hover", "cruise", "payload")
+ACTIONS = ("hover", "climb", "cruise", "payload")
 SEGMENT_FIELDS = {"name", "action", "duration", "distance", "until", "speed", "pitch", "weight_change",
-                  "altitude", "temperature"}
+                  "altitude", "temperature", "rate", "height", "head_wind"}
+CLIMB_RATE = (-50.0, 50.0)  # [m/s]: the FMU's climb_rate range
+HEAD_WIND = (-100.0, 100.0)  # [m/s]: the FMU's head_wind range
 
 
 class MissionFileError(ValueError):
@@ -46,6 +55,9 @@ class Segment:
     weight_change: float = 0.0  # [N]
     altitude: float = None  # [m]
     temperature: float = None  # [degC]
+    rate: float = None  # [m/s], climb: up positive
+    height: float = None  # [m], climb: how far up or down
+    head_wind: float = 0.0  # [m/s], cruise: against the flight
 
 
 @dataclass(frozen=True)
@@ -84,11 +96,37 @@ def _segment(i, raw, problems):
                 problems.append(f"{where}: {key} = {v!r}: allowed {allowed}")
             else:
                 values[key] = float(v)
+    for key, (low, high) in (("rate", CLIMB_RATE), ("head_wind", HEAD_WIND)):
+        if key in raw:
+            v = raw[key]
+            if not _number(v) or not low <= v <= high or (key == "rate" and v == 0):
+                problems.append(f"{where}: {key} = {v!r}: allowed a number in [{low:g}, {high:g}] m/s"
+                                + (", not 0" if key == "rate" else ""))
+            else:
+                values[key] = float(v)
+    if "height" in raw:
+        if not _number(raw["height"]) or raw["height"] <= 0:
+            problems.append(f"{where}: height = {raw['height']!r}: allowed a number > 0 m (up or down as the "
+                            f"rate says)")
+        else:
+            values["height"] = float(raw["height"])
     until = raw.get("until")
     if until is not None and until != "reserve":
         problems.append(f"{where}: until = {until!r}: allowed 'reserve'")
-    ends = [k for k in ("duration", "distance") if k in raw] + (["until"] if "until" in raw else [])
-    if action == "payload":
+    ends = [k for k in ("duration", "distance", "height") if k in raw] + (["until"] if "until" in raw else [])
+    if action != "climb" and ("rate" in raw or "height" in raw):
+        problems.append(f"{where}: only a climb segment takes rate [m/s] and height [m]")
+    if action != "cruise" and "head_wind" in raw:
+        problems.append(f"{where}: only a cruise segment takes head_wind [m/s]")
+    if action == "climb":
+        if "rate" not in raw:
+            problems.append(f"{where}: a climb needs rate [m/s] (negative descends)")
+        if sorted(ends) not in (["duration"], ["height"]):
+            problems.append(f"{where}: a climb needs exactly one of height [m] or duration [s] "
+                            f"(found {', '.join(ends) or 'none'})")
+        if "speed" in raw or "pitch" in raw:
+            problems.append(f"{where}: a climb is vertical: no speed or pitch")
+    elif action == "payload":
         if "weight_change" not in raw:
             problems.append(f"{where}: a payload segment needs weight_change [N]")
         if ends or "speed" in raw or "pitch" in raw:
@@ -106,6 +144,10 @@ def _segment(i, raw, problems):
             problems.append(f"{where}: pitch = {values['pitch']!r}: allowed [0, 1.5) rad")
         if action == "cruise" and "distance" in raw and values.get("pitch", 1.0) == 0.0:
             problems.append(f"{where}: a cruise at pitch 0 never covers a distance")
+        if action == "cruise" and "distance" in raw and "speed" in values and \
+                values["speed"] <= values.get("head_wind", 0.0):
+            problems.append(f"{where}: speed = {values['speed']:g} m/s into head_wind = {values['head_wind']:g} m/s "
+                            f"never covers a distance over the ground")
     return Segment(name=str(raw.get("name", f"{action} {i + 1}")), action=action,
                    until_reserve=until == "reserve", **values)
 

@@ -11,7 +11,8 @@ import numpy as np  # noqa: E402
 from .fmu import DEFAULT_FMU  # noqa: E402
 from .problems import flight_sweep, throttle_sweep  # noqa: E402
 
-MISSION_SERIES = (("state_of_charge", "state of charge [1]"), ("battery_current", "battery current [A]"),
+MISSION_SERIES = (("state_of_charge", "state of charge [1]"), ("battery_voltage", "battery voltage [V]"),
+                  ("battery_current", "battery current [A]"),
                   ("duty_cycle", "duty cycle [1]"), ("motor_speed", "motor speed [rpm]"),
                   ("forward_speed", "forward speed [m/s]"), ("remaining_endurance", "remaining endurance [min]"))
 
@@ -19,7 +20,7 @@ MISSION_SERIES = (("state_of_charge", "state of charge [1]"), ("battery_current"
 def mission_plot(result, path):
     """Time series of a flown mission, segment boundaries marked; returns the PNG's path."""
     t = result.series("time")
-    fig, axes = plt.subplots(len(MISSION_SERIES), 1, sharex=True, figsize=(9, 12))
+    fig, axes = plt.subplots(len(MISSION_SERIES), 1, sharex=True, figsize=(9, 13))
     for ax, (name, label) in zip(axes, MISSION_SERIES):
         ax.plot(t, result.series(name), lw=1.2)
         ax.set_ylabel(label, fontsize=8)
