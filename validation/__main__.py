@@ -10,6 +10,7 @@ from .report import load_published
 from .vehicles import VehicleFileError, load_vehicle
 
 # The unit of every quantity the problems return: the published data file's, and the others'.
+VERIFY_TOLERANCE = 1e-9  # relative: the sweep's numbers and the FMU's are one model's
 UNITS = {**load_published()["units"], "max_pitch_rad": "rad", "max_speed_pitch": "deg", "max_distance_pitch": "deg",
          "hover_battery_voltage": "V", "hover_motor_current": "A", "full_throttle_motor_current": "A",
          "motor_max_current": "A", "esc_max_current": "A", "battery_max_current": "A"}
@@ -73,13 +74,24 @@ def _problems(args, vehicle):
     margins = {f"{case}_{part}_margin": margin for case, part, _, _, margin, _ in rating_rows(result)}
     conditions = {"state_of_charge": args.state_of_charge, "head_wind": args.head_wind}
     if args.json:
-        print(json.dumps({"vehicle": vehicle.name, **conditions, **result, **margins}, indent=2))
+        bands = {}
+        if args.uncertainty:
+            from .uncertainty import band
+
+            bands = {"uncertainty": band(vehicle, args.uncertainty, args.seed)[0]}
+        print(json.dumps({"vehicle": vehicle.name, **conditions, **result, **margins, **bands}, indent=2))
     else:
         print(vehicle.name + "".join(f", {k.replace('_', ' ')} {v:g}" for k, v in conditions.items() if v))
         for k, v in result.items():
             if not isinstance(v, bool) and v is not None:
                 print(f"  {k:32s} {v:12.5g}  {UNITS.get(k, '')}")
         print("\n".join(_rating_report(result)))
+        if args.uncertainty:
+            from .uncertainty import band
+
+            summary, _, drawn = band(vehicle, args.uncertainty, args.seed)
+            print("uncertainty band of Problems 1-3 over the propeller constants (the FMU's answer is 'nominal'):")
+            print(_band_text(vehicle, summary, drawn, args.uncertainty))
     if args.csv:
         with open(args.csv, "w") as f:
             f.write("quantity,value,unit\n")
@@ -117,6 +129,50 @@ def _mission(args, mission):
     return 1 if (args.check and not result.feasible) else 0
 
 
+def _uncertainty(args, vehicle):
+    from .uncertainty import band, histogram_plot
+
+    summary, draws, drawn = band(vehicle, args.samples, args.seed)
+    if args.json:
+        print(json.dumps({**summary, "vehicle": vehicle.name, "samples": args.samples, "seed": args.seed,
+                          "ranges": {k: list(v) for k, v in drawn.items()}}, indent=2))
+    else:
+        print(_band_text(vehicle, summary, drawn, args.samples))
+    if args.plot:
+        path = histogram_plot(vehicle, draws, summary, Path(args.out) / "plots" / f"{vehicle.key}_uncertainty.png")
+        print(f"written: {path}", file=sys.stderr)
+    return 0
+
+
+def _band_text(vehicle, summary, drawn, samples):
+    from .report import fixed_width
+
+    rows = [(k, UNITS.get(k, ""), f"{s['nominal']:.5g}", f"{s['p5']:.5g}", f"{s['p50']:.5g}", f"{s['p95']:.5g}",
+             f"{s['mean']:.5g}") for k, s in summary.items()]
+    return (f"{vehicle.name}: {samples} draws, uniform over " + ", ".join(f"{k.split('.')[1]} [{a:g}, {b:g}]"
+                                                                        for k, (a, b) in drawn.items())
+            + "\n" + fixed_width(("quantity", "unit", "nominal", "p5", "p50", "p95", "mean"), rows))
+
+
+def _sweep(args, sweep):
+    from .sweep import pareto_plot, run, summary_text, verify
+
+    summary = run(sweep, args.out, args.problem4, args.workers, args.scheduler)
+    print(summary_text(summary))
+    if args.out:
+        print(f"written: {args.out}", file=sys.stderr)
+    if args.plot:
+        path = pareto_plot(summary, Path(args.plot_dir) / f"sweep_{Path(args.file).stem}.png")
+        print(f"written: {path}", file=sys.stderr)
+    if args.verify:
+        worst, quantity, design, flags = verify(sweep, args.verify, args.fmu, args.problem4, args.seed)
+        print(f"verified {min(args.verify, sweep.size)} random designs through {Path(args.fmu).name} ({args.fmu}): "
+              f"largest relative deviation {worst:.3g}" + (f" ({quantity}, design {design})" if quantity else "")
+              + f"; flags that differ: {flags}")
+        return 1 if worst > VERIFY_TOLERANCE or flags else 0
+    return 0
+
+
 def _fit_area(args, vehicle):
     from .problems import fit_frontal_area
 
@@ -152,7 +208,20 @@ def parser():
                          "flown to the reserve, Problems 2-4 at U_b(S)")
     pr.add_argument("--head-wind", type=float, default=0.0, metavar="W",
                     help="head wind [m/s] for Problem 4: the maximum distance over the ground, and its pitch")
+    pr.add_argument("--uncertainty", type=int, default=0, metavar="N",
+                    help="add the 5-95 %% band of Problems 1-3 over N draws of the propeller constants")
+    pr.add_argument("--seed", type=int, default=0, help="the draws of --uncertainty (default: %(default)s)")
     pr.set_defaults(run=_problems, read=lambda a: load_vehicle(a.vehicle))
+
+    un = sub.add_parser("uncertainty", parents=[common],
+                        help="the band of Problems 1-3 over the propeller constants' ranges ([1] eq. 8)")
+    un.add_argument("vehicle", help="a vehicle TOML file, or the stem of a shipped one")
+    un.add_argument("--samples", type=int, default=10000, help="draws (default: %(default)s)")
+    un.add_argument("--seed", type=int, default=0, help="random seed (default: %(default)s)")
+    un.add_argument("--json", action="store_true", help="print JSON: {quantity: {p5, p50, p95, mean, nominal}}")
+    un.add_argument("--plot", action="store_true", help="write the histograms as PNG under OUTDIR/plots")
+    un.add_argument("--out", metavar="OUTDIR", default="build", help="folder for plots (default: %(default)s)")
+    un.set_defaults(run=_uncertainty, read=lambda a: load_vehicle(a.vehicle), needs_fmu=lambda a: False)
 
     mi = sub.add_parser("mission", parents=[common], help="fly a mission file through the FMU: energy budget")
     mi.add_argument("file", help="a mission TOML file (see validation/missions/)")
@@ -164,6 +233,22 @@ def parser():
     mi.add_argument("--out", metavar="OUTDIR", default="build", help="folder for plots (default: %(default)s)")
     mi.add_argument("--check", action="store_true", help="exit with status 1 when the mission is infeasible")
     mi.set_defaults(run=_mission, read=lambda a: load_mission(a.file))
+
+    sw = sub.add_parser("sweep", parents=[common],
+                        help="evaluate every design of component catalogues at once (vectorised model)")
+    sw.add_argument("file", help="a sweep TOML file (see validation/sweeps/)")
+    sw.add_argument("--out", metavar="RESULT", help="write one row per design to RESULT.parquet or RESULT.csv")
+    sw.add_argument("--problem4", action="store_true", help="add Problem 4: max_speed [m/s], max_distance [m]")
+    sw.add_argument("--workers", type=int, metavar="N", help="run on a dask.distributed LocalCluster of N workers")
+    sw.add_argument("--scheduler", metavar="ADDRESS", help="run on the Dask cluster at ADDRESS")
+    sw.add_argument("--verify", type=int, default=0, metavar="N",
+                    help=f"fly N random designs through the FMU (--fmu) and print the largest deviation "
+                         f"(exit 1 above {VERIFY_TOLERANCE:g})")
+    sw.add_argument("--seed", type=int, default=0, help="the random designs of --verify (default: %(default)s)")
+    sw.add_argument("--plot", action="store_true", help="write the Pareto plot under PLOT_DIR")
+    sw.add_argument("--plot-dir", default="build/plots", help="folder for the plot (default: %(default)s)")
+    sw.set_defaults(run=_sweep, read=lambda a: __import__("validation.sweep", fromlist=["load_sweep"]).load_sweep(a.file),
+                    needs_fmu=lambda a: bool(a.verify))
 
     fa = sub.add_parser("fit-area", parents=[common],
                         help="fit vehicle.frontal_area S to a published maximum speed")
@@ -177,11 +262,11 @@ def main(argv=None):
     args = parser().parse_args(argv)
     try:
         subject = args.read(args)  # a bad vehicle or mission file is refused before any FMU is looked at
-        if not Path(args.fmu).is_file():
+        if getattr(args, "needs_fmu", lambda a: True)(args) and not Path(args.fmu).is_file():
             print(f"error: no FMU at {args.fmu}: build it with `make fmu` (or give --fmu)", file=sys.stderr)
             return 2
         return args.run(args, subject)
-    except (VehicleFileError, MissionFileError, FmuError, KeyError, ValueError) as exc:
+    except (VehicleFileError, MissionFileError, FmuError, KeyError, ValueError) as exc:  # SweepFileError too
         print(f"error: {exc}", file=sys.stderr)
         return 2
 

@@ -28,6 +28,7 @@ from multicopter import interface
 
 from .fmu import DEFAULT_FMU, DEFAULT_NATIVE, PropulsionFmu
 from .interop import LAUNCHER
+from .sweep import CHUNK
 from .mission import run_mission
 from .mission_file import Mission, Segment
 from .problems import HOVER_SETTINGS
@@ -133,6 +134,7 @@ HOST = Path(__file__).resolve().parent / "bench_host.c"
 HOST_STEPS = {"native": 1_000_000, "pythonfmu": 20_000}  # each run lasts about a second
 HOST_STEP = 1e-3  # [s]: a million steps stay above the reserve of the Table II battery
 FMPY_STEPS = 20_000
+SCALAR_DESIGNS = 2000  # designs the scalar loop evaluates one by one
 
 
 def build_host(directory):
@@ -179,6 +181,67 @@ def fmpy_per_step(instance, steps=FMPY_STEPS):
         fmu.doStep(k * HOST_STEP, HOST_STEP)
         fmu.getReal(reals)
     return (time.perf_counter() - start) / steps
+
+
+def bench_sweep():
+    """A synthetic sweep of 2^20 designs: its catalogues spread over the ranges of real components."""
+    import numpy as np
+
+    from .sweep import Catalogue, Sweep
+
+    def catalogue(group, n, mass, **columns):
+        return Catalogue(group, tuple(f"{group} {k}" for k in range(n)), np.asarray(mass, float),
+                         {f"{group}.{c}": np.asarray(v, float) for c, v in columns.items()})
+
+    k32, k64 = np.linspace(0, 1, 32), np.linspace(0, 1, 64)
+    catalogues = {
+        "propeller": catalogue("propeller", 32, 0.01 + 0.03 * k32, diameter=0.2 + 0.2 * k32,
+                               pitch=0.09 + 0.06 * k32[::-1], blade_count=np.full(32, 2)),
+        "motor": catalogue("motor", 32, 0.05 + 0.1 * k32, kv=300 + 700 * k32, max_current=np.full(32, 20.0),
+                           no_load_current=0.3 + 0.3 * k32, no_load_voltage=np.full(32, 10.0),
+                           resistance=0.25 - 0.15 * k32),
+        "esc": catalogue("esc", 4, [0.02, 0.025, 0.03, 0.04], max_current=[20, 30, 40, 60],
+                         resistance=[0.02, 0.008, 0.006, 0.004]),
+        "battery": catalogue("battery", 64, 0.25 + 0.75 * k64, capacity=3000 + 7000 * k64,
+                             voltage=np.where(k64 < 0.5, 12.0, 22.2), resistance=0.02 - 0.01 * k64,
+                             max_discharge_rate=np.full(64, 35.0)),
+    }
+    return Sweep("bench", load_vehicle("table2"), catalogues, np.array([4.0, 6.0]), np.array([0.0, 0.5]),
+                 np.array([0.45, 0.7]))
+
+
+def sweep_figures(tmp):
+    """(designs/s evaluating, designs/s end to end with Parquet, designs/s of a scalar loop, peak traced memory)."""
+    import numpy as np
+
+    from .sweep import chunks, evaluate, evaluate_designs, run
+
+    sweep = bench_sweep()
+    evaluate(sweep, 0, 1000)  # warm-up
+
+    def evaluation_rate():
+        start = time.perf_counter()
+        for a, b in chunks(sweep.size):
+            evaluate(sweep, a, b)
+        return sweep.size / (time.perf_counter() - start)
+
+    def end_to_end_rate():
+        start = time.perf_counter()
+        run(sweep, Path(tmp) / "bench.parquet", progress=False)
+        return sweep.size / (time.perf_counter() - start)
+
+    evaluation = max(evaluation_rate() for _ in range(REPEATS))
+    end_to_end = max(end_to_end_rate() for _ in range(REPEATS))
+    tracemalloc.start()  # a run of its own: tracing slows it
+    run(sweep, Path(tmp) / "bench.parquet", progress=False)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    picks = np.arange(0, sweep.size, sweep.size // SCALAR_DESIGNS)[:SCALAR_DESIGNS]
+    start = time.perf_counter()
+    for design in picks:
+        evaluate_designs(sweep, np.array([design]))
+    scalar = len(picks) / (time.perf_counter() - start)
+    return sweep.size, evaluation, end_to_end, scalar, peak
 
 
 def main(argv=None):
@@ -230,6 +293,13 @@ def main(argv=None):
               f"trivial FMU: time {seconds / best['trivial'][0]:5.2f}, memory {memory / max(best['trivial'][1], 1):5.2f}")
     print(f"  the mission runner (records every output, budget per segment) on the pythonfmu FMU: {runner_s:.3f} s, "
           f"{len(result.records)} records; {result.verdict}")
+    with tempfile.TemporaryDirectory(prefix="benchsweep_") as tmp:
+        designs, evaluation, end_to_end, scalar, peak = sweep_figures(tmp)
+    print(f"design sweep of {designs} designs (Problems 1-3, one core, chunks of {CHUNK}), fastest of {REPEATS}:")
+    print(f"  vectorised evaluation   {evaluation:12.3g} designs/s")
+    print(f"  end to end with Parquet {end_to_end:12.3g} designs/s   peak traced memory {peak / 2**20:7.1f} MiB")
+    print(f"  scalar loop             {scalar:12.3g} designs/s   ({SCALAR_DESIGNS} designs one at a time)")
+    print(f"  ratio vectorised / scalar loop {evaluation / scalar:9.0f}")
     return 0
 
 

@@ -32,7 +32,7 @@ def mission_plot(result, path):
                          fontsize=7, va="top", ha="right", color="0.3")
     axes[-1].set_xlabel("time [s]")
     fig.suptitle(f"{result.mission.name}: {result.verdict}", fontsize=9)
-    return _save(fig, path)
+    return save(fig, path)
 
 
 def vehicle_curves(vehicle, path, fmu=DEFAULT_FMU, problem4=None, max_pitch=None):
@@ -61,10 +61,10 @@ def vehicle_curves(vehicle, path, fmu=DEFAULT_FMU, problem4=None, max_pitch=None
     for ax in axes:
         ax.grid(alpha=0.3)
     fig.suptitle(vehicle.name, fontsize=10)
-    return _save(fig, path)
+    return save(fig, path)
 
 
-def _save(fig, path):
+def save(fig, path):
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.tight_layout()

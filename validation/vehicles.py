@@ -23,7 +23,7 @@ for _v in interface.PARAMETERS:
     _section, _key = _v.name.split(".", 1)
     KEYS.setdefault(_section, []).append(_key)
 SECTIONS = tuple(KEYS)
-TOP_LEVEL = ("name", "source", "weight", "fitted")
+TOP_LEVEL = ("name", "source", "weight", "fitted", "uncertainty")
 
 
 class VehicleFileError(ValueError):
@@ -40,6 +40,7 @@ class Vehicle:
     source: str = ""
     fitted: dict = field(default_factory=dict)
     path: Path = None
+    uncertainty: dict = field(default_factory=dict)  # FMU parameter -> (low, high), for uncertainty bands
 
     @property
     def key(self):
@@ -130,11 +131,34 @@ def vehicle_from_dict(data, path=None):
                 problems.append(problem)
             else:
                 parameters[f"{key}.{name}"] = v
+    uncertainty = _uncertainty(data.get("uncertainty", {}), problems)
     if problems:
         raise VehicleFileError(f"{where}: " + "; ".join(problems))
     return Vehicle(name=str(data.get("name", Path(str(where)).stem)), weight=float(weight),
                    parameters=parameters, source=str(data.get("source", "")),
-                   fitted=dict(data.get("fitted", {})), path=Path(path) if path else None)
+                   fitted=dict(data.get("fitted", {})), path=Path(path) if path else None, uncertainty=uncertainty)
+
+
+def _uncertainty(table, problems):
+    """The [uncertainty] table: FMU parameter names to [low, high] in the FMU's units, both in its range."""
+    ranges = {}
+    if not isinstance(table, dict):
+        problems.append("[uncertainty] must be a table of FMU parameter names and [low, high]")
+        return ranges
+    for name, bounds in table.items():
+        problem = parameter_problem(name, 0.0) if name not in interface.BY_NAME else None
+        var = interface.BY_NAME.get(name)
+        if problem or var is None or var.causality != "parameter" or var.type != "Real":
+            problems.append(f"[uncertainty] {name}: not a Real FMU parameter" + (f" ({problem})" if problem else ""))
+            continue
+        good = (isinstance(bounds, list) and len(bounds) == 2 and all(isinstance(b, (int, float)) and
+                not isinstance(b, bool) for b in bounds) and bounds[0] <= bounds[1])
+        if not good or any(var.problem(float(b)) for b in bounds):
+            problems.append(f"[uncertainty] {name} = {bounds!r}: allowed [low, high], low <= high, both in "
+                            f"{var.allowed()}")
+            continue
+        ranges[name] = (float(bounds[0]), float(bounds[1]))
+    return ranges
 
 
 def shipped_vehicles():

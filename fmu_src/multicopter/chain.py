@@ -10,6 +10,7 @@ Two ways to fix the operating point:
 Both work on floats and numpy arrays alike.
 """
 from dataclasses import dataclass, fields
+from functools import cached_property
 
 import numpy as np
 
@@ -63,7 +64,8 @@ class Propulsion:
         fractions of the capacity drawn at V_exp and V_nom. [1]
 
     The defaults are the FMU's (``interface.py``): the vehicle of [1] Tables II-V.
-    Every attribute may be an array (one vehicle per element).
+    Every attribute may be an array (one vehicle per element). The derived
+    properties (density, coefficients, K_E) are computed once per instance.
     """
 
     altitude: float = _DEFAULTS["altitude"]
@@ -106,19 +108,19 @@ class Propulsion:
     cell_nominal_voltage: float = _DEFAULTS["cell_nominal_voltage"]
     cell_nominal_charge: float = _DEFAULTS["cell_nominal_charge"]
 
-    @property
+    @cached_property
     def density(self):
         """Air density. [kg/m3]"""
         return atmosphere.air_density(self.altitude, self.temperature)
 
-    @property
+    @cached_property
     def thrust_coefficient(self):
         """C_T. [1]"""
         return propeller.thrust_coefficient(
             self.diameter, self.pitch, self.blade_count, self.aspect_ratio, self.downwash_factor,
             self.area_correction, self.position_coefficient, self.lift_slope, self.zero_lift_angle)
 
-    @property
+    @cached_property
     def torque_coefficient(self):
         """C_M. [1]"""
         cd = propeller.blade_drag_coefficient(
@@ -127,7 +129,7 @@ class Propulsion:
         return propeller.torque_coefficient(
             cd, self.blade_count, self.aspect_ratio, self.area_correction, self.position_coefficient)
 
-    @property
+    @cached_property
     def back_emf_constant(self):
         """K_E. [V.s/rad]"""
         return motor.back_emf_constant(self.kv, self.no_load_current, self.no_load_voltage,

@@ -1,0 +1,166 @@
+"""Design sweeps and uncertainty bands: the vectorised model against the FMU, files, Dask, CLI."""
+import json
+import math
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from multicopter import flight, interface, performance
+from validation import problems, sweep as sweeps, uncertainty
+from validation.__main__ import VERIFY_TOLERANCE, main
+from validation.vehicles import load_vehicle, vehicle_from_dict
+
+EXAMPLE = sweeps.Path(sweeps.__file__).parent / "sweeps" / "quad_candidates.toml"
+
+
+@pytest.fixture(scope="module")
+def example():
+    return sweeps.load_sweep(EXAMPLE)
+
+
+def test_the_example_is_the_product_of_its_catalogues(example):
+    assert example.shape == (4, 4, 3, 4, 2, 2) and example.size == 768
+    values, weight, idx = sweeps.design_values(example, np.array([0, 767]))
+    # design 0: APC 10x4.5 MR, the 890 KV motor, 30 A ESC, ACE 4000 mAh on 4 rotors, no payload:
+    # G = 9.8 (0.45 + 4 (0.020 + 0.060 + 0.025) + 0.320) N
+    assert weight[0] == pytest.approx(9.8 * (0.45 + 4 * (0.020 + 0.060 + 0.025) + 0.320), rel=1e-12)
+    # design 767: DJI 1345, DJI 3510, the DJI ESC, the 6S 5000 mAh pack on 6 rotors with 0.5 kg
+    assert weight[1] == pytest.approx(9.8 * (0.70 + 6 * (0.013 + 0.106 + 0.020) + 0.750 + 0.5), rel=1e-12)
+    assert values["motor.kv"][1] == 350 and values["vehicle.rotor_count"][1] == 6
+
+
+@pytest.mark.parametrize("problem4", [False, True])
+def test_the_sweeps_numbers_are_the_fmus(example, fmu, problem4):
+    worst, quantity, design, flags = sweeps.verify(example, 8 if problem4 else 30, fmu, problem4, seed=3)
+    assert worst <= VERIFY_TOLERANCE, (quantity, design)
+    assert flags == 0
+
+
+def test_the_vectorised_problems_are_the_harness_problems_for_table2(fmu):
+    v = load_vehicle("table2")
+    values = {x.name: x.start for x in interface.PARAMETERS} | v.parameters
+    ours = performance.all_problems(flight.propulsion(values), v.weight, problem4=True)
+    theirs = problems.all_problems(v, fmu)
+    for name in (*sweeps.QUANTITIES, "max_speed", "max_distance"):
+        assert float(ours[name]) == pytest.approx(theirs[name], rel=1e-9), name
+    assert float(ours["max_distance_pitch"]) == pytest.approx(theirs["max_distance_pitch"], abs=1e-4)  # [deg]
+
+
+def test_one_design_at_a_time_gives_the_rows_of_a_chunk(example):
+    chunk = sweeps.evaluate(example, 0, example.size)
+    for design in (0, 100, 767):
+        one = sweeps.evaluate_designs(example, np.array([design]))
+        for name, column in chunk.items():
+            assert np.array_equal(one[name], column[design:design + 1], equal_nan=True), name
+
+
+def test_run_writes_parquet_and_csv_and_summarises(example, tmp_path):
+    summary = sweeps.run(example, tmp_path / "r.parquet", chunk=100)  # eight chunks
+    table = pq.read_table(tmp_path / "r.parquet")
+    assert table.num_rows == 768 and list(table.column("design").to_numpy()) == list(range(768))
+    assert table.schema.field("hover_endurance").metadata == {b"unit": b"min"}
+    assert table.column("propeller").to_pylist()[0] == "APC 10x4.5 MR"
+    feasible = table.column("feasible").to_numpy()
+    assert summary.evaluated == 768 and summary.feasible == feasible.sum() > 0
+    endurance = table.column("hover_endurance").to_numpy()
+    assert np.allclose(summary.best["hover_endurance"], np.sort(endurance[feasible])[::-1][:10], rtol=0)
+    saturated = table.column("hover_throttle_saturated").to_numpy()
+    assert saturated.any() and np.isnan(endurance[saturated]).all()  # infeasible rows stay, flagged, nan
+    sweeps.run(example, tmp_path / "r.csv")
+    lines = (tmp_path / "r.csv").read_text().splitlines()
+    assert len(lines) == 769 and lines[0].startswith('"design","propeller","motor"')
+
+
+def test_dask_workers_give_identical_rows(example, tmp_path):
+    sweeps.run(example, tmp_path / "local.parquet", chunk=200)
+    sweeps.run(example, tmp_path / "dask.parquet", chunk=200, workers=2)
+    a, b = (pq.read_table(tmp_path / f) for f in ("local.parquet", "dask.parquet"))
+    assert a.schema == b.schema
+    for name in a.column_names:
+        x, y = a.column(name), b.column(name)
+        if name in sweeps.GROUPS:
+            assert x.to_pylist() == y.to_pylist(), name
+        else:
+            assert np.array_equal(x.to_numpy(), y.to_numpy(), equal_nan=x.type == "double"), name
+
+
+def test_pareto_front():
+    e, m, d = sweeps.pareto_front(np.array([10.0, 12.0, 11.0, 9.0, 12.0]), np.array([1.0, 0.5, 0.8, 2.0, 0.4]),
+                                  np.arange(5))
+    assert list(d) == [1, 2, 0, 3]  # design 4 is beaten by design 1 on both; the rest trade off
+
+
+@pytest.mark.parametrize("row, message", [
+    ("name,mass,diameter,pitch,blade_count,colour\nx,0.02,0.25,0.11,2,red\n", "unknown column.s. colour"),
+    ("name,mass,diameter,blade_count\nx,0.02,0.25,2\n", r"missing column\(s\) pitch"),
+    ("name,mass,diameter,pitch,blade_count\nx,0.02,25,0.11,2\n",
+     r"row 2 \(x\): propeller.diameter = 25.0 m is out of range: allowed \[0.01, 10\] m"),
+    ("name,mass,diameter,pitch,blade_count\nx,heavy,0.25,0.11,2\n", r"row 2 \(x\), mass = 'heavy': a number"),
+])
+def test_bad_catalogues_are_named_by_file_row_and_column(tmp_path, row, message):
+    (tmp_path / "props.csv").write_text(row)
+    (tmp_path / "s.toml").write_text('base = "table2"\n[catalogues]\npropeller = "props.csv"\n')
+    with pytest.raises(sweeps.SweepFileError, match=message):
+        sweeps.load_sweep(tmp_path / "s.toml")
+
+
+def test_bad_sweep_file_lists_every_problem(tmp_path):
+    (tmp_path / "s.toml").write_text('base = "table2"\nrotor_count = [4, 4.5]\nframe_mass = { 4 = 0.4 }\n'
+                                     'payloads = [1]\n[catalogues]\nmotr = "m.csv"\n')
+    with pytest.raises(sweeps.SweepFileError) as err:
+        sweeps.load_sweep(tmp_path / "s.toml")
+    text = str(err.value)
+    assert "unknown key(s) payloads" in text and "rotor_count = [4, 4.5]" in text and "[catalogues] motr" in text
+
+
+def test_cli_sweep(fmu, tmp_path, capsys):
+    out = tmp_path / "result.parquet"
+    assert main(["sweep", str(EXAMPLE), "--out", str(out), "--plot", "--plot-dir", str(tmp_path), "--verify", "5",
+                 "--fmu", str(fmu)]) == 0
+    text = capsys.readouterr().out
+    assert "evaluated 768 designs" in text and "the ten longest hovers among them" in text
+    assert "largest relative deviation 0" in text or "largest relative deviation" in text
+    assert (tmp_path / "sweep_quad_candidates.png").read_bytes()[:4] == b"\x89PNG"
+    assert pq.read_table(out).num_rows == 768
+    assert main(["sweep", str(EXAMPLE), "--out", str(tmp_path / "x.txt"), "--fmu", str(tmp_path / "none.fmu")]) == 2
+
+
+def test_uncertainty_band_brackets_the_nominal(fmu):
+    v = load_vehicle("table2")
+    summary, draws, drawn = uncertainty.band(v, 4000, seed=1)
+    assert drawn == uncertainty.PAPER_RANGES
+    hover = summary["hover_endurance"]
+    assert hover["nominal"] == pytest.approx(problems.hover(v, fmu)["hover_endurance"], rel=1e-9)  # the FMU's
+    assert hover["p5"] < hover["nominal"] < hover["p95"] and hover["p5"] < hover["p50"] < hover["p95"]
+    assert summary == uncertainty.band(v, 4000, seed=1)[0]  # reproducible by seed
+    narrow = vehicle_from_dict({"weight": 14.7, **{s: dict(t) for s, t in _sections(v).items()},
+                                "uncertainty": {"propeller.position_coefficient": [0.49, 0.51]}})
+    tight = uncertainty.band(narrow, 4000, seed=1)[0]["hover_endurance"]
+    assert tight["p95"] - tight["p5"] < (hover["p95"] - hover["p5"]) / 5
+
+
+def _sections(vehicle):
+    sections = {}
+    for name, value in vehicle.parameters.items():
+        group, key = name.split(".", 1)
+        sections.setdefault(group, {})[key] = value
+    return sections
+
+
+def test_bad_uncertainty_table_is_refused():
+    with pytest.raises(Exception, match=r"\[uncertainty\] propeller.position_coefficient = \[0.6, 0.5\]"):
+        vehicle_from_dict({"weight": 14.7, "uncertainty": {"propeller.position_coefficient": [0.6, 0.5]}})
+    with pytest.raises(Exception, match=r"\[uncertainty\] propeller.zeta: not a Real FMU parameter"):
+        vehicle_from_dict({"weight": 14.7, "uncertainty": {"propeller.zeta": [0.4, 0.5]}})
+
+
+def test_cli_uncertainty_json_and_problems_band(fmu, capsys):
+    assert main(["uncertainty", "table2", "--samples", "2000", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert set(sweeps.QUANTITIES) <= set(out) and set(out["hover_endurance"]) == {"p5", "p50", "p95", "mean",
+                                                                                     "nominal"}
+    assert main(["problems", "table2", "--uncertainty", "2000", "--fmu", str(fmu)]) == 0
+    text = capsys.readouterr().out
+    assert "uncertainty band of Problems 1-3" in text and "hover_endurance" in text.split("uncertainty band")[1]
+    assert math.isfinite(out["max_load"]["p95"])

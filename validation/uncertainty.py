@@ -1,0 +1,80 @@
+"""``python -m validation uncertainty``: how sure a prediction is, over the paper's ranges of its propeller constants.
+
+The constants of the propeller model that no catalogue gives are drawn uniformly and independently over the
+ranges of [1] eq. (8), or over those of the vehicle file's ``[uncertainty]`` table; C_fd and K_0 stay fixed.
+Every sample is evaluated with the vectorised model (``multicopter.performance``, the FMU's code), and each
+Problem 1-3 quantity summarised by its 5th, 50th and 95th percentiles and mean, beside the nominal value.
+
+The band is what the model's constants leave open, not what the manufacturers' tolerances do: the
+component data are taken as exact.
+"""
+import math
+
+import numpy as np
+
+from multicopter import flight, interface, performance
+
+from .sweep import QUANTITIES
+
+# [1] eq. (8): the ranges the paper gives for the constants of its propeller model.
+PAPER_RANGES = {"propeller.aspect_ratio": (5.0, 8.0), "propeller.downwash_factor": (0.85, 0.95),
+                "propeller.area_correction": (0.7, 0.9), "propeller.position_coefficient": (0.4, 0.7),
+                "propeller.oswald_factor": (0.7, 0.9), "propeller.zero_lift_angle": (-math.pi / 36, 0.0)}
+PERCENTILES = (5, 50, 95)
+
+
+def ranges(vehicle):
+    """The ranges to draw from: the vehicle file's [uncertainty] table, else [1] eq. (8)'s."""
+    return dict(vehicle.uncertainty) or dict(PAPER_RANGES)
+
+
+def band(vehicle, samples, seed=0):
+    """Problems 1-3 over ``samples`` draws of the propeller constants.
+
+    Returns
+    -------
+    (dict, dict, dict)
+        {quantity: {"p5", "p50", "p95", "mean", "nominal"}}, the samples {quantity: array}, and the ranges
+        drawn from. Percentiles and means leave out the draws where a quantity has no value (nan).
+    """
+    drawn = ranges(vehicle)
+    rng = np.random.default_rng(seed)
+    values = {v.name: v.start for v in interface.PARAMETERS} | vehicle.parameters
+    nominal = performance.all_problems(flight.propulsion(values), vehicle.weight)
+    values.update({name: rng.uniform(low, high, samples) for name, (low, high) in drawn.items()})
+    with np.errstate(all="ignore"):
+        result = performance.all_problems(flight.propulsion(values), np.full(samples, vehicle.weight))
+    summary, draws = {}, {}
+    for name in QUANTITIES:
+        x = np.asarray(np.broadcast_to(result[name], (samples,)), dtype=float)
+        if name == "hover_endurance":
+            x = np.where(result["hover_throttle_saturated"], np.nan, x)
+        draws[name] = x
+        good = x[np.isfinite(x)]
+        stats = dict(zip((f"p{p}" for p in PERCENTILES), np.percentile(good, PERCENTILES))) if good.size else \
+            {f"p{p}": math.nan for p in PERCENTILES}
+        summary[name] = {k: float(v) for k, v in stats.items()} | {"mean": float(good.mean()) if good.size else math.nan,
+                                                                   "nominal": float(nominal[name])}
+    return summary, draws, drawn
+
+
+def histogram_plot(vehicle, draws, summary, path):
+    """A histogram of each quantity over the draws, the nominal value and the 5-95 % band marked; the PNG."""
+    from .plots import plt, save
+
+    names = list(draws)
+    cols = 4
+    fig, axes = plt.subplots(math.ceil(len(names) / cols), cols, figsize=(14, 2.6 * math.ceil(len(names) / cols)))
+    for ax, name in zip(axes.flat, names):
+        x = draws[name][np.isfinite(draws[name])]
+        ax.hist(x, bins=40, color="0.6")
+        s = summary[name]
+        ax.axvline(s["nominal"], color="C3", label="nominal")
+        ax.axvspan(s["p5"], s["p95"], color="C0", alpha=0.15, label="5-95 %")
+        ax.set_title(f"{name} [{QUANTITIES[name]}]", fontsize=8)
+        ax.tick_params(labelsize=7)
+    for ax in list(axes.flat)[len(names):]:
+        ax.axis("off")
+    axes.flat[0].legend(fontsize=7)
+    fig.suptitle(f"{vehicle.name}: {len(next(iter(draws.values())))} draws of the propeller constants", fontsize=10)
+    return save(fig, path)
