@@ -49,12 +49,14 @@ $(NATIVE): $(VENV)/.installed $(NATIVE_SOURCES)
 
 native: $(NATIVE)
 
-# Build both FMUs, check their modelDescriptions, run every published configuration through each.
+# Build both FMUs, check their modelDescriptions, run every published configuration through each;
+# cross-validate the propeller calibration and check that it reproduces the shipped one.
 validate: $(FMU) $(NATIVE)
 	$(VENV)/bin/fmpy validate $(FMU)
 	$(VENV)/bin/fmpy validate $(NATIVE)
 	$(PY) -m validation validate --fmu $(FMU) --out build
 	$(PY) -m validation validate --fmu $(NATIVE) --out build/native
+	$(PY) -m validation calibrate --out build
 
 test: $(VENV)/.installed
 	$(call apt_if_root,gcc-mingw-w64-x86-64)

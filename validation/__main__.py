@@ -70,6 +70,8 @@ def _problems(args, vehicle):
 
     if args.state_of_charge is not None:
         vehicle = _with_state_of_charge(vehicle, args.state_of_charge)
+    if args.propeller_family:
+        vehicle = vehicle.with_propeller_family(args.propeller_family)
     result = all_problems(vehicle, args.fmu, args.head_wind)
     margins = {f"{case}_{part}_margin": margin for case, part, _, _, margin, _ in rating_rows(result)}
     conditions = {"state_of_charge": args.state_of_charge, "head_wind": args.head_wind}
@@ -82,10 +84,17 @@ def _problems(args, vehicle):
         print(json.dumps({"vehicle": vehicle.name, **conditions, **result, **margins, **bands}, indent=2))
     else:
         print(vehicle.name + "".join(f", {k.replace('_', ' ')} {v:g}" for k, v in conditions.items() if v))
+        if vehicle.coefficients is not None:
+            print(f"  propeller C_T and C_P: {vehicle.coefficients.label}, at each problem's own speed")
         for k, v in result.items():
             if not isinstance(v, bool) and v is not None:
                 print(f"  {k:32s} {v:12.5g}  {UNITS.get(k, '')}")
         print("\n".join(_rating_report(result)))
+        for key, outside in result.items():
+            if key.endswith("_propeller_extrapolated") and outside:
+                case = key.removesuffix("_propeller_extrapolated").replace("_", " ")
+                print(f"NOTE: for {case} the propeller turns outside the speeds its coefficients come from: "
+                      f"{vehicle.coefficients.label} is extrapolated there (measured data: the nearest end held)")
         if args.uncertainty:
             from .uncertainty import band
 
@@ -173,6 +182,94 @@ def _sweep(args, sweep):
     return 0
 
 
+CALIBRATION_TOLERANCE = 1e-6  # relative: a fresh fit must reproduce the shipped constants to this
+
+
+def _calibrate(args, _):
+    from . import propellers as P
+    from .report import fixed_width
+
+    reports = P.calibrate()
+    for band, label in ((P.BAND, f"{P.BAND[0]:g}-{P.BAND[1]:g} rpm"), (None, "all points")):
+        print(f"leave-one-out |error| [%], each propeller predicted by its family's fit without it, {label}:")
+        print(fixed_width(P.REPORT_COLUMNS, P.report_rows(reports, band)) + "\n")
+    print("\n".join(P.summary_lines(reports)))
+    out = Path(args.out)
+    plot = P.calibration_plot(reports, out / "plots" / "calibration.png")
+    md = out / "calibration.md"
+    md.write_text("# The propeller model calibrated on the UIUC static database\n\n" + "\n\n".join(
+        f"Leave-one-out |error| [%], {label}:\n\n" + _markdown(P.REPORT_COLUMNS, P.report_rows(reports, band))
+        for band, label in ((P.BAND, f"{P.BAND[0]:g}-{P.BAND[1]:g} rpm"), (None, "all points")))
+        + "\n\n" + "\n".join(f"- {line}" for line in P.summary_lines(reports))
+        + f"\n\n![predicted against measured](plots/{plot.name})\n")
+    print(f"written: {md}, {plot}", file=sys.stderr)
+    if args.write:
+        print(f"written: {P.write_calibration(reports)}")
+        return 0
+    difference = P.calibration_difference(reports)
+    print(f"the shipped calibration ({P.CALIBRATION.name}) is {'reproduced' if difference <= CALIBRATION_TOLERANCE else 'NOT reproduced'}: "
+          f"largest relative difference of a fresh fit {difference:.2g}")
+    return 0 if difference <= CALIBRATION_TOLERANCE else 1
+
+
+def _markdown(columns, rows):
+    return "\n".join(["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+                     + ["| " + " | ".join(r) + " |" for r in rows])
+
+
+def _propeller(args, _):
+    from . import propellers as P
+
+    if (args.data is None) == (args.family is None):
+        raise ValueError("give --family F --diameter D --pitch H, or --data FILE")
+    if args.data:
+        data = P.read_static(args.data)
+        rows = [(n, *data.at(n)) for n in args.rpm]
+        label = f"measured {args.data}"
+    else:
+        if args.diameter is None or args.pitch is None:
+            raise ValueError("--family needs --diameter and --pitch [in]")
+        source = P.Coefficients.calibrated(args.family, args.diameter * P.INCH, args.pitch * P.INCH, args.blades)
+        rows = [(n, *source.at(n)) for n in args.rpm]
+        label = f"family {args.family}, {args.diameter:g} x {args.pitch:g} in, {args.blades} blades"
+    if args.json:
+        print(json.dumps([{"rpm": n, "propeller.thrust_coefficient": ct, "propeller.power_coefficient": cp}
+                          for n, ct, cp, _ in rows], indent=2))
+    else:
+        print(label)
+        print(f"  {'rpm':>8s} {'C_T':>10s} {'C_P':>10s}")
+        for n, ct, cp, outside in rows:
+            print(f"  {n:8.0f} {ct:10.5f} {cp:10.5f}" + ("  (outside the data)" if outside else ""))
+    if args.plot and args.family:
+        path = _propeller_plot(args, Path(args.out) / "plots" / f"propeller_{args.family}_{args.diameter:g}x{args.pitch:g}.png")
+        print(f"written: {path}", file=sys.stderr)
+    return 0
+
+
+def _propeller_plot(args, path):
+    import numpy as np
+
+    from . import propellers as P
+    from .plots import plt, save
+
+    d, h = args.diameter * P.INCH, args.pitch * P.INCH
+    rpm = np.linspace(min(args.rpm + [2000]), max(args.rpm + [8000]), 100)
+    ours = P.predict(P.family_constants(args.family), d, h, args.blades, rpm)
+    generic = P.predict({}, d, h, args.blades, rpm)
+    database, _ = P.load_database()
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for ax, k, name in ((axes[0], 0, "C_T"), (axes[1], 1, "C_P")):
+        ax.plot(rpm, ours[k], label=f"calibrated ({args.family})")
+        ax.plot(rpm, generic[k], "--", label="generic model")
+        for p in database.get(args.family, []):
+            if (p.diameter_in, p.pitch_in, p.blades) == (args.diameter, args.pitch, args.blades):
+                ax.plot(p.rpm, p.ct if k == 0 else p.cp, "o", ms=3, label="measured (UIUC)")
+        ax.set(xlabel="rpm", ylabel=name, title=f"{args.diameter:g}x{args.pitch:g} {name}")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    return save(fig, path)
+
+
 def _fit_area(args, vehicle):
     from .problems import fit_frontal_area
 
@@ -208,6 +305,8 @@ def parser():
                          "flown to the reserve, Problems 2-4 at U_b(S)")
     pr.add_argument("--head-wind", type=float, default=0.0, metavar="W",
                     help="head wind [m/s] for Problem 4: the maximum distance over the ground, and its pitch")
+    pr.add_argument("--propeller-family", metavar="F",
+                    help="take C_T, C_P calibrated for the propeller's family (see `calibrate`) at each problem's speed")
     pr.add_argument("--uncertainty", type=int, default=0, metavar="N",
                     help="add the 5-95 %% band of Problems 1-3 over N draws of the propeller constants")
     pr.add_argument("--seed", type=int, default=0, help="the draws of --uncertainty (default: %(default)s)")
@@ -250,6 +349,25 @@ def parser():
     sw.set_defaults(run=_sweep, read=lambda a: __import__("validation.sweep", fromlist=["load_sweep"]).load_sweep(a.file),
                     needs_fmu=lambda a: bool(a.verify))
 
+    ca = sub.add_parser("calibrate", parents=[common],
+                        help="fit the propeller model per family on the UIUC data and cross-validate it")
+    ca.add_argument("--write", action="store_true", help="rewrite validation/data/propeller_calibration.toml")
+    ca.add_argument("--out", default="build", help="folder for calibration.md and the plot (default: %(default)s)")
+    ca.set_defaults(run=_calibrate, read=lambda a: None, needs_fmu=lambda a: False)
+
+    pp = sub.add_parser("propeller", parents=[common],
+                        help="C_T and C_P of a propeller: calibrated for its family, or from its measured data")
+    pp.add_argument("--family", help="a calibrated family (UIUC code, e.g. apcsf)")
+    pp.add_argument("--diameter", type=float, help="[in], as propellers are sold")
+    pp.add_argument("--pitch", type=float, help="[in]")
+    pp.add_argument("--blades", type=int, default=2)
+    pp.add_argument("--data", help="a measured static data file (UIUC format RPM CT CP, or CSV rpm,ct,cp)")
+    pp.add_argument("--rpm", type=float, nargs="+", required=True, help="speeds [rpm]")
+    pp.add_argument("--json", action="store_true")
+    pp.add_argument("--plot", action="store_true", help="C_T, C_P against rpm: prediction, generic, measured")
+    pp.add_argument("--out", metavar="OUTDIR", default="build")
+    pp.set_defaults(run=_propeller, read=lambda a: None, needs_fmu=lambda a: False)
+
     fa = sub.add_parser("fit-area", parents=[common],
                         help="fit vehicle.frontal_area S to a published maximum speed")
     fa.add_argument("vehicle", help="a vehicle TOML file, or the stem of a shipped one")
@@ -266,7 +384,7 @@ def main(argv=None):
             print(f"error: no FMU at {args.fmu}: build it with `make fmu` (or give --fmu)", file=sys.stderr)
             return 2
         return args.run(args, subject)
-    except (VehicleFileError, MissionFileError, FmuError, KeyError, ValueError) as exc:  # SweepFileError too
+    except (VehicleFileError, MissionFileError, FmuError, KeyError, ValueError) as exc:  # sweep, propeller errors too
         print(f"error: {exc}", file=sys.stderr)
         return 2
 

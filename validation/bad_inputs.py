@@ -69,6 +69,8 @@ CASES = [
     ("climb_rate", 60.0, "run"),
     ("climb_rate", NAN, "run"),
     ("head_wind", -150.0, "run"),
+    ("propeller.thrust_coefficient", -0.1, "init"),
+    ("propeller.power_coefficient", NAN, "run"),  # tunable
 ]
 
 

@@ -63,12 +63,21 @@ def budget_block(result):
     return fenced(budget_table(result))
 
 
+def calibration_block(reports):
+    """The calibration block: the leave-one-out table in the speed band, and the pooled figures."""
+    from . import propellers as P
+    from .report import fixed_width
+
+    return (fenced(fixed_width(P.REPORT_COLUMNS, P.report_rows(reports, P.BAND))) + "\n"
+            + "".join(f"- {line}\n" for line in P.summary_lines(reports)))
+
+
 def render(fmu=DEFAULT_FMU, native=DEFAULT_NATIVE):
     """Every block that the FMUs and the code give (the interop block comes from ``validation.interop``)."""
     from multicopter import interface
     from fmpy import extract
 
-    from . import bad_inputs, report
+    from . import bad_inputs, propellers, report
     from .mission import run_mission
     from .mission_file import MISSIONS, load_mission
 
@@ -82,6 +91,7 @@ def render(fmu=DEFAULT_FMU, native=DEFAULT_NATIVE):
         "validation": validation_block(report.compare(fmu)),
         "survey-budget": budget_block(run_mission(load_mission(MISSIONS / "survey.toml"), fmu)),
         "inspection-budget": budget_block(run_mission(load_mission(MISSIONS / "inspection.toml"), fmu)),
+        "calibration": calibration_block(propellers.calibrate()),
     }
 
 

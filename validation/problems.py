@@ -20,7 +20,7 @@ from scipy.optimize import minimize_scalar
 from multicopter import airframe, battery
 from multicopter.interface import MAH, MINUTE, PER_HOUR
 
-from .fmu import DEFAULT_FMU, PropulsionFmu
+from .fmu import DEFAULT_FMU, FmuError, PropulsionFmu
 
 HOVER_SETTINGS = {"esc.loaded_supply": False}
 THRUST_SETTINGS = {"esc.loaded_supply": True, "vehicle.controller_current": 0.0}
@@ -32,8 +32,42 @@ HOVER_STEP = 1.0  # [s]: with the discharge curve, Problem 1's hover is flown to
 PARTS = ("motor", "esc", "battery")  # what has a current rating, in the order the report gives them
 
 
+SETTLE_TOLERANCE = 1e-9  # relative change of the motor speed at which measured coefficients are settled
+SETTLE_STEPS = 100
+
+
 def _instance(vehicle, settings, fmu, **inputs):
     return PropulsionFmu(vehicle.start_values(settings, **inputs), fmu)
+
+
+def _settle(p, vehicle):
+    """With measured or calibrated coefficients (vehicle.coefficients): set the FMU's C_T and C_P to those
+    at its own motor speed, and again, until the speed changes by less than SETTLE_TOLERANCE.
+
+    Returns
+    -------
+    bool
+        Whether the settled speed lies outside the measured (or calibrated) range: the coefficients
+        there are the nearest end's (measured) or the model's beyond its data (calibrated).
+    """
+    source = vehicle.coefficients
+    if source is None:
+        return False
+    rpm = p.get(["motor_speed"])["motor_speed"]
+    for _ in range(SETTLE_STEPS):
+        ct, cp, outside = source.at(rpm)
+        p.set(**{"propeller.thrust_coefficient": ct, "propeller.power_coefficient": cp})
+        settled = p.get(["motor_speed"])["motor_speed"]
+        if abs(settled - rpm) <= SETTLE_TOLERANCE * max(abs(settled), 1.0):
+            return outside
+        rpm = settled
+    raise FmuError(f"{source.label}: the motor speed did not settle within {SETTLE_STEPS} iterations "
+                   f"(last {rpm:.6g} rpm)")
+
+
+def _flagged(vehicle, prefix, outside):
+    """{prefix_propeller_extrapolated: outside} when the vehicle takes measured or calibrated coefficients."""
+    return {} if vehicle.coefficients is None else {f"{prefix}_propeller_extrapolated": bool(outside)}
 
 
 def ratings(vehicle, fmu=DEFAULT_FMU):
@@ -91,13 +125,15 @@ def hover(vehicle, fmu=DEFAULT_FMU):
         hover_motor_overcurrent, hover_esc_overcurrent, hover_battery_overcurrent.
     """
     with _instance(vehicle, HOVER_SETTINGS, fmu, trim=True, pitch=0.0) as p:
+        outside = _settle(p, vehicle)
         out = p.get()
         curve = p.get(["battery.discharge_curve"])["battery.discharge_curve"]
         endurance = _flown_endurance(p) if curve else out["remaining_endurance"]
     return {"hover_endurance": endurance, "hover_duty_cycle": 100 * out["duty_cycle"],
             "hover_esc_current": out["esc_current"], "hover_esc_voltage": out["esc_voltage"],
             "hover_battery_current": out["battery_current"], "hover_motor_speed": out["motor_speed"],
-            "hover_battery_voltage": out["battery_voltage"], **_currents(out, "hover")}
+            "hover_battery_voltage": out["battery_voltage"], **_currents(out, "hover"),
+            **_flagged(vehicle, "hover", outside)}
 
 
 def full_throttle(vehicle, fmu=DEFAULT_FMU):
@@ -111,11 +147,12 @@ def full_throttle(vehicle, fmu=DEFAULT_FMU):
         ..._motor_overcurrent, ..._esc_overcurrent, ..._battery_overcurrent.
     """
     with _instance(vehicle, THRUST_SETTINGS, fmu, trim=False, throttle=1.0) as p:
+        outside = _settle(p, vehicle)
         out = p.get()
     return {"full_throttle_esc_current": out["esc_current"], "full_throttle_esc_voltage": out["esc_voltage"],
             "full_throttle_battery_current": out["battery_current"],
             "full_throttle_motor_speed": out["motor_speed"], "full_throttle_efficiency": 100 * out["efficiency"],
-            **_currents(out, "full_throttle")}
+            **_currents(out, "full_throttle"), **_flagged(vehicle, "full_throttle", outside)}
 
 
 def max_load_and_pitch(vehicle, fmu=DEFAULT_FMU):
@@ -127,10 +164,11 @@ def max_load_and_pitch(vehicle, fmu=DEFAULT_FMU):
         max_load [kg], max_pitch [deg], and max_pitch_rad [rad].
     """
     with _instance(vehicle, THRUST_SETTINGS, fmu, trim=False, throttle=MAX_LOAD_DUTY_CYCLE) as p:
+        outside = _settle(p, vehicle)
         thrust = p.get(["total_thrust"])["total_thrust"]
     pitch = float(airframe.maximum_pitch(thrust, vehicle.weight))  # [1] eq. (36)
     return {"max_load": airframe.maximum_load(thrust, vehicle.weight) / G,  # [1] eq. (35)
-            "max_pitch": math.degrees(pitch), "max_pitch_rad": pitch}
+            "max_pitch": math.degrees(pitch), "max_pitch_rad": pitch, **_flagged(vehicle, "max_load", outside)}
 
 
 def _maximize(f, low, high):
@@ -155,6 +193,7 @@ def throttle_sweep(vehicle, throttles, fmu=DEFAULT_FMU):
     with _instance(vehicle, THRUST_SETTINGS, fmu, trim=False) as p:
         for throttle in throttles:
             p.set(throttle=float(throttle))
+            _settle(p, vehicle)
             rows.append(p.get(names))
     return {n: np.array([r[n] for r in rows]) for n in names}
 
@@ -166,6 +205,7 @@ def flight_sweep(vehicle, pitches, fmu=DEFAULT_FMU, head_wind=0.0):
         rows = []
         for pitch in pitches:
             p.set(pitch=float(pitch))
+            _settle(p, vehicle)
             rows.append(p.get(["forward_speed", "ground_speed", "remaining_endurance"]))
     endurance = MINUTE * np.array([r["remaining_endurance"] for r in rows])  # [s]
     return {"speed": np.array([r["forward_speed"] for r in rows]),
@@ -194,6 +234,7 @@ def forward_flight(vehicle, fmu=DEFAULT_FMU, max_pitch=None, head_wind=0.0):
     with _instance(vehicle, HOVER_SETTINGS, fmu, trim=True, head_wind=head_wind) as p:
         def flight(pitch):
             p.set(pitch=float(pitch))
+            _settle(p, vehicle)
             return p.get(["forward_speed", "ground_speed", "remaining_endurance"])
 
         def speed(pitch):

@@ -11,7 +11,7 @@ prefix, in the FMU's units::
 """
 import difflib
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from multicopter import interface
@@ -41,6 +41,7 @@ class Vehicle:
     fitted: dict = field(default_factory=dict)
     path: Path = None
     uncertainty: dict = field(default_factory=dict)  # FMU parameter -> (low, high), for uncertainty bands
+    coefficients: object = None  # propellers.Coefficients: measured or calibrated C_T, C_P at the speed
 
     @property
     def key(self):
@@ -49,8 +50,15 @@ class Vehicle:
 
     def with_parameters(self, **overrides):
         """A copy with some FMU parameters replaced."""
-        return Vehicle(self.name, self.weight, {**self.parameters, **overrides}, self.source,
-                       self.fitted, self.path)
+        return replace(self, parameters={**self.parameters, **overrides})
+
+    def with_propeller_family(self, family):
+        """A copy whose propeller takes the coefficients calibrated for its family (propellers.py)."""
+        from .propellers import Coefficients
+
+        p = {v.name: v.start for v in interface.PARAMETERS} | self.parameters
+        return replace(self, coefficients=Coefficients.calibrated(
+            family, p["propeller.diameter"], p["propeller.pitch"], p["propeller.blade_count"]))
 
     def start_values(self, *settings, **inputs):
         """FMU start values: the file's parameters, then each settings dict, the weight, then ``inputs``."""
@@ -109,6 +117,23 @@ def load_vehicle(name_or_path):
     return vehicle_from_dict(read_toml(path, VehicleFileError), path)
 
 
+def _propeller_data(table, path, problems):
+    """[propeller] data = "FILE": the measured static data it names (relative to the vehicle file), or None."""
+    from .propellers import Coefficients, PropellerDataError, read_static
+
+    name = table.pop("data", None) if isinstance(table, dict) else None
+    if name is None:
+        return None
+    if not isinstance(name, str):
+        problems.append(f"[propeller] data = {name!r}: the path of a static data file (RPM CT CP) is required")
+        return None
+    try:
+        return Coefficients.measured(read_static(Path(path).parent / name if path else Path(name)))
+    except PropellerDataError as exc:
+        problems.append(f"[propeller] data: {exc}")
+        return None
+
+
 def vehicle_from_dict(data, path=None):
     """A Vehicle from the parsed content of a vehicle file."""
     where = path or "vehicle"
@@ -117,6 +142,8 @@ def vehicle_from_dict(data, path=None):
     if not isinstance(weight, (int, float)) or isinstance(weight, bool) or not weight > 0:
         problems.append(f"weight = {weight!r}: a number of newtons > 0 is required")
     parameters = {}
+    data = {k: (dict(v) if isinstance(v, dict) else v) for k, v in data.items()}  # [propeller] data is taken out
+    coefficients = _propeller_data(data.get("propeller"), path, problems)
     for key, value in data.items():
         if key in TOP_LEVEL:
             continue
@@ -136,7 +163,8 @@ def vehicle_from_dict(data, path=None):
         raise VehicleFileError(f"{where}: " + "; ".join(problems))
     return Vehicle(name=str(data.get("name", Path(str(where)).stem)), weight=float(weight),
                    parameters=parameters, source=str(data.get("source", "")),
-                   fitted=dict(data.get("fitted", {})), path=Path(path) if path else None, uncertainty=uncertainty)
+                   fitted=dict(data.get("fitted", {})), path=Path(path) if path else None, uncertainty=uncertainty,
+                   coefficients=coefficients)
 
 
 def _uncertainty(table, problems):

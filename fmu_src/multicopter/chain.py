@@ -39,6 +39,9 @@ class Propulsion:
     oswald_factor, zero_lift_drag, lift_slope : A, epsilon, lambda, zeta, e,
         C_fd [1], K_0 [1/rad] of [1] eq. (8).
     zero_lift_angle : alpha_0. [rad]
+    given_thrust_coefficient, given_power_coefficient : C_T and C_P of a
+        measured or calibrated propeller (UIUC's definitions: T = C_T rho n^2
+        D^4, P = C_P rho n^3 D^5); where > 0 they replace [1] eq. (6). [1]
     kv : Nominal no-load motor constant, K_V0. [rad/(s.V)]
     motor_max_current : I_mMax. [A]
     no_load_current : I_m0. [A]
@@ -86,6 +89,8 @@ class Propulsion:
     zero_lift_drag: float = _DEFAULTS["zero_lift_drag"]
     lift_slope: float = _DEFAULTS["lift_slope"]
     zero_lift_angle: float = _DEFAULTS["zero_lift_angle"]
+    given_thrust_coefficient: float = _DEFAULTS["given_thrust_coefficient"]
+    given_power_coefficient: float = _DEFAULTS["given_power_coefficient"]
     kv: float = _DEFAULTS["kv"]
     motor_max_current: float = _DEFAULTS["motor_max_current"]
     no_load_current: float = _DEFAULTS["no_load_current"]
@@ -115,25 +120,34 @@ class Propulsion:
 
     @cached_property
     def thrust_coefficient(self):
-        """C_T. [1]"""
-        return propeller.thrust_coefficient(
+        """C_T: the given one where set, else [1] eq. (6). [1]"""
+        model = propeller.thrust_coefficient(
             self.diameter, self.pitch, self.blade_count, self.aspect_ratio, self.downwash_factor,
             self.area_correction, self.position_coefficient, self.lift_slope, self.zero_lift_angle)
+        return _given_or(self.given_thrust_coefficient, model)
 
     @cached_property
     def torque_coefficient(self):
-        """C_M. [1]"""
+        """C_M: C_P / (2 pi) of the given C_P where set, else [1] eq. (6). [1]"""
         cd = propeller.blade_drag_coefficient(
             self.diameter, self.pitch, self.aspect_ratio, self.downwash_factor, self.oswald_factor,
             self.zero_lift_drag, self.lift_slope, self.zero_lift_angle)
-        return propeller.torque_coefficient(
+        model = propeller.torque_coefficient(
             cd, self.blade_count, self.aspect_ratio, self.area_correction, self.position_coefficient)
+        return _given_or(propeller.torque_coefficient_from_power(self.given_power_coefficient), model)
 
     @cached_property
     def back_emf_constant(self):
         """K_E. [V.s/rad]"""
         return motor.back_emf_constant(self.kv, self.no_load_current, self.no_load_voltage,
                                        self.motor_resistance)
+
+
+def _given_or(given, model):
+    """The given coefficient where it is set (> 0), the model's elsewhere."""
+    if not np.any(np.asarray(given) > 0):
+        return model
+    return np.where(np.asarray(given) > 0, given, model)
 
 
 @dataclass(frozen=True)

@@ -247,3 +247,19 @@ def climb_power(thrust, climb_rate, density, diameter):
     v_h = np.sqrt(thrust / (2 * density * np.pi * diameter ** 2 / 4))  # hover induced velocity
     excess = climb_rate / 2 + np.sqrt(climb_rate ** 2 / 4 + v_h ** 2) - v_h
     return np.where(climb_rate > 0, thrust * excess, 0.0)
+
+
+def torque_coefficient_from_power(power_coeff):
+    """The torque coefficient of a power coefficient.
+
+    Parameters
+    ----------
+    power_coeff : float or array_like
+        C_P of P = C_P rho n^3 D_p^5 (the UIUC database's definition). [1]
+
+    Returns
+    -------
+    float or ndarray
+        C_M of [1] eq. (2), M = C_M rho n^2 D_p^5: C_P / (2 pi), since P = 2 pi n M. [1]
+    """
+    return power_coeff / (2 * np.pi)

@@ -173,8 +173,10 @@ static double ground_speed(double airspeed, double head_wind) { return airspeed 
 Derived derived(const Propulsion *spec) {
     Derived d;
     d.density = air_density(spec->altitude, spec->temperature);
-    d.thrust_coefficient = thrust_coefficient(spec);
-    d.torque_coefficient = torque_coefficient(spec);
+    /* chain.Propulsion: a given C_T, or C_P (as C_M = C_P / (2 pi)), replaces eq. (6) where set */
+    d.thrust_coefficient = spec->given_thrust_coefficient > 0 ? spec->given_thrust_coefficient : thrust_coefficient(spec);
+    d.torque_coefficient = spec->given_power_coefficient > 0 ? spec->given_power_coefficient / (2 * PI)
+                                                             : torque_coefficient(spec);
     d.back_emf_constant = back_emf_constant(spec);
     d.diameter4 = pow(spec->diameter, 4);
     d.diameter5 = pow(spec->diameter, 5);

@@ -20,6 +20,7 @@ typedef struct {
     double diameter, pitch, blade_count;               /* D_p [m], H_p [m], B_p [1] */
     double aspect_ratio, downwash_factor, area_correction, position_coefficient;
     double oswald_factor, zero_lift_drag, lift_slope, zero_lift_angle; /* [1], K_0 [1/rad], alpha_0 [rad] */
+    double given_thrust_coefficient, given_power_coefficient; /* C_T, C_P measured or calibrated; 0: eq. (6) */
     double kv, motor_max_current, no_load_current, no_load_voltage, motor_resistance; /* K_V0 [rad/(s.V)] */
     double esc_max_current, esc_resistance, loaded_supply;
     double capacity, battery_voltage, battery_resistance, max_discharge_rate; /* C_b [C], K_b [1/s] */

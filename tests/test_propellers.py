@@ -1,0 +1,127 @@
+"""Measured propellers: coefficient overrides in both FMUs, measured data, the calibration and its CLI."""
+import json
+import math
+
+import numpy as np
+import pytest
+
+from multicopter import chain, interface
+from validation import problems, propellers as P
+from validation.__main__ import CALIBRATION_TOLERANCE, main
+from validation.fmu import PropulsionFmu
+from validation.vehicles import load_vehicle
+
+MEASURED = P.Path(P.__file__).parent / "vehicles" / "measured" / "table2_mas10x5.toml"
+
+
+def test_given_coefficients_replace_eq_6_exactly(fmu):
+    ct, cp = 0.11, 0.045
+    with PropulsionFmu({"esc.loaded_supply": False, "weight": 14.7, "trim": False, "throttle": 0.7,
+                        "propeller.thrust_coefficient": ct, "propeller.power_coefficient": cp}, fmu) as p:
+        out = p.get()
+    n = out["motor_speed"] / 60  # [rev/s]
+    rho, d = chain.Propulsion().density, 0.254
+    assert out["thrust"] == pytest.approx(ct * rho * n ** 2 * d ** 4, rel=1e-12)  # T = C_T rho n^2 D^4
+    assert out["torque"] == pytest.approx(cp / (2 * math.pi) * rho * n ** 2 * d ** 5, rel=1e-12)  # M = C_P/2pi ..
+
+
+def test_zero_coefficients_are_the_papers_model(fmu):
+    with PropulsionFmu({"esc.loaded_supply": False}, fmu) as a, \
+            PropulsionFmu({"esc.loaded_supply": False, "propeller.thrust_coefficient": 0.0,
+                           "propeller.power_coefficient": 0.0}, fmu) as b:
+        assert a.get() == b.get()
+
+
+def test_static_data_is_read_and_interpolated(tmp_path):
+    data = P.read_static(MEASURED.parent / "mas_10x5_static.txt")  # UIUC format
+    assert data.rpm[0] == 2389 and data.at(2389) == (0.0789, 0.0464, False)
+    mid = (data.rpm[0] + data.rpm[1]) / 2
+    assert data.at(mid)[0] == pytest.approx((data.ct[0] + data.ct[1]) / 2, rel=1e-12)
+    assert data.at(100.0) == (data.ct[0], data.cp[0], True) and data.at(1e5)[2]  # held at the ends, flagged
+    (tmp_path / "p.csv").write_text("rpm,ct,cp\n3000,0.1,0.05\n5000,0.12,0.055\n")
+    assert P.read_static(tmp_path / "p.csv").at(4000)[:2] == pytest.approx((0.11, 0.0525), rel=1e-12)
+    (tmp_path / "bad.txt").write_text("RPM CT CP\n3000 0.1\n")
+    with pytest.raises(P.PropellerDataError, match=r"bad.txt: line 2: '3000 0.1': three numbers"):
+        P.read_static(tmp_path / "bad.txt")
+
+
+def test_problems_settle_at_the_measured_coefficients_of_their_own_speed(fmu):
+    vehicle = load_vehicle(MEASURED)
+    hover = problems.hover(vehicle, fmu)
+    data = vehicle.coefficients
+    ct, cp, outside = data.at(hover["hover_motor_speed"])
+    n, rho, d = hover["hover_motor_speed"] / 60, chain.Propulsion().density, 0.254
+    assert ct * rho * n ** 2 * d ** 4 == pytest.approx(vehicle.weight / 4, rel=1e-8)  # the hover thrust, [1] eq. (24)
+    assert not outside and hover["hover_propeller_extrapolated"] is False
+    full = problems.full_throttle(vehicle, fmu)
+    assert full["full_throttle_propeller_extrapolated"] == (full["full_throttle_motor_speed"] > data.at.__self__.rpm[-1])
+
+
+def test_bad_data_file_in_a_vehicle_is_named(tmp_path):
+    (tmp_path / "v.toml").write_text('weight = 14.7\n[propeller]\ndata = "nothere.txt"\n')
+    with pytest.raises(Exception, match=r"\[propeller\] data: .*nothere.txt"):
+        load_vehicle(tmp_path / "v.toml")
+
+
+@pytest.fixture(scope="module")
+def calibration():
+    return P.calibrate()
+
+
+def test_a_fresh_clone_reproduces_the_shipped_calibration(calibration):
+    assert P.calibration_difference(calibration) <= CALIBRATION_TOLERANCE
+    shipped = P.read_calibration()
+    assert {r.family for r in calibration} == set(shipped)
+    assert all(r.propellers >= P.MIN_PROPELLERS for r in calibration)
+
+
+def test_calibrated_beats_generic_on_propellers_left_out(calibration):
+    generic, calibrated = (P.pooled(calibration, level, P.BAND) for level in ("generic", "calibrated"))
+    assert calibrated[0] < generic[0] / 3 and calibrated[2] < generic[2] / 3  # mean |C_T|, |C_P| errors
+    better = sum(r.figures("calibrated", P.BAND)[0] < r.figures("generic", P.BAND)[0] for r in calibration)
+    assert better >= len(calibration) - 2
+
+
+def test_the_report_prints_its_own_numbers(calibration, tmp_path, capsys):
+    assert main(["calibrate", "--out", str(tmp_path)]) == 0
+    text = capsys.readouterr().out
+    for level, label in (("generic", "generic model"), ("calibrated", "(calibrated)")):
+        mean_ct, _, mean_cp, _ = P.pooled(calibration, level, P.BAND)
+        line = next(x for x in text.splitlines() if label in x)
+        assert f"mean |C_T error| {100 * mean_ct:.1f} %, |C_P error| {100 * mean_cp:.1f} %" in line
+    rows = {r[0]: r for r in P.report_rows(calibration, P.BAND)}
+    assert f"{100 * calibration[0].figures('calibrated', P.BAND)[0]:.1f}" == rows[calibration[0].family][8]
+    assert (tmp_path / "calibration.md").read_text().count("| apcsf |") == 2
+    from validation import docs
+
+    stale = docs.stale({"calibration": docs.calibration_block(calibration)})
+    assert stale is None, stale
+    assert (tmp_path / "plots" / "calibration.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_cli_propeller(tmp_path, capsys):
+    assert main(["propeller", "--family", "apcsf", "--diameter", "10", "--pitch", "4.7", "--rpm", "3000", "6000",
+                 "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    expected = P.predict(P.family_constants("apcsf"), 10 * P.INCH, 4.7 * P.INCH, 2, np.array([3000.0, 6000.0]))
+    assert [r["rpm"] for r in out] == [3000.0, 6000.0]
+    assert [r["propeller.thrust_coefficient"] for r in out] == list(expected[0])
+    assert out[1]["propeller.thrust_coefficient"] > out[0]["propeller.thrust_coefficient"]  # Reynolds: C_T rises
+    assert main(["propeller", "--data", str(MEASURED.parent / "mas_10x5_static.txt"), "--rpm", "2389", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)[0]["propeller.power_coefficient"] == 0.0464
+    assert main(["propeller", "--family", "apcxx", "--diameter", "10", "--pitch", "4.7", "--rpm", "3000"]) == 2
+    err = capsys.readouterr().err
+    assert "propeller family 'apcxx' is not calibrated: known families are" in err and "apcsf (APC Slow Flyer)" in err
+    assert main(["propeller", "--family", "apcsf", "--diameter", "10", "--pitch", "4.7", "--rpm", "4000", "--plot",
+                 "--out", str(tmp_path)]) == 0
+    assert list((tmp_path / "plots").glob("propeller_apcsf_*.png"))
+
+
+def test_problems_with_a_propeller_family(fmu, capsys):
+    assert main(["problems", "table2", "--propeller-family", "apcsf", "--json", "--fmu", str(fmu)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["hover_propeller_extrapolated"] is False
+    assert main(["problems", "table2", "--json", "--fmu", str(fmu)]) == 0
+    generic = json.loads(capsys.readouterr().out)
+    assert out["hover_endurance"] != generic["hover_endurance"]
+    assert "hover_propeller_extrapolated" not in generic

@@ -1,0 +1,388 @@
+"""Measured propellers: a propeller's own static data, and the paper's model calibrated on the UIUC database.
+
+The paper's propeller model (eq. (6)) makes C_T depend on the pitch ratio and blade count alone. Here
+
+* ``read_static`` reads a propeller's own static data (the UIUC format, a
+  header line ``RPM CT CP`` and rows, or a CSV with ``rpm``, ``ct``, ``cp``)
+  and ``StaticData.at`` interpolates it linearly in rpm;
+* ``predict`` is the paper's model with its constants fitted per propeller
+  family, times a Reynolds factor (n D^2 / n_ref D_ref^2)^r for C_T and for C_P
+  (C_T rises with the speed, and with the size);
+* ``calibrate`` fits it per family on the database shipped in
+  ``validation/data/uiuc/`` and cross-validates, leaving out one propeller
+  at a time.
+
+Coefficients are the UIUC database's: T = C_T rho n^2 D^4, P = C_P rho n^3 D^5
+(n in rev/s); the FMU takes them as ``propeller.thrust_coefficient`` and
+``propeller.power_coefficient``.
+"""
+import csv
+import math
+import tomllib
+from collections import Counter, defaultdict
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from multicopter import interface, propeller
+
+DATA = Path(__file__).resolve().parent / "data"
+UIUC = DATA / "uiuc"
+CALIBRATION = DATA / "propeller_calibration.toml"
+INCH = 0.0254  # [m]
+BAND = (3000.0, 6000.0)  # [rpm]: the speeds a multicopter's propellers mostly turn at
+RPM_REF, DIAMETER_REF = 4000.0, 10 * INCH  # the Reynolds factor is 1 at 4000 rpm on a 10 in propeller
+MIN_PROPELLERS = 3  # a family is calibrated, and cross-validated, from this many propellers on
+FIXED = {"aspect_ratio": 5.0, "position_coefficient": 0.5, "lift_slope": 6.11}  # [1] eq. (8), not fitted
+# The fitted constants: the paper's (eq. (8)) where they are identifiable, then the Reynolds exponents;
+# start values are the paper's nominal ones, bounds physical rather than eq. (8)'s narrow ranges.
+FITTED = {"downwash_factor": (0.85, 0.3, 1.5), "area_correction": (0.75, 0.1, 2.0),
+          "zero_lift_angle": (0.0, -0.35, 0.2), "zero_lift_drag": (0.015, 0.0, 0.2),
+          "oswald_factor": (0.83, 0.1, 2.0), "reynolds_thrust": (0.0, -1.0, 1.0), "reynolds_power": (0.0, -1.0, 1.0)}
+# Tried and left out: separate exponents of the diameter beside the Reynolds factor; in leave-one-out they
+# fitted the small families' noise (mean C_P error up from 10.7 % to 11.7 %).
+PAPER = {k: v[0] for k, v in FITTED.items()}  # the generic model: [1]'s nominal constants, no Reynolds factor
+LEVELS = ("generic", "paper_constants", "calibrated")  # what the report compares
+
+
+class PropellerDataError(ValueError):
+    """A propeller data file or family that cannot be used; the message names it."""
+
+
+@dataclass(frozen=True)
+class StaticData:
+    """Static C_T and C_P of one propeller against its speed, sorted by rpm."""
+
+    rpm: np.ndarray
+    ct: np.ndarray
+    cp: np.ndarray
+    path: Path = None
+
+    def at(self, rpm):
+        """(C_T, C_P, extrapolated) at a speed [rpm], linear in rpm; outside the measured range the
+        nearest end's coefficients are held and ``extrapolated`` is True."""
+        outside = bool(rpm < self.rpm[0] or rpm > self.rpm[-1])
+        return float(np.interp(rpm, self.rpm, self.ct)), float(np.interp(rpm, self.rpm, self.cp)), outside
+
+
+def read_static(path):
+    """A propeller's static data: the UIUC format (header ``RPM CT CP``, whitespace) or a CSV (rpm, ct, cp)."""
+    path = Path(path)
+    try:
+        lines = [line for line in path.read_text().splitlines() if line.strip() and not line.startswith("#")]
+    except OSError as exc:
+        raise PropellerDataError(f"{path}: {exc}") from None
+    if not lines:
+        raise PropellerDataError(f"{path}: no data")
+    comma = "," in lines[0]
+    header = [h.strip().lower() for h in (lines[0].split(",") if comma else lines[0].split())]
+    if not {"rpm", "ct", "cp"} <= set(header):
+        raise PropellerDataError(f"{path}: the first line must name the columns RPM, CT and CP (found "
+                                 f"{lines[0].strip()!r})")
+    rows = []
+    for number, line in enumerate(lines[1:], 2):
+        cells = dict(zip(header, line.split(",") if comma else line.split()))
+        try:
+            rows.append((float(cells["rpm"]), float(cells["ct"]), float(cells["cp"])))
+        except (KeyError, ValueError):
+            raise PropellerDataError(f"{path}: line {number}: {line.strip()!r}: three numbers are required") from None
+    data = np.array(sorted(rows))
+    if len(data) < 2 or not np.all(np.diff(data[:, 0]) > 0) or not np.all(data[:, 1:] > 0):
+        raise PropellerDataError(f"{path}: at least two points at distinct speeds, with C_T, C_P > 0, are required")
+    return StaticData(data[:, 0], data[:, 1], data[:, 2], path)
+
+
+def predict(constants, diameter, pitch, blades, rpm):
+    """C_T and C_P of the paper's model with ``constants``, times the Reynolds factor.
+
+    Parameters
+    ----------
+    constants : dict
+        The FITTED constants by name (missing ones: the paper's nominal values).
+    diameter, pitch : float or array_like
+        D_p, H_p. [m]
+    blades : float or array_like
+        B_p. [1]
+    rpm : float or array_like
+        Speed. [rpm]
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        C_T ([1] eq. (6)) and C_P = 2 pi C_M ([1] eq. (6)), each times
+        (n D^2 / (n_ref D_ref^2))^r, r the family's Reynolds exponent. [1]
+    """
+    c = {**PAPER, **constants}
+    ct = propeller.thrust_coefficient(diameter, pitch, blades, FIXED["aspect_ratio"], c["downwash_factor"],
+                                      c["area_correction"], FIXED["position_coefficient"], FIXED["lift_slope"],
+                                      c["zero_lift_angle"])
+    cd = propeller.blade_drag_coefficient(diameter, pitch, FIXED["aspect_ratio"], c["downwash_factor"],
+                                          c["oswald_factor"], c["zero_lift_drag"], FIXED["lift_slope"],
+                                          c["zero_lift_angle"])
+    cp = 2 * np.pi * propeller.torque_coefficient(cd, blades, FIXED["aspect_ratio"], c["area_correction"],
+                                                  FIXED["position_coefficient"])
+    reynolds = (np.asarray(rpm, dtype=float) / RPM_REF) * (np.asarray(diameter, dtype=float) / DIAMETER_REF) ** 2
+    return ct * reynolds ** c["reynolds_thrust"], cp * reynolds ** c["reynolds_power"]
+
+
+@dataclass(frozen=True)
+class Propeller:
+    """One propeller of the database, all its runs together (the points are kept as measured)."""
+
+    family: str
+    diameter_in: float
+    pitch_in: float
+    blades: int
+    rpm: np.ndarray
+    ct: np.ndarray
+    cp: np.ndarray
+
+    @property
+    def size(self):
+        return f"{self.diameter_in:g}x{self.pitch_in:g}" + (f" {self.blades}-blade" if self.blades != 2 else "")
+
+
+def load_database(folder=UIUC):
+    """The shipped UIUC static data: {family: [Propeller]}, and {family: readable name}."""
+    points = defaultdict(list)
+    with open(folder / "static.csv", newline="") as f:
+        for r in csv.DictReader(f):
+            key = (r["family"], float(r["diameter_in"]), float(r["pitch_in"]), int(r["blades"]))
+            points[key].append((float(r["rpm"]), float(r["ct"]), float(r["cp"])))
+    families = defaultdict(list)
+    for (family, d, h, b), rows in sorted(points.items()):
+        a = np.array(rows)
+        families[family].append(Propeller(family, d, h, b, a[:, 0], a[:, 1], a[:, 2]))
+    names = defaultdict(Counter)
+    with open(folder / "props.csv", newline="") as f:
+        for r in csv.DictReader(f):
+            names[r["family"]][r["manufacturer_series"].replace(" > ", " ").replace("_", " ")] += 1
+    return dict(families), {k: v.most_common(1)[0][0] for k, v in names.items()}
+
+
+def _stack(props):
+    """(D [m], H [m], B, rpm, C_T, C_P) of every point of ``props``."""
+    d = np.concatenate([np.full(len(p.rpm), p.diameter_in * INCH) for p in props])
+    h = np.concatenate([np.full(len(p.rpm), p.pitch_in * INCH) for p in props])
+    b = np.concatenate([np.full(len(p.rpm), float(p.blades)) for p in props])
+    return d, h, b, *(np.concatenate([getattr(p, k) for p in props]) for k in ("rpm", "ct", "cp"))
+
+
+def fit(props, names=tuple(FITTED)):
+    """The constants ``names`` fitted to ``props`` (least squares on log C_T and log C_P); the rest nominal."""
+    d, h, b, rpm, ct, cp = _stack(props)
+    start = np.array([FITTED[n][0] for n in names])
+    bounds = (np.array([FITTED[n][1] for n in names]), np.array([FITTED[n][2] for n in names]))
+
+    def residuals(x):
+        pct, pcp = predict(dict(zip(names, x)), d, h, b, rpm)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.concatenate([np.log(np.maximum(pct, 1e-6) / ct), np.log(np.maximum(pcp, 1e-6) / cp)])
+
+    result = least_squares(residuals, start, bounds=bounds, x_scale="jac", xtol=1e-12, ftol=1e-12, gtol=1e-12)
+    return {n: float(x) for n, x in zip(names, result.x)}
+
+
+def predictions(constants, props):
+    """(rpm, measured C_T, predicted C_T, measured C_P, predicted C_P) on every point of ``props``."""
+    d, h, b, rpm, ct, cp = _stack(props)
+    pct, pcp = predict(constants, d, h, b, rpm)
+    return rpm, ct, pct, cp, pcp
+
+
+@dataclass(frozen=True)
+class FamilyReport:
+    """Leave-one-out errors of one family: {level: (rpm, C_T errors, C_P errors)} over the left-out points."""
+
+    family: str
+    name: str
+    propellers: int
+    points: int
+    constants: dict  # fitted on the whole family
+    held_out: dict  # level -> predictions() of each propeller by a fit without it, joined
+
+    def figures(self, level, band=None):
+        """(mean |C_T error|, worst, mean |C_P error|, worst) of a level, in the rpm band or over all points;
+        an error is |predicted / measured - 1|."""
+        rpm, ct, pct, cp, pcp = self.held_out[level]
+        ect, ecp = np.abs(pct / ct - 1), np.abs(pcp / cp - 1)
+        keep = np.ones(len(rpm), bool) if band is None else (rpm >= band[0]) & (rpm <= band[1])
+        if not keep.any():
+            return (math.nan,) * 4
+        return float(ect[keep].mean()), float(ect[keep].max()), float(ecp[keep].mean()), float(ecp[keep].max())
+
+
+def calibrate(families=None, progress=None):
+    """Fit and cross-validate every family with at least MIN_PROPELLERS propellers.
+
+    Parameters
+    ----------
+    families : iterable of str, optional
+        Only these families (by default all that qualify).
+
+    Returns
+    -------
+    list of FamilyReport
+    """
+    database, names = load_database()
+    chosen = [f for f in sorted(database) if len(database[f]) >= MIN_PROPELLERS and (families is None or f in families)]
+    reports = []
+    for family in chosen:
+        props = database[family]
+        held = {level: [] for level in LEVELS}
+        for k, left_out in enumerate(props):
+            rest = props[:k] + props[k + 1:]
+            fits = {"generic": {}, "paper_constants": fit(rest, tuple(FITTED)[:5]), "calibrated": fit(rest)}
+            for level, constants in fits.items():
+                held[level].append(predictions(constants, [left_out]))
+        reports.append(FamilyReport(family, names.get(family, family), len(props), sum(len(p.rpm) for p in props),
+                                    fit(props), {level: tuple(np.concatenate(parts) for parts in zip(*runs))
+                                                 for level, runs in held.items()}))
+        if progress:
+            progress(family)
+    return reports
+
+
+def pooled(reports, level, band=None):
+    """The figures of a level over every left-out point of every family."""
+    joined = tuple(np.concatenate(x) for x in zip(*(r.held_out[level] for r in reports)))
+    return FamilyReport("all", "all families", sum(r.propellers for r in reports), len(joined[0]), {},
+                        {level: joined}).figures(level, band)
+
+
+def write_calibration(reports, path=CALIBRATION):
+    """The fitted constants per family, as the TOML file the harness reads."""
+    lines = ["# The paper's propeller model calibrated per family on the UIUC static database (validation/data/uiuc/).",
+             "# Generated by `python -m validation calibrate --write`: do not edit. C_T and C_P are [1] eq. (6) with",
+             "# these constants (the others fixed at " + ", ".join(f"{k} = {v:g}" for k, v in FIXED.items()) + "),",
+             f"# times (n D^2 / n_ref D_ref^2)^r with n_ref = {RPM_REF:g} rpm, D_ref = {DIAMETER_REF:g} m.", ""]
+    for r in reports:
+        lines += [f"[{r.family}]", f'name = "{r.name}"', f"propellers = {r.propellers}", f"points = {r.points}"]
+        lines += [f"{k} = {v!r}" for k, v in r.constants.items()] + [""]
+    Path(path).write_text("\n".join(lines))
+    return Path(path)
+
+
+def read_calibration(path=CALIBRATION):
+    """{family: {"name", constants...}} of the shipped calibration."""
+    return tomllib.loads(Path(path).read_text())
+
+
+def family_constants(family, path=CALIBRATION):
+    """The calibrated constants of a family; PropellerDataError listing the known ones otherwise."""
+    known = read_calibration(path)
+    if family not in known:
+        listed = ", ".join(f"{k} ({v['name']})" for k, v in sorted(known.items()))
+        raise PropellerDataError(f"propeller family {family!r} is not calibrated: known families are {listed}")
+    return {k: v for k, v in known[family].items() if k in FITTED}
+
+
+@dataclass(frozen=True)
+class Coefficients:
+    """Where a problem's C_T and C_P come from, at a speed: a measured file or a calibrated family."""
+
+    label: str
+    at: object  # rpm -> (C_T, C_P, extrapolated)
+
+    @staticmethod
+    def measured(data):
+        return Coefficients(f"measured ({Path(data.path).name})", data.at)
+
+    @staticmethod
+    def calibrated(family, diameter, pitch, blades, path=CALIBRATION):
+        constants = family_constants(family, path)
+        span = _family_rpm_span(family)
+
+        def at(rpm):
+            ct, cp = predict(constants, diameter, pitch, blades, rpm)
+            return float(ct), float(cp), bool(rpm < span[0] or rpm > span[1])
+        return Coefficients(f"calibrated family {family}", at)
+
+
+def _family_rpm_span(family):
+    database, _ = load_database()
+    rpm = np.concatenate([p.rpm for p in database[family]])
+    return float(rpm.min()), float(rpm.max())
+
+
+def generic_coefficients(vehicle_parameters):
+    """C_T and C_P of the paper's generic model for a vehicle's propeller (no speed dependence)."""
+    from multicopter import flight
+
+    spec = flight.propulsion({v.name: v.start for v in interface.PARAMETERS} | vehicle_parameters)
+    return float(spec.thrust_coefficient), float(2 * np.pi * spec.torque_coefficient)
+
+
+# ---- the calibration's report ---------------------------------------------------------------------------
+REPORT_COLUMNS = ("family", "name", "propellers", "points", "generic C_T mean", "worst", "generic C_P mean",
+                  "worst", "calibrated C_T mean", "worst", "calibrated C_P mean", "worst")
+
+
+def report_rows(reports, band=None):
+    """Rows of the leave-one-out table (|error| in %), one per family and the pooled row of all."""
+    def cells(figures):
+        return tuple(f"{100 * x:.1f}" for x in figures)
+
+    rows = []
+    for r in reports:
+        rpm = r.held_out["generic"][0]  # the same points at every level
+        points = int(np.sum((rpm >= band[0]) & (rpm <= band[1]))) if band else len(rpm)
+        rows.append((r.family, r.name, str(r.propellers), str(points), *cells(r.figures("generic", band)),
+                     *cells(r.figures("calibrated", band))))
+    total = pooled(reports, "generic", band)
+    rpm = np.concatenate([r.held_out["generic"][0] for r in reports])
+    points = int(np.sum((rpm >= band[0]) & (rpm <= band[1]))) if band else len(rpm)
+    rows.append(("all", "every family above", str(sum(r.propellers for r in reports)), str(points),
+                 *cells(total), *cells(pooled(reports, "calibrated", band))))
+    return rows
+
+
+def summary_lines(reports):
+    """The pooled figures of the three levels, in the band and over all points."""
+    lines = []
+    for level, label in (("generic", "generic model ([1]'s nominal constants)"),
+                         ("paper_constants", "[1]'s constants fitted per family"),
+                         ("calibrated", "and a Reynolds factor (calibrated)")):
+        band, every = pooled(reports, level, BAND), pooled(reports, level)
+        lines.append(f"{label}: mean |C_T error| {100 * band[0]:.1f} %, |C_P error| {100 * band[2]:.1f} % in "
+                     f"{BAND[0]:g}-{BAND[1]:g} rpm ({100 * every[0]:.1f} %, {100 * every[2]:.1f} % over all points)")
+    return lines
+
+
+def calibration_plot(reports, path):
+    """Predicted (left out) against measured C_T and C_P, calibrated and generic; the PNG."""
+    from .plots import plt, save
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 5))
+    for r in reports:
+        _, ct, pct, cp, pcp = r.held_out["calibrated"]
+        _, _, gct, _, gcp = r.held_out["generic"]
+        for ax, measured, mine, theirs in ((axes[0], ct, pct, gct), (axes[1], cp, pcp, gcp)):
+            ax.plot(measured, theirs, ".", color="0.75", ms=2)
+            ax.plot(measured, mine, ".", color="C0", ms=2)
+    for ax, name in zip(axes, ("C_T", "C_P")):
+        top = ax.get_xlim()[1]
+        ax.plot([0, top], [0, top], "k-", lw=0.8)
+        ax.set(xlabel=f"measured {name}", ylabel=f"predicted {name}", title=f"{name}, each propeller left out")
+        ax.plot([], [], ".", color="C0", label="calibrated per family")
+        ax.plot([], [], ".", color="0.75", label="generic model")
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3)
+    return save(fig, path)
+
+
+def calibration_difference(reports, path=CALIBRATION):
+    """The largest relative difference between a fresh fit and the shipped calibration (inf if a family
+    is missing from either)."""
+    shipped = read_calibration(path)
+    if {r.family for r in reports} != set(shipped):
+        return math.inf
+    worst = 0.0
+    for r in reports:
+        for k, v in r.constants.items():
+            s = shipped[r.family][k]
+            scale = max(abs(v), abs(s), 1e-6)  # a constant fitted to zero compares absolutely
+            worst = max(worst, abs(v - s) / scale)
+    return worst
