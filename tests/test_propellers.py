@@ -54,7 +54,8 @@ def test_problems_settle_at_the_measured_coefficients_of_their_own_speed(fmu):
     assert ct * rho * n ** 2 * d ** 4 == pytest.approx(vehicle.weight / 4, rel=1e-8)  # the hover thrust, [1] eq. (24)
     assert not outside and hover["hover_propeller_extrapolated"] is False
     full = problems.full_throttle(vehicle, fmu)
-    assert full["full_throttle_propeller_extrapolated"] == (full["full_throttle_motor_speed"] > data.at.__self__.rpm[-1])
+    measured = P.read_static(MEASURED.parent / "mas_10x5_static.txt")
+    assert full["full_throttle_propeller_extrapolated"] == (full["full_throttle_motor_speed"] > measured.rpm[-1])
 
 
 def test_bad_data_file_in_a_vehicle_is_named(tmp_path):

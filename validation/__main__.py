@@ -7,6 +7,7 @@ from pathlib import Path
 from .fmu import DEFAULT_FMU, FmuError
 from .mission_file import MissionFileError, load_mission
 from .report import load_published
+from .sweep import load_sweep
 from .vehicles import VehicleFileError, load_vehicle
 
 # The unit of every quantity the problems return: the published data file's, and the others'.
@@ -346,8 +347,7 @@ def parser():
     sw.add_argument("--seed", type=int, default=0, help="the random designs of --verify (default: %(default)s)")
     sw.add_argument("--plot", action="store_true", help="write the Pareto plot under PLOT_DIR")
     sw.add_argument("--plot-dir", default="build/plots", help="folder for the plot (default: %(default)s)")
-    sw.set_defaults(run=_sweep, read=lambda a: __import__("validation.sweep", fromlist=["load_sweep"]).load_sweep(a.file),
-                    needs_fmu=lambda a: bool(a.verify))
+    sw.set_defaults(run=_sweep, read=lambda a: load_sweep(a.file), needs_fmu=lambda a: bool(a.verify))
 
     ca = sub.add_parser("calibrate", parents=[common],
                         help="fit the propeller model per family on the UIUC data and cross-validate it")
