@@ -61,6 +61,7 @@ validate: $(FMU) $(NATIVE)
 test: $(VENV)/.installed
 	$(call apt_if_root,gcc-mingw-w64-x86-64)
 	$(call apt_if_root,valgrind)
+	$(call apt_if_root,wine64)
 	$(PY) -m pytest
 
 # Per-step cost of both FMUs in a C host and in fmpy, and a one-hour mission, against a trivial FMU.

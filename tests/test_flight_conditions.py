@@ -2,6 +2,7 @@
 import csv
 import json
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -151,7 +152,7 @@ def test_paper_defaults_are_unchanged_by_the_new_variables(fmu):
 def test_bad_datasheet_points_are_refused_by_name(others, message):
     values = {v.name: v.start for v in interface.PARAMETERS} | {"battery.discharge_curve": True} | others
     spec, problems_ = flight.checked_propulsion(values)
-    assert spec is None and any(__import__("re").search(message, p) for p in problems_), problems_
+    assert spec is None and any(re.search(message, p) for p in problems_), problems_
     values["battery.discharge_curve"] = False  # the points are not used: nothing to refuse
     assert flight.checked_propulsion(values)[1] == []
 

@@ -204,3 +204,36 @@ def test_log_categories_are_honoured(native_fmu):
         with pytest.raises(Exception, match="status 3"):
             p._fmu.setDebugLogging(True, ["logNoSuchCategory"])
         assert "unknown log category logNoSuchCategory" in p.messages[-1]
+
+
+def test_the_win64_dll_runs_under_wine_as_the_linux64_library_does(native_fmu, tmp_path):
+    # tests/host/fmi2_run.c cross-compiled for win64, loading binaries/win64 under Debian's wine
+    import fmpy
+    from fmpy import read_model_description
+
+    mingw, wine = shutil.which("x86_64-w64-mingw32-gcc"), shutil.which("wine")
+    if mingw is None or wine is None:
+        if os.environ.get("CI"):
+            pytest.fail("CI must run the win64 DLL: make test installs gcc-mingw-w64-x86-64 and wine64")
+        pytest.skip("no x86_64-w64-mingw32-gcc or wine on this machine")
+    host = tmp_path / "fmi2_run.exe"
+    subprocess.run([mingw, "-I", str(Path(fmpy.__file__).parent / "c-code"), "-o", str(host),
+                    str(ROOT / "tests" / "host" / "fmi2_run.c"), "-static"], check=True)
+    unzipped = Path(extract(str(native_fmu), str(tmp_path / "fmu")))
+    md = read_model_description(str(native_fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    outputs = ("motor_speed", "battery_current", "remaining_capacity", "distance")
+    args = [wine, str(host), "Z:" + str(unzipped).replace("/", "\\"), md.coSimulation.modelIdentifier, md.guid,
+            "20", "0.5", ",".join(str(vr[n]) for n in outputs), f"r:{vr['weight']}=16.0", f"r:{vr['pitch']}=0.3",
+            f"b:{vr['esc.loaded_supply']}=0"]
+    done = subprocess.run(args, capture_output=True, text=True, timeout=600, env={**os.environ, "WINEDEBUG": "-all"})
+    assert done.returncode == 0, done.stderr
+    rows = [[float(x) for x in line.split(",")] for line in done.stdout.split()]
+    with PropulsionFmu({"weight": 16.0, "pitch": 0.3, "esc.loaded_supply": False}, native_fmu) as p:
+        expected = [[0.0, *p.get(outputs).values()]]
+        for _ in range(20):
+            p.step(0.5)
+            expected.append([p.time, *p.get(outputs).values()])
+    assert len(rows) == 21
+    for got, want in zip(rows, expected):
+        assert got == pytest.approx(want, rel=NATIVE_TOLERANCE, abs=0)

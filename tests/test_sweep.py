@@ -1,6 +1,7 @@
 """Design sweeps and uncertainty bands: the vectorised model against the FMU, files, Dask, CLI."""
 import json
 import math
+import re
 
 import numpy as np
 import pyarrow.parquet as pq
@@ -120,7 +121,8 @@ def test_cli_sweep(fmu, tmp_path, capsys):
                  "--fmu", str(fmu)]) == 0
     text = capsys.readouterr().out
     assert "evaluated 768 designs" in text and "the ten longest hovers among them" in text
-    assert "largest relative deviation 0" in text or "largest relative deviation" in text
+    deviation = float(re.search(r"largest relative deviation (\S+?)[;( ]", text).group(1))
+    assert deviation <= VERIFY_TOLERANCE
     assert (tmp_path / "sweep_quad_candidates.png").read_bytes()[:4] == b"\x89PNG"
     assert pq.read_table(out).num_rows == 768
     assert main(["sweep", str(EXAMPLE), "--out", str(tmp_path / "x.txt"), "--fmu", str(tmp_path / "none.fmu")]) == 2

@@ -7,13 +7,24 @@
  * value references), once before the first step and after each step. FMU log
  * messages go to stderr. Exit code: 0, or the first FMI status above warning + 10.
  * Build: cc -I <fmpy>/c-code -o fmi2_run fmi2_run.c -ldl
+ * or, for win64 (run with wine): x86_64-w64-mingw32-gcc -I <fmpy>/c-code -o fmi2_run.exe fmi2_run.c -static
  */
-#include <dlfcn.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#ifdef _WIN32
+#include <windows.h>
+#define LIBRARY "%s\\binaries\\win64\\%s.dll"
+#define dlopen(path, flags) ((void *)LoadLibraryA(path))
+#define dlsym(lib, name) ((void *)GetProcAddress((HMODULE)(lib), name))
+#define dlerror() "LoadLibrary failed"
+#define _exit(code) ExitProcess(code)
+#else
+#include <dlfcn.h>
 #include <unistd.h>
+#define LIBRARY "%s/binaries/linux64/%s.so"
+#endif
 
 #include "fmi2Functions.h"
 
@@ -39,7 +50,7 @@ int main(int argc, char **argv) {
     int steps = atoi(argv[4]);
     double h = atof(argv[5]);
     char path[4096], uri[4096];
-    snprintf(path, sizeof path, "%s/binaries/linux64/%s.so", dir, model);
+    snprintf(path, sizeof path, LIBRARY, dir, model);
     snprintf(uri, sizeof uri, "file://%s/resources", dir);
     void *lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
     if (!lib) { fprintf(stderr, "dlopen: %s\n", dlerror()); return 2; }
