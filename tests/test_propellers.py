@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from multicopter import chain, interface
+from multicopter import chain
 from validation import problems, propellers as P
 from validation.__main__ import CALIBRATION_TOLERANCE, main
 from validation.fmu import PropulsionFmu

@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import least_squares
 
-from multicopter import interface, propeller
+from multicopter import propeller
 
 DATA = Path(__file__).resolve().parent / "data"
 UIUC = DATA / "uiuc"
@@ -138,10 +138,6 @@ class Propeller:
     rpm: np.ndarray
     ct: np.ndarray
     cp: np.ndarray
-
-    @property
-    def size(self):
-        return f"{self.diameter_in:g}x{self.pitch_in:g}" + (f" {self.blades}-blade" if self.blades != 2 else "")
 
 
 def load_database(folder=UIUC):
@@ -305,14 +301,6 @@ def _family_rpm_span(family):
     database, _ = load_database()
     rpm = np.concatenate([p.rpm for p in database[family]])
     return float(rpm.min()), float(rpm.max())
-
-
-def generic_coefficients(vehicle_parameters):
-    """C_T and C_P of the paper's generic model for a vehicle's propeller (no speed dependence)."""
-    from multicopter import flight
-
-    spec = flight.propulsion({v.name: v.start for v in interface.PARAMETERS} | vehicle_parameters)
-    return float(spec.thrust_coefficient), float(2 * np.pi * spec.torque_coefficient)
 
 
 # ---- the calibration's report ---------------------------------------------------------------------------
