@@ -238,6 +238,10 @@ def test_bad_climb_and_wind_segments(fmu, segment, message):
 
 
 def test_example_hover_until_reserve_with_the_curve(fmu):
+    from validation import docs
+
     flown = examples.hover_until_reserve(fmu)
     assert flown["constant"][1] == 12.0 and flown["curve"][1] < 3 * CELL["nominal_voltage"]
     assert flown["curve"][0] < flown["constant"][0]
+    stale = docs.stale({"hover-until-reserve": docs.hover_block(flown)})
+    assert stale is None, stale

@@ -73,17 +73,23 @@ def test_run_writes_parquet_and_csv_and_summarises(example, tmp_path):
     assert len(lines) == 769 and lines[0].startswith('"design","propeller","motor"')
 
 
-def test_dask_workers_give_identical_rows(example, tmp_path):
+def test_dask_workers_and_an_existing_cluster_give_identical_rows(example, tmp_path):
+    from dask.distributed import LocalCluster
+
     sweeps.run(example, tmp_path / "local.parquet", chunk=200)
-    sweeps.run(example, tmp_path / "dask.parquet", chunk=200, workers=2)
-    a, b = (pq.read_table(tmp_path / f) for f in ("local.parquet", "dask.parquet"))
-    assert a.schema == b.schema
-    for name in a.column_names:
-        x, y = a.column(name), b.column(name)
-        if name in sweeps.GROUPS:
-            assert x.to_pylist() == y.to_pylist(), name
-        else:
-            assert np.array_equal(x.to_numpy(), y.to_numpy(), equal_nan=x.type == "double"), name
+    sweeps.run(example, tmp_path / "workers.parquet", chunk=200, workers=2)
+    with LocalCluster(n_workers=1, threads_per_worker=1, dashboard_address=None) as cluster:
+        sweeps.run(example, tmp_path / "cluster.parquet", chunk=200, scheduler=cluster.scheduler_address)
+    a = pq.read_table(tmp_path / "local.parquet")
+    for other in ("workers.parquet", "cluster.parquet"):
+        b = pq.read_table(tmp_path / other)
+        assert a.schema == b.schema
+        for name in a.column_names:
+            x, y = a.column(name), b.column(name)
+            if name in sweeps.GROUPS:
+                assert x.to_pylist() == y.to_pylist(), name
+            else:
+                assert np.array_equal(x.to_numpy(), y.to_numpy(), equal_nan=x.type == "double"), (other, name)
 
 
 def test_pareto_front():

@@ -72,12 +72,19 @@ def calibration_block(reports):
             + "".join(f"- {line}\n" for line in P.summary_lines(reports)))
 
 
+def hover_block(flown):
+    """The hover-until-reserve block: examples.hover_until_reserve's two cases."""
+    return "".join(f"- {case}: {minutes:.2f} min, {volts:.2f} V at the reserve\n"
+                   for case, (minutes, volts) in (("the paper's constant battery voltage", flown["constant"]),
+                                                   ("the 3S LiPo discharge curve", flown["curve"])))
+
+
 def render(fmu=DEFAULT_FMU, native=DEFAULT_NATIVE):
     """Every block that the FMUs and the code give (the interop block comes from ``validation.interop``)."""
     from multicopter import interface
     from fmpy import extract
 
-    from . import bad_inputs, propellers, report
+    from . import bad_inputs, examples, propellers, report
     from .mission import run_mission
     from .mission_file import MISSIONS, load_mission
 
@@ -92,6 +99,7 @@ def render(fmu=DEFAULT_FMU, native=DEFAULT_NATIVE):
         "survey-budget": budget_block(run_mission(load_mission(MISSIONS / "survey.toml"), fmu)),
         "inspection-budget": budget_block(run_mission(load_mission(MISSIONS / "inspection.toml"), fmu)),
         "calibration": calibration_block(propellers.calibrate()),
+        "hover-until-reserve": hover_block(examples.hover_until_reserve(fmu)),
     }
 
 

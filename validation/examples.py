@@ -59,5 +59,5 @@ def hover_until_reserve(fmu=DEFAULT_FMU, step=1.0):
                                      "parameters": {"battery.discharge_curve": curve},
                                      "segment": [{"action": "hover", "until": "reserve"}]})
         result = run_mission(mission, fmu)
-        flown[case] = (result.segments[0].duration / 60, result.segments[0].end_voltage)
+        flown[case] = (float(result.segments[0].duration) / 60, result.segments[0].end_voltage)
     return flown
