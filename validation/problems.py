@@ -17,19 +17,22 @@ import math
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from multicopter import airframe, battery
+from multicopter import airframe, battery, interface, performance
 from multicopter.interface import MAH, MINUTE, PER_HOUR
 
 from .fmu import DEFAULT_FMU, FmuError, PropulsionFmu
 
-HOVER_SETTINGS = {"esc.loaded_supply": False}
-THRUST_SETTINGS = {"esc.loaded_supply": True, "vehicle.controller_current": 0.0}
-MAX_LOAD_DUTY_CYCLE = 0.8  # [1] Section IV-C
-G = 9.8  # [m/s2]: the paper's kg of maximum load (reading notes: reproduces Table IV)
+# The settings per problem, the duty cycle of Problem 3, g and the rated parts are the vectorised model's
+# (multicopter.performance), as FMU parameter names: one definition for the FMU-driven and the array answers.
+_BY_FIELD = {v.field: v.name for v in interface.PARAMETERS}
+HOVER_SETTINGS = {_BY_FIELD[k]: v for k, v in performance.HOVER.items()}
+THRUST_SETTINGS = {_BY_FIELD[k]: v for k, v in performance.THRUST.items()}
+MAX_LOAD_DUTY_CYCLE = performance.MAX_LOAD_DUTY_CYCLE  # [1] Section IV-C
+G = performance.G  # [m/s2]: the paper's kg of maximum load (reproduces Table IV)
 SWEEP_POINTS = 41
 PITCH_TOLERANCE = 1e-7  # [rad]: far below the 0.1 % the maxima must be refined to
 HOVER_STEP = 1.0  # [s]: with the discharge curve, Problem 1's hover is flown to the reserve at this step
-PARTS = ("motor", "esc", "battery")  # what has a current rating, in the order the report gives them
+PARTS = performance.PARTS  # what has a current rating, in the order the report gives them
 
 
 SETTLE_TOLERANCE = 1e-9  # relative change of the motor speed at which measured coefficients are settled
