@@ -6,10 +6,9 @@ PY := $(VENV)/bin/python
 FMU := build/MulticopterPropulsion.fmu
 NATIVE := build/native/MulticopterPropulsion.fmu
 SOURCES := $(wildcard fmu_src/*.py fmu_src/multicopter/*.py)
-NATIVE_SOURCES := $(wildcard fmu_src/native/*.c fmu_src/native/*.h) fmu_src/build_native.py fmu_src/build_fmu.py \
-	fmu_src/multicopter/interface.py fmu_src/multicopter/chain.py
+NATIVE_SOURCES := $(wildcard fmu_src/native/*.c fmu_src/native/*.h fmu_src/multicopter/*.py) fmu_src/build_native.py fmu_src/build_fmu.py
 
-.PHONY: all validate test fmu native bench interop docs clean
+.PHONY: all validate test fuzz fmu native bench interop docs clean
 
 # $(call apt,PACKAGE): a Debian package the target needs. Installed when missing where we may (as root,
 # as on CI); elsewhere the build stops with the line to run.
@@ -63,6 +62,10 @@ test: $(VENV)/.installed
 	$(call apt_if_root,valgrind)
 	$(call apt_if_root,wine64)
 	$(PY) -m pytest
+
+# The property tests with fresh random cases (make test draws a fixed set, the same on every run).
+fuzz: $(VENV)/.installed
+	HYPOTHESIS_PROFILE=fuzz $(PY) -m pytest tests/test_properties.py tests/test_native.py -k "random or never or more or charge or speed_rises or any_parameters"
 
 # Per-step cost of both FMUs in a C host and in fmpy, and a one-hour mission, against a trivial FMU.
 bench: $(FMU) $(NATIVE)

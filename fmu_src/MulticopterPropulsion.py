@@ -6,8 +6,10 @@ FMU logger and FMI status codes, never as a Python exception: in pythonfmu 0.7
 an exception becomes fmi2Fatal and its clean-up frees the instance twice,
 which aborts the host process. So bad parameters are logged at fmi2Error
 level during exitInitializationMode (which pythonfmu can only answer with
-fmi2OK) and every later ``doStep`` is refused with fmi2Discard; bad inputs and
-an empty battery make ``doStep`` return fmi2Discard too, with a message.
+fmi2OK) and every later ``doStep`` is refused with fmi2Discard (logged at
+Error, as the native FMU's fmi2Error); bad inputs and an empty battery make
+``doStep`` return fmi2Discard too, logged at Discard as in the native FMU.
+The words are ``messages.py``'s, which the native FMU prints too.
 """
 import dataclasses
 import functools
@@ -22,6 +24,7 @@ from pythonfmu.enums import Fmi2Status
 MODEL_PACKAGE = "multicopter"
 flight = importlib.import_module(MODEL_PACKAGE + ".flight")
 interface = importlib.import_module(MODEL_PACKAGE + ".interface")
+messages = importlib.import_module(MODEL_PACKAGE + ".messages")
 
 _TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean}
 _ZERO_OUTPUTS = {v.name: (0.0 if v.type == "Real" else False) for v in interface.OUTPUTS}
@@ -81,8 +84,8 @@ class MulticopterPropulsion(Fmi2Slave):
         if var.clamped and value == value:
             clamped = min(max(value, var.low), var.high)
             if clamped != value:
-                self.log(f"{name} = {value!r}{var.unit_suffix} is out of range {var.allowed()}: "
-                         f"clamped to {clamped:g}", Fmi2Status.warning)
+                self.log(messages.CLAMPED.format(name, repr(value), var.unit_suffix, var.allowed(), f"{clamped:g}"),
+                         Fmi2Status.warning)
                 value = clamped
         self.values[name] = value
         if var.causality == "parameter":
@@ -95,7 +98,7 @@ class MulticopterPropulsion(Fmi2Slave):
         for p in self._problems:
             self.log(p, Fmi2Status.error)
         if self._problems:
-            self.refusal = ", the parameters are not valid: " + "; ".join(self._problems)
+            self.refusal = messages.PARAMETERS_REFUSED + "; ".join(self._problems)
             self._good = None
             return
         self.state = dataclasses.replace(flight.initial_state(self._spec), saturated=self.state.saturated)
@@ -117,8 +120,7 @@ class MulticopterPropulsion(Fmi2Slave):
             return
         saturated = bool(point.throttle_saturated)
         if saturated and not self.state.saturated:
-            self.log(f"trim needs a duty cycle above 1 for weight = {v['weight']:g} N at pitch = {v['pitch']:g} "
-                     f"rad: duty cycle 1 applied, thrust {float(point.total_thrust):.4g} N falls short",
+            self.log(messages.SATURATED.format(f"{v['weight']:g}", f"{v['pitch']:g}", f"{float(point.total_thrust):.4g}"),
                      Fmi2Status.warning)
         self.state = dataclasses.replace(self.state, saturated=saturated)
         self._good = (self._spec, point, self._plain(flight.point_outputs(point)))
@@ -160,24 +162,25 @@ class MulticopterPropulsion(Fmi2Slave):
     @_guarded(False)
     def do_step(self, current_time, step_size):
         self._out = None
+        t = f"{current_time:g}"
         if self.refusal:
-            self.log(f"at t = {current_time:g} s: step refused{self.refusal}", Fmi2Status.error)
+            self.log(messages.STEP_REFUSED.format(t, self.refusal), Fmi2Status.error)
             return False
         if self.state.empty:
-            self.log(f"at t = {current_time:g} s: the battery is empty; step refused", Fmi2Status.discard)
+            self.log(messages.EMPTY.format(t), Fmi2Status.discard)
             return False
         if self._dirty:
             self._evaluate()
         if self._problems:
-            self.log(f"at t = {current_time:g} s: {self._problems[0]}; step refused", Fmi2Status.error)
+            self.log(messages.INPUT_REFUSED.format(t, self._problems[0]), Fmi2Status.discard)
             return False
         spec, point, _ = self._good
         self.state, events = flight.advance(spec, self.state, point, step_size, current_time)
         self._dirty = bool(spec.discharge_curve)  # the battery voltage follows the charge: evaluate again
         if not math.isnan(events.empty_at):
-            self.log(f"battery empty at t = {events.empty_at:.6g} s (battery current "
-                     f"{float(point.battery_current):.4g} A): step stopped there", Fmi2Status.discard)
+            self.log(messages.EMPTIED.format(f"{events.empty_at:.6g}", f"{float(point.battery_current):.4g}"),
+                     Fmi2Status.discard)
             return False
         if not math.isnan(events.reserve_at):
-            self.log(f"reserve reached at t = {events.reserve_at:.6g} s", Fmi2Status.warning)
+            self.log(messages.RESERVE.format(f"{events.reserve_at:.6g}"), Fmi2Status.warning)
         return True

@@ -3,10 +3,17 @@
 ``fmu`` runs a test on each FMU: the pythonfmu one and the native (C) one.
 ``python_fmu`` and ``native_fmu`` are for what only one of them does.
 """
+import os
 import sys
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
+
+# make test draws the same cases on every run (a fixed seed, no example database); make fuzz draws fresh ones.
+settings.register_profile("fixed", derandomize=True, database=None)
+settings.register_profile("fuzz", derandomize=False, database=None, max_examples=400)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "fixed"))
 
 ROOT = Path(__file__).resolve().parent.parent
 README = (ROOT / "README.md").read_text()

@@ -13,8 +13,9 @@ def test_every_fmu_variable_is_in_the_readme_with_its_unit(fmu):
     rows = {m.group(1): m.group(2).strip() for m in re.finditer(r"^\| `([^`]+)` \|[^|]+\|[^|]+\| ([^|]+) \|",
                                                                   README, re.M)}
     for v in read_model_description(str(fmu)).modelVariables:
-        assert v.name in rows, f"{v.name} is not documented in README.md"
-        assert rows[v.name] == (v.unit or "-"), f"{v.name}: README says {rows[v.name]}, FMU says {v.unit}"
+        name = re.sub(r"\[\d+\]", "[k]", v.name)  # an indexed parameter has one row for every k
+        assert name in rows, f"{v.name} is not documented in README.md"
+        assert rows[name] == (v.unit or "-"), f"{v.name}: README says {rows[name]}, FMU says {v.unit}"
 
 
 def test_readme_shows_the_two_commands():

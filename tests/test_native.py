@@ -109,7 +109,7 @@ def test_sources_compile_with_any_c99_compiler_alone_and_without_a_warning(nativ
         pytest.skip("no C compiler on this machine")
     unzipped = Path(extract(str(native_fmu), str(tmp_path / "fmu")))
     sources = sorted((unzipped / "sources").glob("*.c"))
-    assert [s.name for s in sources] == ["fmi2.c", "model.c"]
+    assert [s.name for s in sources] == ["fmi2.c", "model.c", "policy.c", "variables.c"]
     done = subprocess.run([cc, "-std=c99", "-Wall", "-Wextra", "-pedantic", "-c", "-I",
                            str(Path(fmpy.__file__).parent / "c-code"), *map(str, sources)], cwd=tmp_path,
                           capture_output=True, text=True)
@@ -223,11 +223,26 @@ def test_the_win64_dll_runs_under_wine_as_the_linux64_library_does(native_fmu, t
     md = read_model_description(str(native_fmu))
     vr = {v.name: v.valueReference for v in md.modelVariables}
     outputs = ("motor_speed", "battery_current", "remaining_capacity", "distance")
+    settings_ = [f"r:{vr['weight']}=16.0", f"r:{vr['pitch']}=0.3", f"b:{vr['esc.loaded_supply']}=0"]
     args = [wine, str(host), "Z:" + str(unzipped).replace("/", "\\"), md.coSimulation.modelIdentifier, md.guid,
-            "20", "0.5", ",".join(str(vr[n]) for n in outputs), f"r:{vr['weight']}=16.0", f"r:{vr['pitch']}=0.3",
-            f"b:{vr['esc.loaded_supply']}=0"]
+            "20", "0.5", ",".join(str(vr[n]) for n in outputs), *settings_,
+            "s:Z:" + str(tmp_path / "win64.state").replace("/", "\\")]
     done = subprocess.run(args, capture_output=True, text=True, timeout=600, env={**os.environ, "WINEDEBUG": "-all"})
     assert done.returncode == 0, done.stderr
+    # the serialized state has one layout on both platforms: the same bytes after initialization, and the
+    # win64 state after 20 steps carries on in the linux64 library as the win64 run did
+    linux_host = tmp_path / "fmi2_run"
+    subprocess.run([shutil.which("cc") or "gcc", "-I", str(Path(fmpy.__file__).parent / "c-code"), "-o",
+                    str(linux_host), str(ROOT / "tests" / "host" / "fmi2_run.c"), "-ldl"], check=True)
+    subprocess.run([str(linux_host), str(unzipped), md.coSimulation.modelIdentifier, md.guid, "20", "0.5",
+                    ",".join(str(vr[n]) for n in outputs), *settings_, f"s:{tmp_path / 'linux64.state'}"],
+                   check=True, capture_output=True)
+    win_state, linux_state = ((tmp_path / f"{k}.state").read_bytes() for k in ("win64", "linux64"))
+    assert win_state[:6] == b"MCPSv2" and win_state == linux_state
+    assert len((tmp_path / "win64.state.end").read_bytes()) == len(linux_state)
+    with PropulsionFmu({"weight": 16.0, "pitch": 0.3, "esc.loaded_supply": False}, native_fmu) as p:
+        p.restore_state(p.deserialize_state(((tmp_path / "win64.state.end").read_bytes(), 10.0)))
+        carried = p.get(outputs)
     rows = [[float(x) for x in line.split(",")] for line in done.stdout.split()]
     with PropulsionFmu({"weight": 16.0, "pitch": 0.3, "esc.loaded_supply": False}, native_fmu) as p:
         expected = [[0.0, *p.get(outputs).values()]]
@@ -237,3 +252,4 @@ def test_the_win64_dll_runs_under_wine_as_the_linux64_library_does(native_fmu, t
     assert len(rows) == 21
     for got, want in zip(rows, expected):
         assert got == pytest.approx(want, rel=NATIVE_TOLERANCE, abs=0)
+    assert list(carried.values()) == pytest.approx(rows[-1][1:], rel=NATIVE_TOLERANCE, abs=0)

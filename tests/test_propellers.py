@@ -32,30 +32,51 @@ def test_zero_coefficients_are_the_papers_model(fmu):
         assert a.get() == b.get()
 
 
+def at(data, rpm):
+    """(C_T, C_P, extrapolated) of measured data at one speed, as the FMU's table evaluates it."""
+    ct, cp, out = P.coefficients_at(P.table_parameters(data), [rpm])
+    return float(ct[0]), float(cp[0]), bool(out[0])
+
+
 def test_static_data_is_read_and_interpolated(tmp_path):
     data = P.read_static(MEASURED.parent / "mas_10x5_static.txt")  # UIUC format
-    assert data.rpm[0] == 2389 and data.at(2389) == (0.0789, 0.0464, False)
+    assert data.rpm[0] == 2389 and at(data, 2389) == pytest.approx((0.0789, 0.0464, False), rel=1e-14)
     mid = (data.rpm[0] + data.rpm[1]) / 2
-    assert data.at(mid)[0] == pytest.approx((data.ct[0] + data.ct[1]) / 2, rel=1e-12)
-    assert data.at(100.0) == (data.ct[0], data.cp[0], True) and data.at(1e5)[2]  # held at the ends, flagged
+    assert at(data, mid)[0] == pytest.approx((data.ct[0] + data.ct[1]) / 2, rel=1e-12)
+    assert at(data, 100.0) == (data.ct[0], data.cp[0], True) and at(data, 1e5)[2]  # held at the ends, flagged
+    assert np.allclose(P.coefficients_at(P.table_parameters(data), data.rpm)[0], data.ct, rtol=1e-14)
     (tmp_path / "p.csv").write_text("rpm,ct,cp\n3000,0.1,0.05\n5000,0.12,0.055\n")
-    assert P.read_static(tmp_path / "p.csv").at(4000)[:2] == pytest.approx((0.11, 0.0525), rel=1e-12)
+    assert at(P.read_static(tmp_path / "p.csv"), 4000)[:2] == pytest.approx((0.11, 0.0525), rel=1e-12)
     (tmp_path / "bad.txt").write_text("RPM CT CP\n3000 0.1\n")
     with pytest.raises(P.PropellerDataError, match=r"bad.txt: line 2: '3000 0.1': three numbers"):
         P.read_static(tmp_path / "bad.txt")
 
 
-def test_problems_settle_at_the_measured_coefficients_of_their_own_speed(fmu):
+def test_the_fmu_settles_at_the_measured_coefficients_of_its_own_speed(fmu):
     vehicle = load_vehicle(MEASURED)
+    data = P.read_static(MEASURED.parent / "mas_10x5_static.txt")
     hover = problems.hover(vehicle, fmu)
-    data = vehicle.coefficients
-    ct, cp, outside = data.at(hover["hover_motor_speed"])
+    ct, cp, outside = at(data, hover["hover_motor_speed"])
     n, rho, d = hover["hover_motor_speed"] / 60, chain.Propulsion().density, 0.254
-    assert ct * rho * n ** 2 * d ** 4 == pytest.approx(vehicle.weight / 4, rel=1e-8)  # the hover thrust, [1] eq. (24)
+    assert ct * rho * n ** 2 * d ** 4 == pytest.approx(vehicle.weight / 4, rel=1e-12)  # the hover thrust, [1] eq. (24)
     assert not outside and hover["hover_propeller_extrapolated"] is False
     full = problems.full_throttle(vehicle, fmu)
-    measured = P.read_static(MEASURED.parent / "mas_10x5_static.txt")
-    assert full["full_throttle_propeller_extrapolated"] == (full["full_throttle_motor_speed"] > measured.rpm[-1])
+    assert full["full_throttle_propeller_extrapolated"] == (full["full_throttle_motor_speed"] > data.rpm[-1])
+    # at full throttle the torque is the table's C_P at the settled speed: M = C_P / (2 pi) rho n^2 D^5
+    with PropulsionFmu(vehicle.start_values(problems.THRUST, trim=False, throttle=1.0), fmu) as p:
+        out = p.get()
+    n = out["motor_speed"] / 60
+    _, cp, _ = at(data, out["motor_speed"])
+    assert out["torque"] == pytest.approx(cp / (2 * math.pi) * rho * n ** 2 * d ** 5, rel=1e-12)
+
+
+def test_a_calibrated_family_is_the_fmus_model(fmu):
+    vehicle = load_vehicle("table2").with_propeller_family("apcsf")
+    with PropulsionFmu(vehicle.start_values(problems.HOVER, trim=True), fmu) as p:
+        out = p.get()
+    ct, _ = P.predict(P.family_constants("apcsf"), 0.254, 0.1143, 2, out["motor_speed"])
+    n, rho = out["motor_speed"] / 60, chain.Propulsion().density
+    assert out["thrust"] == pytest.approx(ct * rho * n ** 2 * 0.254 ** 4, rel=1e-12)
 
 
 def test_bad_data_file_in_a_vehicle_is_named(tmp_path):
@@ -106,7 +127,7 @@ def test_cli_propeller(tmp_path, capsys):
     out = json.loads(capsys.readouterr().out)
     expected = P.predict(P.family_constants("apcsf"), 10 * P.INCH, 4.7 * P.INCH, 2, np.array([3000.0, 6000.0]))
     assert [r["rpm"] for r in out] == [3000.0, 6000.0]
-    assert [r["propeller.thrust_coefficient"] for r in out] == list(expected[0])
+    assert [r["propeller.thrust_coefficient"] for r in out] == pytest.approx(list(expected[0]), rel=1e-14)
     assert out[1]["propeller.thrust_coefficient"] > out[0]["propeller.thrust_coefficient"]  # Reynolds: C_T rises
     assert main(["propeller", "--data", str(MEASURED.parent / "mas_10x5_static.txt"), "--rpm", "2389", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)[0]["propeller.power_coefficient"] == 0.0464

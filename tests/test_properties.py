@@ -1,4 +1,10 @@
-"""Property-based tests (hypothesis) over every parameter and input value the FMU accepts."""
+"""Property-based tests (hypothesis) over every parameter and input value the FMU accepts.
+
+The cases are drawn from a fixed seed in ``make test`` (conftest's "fixed" profile) and afresh in ``make fuzz``.
+Parameter sets come from ``accepted_parameters``, which meets every check the FMU makes, so a refusal is a
+failure, not a skipped case; the one exception is an operating point the model cannot evaluate (named so by
+the FMU), which no check on the parameters alone can foresee.
+"""
 import math
 
 import pytest
@@ -10,6 +16,7 @@ from multicopter import interface
 from validation.fmu import FmuError, PropulsionFmu
 
 SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+ROUND_OFF = 1e-12  # relative: what the arithmetic of one evaluation may lose, where a property is about physics
 
 
 def values(v):
@@ -18,6 +25,8 @@ def values(v):
         return st.booleans()
     if v.type == "Integer":
         return st.integers(int(v.low), int(v.high))
+    if v.least_nonzero is not None:
+        return st.one_of(st.just(0.0), st.floats(v.least_nonzero, v.high))
     return st.floats(v.low, v.high, exclude_min=v.low_open, exclude_max=v.high_open, allow_nan=False)
 
 
@@ -42,7 +51,23 @@ def accepted_parameters(draw):
         for k, x in zip(("full_voltage", "exponential_voltage", "nominal_voltage"), volts):
             p[f"battery.cell_{k}"] = x
         p["battery.cell_exponential_charge"], p["battery.cell_nominal_charge"] = charges
+    points = p["propeller.table_points"]
+    if points:  # rising speeds, and coefficients in use as a propeller has them: C ~ n^e, |e| <= 0.5, 1 % scatter
+        speed = draw(st.floats(100.0, 1e4))
+        ratio = draw(st.floats(1.05, max(1.05, min(1.5, (1e6 / speed) ** (1 / max(points - 1, 1))))))
+        bases, exponents = draw(st.tuples(st.floats(1e-3, 0.5), st.floats(1e-3, 0.5))), \
+            draw(st.tuples(st.floats(-0.5, 0.5), st.floats(-0.5, 0.5)))
+        for k in range(1, points + 1):
+            p[f"propeller.table[{k}].speed"] = speed * ratio ** (k - 1)
+            for c, base, e in zip(("thrust_coefficient", "power_coefficient"), bases, exponents):
+                scatter = draw(st.floats(-0.01, 0.01))
+                p[f"propeller.table[{k}].{c}"] = min(base * ratio ** ((k - 1) * e) * (1 + scatter), 1.0)
     return p
+
+
+def evaluable(exc):
+    """True when the FMU refused only because the model cannot evaluate the operating point."""
+    return all("the operating point is not finite" in m for m in exc.messages)
 
 
 @pytest.fixture(scope="module")
@@ -51,13 +76,24 @@ def unzipped(fmu):
 
 
 def open_fmu(fmu, unzipped, settings_):
-    """An initialized instance, or None when the FMU refused the parameters (with a named reason)."""
+    """An initialized instance of accepted parameters: a refusal fails the test, but for an operating point the
+    model cannot evaluate, which skips the case."""
     try:
         return PropulsionFmu(settings_, fmu, unzipdir=unzipped)
     except FmuError as exc:
         assert exc.messages and all(m.startswith("[ERROR]") for m in exc.messages), exc.messages
-        assert all(" = " in m for m in exc.messages)  # each names a variable or the inputs
-        return None
+        assert evaluable(exc), exc.messages  # accepted_parameters meets every other check
+        assume(False)
+
+
+@SETTINGS
+@given(parameters=PARAMETERS, inputs=INPUTS)
+def test_any_parameters_are_accepted_or_refused_by_name(fmu, unzipped, parameters, inputs):
+    try:
+        PropulsionFmu({**parameters, **inputs}, fmu, unzipdir=unzipped).close()
+    except FmuError as exc:
+        assert exc.messages and all(m.startswith("[ERROR]") for m in exc.messages), exc.messages
+        assert all(" = " in m for m in exc.messages)  # each names a variable and its value
 
 
 def check_outputs(out):
@@ -70,11 +106,9 @@ def check_outputs(out):
 
 
 @SETTINGS
-@given(parameters=PARAMETERS, inputs=INPUTS, steps=st.integers(1, 4), step=st.floats(1e-3, 1e3))
+@given(parameters=accepted_parameters(), inputs=INPUTS, steps=st.integers(1, 4), step=st.floats(1e-3, 1e3))
 def test_never_fails_the_host_never_nan_never_negative_charge(fmu, unzipped, parameters, inputs, steps, step):
     p = open_fmu(fmu, unzipped, {**parameters, **inputs})
-    if p is None:
-        return
     with p:
         check_outputs(p.get())
         for _ in range(steps):
@@ -90,7 +124,6 @@ def test_never_fails_the_host_never_nan_never_negative_charge(fmu, unzipped, par
 
 def hover_endurance(fmu, unzipped, parameters, **changes):
     p = open_fmu(fmu, unzipped, {**parameters, "trim": True, "pitch": 0.0, **changes})
-    assume(p is not None)
     with p:
         return p.get(["remaining_endurance"])["remaining_endurance"]
 
@@ -102,7 +135,7 @@ def test_more_capacity_never_shortens_hover_endurance(fmu, unzipped, parameters,
     assume(capacity * more <= interface.BY_NAME["battery.capacity"].high)
     base = hover_endurance(fmu, unzipped, parameters, weight=weight)
     bigger = hover_endurance(fmu, unzipped, parameters, weight=weight, **{"battery.capacity": capacity * more})
-    assert bigger >= base
+    assert bigger >= base * (1 - ROUND_OFF)
 
 
 @SETTINGS
@@ -110,7 +143,7 @@ def test_more_capacity_never_shortens_hover_endurance(fmu, unzipped, parameters,
 def test_more_weight_never_lengthens_hover_endurance(fmu, unzipped, parameters, weight, more):
     light = hover_endurance(fmu, unzipped, parameters, weight=weight)
     heavy = hover_endurance(fmu, unzipped, parameters, weight=weight * more)
-    assert heavy <= light * (1 + 1e-12)
+    assert heavy <= light * (1 + ROUND_OFF)
 
 
 @SETTINGS
@@ -118,7 +151,6 @@ def test_more_weight_never_lengthens_hover_endurance(fmu, unzipped, parameters, 
        plan=st.lists(st.tuples(st.floats(0.0, 1.5), st.floats(1e-3, 100.0)), min_size=1, max_size=6))
 def test_charge_used_is_the_integral_of_battery_current(fmu, unzipped, parameters, inputs, plan):
     p = open_fmu(fmu, unzipped, {**parameters, **inputs})
-    assume(p is not None)
     with p:
         start = p.get(["remaining_capacity"])["remaining_capacity"]
         integral = 0.0
@@ -139,18 +171,17 @@ def test_charge_used_is_the_integral_of_battery_current(fmu, unzipped, parameter
        throttles=st.lists(st.floats(0.0, 1.0), min_size=2, max_size=8))
 def test_speed_rises_with_throttle_and_efficiency_is_a_fraction(fmu, unzipped, parameters, weight, throttles):
     p = open_fmu(fmu, unzipped, {**parameters, "trim": False, "weight": weight, "throttle": 0.5})
-    assume(p is not None)
     with p:
         points = []
         for throttle in sorted(throttles):
             p.set(throttle=throttle)
             out = p.get(["motor_speed", "efficiency", "torque", "esc_voltage"])
             points.append(out)
-            assert 0 <= out["efficiency"] <= 1 + 1e-12
+            assert 0 <= out["efficiency"] <= 1 + ROUND_OFF
             if out["motor_speed"] * out["torque"] > 0:
                 assert out["efficiency"] > 0
     # With the loaded supply, past the maximum-power point (U_e < U_b / 2) more duty cycle gives less
     # motor voltage: speed rises with throttle up to there (chain.throttle_speed, Notes).
     half = parameters["battery.voltage"] / 2 if parameters["esc.loaded_supply"] else -math.inf
     speeds = [q["motor_speed"] for q in points if q["esc_voltage"] >= half]
-    assert all(b >= a * (1 - 1e-12) for a, b in zip(speeds, speeds[1:]))
+    assert all(b >= a * (1 - ROUND_OFF) for a, b in zip(speeds, speeds[1:]))

@@ -7,7 +7,7 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-from multicopter import flight, interface, performance
+from multicopter import problems as layer
 from validation import problems, sweep as sweeps, uncertainty
 from validation.__main__ import VERIFY_TOLERANCE, main
 from validation.vehicles import load_vehicle, vehicle_from_dict
@@ -38,14 +38,38 @@ def test_the_sweeps_numbers_are_the_fmus(example, fmu, problem4):
     assert flags == 0
 
 
-def test_the_vectorised_problems_are_the_harness_problems_for_table2(fmu):
-    v = load_vehicle("table2")
-    values = {x.name: x.start for x in interface.PARAMETERS} | v.parameters
-    ours = performance.all_problems(flight.propulsion(values), v.weight, problem4=True)
+MEASURED = sweeps.Path(sweeps.__file__).parent / "vehicles" / "measured" / "table2_mas10x5.toml"
+
+
+@pytest.mark.parametrize("vehicle", ["table2", str(MEASURED)])
+@pytest.mark.parametrize("state_of_charge", [None, 0.5])
+def test_the_vectorised_problems_are_the_fmus(fmu, vehicle, state_of_charge):
+    """One problem layer: its vectorised back end and the FMU give the same numbers, measured propeller and
+    discharge curve included."""
+    v = load_vehicle(vehicle)
+    if state_of_charge:
+        v = v.with_parameters(**{"battery.discharge_curve": True, "battery.initial_state_of_charge": state_of_charge})
+    ours = layer.all_problems(layer.Model(v.all_parameters()), v.weight, problem4=True)
     theirs = problems.all_problems(v, fmu)
-    for name in (*sweeps.QUANTITIES, "max_speed", "max_distance"):
-        assert float(ours[name]) == pytest.approx(theirs[name], rel=1e-9), name
-    assert float(ours["max_distance_pitch"]) == pytest.approx(theirs["max_distance_pitch"], abs=1e-4)  # [deg]
+    assert ours.keys() == theirs.keys()
+    for name, x in theirs.items():
+        if isinstance(x, bool) or x is None:
+            assert ours[name] == x, name
+        else:
+            assert ours[name] == pytest.approx(x, rel=1e-9), name
+    if vehicle != "table2":
+        assert theirs["hover_endurance"] == pytest.approx(13.781, abs=5e-4) or state_of_charge  # the issue's figure
+
+
+def test_a_sweep_on_a_measured_propeller_is_the_fmus(fmu, tmp_path):
+    (tmp_path / "s.toml").write_text(f'name = "measured"\nbase = "{MEASURED}"\nframe_mass = 1.5\npayload = [0.0, 0.3]\n')
+    sweep = sweeps.load_sweep(tmp_path / "s.toml")
+    columns = sweeps.evaluate(sweep, 0, sweep.size)
+    assert columns["weight"][0] == pytest.approx(14.7, rel=1e-15)  # frame_mass 1.5 kg, the base's parts weigh 0
+    assert columns["hover_endurance"][0] == pytest.approx(problems.hover(load_vehicle(MEASURED), fmu)
+                                                          ["hover_endurance"], rel=1e-12)
+    worst, quantity, design, flags = sweeps.verify(sweep, 2, fmu, problem4=True)
+    assert worst <= VERIFY_TOLERANCE and flags == 0, (quantity, design)
 
 
 def test_one_design_at_a_time_gives_the_rows_of_a_chunk(example):
@@ -154,6 +178,20 @@ def _sections(vehicle):
         group, key = name.split(".", 1)
         sections.setdefault(group, {})[key] = value
     return sections
+
+
+@pytest.mark.parametrize("state_of_charge", [None, 0.5])
+def test_the_uncertainty_nominal_is_the_problems_answer(fmu, state_of_charge):
+    v = load_vehicle(MEASURED)
+    args = ["uncertainty", str(MEASURED), "--samples", "200", "--json"]
+    if state_of_charge:
+        args += ["--state-of-charge", str(state_of_charge)]
+        v = v.with_parameters(**{"battery.discharge_curve": True, "battery.initial_state_of_charge": state_of_charge})
+    theirs = problems.all_problems(v, fmu, head_wind=2.0)
+    summary = uncertainty.band(v, 200, head_wind=2.0)[0]
+    for name, s in summary.items():
+        assert s["nominal"] == pytest.approx(theirs[name], rel=1e-9), name
+    assert "max_distance" in summary
 
 
 def test_bad_uncertainty_table_is_refused():

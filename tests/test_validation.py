@@ -158,7 +158,9 @@ def test_table2_vehicle_file_holds_the_fmu_defaults():
     assert {k: starts[k] for k in table2.parameters} == table2.parameters
     missing = {v.name for v in interface.PARAMETERS} - set(table2.parameters)
     beyond = {v.name for v in interface.PARAMETERS if v.name.startswith(("battery.cell_", "battery.discharge"))}
-    beyond |= {"propeller.thrust_coefficient", "propeller.power_coefficient"}  # the paper: eq. (6), no curve
+    beyond |= {v.name for v in interface.PARAMETERS if v.name.startswith("propeller.") and (
+        v.index is not None or "coefficient" in v.name or "reynolds" in v.name or "data_speed" in v.name
+        or v.name == "propeller.table_points")}  # the paper: eq. (6), constant coefficients, no curve
     assert missing <= {"esc.loaded_supply"} | beyond, missing  # loaded_supply: set per problem
     default = chain.Propulsion()
     assert default.frontal_area == table2.parameters["vehicle.frontal_area"]  # chain's defaults are the FMU's

@@ -81,12 +81,12 @@ def _problems(args, vehicle):
         if args.uncertainty:
             from .uncertainty import band
 
-            bands = {"uncertainty": band(vehicle, args.uncertainty, args.seed)[0]}
+            bands = {"uncertainty": band(vehicle, args.uncertainty, args.seed, args.head_wind)[0]}
         print(json.dumps({"vehicle": vehicle.name, **conditions, **result, **margins, **bands}, indent=2))
     else:
         print(vehicle.name + "".join(f", {k.replace('_', ' ')} {v:g}" for k, v in conditions.items() if v))
-        if vehicle.coefficients is not None:
-            print(f"  propeller C_T and C_P: {vehicle.coefficients.label}, at each problem's own speed")
+        if vehicle.propeller_source:
+            print(f"  propeller C_T and C_P: {vehicle.propeller_source}, at each problem's own speed (in the FMU)")
         for k, v in result.items():
             if not isinstance(v, bool) and v is not None:
                 print(f"  {k:32s} {v:12.5g}  {UNITS.get(k, '')}")
@@ -95,11 +95,12 @@ def _problems(args, vehicle):
             if key.endswith("_propeller_extrapolated") and outside:
                 case = key.removesuffix("_propeller_extrapolated").replace("_", " ")
                 print(f"NOTE: for {case} the propeller turns outside the speeds its coefficients come from: "
-                      f"{vehicle.coefficients.label} is extrapolated there (measured data: the nearest end held)")
+                      f"{vehicle.propeller_source or 'the propeller model'} is extrapolated there (measured data: the "
+                      f"nearest end held)")
         if args.uncertainty:
             from .uncertainty import band
 
-            summary, _, drawn = band(vehicle, args.uncertainty, args.seed)
+            summary, _, drawn = band(vehicle, args.uncertainty, args.seed, args.head_wind)
             print("uncertainty band of Problems 1-3 over the propeller constants (the FMU's answer is 'nominal'):")
             print(_band_text(vehicle, summary, drawn, args.uncertainty))
     if args.csv:
@@ -142,9 +143,12 @@ def _mission(args, mission):
 def _uncertainty(args, vehicle):
     from .uncertainty import band, histogram_plot
 
-    summary, draws, drawn = band(vehicle, args.samples, args.seed)
+    if args.state_of_charge is not None:
+        vehicle = _with_state_of_charge(vehicle, args.state_of_charge)
+    summary, draws, drawn = band(vehicle, args.samples, args.seed, args.head_wind)
     if args.json:
         print(json.dumps({**summary, "vehicle": vehicle.name, "samples": args.samples, "seed": args.seed,
+                          "state_of_charge": args.state_of_charge, "head_wind": args.head_wind,
                           "ranges": {k: list(v) for k, v in drawn.items()}}, indent=2))
     else:
         print(_band_text(vehicle, summary, drawn, args.samples))
@@ -224,15 +228,15 @@ def _propeller(args, _):
     if (args.data is None) == (args.family is None):
         raise ValueError("give --family F --diameter D --pitch H, or --data FILE")
     if args.data:
-        data = P.read_static(args.data)
-        rows = [(n, *data.at(n)) for n in args.rpm]
+        values = P.table_parameters(P.read_static(args.data))
         label = f"measured {args.data}"
     else:
         if args.diameter is None or args.pitch is None:
             raise ValueError("--family needs --diameter and --pitch [in]")
-        source = P.Coefficients.calibrated(args.family, args.diameter * P.INCH, args.pitch * P.INCH, args.blades)
-        rows = [(n, *source.at(n)) for n in args.rpm]
+        values = {**P.family_parameters(args.family), "propeller.diameter": args.diameter * P.INCH,
+                  "propeller.pitch": args.pitch * P.INCH, "propeller.blade_count": args.blades}
         label = f"family {args.family}, {args.diameter:g} x {args.pitch:g} in, {args.blades} blades"
+    rows = [(n, float(ct), float(cp), bool(out)) for n, ct, cp, out in zip(args.rpm, *P.coefficients_at(values, args.rpm))]
     if args.json:
         print(json.dumps([{"rpm": n, "propeller.thrust_coefficient": ct, "propeller.power_coefficient": cp}
                           for n, ct, cp, _ in rows], indent=2))
@@ -269,6 +273,19 @@ def _propeller_plot(args, path):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     return save(fig, path)
+
+
+def _parameters(args, vehicle):
+    from .vehicles import write_ssv
+
+    if args.propeller_family:
+        vehicle = vehicle.with_propeller_family(args.propeller_family)
+    values = {**vehicle.all_parameters(), "weight": vehicle.weight}
+    if args.ssv:
+        print(f"written: {write_ssv(vehicle, args.ssv)}", file=sys.stderr)
+    if args.json or not args.ssv:
+        print(json.dumps(values, indent=2))
+    return 0
 
 
 def _fit_area(args, vehicle):
@@ -319,6 +336,10 @@ def parser():
     un.add_argument("--samples", type=int, default=10000, help="draws (default: %(default)s)")
     un.add_argument("--seed", type=int, default=0, help="random seed (default: %(default)s)")
     un.add_argument("--json", action="store_true", help="print JSON: {quantity: {p5, p50, p95, mean, nominal}}")
+    un.add_argument("--state-of-charge", type=float, metavar="S",
+                    help="with the battery's discharge curve from state of charge S in (0, 1], as `problems` takes it")
+    un.add_argument("--head-wind", type=float, default=0.0, metavar="W",
+                    help="head wind [m/s] for Problem 4, as `problems` takes it (where the vehicle has a frontal area)")
     un.add_argument("--plot", action="store_true", help="write the histograms as PNG under OUTDIR/plots")
     un.add_argument("--out", metavar="OUTDIR", default="build", help="folder for plots (default: %(default)s)")
     un.set_defaults(run=_uncertainty, read=lambda a: load_vehicle(a.vehicle), needs_fmu=lambda a: False)
@@ -367,6 +388,15 @@ def parser():
     pp.add_argument("--plot", action="store_true", help="C_T, C_P against rpm: prediction, generic, measured")
     pp.add_argument("--out", metavar="OUTDIR", default="build")
     pp.set_defaults(run=_propeller, read=lambda a: None, needs_fmu=lambda a: False)
+
+    pa = sub.add_parser("parameters", help="the FMU parameter values a vehicle file stands for (JSON, or an SSP "
+                                           "parameter set) for any FMI host")
+    pa.add_argument("vehicle", help="a vehicle TOML file, or the stem of a shipped one")
+    pa.add_argument("--json", action="store_true",
+                    help="print every FMU parameter by name in the FMU's units, and the weight input (the default)")
+    pa.add_argument("--ssv", metavar="FILE", help="write them as an SSP 1.0 parameter set (.ssv)")
+    pa.add_argument("--propeller-family", metavar="F", help="with the model calibrated for the propeller's family")
+    pa.set_defaults(run=_parameters, read=lambda a: load_vehicle(a.vehicle), needs_fmu=lambda a: False)
 
     fa = sub.add_parser("fit-area", parents=[common],
                         help="fit vehicle.frontal_area S to a published maximum speed")

@@ -71,6 +71,13 @@ CASES = [
     ("head_wind", -150.0, "run"),
     ("propeller.thrust_coefficient", -0.1, "init"),
     ("propeller.power_coefficient", NAN, "run"),  # tunable
+    ("propeller.power_coefficient", 5e-324, "init"),  # subnormal: no propeller has it, 0 means eq. (6)
+    ("propeller.table[2].speed", 1000.0, "init",  # below point 1
+     {"propeller.table_points": 2, "propeller.table[1].speed": 3000.0, "propeller.table[1].thrust_coefficient": 0.1,
+      "propeller.table[1].power_coefficient": 0.05, "propeller.table[2].thrust_coefficient": 0.11,
+      "propeller.table[2].power_coefficient": 0.05}),
+    ("propeller.table_points", 30, "init"),
+    ("propeller.reynolds_thrust_exponent", 2.0, "init"),
 ]
 
 

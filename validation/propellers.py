@@ -3,18 +3,19 @@
 The paper's propeller model (eq. (6)) makes C_T depend on the pitch ratio and blade count alone. Here
 
 * ``read_static`` reads a propeller's own static data (the UIUC format, a
-  header line ``RPM CT CP`` and rows, or a CSV with ``rpm``, ``ct``, ``cp``)
-  and ``StaticData.at`` interpolates it linearly in rpm;
+  header line ``RPM CT CP`` and rows, or a CSV with ``rpm``, ``ct``, ``cp``),
+  and ``table_parameters`` turns it into the FMU's measured table
+  (``propeller.table[k].*``), which both FMUs interpolate at their speed;
 * ``predict`` is the paper's model with its constants fitted per propeller
   family, times a Reynolds factor (n D^2 / n_ref D_ref^2)^r for C_T and for C_P
-  (C_T rises with the speed, and with the size);
+  (C_T rises with the speed, and with the size): the model's own functions
+  (``multicopter.propeller``), which ``family_parameters`` hands to the FMU;
 * ``calibrate`` fits it per family on the database shipped in
   ``validation/data/uiuc/`` and cross-validates, leaving out one propeller
   at a time.
 
 Coefficients are the UIUC database's: T = C_T rho n^2 D^4, P = C_P rho n^3 D^5
-(n in rev/s); the FMU takes them as ``propeller.thrust_coefficient`` and
-``propeller.power_coefficient``.
+(n in rev/s).
 """
 import csv
 import math
@@ -26,7 +27,8 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import least_squares
 
-from multicopter import propeller
+from multicopter import interface, propeller
+from multicopter.interface import RPM
 
 DATA = Path(__file__).resolve().parent / "data"
 UIUC = DATA / "uiuc"
@@ -60,12 +62,6 @@ class StaticData:
     cp: np.ndarray
     path: Path = None
 
-    def at(self, rpm):
-        """(C_T, C_P, extrapolated) at a speed [rpm], linear in rpm; outside the measured range the
-        nearest end's coefficients are held and ``extrapolated`` is True."""
-        outside = bool(rpm < self.rpm[0] or rpm > self.rpm[-1])
-        return float(np.interp(rpm, self.rpm, self.ct)), float(np.interp(rpm, self.rpm, self.cp)), outside
-
 
 def read_static(path):
     """A propeller's static data: the UIUC format (header ``RPM CT CP``, whitespace) or a CSV (rpm, ct, cp)."""
@@ -91,7 +87,21 @@ def read_static(path):
     data = np.array(sorted(rows))
     if len(data) < 2 or not np.all(np.diff(data[:, 0]) > 0) or not np.all(data[:, 1:] > 0):
         raise PropellerDataError(f"{path}: at least two points at distinct speeds, with C_T, C_P > 0, are required")
+    if len(data) > interface.TABLE_POINTS:
+        raise PropellerDataError(f"{path}: {len(data)} points: the FMU's table takes at most {interface.TABLE_POINTS} "
+                                 f"(propeller.table_points); keep every other point, or the band the vehicle flies in")
     return StaticData(data[:, 0], data[:, 1], data[:, 2], path)
+
+
+def table_parameters(data):
+    """The FMU parameters of a measured table: propeller.table_points and propeller.table[k].speed [rpm],
+    .thrust_coefficient, .power_coefficient for k = 1 .. points (the rest 0)."""
+    values = {"propeller.table_points": len(data.rpm)}
+    for k in range(1, interface.TABLE_POINTS + 1):
+        row = (data.rpm[k - 1], data.ct[k - 1], data.cp[k - 1]) if k <= len(data.rpm) else (0.0, 0.0, 0.0)
+        values.update({f"propeller.table[{k}].{name}": float(x)
+                       for name, x in zip(("speed", "thrust_coefficient", "power_coefficient"), row)})
+    return values
 
 
 def predict(constants, diameter, pitch, blades, rpm):
@@ -123,6 +133,9 @@ def predict(constants, diameter, pitch, blades, rpm):
                                           c["zero_lift_angle"])
     cp = 2 * np.pi * propeller.torque_coefficient(cd, blades, FIXED["aspect_ratio"], c["area_correction"],
                                                   FIXED["position_coefficient"])
+    # propeller.reynolds_ratio, in rpm as the calibration was fitted: the same ratio but for the last bit. The
+    # fit is that ill-conditioned (the constants trade off) that a bit here moves them by 1e-4, and the shipped
+    # calibration must be reproduced to CALIBRATION_TOLERANCE; the FMU's values differ from these by ~1e-16.
     reynolds = (np.asarray(rpm, dtype=float) / RPM_REF) * (np.asarray(diameter, dtype=float) / DIAMETER_REF) ** 2
     return ct * reynolds ** c["reynolds_thrust"], cp * reynolds ** c["reynolds_power"]
 
@@ -275,26 +288,20 @@ def family_constants(family, path=CALIBRATION):
     return {k: v for k, v in known[family].items() if k in FITTED}
 
 
-@dataclass(frozen=True)
-class Coefficients:
-    """Where a problem's C_T and C_P come from, at a speed: a measured file or a calibrated family."""
-
-    label: str
-    at: object  # rpm -> (C_T, C_P, extrapolated)
-
-    @staticmethod
-    def measured(data):
-        return Coefficients(f"measured ({Path(data.path).name})", data.at)
-
-    @staticmethod
-    def calibrated(family, diameter, pitch, blades, path=CALIBRATION):
-        constants = family_constants(family, path)
-        span = _family_rpm_span(family)
-
-        def at(rpm):
-            ct, cp = predict(constants, diameter, pitch, blades, rpm)
-            return float(ct), float(cp), bool(rpm < span[0] or rpm > span[1])
-        return Coefficients(f"calibrated family {family}", at)
+def family_parameters(family, path=CALIBRATION):
+    """The FMU parameters of a calibrated family: [1] eq. (6) with its constants, the Reynolds factor, and the
+    speeds of its data (beyond them the FMU flags ``propeller_extrapolated``)."""
+    constants = family_constants(family, path)
+    low, high = _family_rpm_span(family)
+    values = {f"propeller.{k}": v for k, v in FIXED.items()}
+    values.update({f"propeller.{k}": v for k, v in constants.items() if not k.startswith("reynolds_")})
+    values.update({"propeller.reynolds_thrust_exponent": constants["reynolds_thrust"],
+                   "propeller.reynolds_power_exponent": constants["reynolds_power"],
+                   "propeller.reynolds_reference_speed": RPM_REF, "propeller.reynolds_reference_diameter": DIAMETER_REF,
+                   "propeller.data_speed_min": low, "propeller.data_speed_max": high,
+                   "propeller.thrust_coefficient": 0.0, "propeller.power_coefficient": 0.0,
+                   "propeller.table_points": 0})
+    return values
 
 
 def _family_rpm_span(family):
@@ -374,3 +381,15 @@ def calibration_difference(reports, path=CALIBRATION):
             scale = max(abs(v), abs(s), 1e-6)  # a constant fitted to zero compares absolutely
             worst = max(worst, abs(v - s) / scale)
     return worst
+
+
+def coefficients_at(values, rpm):
+    """C_T, C_P and whether extrapolated, at speeds [rpm], as the FMU evaluates them for these FMU parameter
+    values (a table from ``table_parameters``, or ``family_parameters`` with the geometry)."""
+    from multicopter import flight
+
+    spec = flight.propulsion({v.name: v.start for v in interface.PARAMETERS} | values)
+    speed = np.asarray(rpm, dtype=float) * RPM
+    ct, cm = spec.coefficients(speed)
+    return (np.broadcast_to(ct, speed.shape), np.broadcast_to(2 * np.pi * cm, speed.shape),
+            np.broadcast_to(spec.extrapolated(speed), speed.shape))

@@ -23,9 +23,13 @@ propeller x motor x ESC x battery x rotor count x payload, in that order (the
 row order of the result); its total weight is
 G = g (frame + n_r (propeller + motor + ESC) + battery + payload).
 
-The numbers are the FMU's, from the vectorised model (``multicopter.performance``,
-the code the FMU runs); ``--verify N`` flies N random designs through the FMU
-with fmpy and prints the largest deviation.
+The numbers are the FMU's: the one problem layer (``multicopter.problems``) on
+its vectorised back end, the code the FMU runs; ``--verify N`` asks the same
+problems of N random designs through the FMU with fmpy, each design's every
+parameter included (a measured propeller, the discharge curve), and prints the
+largest deviation. A propeller catalogue gives each design its own propeller:
+the base vehicle's measured table or calibrated model does not carry over to
+it (those parameters are reset, unless the catalogue has them as columns).
 """
 import csv
 import math
@@ -37,9 +41,8 @@ from pathlib import Path
 
 import numpy as np
 
-from multicopter import flight, interface, performance
-
-from .problems import G
+from multicopter import interface, problems
+from multicopter.problems import G
 from .vehicles import KEYS, VehicleFileError, load_vehicle, vehicle_path
 
 GROUPS = ("propeller", "motor", "esc", "battery")
@@ -47,6 +50,9 @@ REQUIRED = {"propeller": ("diameter", "pitch", "blade_count"),
             "motor": ("kv", "max_current", "no_load_current", "no_load_voltage", "resistance"),
             "esc": ("max_current", "resistance"),
             "battery": ("capacity", "voltage", "resistance", "max_discharge_rate")}
+# A propeller catalogue's row is the whole propeller: a propeller.* parameter it has no column for takes its
+# start value (eq. (6) with [1]'s constants), never the base vehicle's measured table or calibrated model.
+OWN_PROPELLER = {v.name for v in interface.PARAMETERS if v.name.startswith("propeller.")}
 CHUNK = 1 << 17  # designs per chunk: what is evaluated, and written, at once
 # The result's columns after the design's own, with their units (problems' names); flags are booleans.
 QUANTITIES = {"hover_endurance": "min", "hover_duty_cycle": "%", "hover_esc_current": "A", "hover_esc_voltage": "V",
@@ -151,9 +157,6 @@ def load_sweep(path):
         base = load_vehicle(local if local.suffix == ".toml" else vehicle_path(ref))
     except VehicleFileError as exc:
         problems.append(f"{path}: base: {exc}")
-    if base is not None and base.parameters.get("battery.discharge_curve"):
-        problems.append(f"{path}: base: sweeps take the paper's constant battery voltage (Problem 1 at the start); "
-                        f"turn battery.discharge_curve off")
 
     def numbers(key, default, low, integer=False):
         raw = data.get(key, default)
@@ -195,7 +198,7 @@ def load_sweep(path):
             catalogues[group] = read_catalogue(path.parent / files[group], group, problems)
         elif base is not None:  # the base vehicle's part, as one component
             mass = base_mass.get(group, 0.0)
-            params = {k: np.array([v]) for k, v in base.parameters.items() if k.startswith(group + ".")}
+            params = {k: np.array([v]) for k, v in base.all_parameters().items() if k.startswith(group + ".")}
             catalogues[group] = Catalogue(group, (f"{base.key} {group}",), np.array([float(mass)]), params)
     if problems:
         raise SweepFileError("; ".join(problems))
@@ -206,8 +209,7 @@ def load_sweep(path):
 def design_values(sweep, indices):
     """FMU parameter values (arrays, FMU units) and total weights [N] of the designs at flat ``indices``."""
     idx = np.unravel_index(indices, sweep.shape)
-    values = {v.name: v.start for v in interface.PARAMETERS}
-    values.update(sweep.base.parameters)
+    values = sweep.base.all_parameters() | {v.name: v.start for v in interface.PARAMETERS if v.name in OWN_PROPELLER}
     masses = {}
     for k, group in enumerate(GROUPS):
         catalogue = sweep.catalogues[group]
@@ -227,8 +229,7 @@ def evaluate(sweep, start, stop, problem4=False):
 def evaluate_designs(sweep, indices, problem4=False):
     """The result's columns (dict of arrays) for the designs at flat ``indices``."""
     values, weight, idx = design_values(sweep, indices)
-    with np.errstate(all="ignore"):
-        result = performance.all_problems(flight.propulsion(values), weight, problem4)
+    result = problems.all_problems(problems.Model(values), weight, problem4)
     columns = {"design": indices}
     columns.update({g: idx[k] for k, g in enumerate(GROUPS)})  # catalogue rows: names are attached on writing
     columns.update({"rotor_count": sweep.rotor_counts[idx[4]].astype(np.int64), "payload": sweep.payloads[idx[5]],
@@ -409,7 +410,7 @@ def summary_text(summary):
              f"motors x ESCs x batteries x rotor counts x payloads)",
              f"evaluated {s.evaluated} designs in {s.seconds:.2f} s ({s.evaluated / max(s.seconds, 1e-9):.3g} "
              f"designs/s); feasible {s.feasible} (hovers, carries the payload with the throttle at "
-             f"{performance.MAX_LOAD_DUTY_CYCLE:g}, every rating respected at hover and full throttle)"]
+             f"{problems.MAX_LOAD_DUTY_CYCLE:g}, every rating respected at hover and full throttle)"]
     if not s.feasible:
         return "\n".join(lines + ["no feasible design"])
     from .report import fixed_width
@@ -442,7 +443,7 @@ def pareto_plot(summary, path):
 
 
 def verify(sweep, n, fmu, problem4=False, seed=0):
-    """Fly ``n`` random designs through the FMU (validation.problems) and compare with the sweep's numbers.
+    """Ask the problems of ``n`` random designs through the FMU and compare with the sweep's numbers.
 
     Returns
     -------
@@ -450,7 +451,7 @@ def verify(sweep, n, fmu, problem4=False, seed=0):
         The largest relative deviation over every quantity, its quantity, its design, and the number of
         flags that differ.
     """
-    from . import problems
+    from .problems import FmuBackend
     from .vehicles import Vehicle
 
     rng = np.random.default_rng(seed)
@@ -463,11 +464,8 @@ def verify(sweep, n, fmu, problem4=False, seed=0):
         params = {name: (bool(x) if interface.BY_NAME[name].type == "Boolean" else
                          int(x) if interface.BY_NAME[name].type == "Integer" else float(x)) for name, x in params.items()}
         vehicle = Vehicle(f"design {design}", float(weight[k]), params)
-        theirs = {**problems.hover(vehicle, fmu), **problems.full_throttle(vehicle, fmu),
-                  **problems.max_load_and_pitch(vehicle, fmu)}
-        theirs["hover_throttle_saturated"] = ours["hover_throttle_saturated"][k]  # the FMU flags it in its log
-        if problem4 and math.isfinite(theirs["max_pitch_rad"]):
-            theirs.update(problems.forward_flight(vehicle, fmu, theirs["max_pitch_rad"]))
+        with FmuBackend(vehicle, fmu) as backend:
+            theirs = problems.all_problems(backend, vehicle.weight, problem4)
         for name in {**QUANTITIES, **(PROBLEM4 if problem4 else {})}:
             a, b = ours[name][k], theirs.get(name, math.nan)
             if name == "hover_endurance" and ours["hover_throttle_saturated"][k]:

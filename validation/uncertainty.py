@@ -2,8 +2,10 @@
 
 The constants of the propeller model that no catalogue gives are drawn uniformly and independently over the
 ranges of [1] eq. (8), or over those of the vehicle file's ``[uncertainty]`` table; C_fd and K_0 stay fixed.
-Every sample is evaluated with the vectorised model (``multicopter.performance``, the FMU's code), and each
-Problem 1-3 quantity summarised by its 5th, 50th and 95th percentiles and mean, beside the nominal value.
+Every sample is evaluated through the one problem layer (``multicopter.problems``) on its vectorised back end
+(the FMU's code), and each quantity of Problems 1-3 (and 4, where the vehicle has a frontal area) summarised by
+its 5th, 50th and 95th percentiles and mean, beside the nominal value: the vehicle file as it stands, the answer
+``problems`` gives through the FMU.
 
 The band is what the model's constants leave open, not what the manufacturers' tolerances do: the
 component data are taken as exact.
@@ -12,9 +14,9 @@ import math
 
 import numpy as np
 
-from multicopter import flight, interface, performance
+from multicopter import problems
 
-from .sweep import QUANTITIES
+from .sweep import PROBLEM4, QUANTITIES
 
 # [1] eq. (8): the ranges the paper gives for the constants of its propeller model.
 PAPER_RANGES = {"propeller.aspect_ratio": (5.0, 8.0), "propeller.downwash_factor": (0.85, 0.95),
@@ -28,8 +30,9 @@ def ranges(vehicle):
     return dict(vehicle.uncertainty) or dict(PAPER_RANGES)
 
 
-def band(vehicle, samples, seed=0):
-    """Problems 1-3 over ``samples`` draws of the propeller constants.
+def band(vehicle, samples, seed=0, head_wind=0.0):
+    """Problems 1-3 (and 4 in ``head_wind`` [m/s], with a frontal area) over ``samples`` draws of the propeller
+    constants.
 
     Returns
     -------
@@ -39,13 +42,13 @@ def band(vehicle, samples, seed=0):
     """
     drawn = ranges(vehicle)
     rng = np.random.default_rng(seed)
-    values = {v.name: v.start for v in interface.PARAMETERS} | vehicle.parameters
-    nominal = performance.all_problems(flight.propulsion(values), vehicle.weight)
+    values = vehicle.all_parameters()
+    problem4 = "vehicle.frontal_area" in vehicle.parameters
+    nominal = problems.all_problems(problems.Model(values), vehicle.weight, problem4, head_wind)
     values.update({name: rng.uniform(low, high, samples) for name, (low, high) in drawn.items()})
-    with np.errstate(all="ignore"):
-        result = performance.all_problems(flight.propulsion(values), np.full(samples, vehicle.weight))
+    result = problems.all_problems(problems.Model(values), np.full(samples, vehicle.weight), problem4, head_wind)
     summary, draws = {}, {}
-    for name in QUANTITIES:
+    for name in {**QUANTITIES, **(PROBLEM4 if problem4 else {})}:
         x = np.asarray(np.broadcast_to(result[name], (samples,)), dtype=float)
         if name == "hover_endurance":
             x = np.where(result["hover_throttle_saturated"], np.nan, x)
@@ -71,7 +74,7 @@ def histogram_plot(vehicle, draws, summary, path):
         s = summary[name]
         ax.axvline(s["nominal"], color="C3", label="nominal")
         ax.axvspan(s["p5"], s["p95"], color="C0", alpha=0.15, label="5-95 %")
-        ax.set_title(f"{name} [{QUANTITIES[name]}]", fontsize=8)
+        ax.set_title(f"{name} [{ {**QUANTITIES, **PROBLEM4}[name]}]", fontsize=8)
         ax.tick_params(labelsize=7)
     for ax in list(axes.flat)[len(names):]:
         ax.axis("off")

@@ -41,7 +41,7 @@ class Vehicle:
     fitted: dict = field(default_factory=dict)
     path: Path = None
     uncertainty: dict = field(default_factory=dict)  # FMU parameter -> (low, high), for uncertainty bands
-    coefficients: object = None  # propellers.Coefficients: measured or calibrated C_T, C_P at the speed
+    propeller_source: str = ""  # where a speed-dependent propeller's coefficients come from, for reports
 
     @property
     def key(self):
@@ -53,12 +53,18 @@ class Vehicle:
         return replace(self, parameters={**self.parameters, **overrides})
 
     def with_propeller_family(self, family):
-        """A copy whose propeller takes the coefficients calibrated for its family (propellers.py)."""
-        from .propellers import Coefficients
+        """A copy whose propeller takes the model calibrated for its family (propellers.py): FMU parameters
+        (a measured table the file has is replaced)."""
+        from .propellers import family_parameters
 
-        p = {v.name: v.start for v in interface.PARAMETERS} | self.parameters
-        return replace(self, coefficients=Coefficients.calibrated(
-            family, p["propeller.diameter"], p["propeller.pitch"], p["propeller.blade_count"]))
+        table = {v.name: v.start for v in interface.PARAMETERS if v.index is not None}
+        return replace(self, parameters={**self.parameters, **table, **family_parameters(family)},
+                       propeller_source=f"calibrated family {family}")
+
+    def all_parameters(self):
+        """Every FMU parameter the vehicle stands for, by name, in the FMU's units: the file's, the rest at
+        their start values."""
+        return {v.name: v.start for v in interface.PARAMETERS} | self.parameters
 
     def start_values(self, *settings, **inputs):
         """FMU start values: the file's parameters, then each settings dict, the weight, then ``inputs``."""
@@ -118,20 +124,22 @@ def load_vehicle(name_or_path):
 
 
 def _propeller_data(table, path, problems):
-    """[propeller] data = "FILE": the measured static data it names (relative to the vehicle file), or None."""
-    from .propellers import Coefficients, PropellerDataError, read_static
+    """[propeller] data = "FILE": the FMU's table parameters of the measured static data it names (relative to
+    the vehicle file), and its name; ({}, "") without one."""
+    from .propellers import PropellerDataError, read_static, table_parameters
 
     name = table.pop("data", None) if isinstance(table, dict) else None
     if name is None:
-        return None
+        return {}, ""
     if not isinstance(name, str):
         problems.append(f"[propeller] data = {name!r}: the path of a static data file (RPM CT CP) is required")
-        return None
+        return {}, ""
     try:
-        return Coefficients.measured(read_static(Path(path).parent / name if path else Path(name)))
+        data = read_static(Path(path).parent / name if path else Path(name))
     except PropellerDataError as exc:
         problems.append(f"[propeller] data: {exc}")
-        return None
+        return {}, ""
+    return table_parameters(data), f"measured ({Path(name).name})"
 
 
 def vehicle_from_dict(data, path=None):
@@ -143,7 +151,7 @@ def vehicle_from_dict(data, path=None):
         problems.append(f"weight = {weight!r}: a number of newtons > 0 is required")
     parameters = {}
     data = {k: (dict(v) if isinstance(v, dict) else v) for k, v in data.items()}  # [propeller] data is taken out
-    coefficients = _propeller_data(data.get("propeller"), path, problems)
+    table, source = _propeller_data(data.get("propeller"), path, problems)
     for key, value in data.items():
         if key in TOP_LEVEL:
             continue
@@ -159,12 +167,16 @@ def vehicle_from_dict(data, path=None):
             else:
                 parameters[f"{key}.{name}"] = v
     uncertainty = _uncertainty(data.get("uncertainty", {}), problems)
+    clash = sorted(set(table) & set(parameters))
+    if clash:
+        problems.append(f"[propeller] data and {', '.join(clash)}: give the measured table one way")
+    parameters.update(table)
     if problems:
         raise VehicleFileError(f"{where}: " + "; ".join(problems))
     return Vehicle(name=str(data.get("name", Path(str(where)).stem)), weight=float(weight),
                    parameters=parameters, source=str(data.get("source", "")),
                    fitted=dict(data.get("fitted", {})), path=Path(path) if path else None, uncertainty=uncertainty,
-                   coefficients=coefficients)
+                   propeller_source=source)
 
 
 def _uncertainty(table, problems):
@@ -192,3 +204,40 @@ def _uncertainty(table, problems):
 def shipped_vehicles():
     """Every vehicle file shipped in validation/vehicles, by stem."""
     return {p.stem: load_vehicle(p) for p in sorted(VEHICLES.glob("*.toml"))}
+
+
+SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
+SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
+
+
+def write_ssv(vehicle, path):
+    """The vehicle as an SSP 1.0 parameter set (.ssv): every FMU parameter and the weight input's start value,
+    by FMU name, each Real with its unit (defined in the file's Units, as interface.UNITS has them)."""
+    from xml.etree import ElementTree as ET
+
+    ET.register_namespace("ssv", SSV)
+    ET.register_namespace("ssc", SSC)
+    root = ET.Element(f"{{{SSV}}}ParameterSet", version="1.0", name=vehicle.key)
+    parameters = ET.SubElement(root, f"{{{SSV}}}Parameters")
+    used = []
+    for name, value in {**vehicle.all_parameters(), "weight": vehicle.weight}.items():
+        var = interface.BY_NAME[name]
+        entry = ET.SubElement(ET.SubElement(parameters, f"{{{SSV}}}Parameter", name=name), f"{{{SSV}}}{var.type}")
+        if var.type == "Boolean":
+            entry.set("value", str(bool(value)).lower())
+        elif var.type == "Integer":
+            entry.set("value", str(int(value)))
+        else:
+            entry.set("value", repr(float(value)))
+            if var.unit:
+                entry.set("unit", var.unit)
+                used.append(var.unit)
+    units = ET.SubElement(root, f"{{{SSV}}}Units")
+    for unit in dict.fromkeys(used):
+        base = dict(interface.UNITS[unit])
+        ET.SubElement(ET.SubElement(units, f"{{{SSC}}}Unit", name=unit), f"{{{SSC}}}BaseUnit",
+                      {k: repr(float(v)) if k in ("factor", "offset") else str(v) for k, v in base.items()})
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    ET.ElementTree(root).write(path, encoding="UTF-8", xml_declaration=True)
+    return path

@@ -16,8 +16,16 @@ import numpy as np
 
 from . import airframe, atmosphere, battery, esc, interface, motor, propeller
 
-# The FMU's start values in SI units, by Propulsion attribute: the one source of every default.
-_DEFAULTS = {v.field: (v.start * v.to_si if v.type == "Real" else v.start) for v in interface.PARAMETERS}
+# The FMU's start values in SI units, by Propulsion attribute: the one source of every default. An indexed
+# parameter's elements make one tuple.
+_DEFAULTS = {v.field: (v.start * v.to_si if v.type == "Real" else v.start) for v in interface.PARAMETERS
+             if v.index is None}
+_DEFAULTS.update({f: tuple(v.start * v.to_si for v in interface.PARAMETERS if v.field == f)
+                  for f in {v.field for v in interface.PARAMETERS if v.index is not None}})
+# A speed-dependent propeller: the speed is settled by fixed-point iteration (``settled_speed``) to this
+# relative change, within this many iterations.
+SPEED_TOLERANCE = 1e-13
+SPEED_ITERATIONS = 100
 
 
 @dataclass(frozen=True)
@@ -42,6 +50,16 @@ class Propulsion:
     given_thrust_coefficient, given_power_coefficient : C_T and C_P of a
         measured or calibrated propeller (UIUC's definitions: T = C_T rho n^2
         D^4, P = C_P rho n^3 D^5); where > 0 they replace [1] eq. (6). [1]
+    table_points : Points of the measured table in use; 0: no table. [1]
+    table_speed, table_thrust, table_power : The table: speeds [rad/s], C_T
+        and C_P [1], ``interface.TABLE_POINTS`` each (the last axis); where
+        it is in use it replaces the given coefficients and eq. (6).
+    reynolds_thrust, reynolds_power : Exponents r_T, r_P of the Reynolds
+        factor on C_T and C_P (``propeller.reynolds_factor``). [1]
+    reynolds_speed, reynolds_diameter : Its reference speed [rad/s] and
+        diameter [m].
+    data_speed_min, data_speed_max : Speeds [rad/s] of the data a calibrated
+        model comes from (max 0: no limit), for ``propeller_extrapolated``.
     kv : Nominal no-load motor constant, K_V0. [rad/(s.V)]
     motor_max_current : I_mMax. [A]
     no_load_current : I_m0. [A]
@@ -91,6 +109,16 @@ class Propulsion:
     zero_lift_angle: float = _DEFAULTS["zero_lift_angle"]
     given_thrust_coefficient: float = _DEFAULTS["given_thrust_coefficient"]
     given_power_coefficient: float = _DEFAULTS["given_power_coefficient"]
+    table_points: float = _DEFAULTS["table_points"]
+    reynolds_thrust: float = _DEFAULTS["reynolds_thrust"]
+    reynolds_power: float = _DEFAULTS["reynolds_power"]
+    reynolds_speed: float = _DEFAULTS["reynolds_speed"]
+    reynolds_diameter: float = _DEFAULTS["reynolds_diameter"]
+    data_speed_min: float = _DEFAULTS["data_speed_min"]
+    data_speed_max: float = _DEFAULTS["data_speed_max"]
+    table_speed: tuple = _DEFAULTS["table_speed"]
+    table_thrust: tuple = _DEFAULTS["table_thrust"]
+    table_power: tuple = _DEFAULTS["table_power"]
     kv: float = _DEFAULTS["kv"]
     motor_max_current: float = _DEFAULTS["motor_max_current"]
     no_load_current: float = _DEFAULTS["no_load_current"]
@@ -137,6 +165,48 @@ class Propulsion:
         return _given_or(propeller.torque_coefficient_from_power(self.given_power_coefficient), model)
 
     @cached_property
+    def speed_dependent(self):
+        """True where C_T or C_P depends on the speed: a table in use, or a Reynolds factor."""
+        return (np.asarray(self.table_points) > 0) | (np.asarray(self.reynolds_thrust) != 0) | \
+            (np.asarray(self.reynolds_power) != 0)
+
+    def coefficients(self, speed):
+        """C_T and C_M at a speed.
+
+        Parameters
+        ----------
+        speed : float or array_like
+            Rotational speed. [rad/s]
+
+        Returns
+        -------
+        (C_T, C_M) : tuple of float or ndarray
+            The table's where it is in use (linear in the speed, its ends held),
+            else the given coefficients or [1] eq. (6); times the Reynolds
+            factor. [1]
+        """
+        ct, cm = self.thrust_coefficient, self.torque_coefficient
+        if not np.any(self.speed_dependent):
+            return ct, cm
+        points = np.asarray(self.table_points)
+        if np.any(points > 0):
+            table = points > 0
+            ct = np.where(table, propeller.tabulated(speed, points, self.table_speed, self.table_thrust), ct)
+            cm = np.where(table, propeller.torque_coefficient_from_power(
+                propeller.tabulated(speed, points, self.table_speed, self.table_power)), cm)
+        ratio = propeller.reynolds_ratio(speed, self.diameter, self.reynolds_speed, self.reynolds_diameter)
+        return ct * ratio ** self.reynolds_thrust, cm * ratio ** self.reynolds_power
+
+    def extrapolated(self, speed):
+        """True where the speed lies outside the data the coefficients come from."""
+        points = np.asarray(self.table_points)
+        low, high = propeller.table_span(points, self.table_speed)
+        table = (points > 0) & ((speed < low) | (speed > high))
+        limited = np.asarray(self.data_speed_max) > 0
+        calibrated = (points == 0) & limited & ((speed < self.data_speed_min) | (speed > self.data_speed_max))
+        return table | calibrated
+
+    @cached_property
     def back_emf_constant(self):
         """K_E. [V.s/rad]"""
         return motor.back_emf_constant(self.kv, self.no_load_current, self.no_load_voltage,
@@ -171,6 +241,8 @@ class OperatingPoint:
     motor_overcurrent, esc_overcurrent, battery_overcurrent : Ratings exceeded
         (I_m > I_mMax, [1] eq. (57); I_e > I_eMax, eq. (15); I_b > C_b K_b, eq. (23)).
     throttle_saturated : The trim needs sigma > 1; sigma = 1 is applied.
+    propeller_extrapolated : The speed lies outside the data of a
+        speed-dependent propeller (``Propulsion.extrapolated``).
     """
 
     motor_speed: np.ndarray
@@ -191,6 +263,7 @@ class OperatingPoint:
     esc_overcurrent: np.ndarray
     battery_overcurrent: np.ndarray
     throttle_saturated: np.ndarray
+    propeller_extrapolated: np.ndarray
 
     def as_dict(self):
         """The attributes by name."""
@@ -200,8 +273,9 @@ class OperatingPoint:
 def _point(spec, speed, duty, weight, pitch, saturated, climb_torque=0.0, head_wind=0.0):
     """Everything downstream of a known speed and duty cycle (and the torque a climb adds)."""
     rho = spec.density
-    m = propeller.torque(spec.torque_coefficient, rho, speed, spec.diameter) + climb_torque
-    t = propeller.thrust(spec.thrust_coefficient, rho, speed, spec.diameter)
+    ct, cm = spec.coefficients(speed)
+    m = propeller.torque(cm, rho, speed, spec.diameter) + climb_torque
+    t = propeller.thrust(ct, rho, speed, spec.diameter)
     ke = spec.back_emf_constant
     i_m = motor.motor_current(m, ke, spec.no_load_current)  # K_T = K_E in SI units
     u_m = motor.motor_voltage(speed, i_m, ke, spec.motor_resistance)
@@ -221,7 +295,49 @@ def _point(spec, speed, duty, weight, pitch, saturated, climb_torque=0.0, head_w
         motor_overcurrent=i_m > spec.motor_max_current,
         esc_overcurrent=i_e > spec.esc_max_current,
         battery_overcurrent=(spec.max_discharge_rate > 0) & (i_b > i_b_max),
-        throttle_saturated=np.asarray(saturated))
+        throttle_saturated=np.asarray(saturated),
+        propeller_extrapolated=(spec.extrapolated(speed) if np.any(spec.speed_dependent)
+                                else np.zeros(np.shape(speed), bool)))
+
+
+def settled_speed(spec, speed_at, start):
+    """The speed a speed-dependent propeller settles at: w = speed_at(C_T(w), C_M(w)).
+
+    Parameters
+    ----------
+    spec : Propulsion
+        The vehicle.
+    speed_at : callable
+        (C_T, C_M) -> the speed [rad/s] the chain turns at with those
+        coefficients held constant (closed form).
+    start : float or ndarray
+        The first speed: that of the constant coefficients. [rad/s]
+
+    Returns
+    -------
+    float or ndarray
+        The speed, where the fixed-point iteration changed it by at most
+        ``SPEED_TOLERANCE`` (relative) within ``SPEED_ITERATIONS``; nan where
+        it did not settle. Each element stops at its own iteration, so that
+        an array gives what each of its elements alone would. [rad/s]
+
+    Notes
+    -----
+    Not in [1], whose coefficients are constant. The iteration contracts by
+    about |d ln C / d ln w| / 2 per step: for measured tables and the
+    calibrated Reynolds exponents (|r| <= 1) well below 1.
+    """
+    w = start
+    active = np.ones(np.shape(start), bool)
+    for _ in range(SPEED_ITERATIONS):
+        new = speed_at(*spec.coefficients(w))
+        with np.errstate(invalid="ignore"):
+            settled = np.abs(new - w) <= SPEED_TOLERANCE * np.abs(new)
+        w = np.where(active, new, w)
+        active = active & ~settled
+        if not np.any(active):
+            return w
+    return np.where(active, np.nan, w)
 
 
 def throttle_speed(spec, duty):
@@ -252,8 +368,17 @@ def throttle_speed(spec, duty):
     voltage and speed.
     """
     duty = np.asarray(duty, dtype=float)
+    speed = _throttle_speed(spec, duty, spec.torque_coefficient)
+    if np.any(spec.speed_dependent):
+        speed = np.where(spec.speed_dependent,
+                         settled_speed(spec, lambda ct, cm: _throttle_speed(spec, duty, cm), speed), speed)
+    return speed
+
+
+def _throttle_speed(spec, duty, torque_coeff):
+    """throttle_speed with the torque coefficient C_M held constant."""
     ke = spec.back_emf_constant
-    k = spec.density * spec.diameter ** 5 * spec.torque_coefficient / (2 * np.pi) ** 2
+    k = spec.density * spec.diameter ** 5 * torque_coeff / (2 * np.pi) ** 2
     r = spec.motor_resistance + spec.esc_resistance
     u = spec.battery_voltage
     r = np.where(spec.loaded_supply, r + duty ** 2 * spec.battery_resistance * spec.rotor_count, r)
@@ -317,8 +442,12 @@ def trim_duty_cycle(spec, weight, pitch=0.0, climb_rate=0.0):
     """
     t = airframe.rotor_thrust(weight, spec.rotor_count, pitch)
     speed = propeller.speed_for_thrust(t, spec.thrust_coefficient, spec.density, spec.diameter)
+    if np.any(spec.speed_dependent):
+        speed = np.where(spec.speed_dependent, settled_speed(
+            spec, lambda ct, cm: propeller.speed_for_thrust(t, ct, spec.density, spec.diameter), speed), speed)
+    _, cm = spec.coefficients(speed)
     climb_torque = propeller.climb_power(t, climb_rate, spec.density, spec.diameter) / speed
-    m = propeller.torque(spec.torque_coefficient, spec.density, speed, spec.diameter) + climb_torque  # [1] (25), (39)
+    m = propeller.torque(cm, spec.density, speed, spec.diameter) + climb_torque  # [1] (25), (39)
     ke = spec.back_emf_constant
     i_m = motor.motor_current(m, ke, spec.no_load_current)  # [1] eq. (26)
     u_m = motor.motor_voltage(speed, i_m, ke, spec.motor_resistance)

@@ -22,7 +22,7 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
-from . import battery, chain, interface
+from . import battery, chain, interface, messages
 
 # The chain's outputs that the operating point gives directly; the rest follow the flight state.
 POINT_OUTPUTS = tuple(v for v in interface.OUTPUTS if v.field in {f.name for f in fields(chain.OperatingPoint)})
@@ -43,10 +43,25 @@ def propulsion(values):
     chain.Propulsion
         In SI units. Reals are numpy floats, so that a degenerate parameter
         set gives inf or nan (see :func:`point_problem`) rather than raising.
+        An indexed parameter's elements (``propeller.table[k].speed``, ...)
+        make one array, the elements on its last axis.
     """
-    return chain.Propulsion(**{v.field: (np.asarray(values[v.name], dtype=np.float64) * v.to_si
-                                         if v.type == "Real" else values[v.name])
-                               for v in interface.PARAMETERS if v.name in values})
+    def si(v, x):
+        return np.asarray(x, dtype=np.float64) * v.to_si if v.type == "Real" else x
+
+    fields = {v.field: si(v, values[v.name]) for v in interface.PARAMETERS if v.index is None and v.name in values}
+    for field, elements in INDEXED.items():
+        if any(v.name in values for v in elements):
+            fields[field] = np.stack(np.broadcast_arrays(*(si(v, values.get(v.name, v.start)) for v in elements)),
+                                     axis=-1)
+    return chain.Propulsion(**fields)
+
+
+# The indexed parameters' elements, in order, by Propulsion field.
+INDEXED = {}
+for _v in interface.PARAMETERS:
+    if _v.index is not None:
+        INDEXED.setdefault(_v.field, []).append(_v)
 
 
 def checked_propulsion(values):
@@ -71,17 +86,29 @@ def checked_propulsion(values):
         return None, problems
     spec = propulsion(values)
     if not spec.back_emf_constant > 0:
-        problems.append(f"motor.no_load_current = {values['motor.no_load_current']!r} A with "
-                        f"motor.resistance = {values['motor.resistance']!r} Ohm leaves no back-EMF: "
-                        f"allowed no_load_current * resistance < motor.no_load_voltage "
-                        f"= {values['motor.no_load_voltage']!r} V")
+        problems.append(messages.NO_BACK_EMF.format(*(repr(values[f"motor.{k}"]) for k in (
+            "no_load_current", "resistance", "no_load_voltage"))))
     if not spec.thrust_coefficient > 0:
-        problems.append(f"propeller.zero_lift_angle = {values['propeller.zero_lift_angle']!r} rad "
-                        f"leaves the blade no lift: allowed < downwash_factor * atan(pitch / (pi * "
-                        f"diameter))")
+        problems.append(messages.NO_LIFT.format(repr(values["propeller.zero_lift_angle"])))
     if values["battery.discharge_curve"]:
         problems += _curve_problems(values)
+    problems += table_problems(values)
     return (None if problems else spec), problems
+
+
+def table_problems(values):
+    """The measured propeller table's points in use that cannot be: speeds not rising, a coefficient of 0."""
+    problems = []
+    points = values["propeller.table_points"]
+    speeds = [values[f"propeller.table[{k}].speed"] for k in range(1, points + 1)]
+    for k in range(1, points):
+        if not speeds[k] > speeds[k - 1]:
+            problems.append(messages.TABLE_SPEEDS.format(k + 1, repr(speeds[k]), k, repr(speeds[k - 1]), points))
+    for k in range(1, points + 1):
+        for c in ("thrust_coefficient", "power_coefficient"):
+            if values[f"propeller.table[{k}].{c}"] == 0:
+                problems.append(messages.TABLE_ZERO.format(k, c, points, f"{interface.LEAST_COEFFICIENT:g}"))
+    return problems
 
 
 def _curve_problems(values):
@@ -90,13 +117,10 @@ def _curve_problems(values):
                                                    "exponential_charge", "nominal_charge")}
     problems = []
     if not v["full_voltage"] > v["exponential_voltage"] > v["nominal_voltage"]:
-        problems.append(f"battery.cell_full_voltage = {v['full_voltage']!r} V, battery.cell_exponential_voltage = "
-                        f"{v['exponential_voltage']!r} V, battery.cell_nominal_voltage = {v['nominal_voltage']!r} V "
-                        f"are out of order: allowed V_full > V_exp > V_nom > 0")
+        problems.append(messages.CURVE_VOLTAGES.format(repr(v["full_voltage"]), repr(v["exponential_voltage"]),
+                                                       repr(v["nominal_voltage"])))
     if not v["exponential_charge"] < v["nominal_charge"]:
-        problems.append(f"battery.cell_exponential_charge = {v['exponential_charge']!r}, "
-                        f"battery.cell_nominal_charge = {v['nominal_charge']!r} are out of order: "
-                        f"allowed 0 < f_exp < f_nom < 1")
+        problems.append(messages.CURVE_CHARGES.format(repr(v["exponential_charge"]), repr(v["nominal_charge"])))
     return problems
 
 
@@ -175,9 +199,8 @@ def point_problem(point, values):
     infinite = [k for k, v in point.as_dict().items() if not math.isfinite(float(v))]
     if not infinite:
         return None
-    return (f"the operating point is not finite ({', '.join(infinite)}) at weight = {values['weight']!r} N, "
-            f"pitch = {values['pitch']!r} rad, throttle = {values['throttle']!r}: the parameters are beyond "
-            f"what the model can evaluate")
+    return messages.NOT_FINITE.format(", ".join(infinite), repr(values["weight"]), repr(values["pitch"]),
+                                      repr(values["throttle"]))
 
 
 @dataclass(frozen=True)

@@ -13,6 +13,8 @@ import math
 from dataclasses import dataclass
 from typing import Optional
 
+from .messages import OUT_OF_RANGE
+
 RPM = 2 * math.pi / 60  # [rad/s] per rpm
 MAH = 3.6  # [C] per mAh
 PER_HOUR = 1 / 3600  # [1/s] per 1/h
@@ -44,6 +46,8 @@ class Variable:
     to_si: float = 1.0
     tunable: bool = False  # a parameter the master may change between steps
     clamped: bool = False  # an input the FMU clamps into [low, high], with a warning
+    index: Optional[int] = None  # the element of an indexed parameter (``field`` is then a tuple), from 0
+    least_nonzero: Optional[float] = None  # 0 is allowed, and values from here to ``high``: nothing between
 
     @property
     def variability(self):
@@ -57,7 +61,9 @@ class Variable:
         return f" {self.unit}" if self.unit not in ("", "1") else ""
 
     def allowed(self):
-        """The allowed range as text, e.g. '(0, inf) m'."""
+        """The allowed range as text, e.g. '(0, inf) m', or '0 or [1e-06, 1]'."""
+        if self.least_nonzero is not None:
+            return f"0 or [{self.least_nonzero:g}, {self.high:g}]{self.unit_suffix}"
         lo = "-inf" if self.low is None else f"{self.low:g}"
         hi = "inf" if self.high is None else f"{self.high:g}"
         left = "(" if self.low_open or self.low is None else "["
@@ -70,16 +76,43 @@ class Variable:
             return None
         bad = (value != value  # NaN
                or (self.low is not None and (value < self.low or (self.low_open and value == self.low)))
-               or (self.high is not None and (value > self.high or (self.high_open and value == self.high))))
+               or (self.high is not None and (value > self.high or (self.high_open and value == self.high)))
+               or (self.least_nonzero is not None and 0 < value < self.least_nonzero))
         if bad:
-            return f"{self.name} = {value!r}{self.unit_suffix} is out of range: allowed {self.allowed()}"
+            return OUT_OF_RANGE.format(self.name, repr(value), self.unit_suffix, self.allowed())
         return None
 
 
 def _p(name, type_, description, unit, start, low=None, high=None, low_open=False,
-       high_open=False, field=None, to_si=1.0, tunable=False):
+       high_open=False, field=None, to_si=1.0, tunable=False, index=None, least_nonzero=None):
     return Variable(name, type_, "parameter", description, unit, start, low, high, low_open,
-                    high_open, field, to_si, tunable)
+                    high_open, field, to_si, tunable, index=index, least_nonzero=least_nonzero)
+
+
+# A given coefficient below this is no coefficient a propeller has (UIUC's smallest C_P is about 0.005): 0
+# means the model's own, and values in between are refused, so that no parameter set reaches a subnormal.
+LEAST_COEFFICIENT = 1e-6
+# Points of a measured C_T, C_P table (FMI 2 has no arrays: indexed scalars, [1]-based as FMI's structured
+# names are); a UIUC static run has up to about 20.
+TABLE_POINTS = 24
+
+
+def _table():
+    """propeller.table[k].speed, .thrust_coefficient, .power_coefficient for k = 1 .. TABLE_POINTS."""
+    rows = []
+    for k in range(TABLE_POINTS):
+        name = f"propeller.table[{k + 1}]"
+        rows += [
+            _p(f"{name}.speed", "Real", f"Speed of point {k + 1} of the measured propeller table (used when "
+               f"k <= propeller.table_points; rising); tunable", "rpm", 0.0, 0.0, 1e6, field="table_speed",
+               to_si=RPM, tunable=True, index=k),
+            _p(f"{name}.thrust_coefficient", "Real", f"C_T of T = C_T rho n^2 D_p^4 at point {k + 1}; tunable",
+               "1", 0.0, 0.0, 1.0, field="table_thrust", tunable=True, index=k, least_nonzero=LEAST_COEFFICIENT),
+            _p(f"{name}.power_coefficient", "Real", f"C_P of M = C_P / (2 pi) rho n^2 D_p^5 at point {k + 1}; "
+               f"tunable", "1", 0.0, 0.0, 1.0, field="table_power", tunable=True, index=k,
+               least_nonzero=LEAST_COEFFICIENT),
+        ]
+    return tuple(rows)
 
 
 def _o(name, type_, description, unit="", field=None, to_si=1.0, low=None, high=None):
@@ -131,7 +164,28 @@ PARAMETERS = (
        0.0, 1.0, field="given_thrust_coefficient", tunable=True),
     _p("propeller.power_coefficient", "Real",
        "Power coefficient C_P of M = C_P / (2 pi) rho n^2 D_p^5 (measured or calibrated); 0 = [1] eq. 6; tunable",
-       "1", 0.0, 0.0, 1.0, field="given_power_coefficient", tunable=True),
+       "1", 0.0, 0.0, 1.0, field="given_power_coefficient", tunable=True, least_nonzero=LEAST_COEFFICIENT),
+    _p("propeller.table_points", "Integer",
+       "Points of the measured C_T, C_P table in use, linear in the speed and held beyond its ends; 0 = no "
+       "table; tunable", "", 0, 0, TABLE_POINTS, field="table_points", tunable=True),
+    _p("propeller.reynolds_thrust_exponent", "Real",
+       "Exponent r_T of the Reynolds factor (n D_p^2 / (n_ref D_ref^2))^r_T on C_T (a calibrated family); "
+       "0 = none; tunable", "1", 0.0, -1.0, 1.0, field="reynolds_thrust", tunable=True),
+    _p("propeller.reynolds_power_exponent", "Real",
+       "Exponent r_P of the Reynolds factor on C_P (a calibrated family); 0 = none; tunable", "1", 0.0, -1.0,
+       1.0, field="reynolds_power", tunable=True),
+    _p("propeller.reynolds_reference_speed", "Real", "n_ref of the Reynolds factor; tunable", "rpm", 4000.0,
+       1.0, 1e6, field="reynolds_speed", to_si=RPM, tunable=True),
+    _p("propeller.reynolds_reference_diameter", "Real", "D_ref of the Reynolds factor; tunable", "m", 0.254,
+       0.01, 10.0, field="reynolds_diameter", tunable=True),
+    _p("propeller.data_speed_min", "Real",
+       "Lowest speed of the data the coefficients come from (a calibrated family; a table's are its own "
+       "ends); below it propeller_extrapolated; tunable", "rpm", 0.0, 0.0, 1e6, field="data_speed_min",
+       to_si=RPM, tunable=True),
+    _p("propeller.data_speed_max", "Real",
+       "Highest speed of that data; above it propeller_extrapolated; 0 = no limit; tunable", "rpm", 0.0, 0.0,
+       1e6, field="data_speed_max", to_si=RPM, tunable=True),
+    *_table(),
     _p("motor.kv", "Real", "Nominal no-load motor constant, K_V0", "rpm/V", 890.0, 1.0, 1e5,
        field="kv", to_si=RPM),
     _p("motor.max_current", "Real", "Maximum motor current, I_mMax", "A", 19.0, 0.0, 1e4, low_open=True,
@@ -232,6 +286,9 @@ OUTPUTS = (
     _o("battery_overcurrent", "Boolean",
        "battery_current exceeds battery.capacity * battery.max_discharge_rate ([1] eq. 23)"),
     _o("throttle_saturated", "Boolean", "The trim needs a duty cycle above 1; 1 is applied"),
+    _o("propeller_extrapolated", "Boolean",
+       "The motor speed lies outside the speeds the propeller's coefficients come from (the table's ends, "
+       "or propeller.data_speed_min/max): the table's end is held, the calibrated model extrapolated"),
     _o("reserve_reached", "Boolean", "The charge has reached the reserve battery.reserve_fraction * capacity"),
 )
 
@@ -244,6 +301,12 @@ def markdown_table():
     rows = ["| name | causality | type | unit | default | allowed | description |",
             "|---|---|---|---|---|---|---|"]
     for v in VARIABLES:
+        if v.index is not None:  # one row per indexed parameter, for every k
+            if v.index > 0:
+                continue
+            v = Variable(v.name.replace("[1]", "[k]"), v.type, v.causality,
+                         v.description.replace("point 1", f"point k (k = 1 ... {TABLE_POINTS})"), v.unit, v.start, v.low, v.high, v.low_open, v.high_open,
+                         least_nonzero=v.least_nonzero)
         default = "" if v.start is None else (str(v.start).lower() if isinstance(v.start, bool) else f"{v.start:g}")
         ranged = v.type != "Boolean" and (v.low is not None or v.high is not None)
         allowed = v.allowed().removesuffix(v.unit_suffix) if ranged else ""

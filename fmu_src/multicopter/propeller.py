@@ -263,3 +263,87 @@ def torque_coefficient_from_power(power_coeff):
         C_M of [1] eq. (2), M = C_M rho n^2 D_p^5: C_P / (2 pi), since P = 2 pi n M. [1]
     """
     return power_coeff / (2 * np.pi)
+
+
+def tabulated(speed, points, table_speed, table_values):
+    """A measured coefficient at a speed: linear between the table's points, its ends held beyond them.
+
+    Parameters
+    ----------
+    speed : float or array_like
+        Rotational speed. [rad/s]
+    points : int or array_like
+        Points of the table in use, >= 1 (the first ``points`` of the last axis). [1]
+    table_speed : array_like
+        The table's speeds, rising over the points in use; last axis the points. [rad/s]
+    table_values : array_like
+        The coefficient at each of them, same shape. [1]
+
+    Returns
+    -------
+    float or ndarray
+        y_j + (y_{j+1} - y_j) / (x_{j+1} - x_j) (x - x_j) on the segment j that
+        holds x, x first held within [x_1, x_points]. [1]
+
+    Notes
+    -----
+    Written out rather than ``numpy.interp``, which takes one table: each
+    vehicle has its own here, and the native FMU evaluates the same formula.
+    """
+    xs, ys = np.asarray(table_speed, dtype=float), np.asarray(table_values, dtype=float)
+    n = np.asarray(points)
+    shape = np.broadcast_shapes(np.shape(speed), xs.shape[:-1], n.shape)
+    xs, ys = np.broadcast_to(xs, shape + xs.shape[-1:]), np.broadcast_to(ys, shape + ys.shape[-1:])
+    n = np.broadcast_to(n, shape)
+    low, high = table_span(n, xs)
+    x = np.minimum(np.maximum(np.broadcast_to(np.asarray(speed, dtype=float), shape), low), high)
+    used = np.arange(xs.shape[-1]) < n[..., None]
+    j = np.clip(np.sum((xs <= x[..., None]) & used, axis=-1) - 1, 0, np.maximum(n - 2, 0))[..., None]
+    k = np.minimum(j + 1, xs.shape[-1] - 1)
+    x0, x1 = np.take_along_axis(xs, j, -1)[..., 0], np.take_along_axis(xs, k, -1)[..., 0]
+    y0, y1 = np.take_along_axis(ys, j, -1)[..., 0], np.take_along_axis(ys, k, -1)[..., 0]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        y = y0 + (y1 - y0) / (x1 - x0) * (x - x0)
+    return np.where(n >= 2, y, ys[..., 0])
+
+
+def table_span(points, table_speed):
+    """The first and last speed of a table's points in use (0, 0 where none). [rad/s]"""
+    xs = np.asarray(table_speed, dtype=float)
+    n = np.asarray(points)
+    shape = np.broadcast_shapes(xs.shape[:-1], n.shape)
+    xs, n = np.broadcast_to(xs, shape + xs.shape[-1:]), np.broadcast_to(n, shape)
+    last = np.take_along_axis(xs, np.maximum(n - 1, 0)[..., None].astype(np.intp), -1)[..., 0]
+    return xs[..., 0], last
+
+
+REYNOLDS_RATIO_LIMITS = (1e-3, 1e3)
+
+
+def reynolds_ratio(speed, diameter, reference_speed, reference_diameter):
+    """n D_p^2 / (n_ref D_ref^2), the base of the Reynolds factor of a calibrated propeller family.
+
+    Parameters
+    ----------
+    speed : float or array_like
+        Rotational speed. [rad/s]
+    diameter : float or array_like
+        Propeller diameter, D_p. [m]
+    reference_speed, reference_diameter : float or array_like
+        n_ref [rad/s] and D_ref [m], where the factor is 1.
+
+    Returns
+    -------
+    float or ndarray
+        The ratio, held within ``REYNOLDS_RATIO_LIMITS``. [1]
+
+    Notes
+    -----
+    Not in [1]: the blade's Reynolds number scales with n D^2, and C_T, C_P
+    of small propellers rise with it (UIUC data; ``validation`` calibrates
+    the exponents per family). The ratio is held within a thousandth and a
+    thousand so that a stopped motor (n = 0) with a negative exponent gives a
+    finite coefficient: its thrust and torque are zero all the same.
+    """
+    ratio = (speed / reference_speed) * (np.asarray(diameter, dtype=float) / reference_diameter) ** 2
+    return np.clip(ratio, *REYNOLDS_RATIO_LIMITS)

@@ -14,11 +14,6 @@ static double minimum(double a, double b) { return (a != a || b != b) ? a + b : 
 /* x ** 2 as numpy squares it: x * x, exactly */
 static double square(double x) { return x * x; }
 
-const char *const OPERATING_POINT_NAMES[OPERATING_POINT_FIELDS] = {
-    "motor_speed", "thrust", "total_thrust", "torque", "motor_voltage", "motor_current", "duty_cycle",
-    "esc_voltage", "esc_current", "battery_current", "battery_voltage", "efficiency", "forward_speed",
-    "ground_speed", "motor_overcurrent", "esc_overcurrent", "battery_overcurrent", "throttle_saturated"};
-
 /* ---- atmosphere.py ------------------------------------------------------------------------ */
 #define STANDARD_PRESSURE 101325.0 /* [Pa] */
 #define STANDARD_DENSITY 1.293     /* [kg/m3] */
@@ -76,6 +71,23 @@ static double climb_power(double thrust, double climb_rate, double density, doub
     double v_h = sqrt(thrust / (2 * density * PI * square(diameter) / 4)); /* hover induced velocity [m/s] */
     double excess = climb_rate / 2 + sqrt(square(climb_rate) / 4 + square(v_h)) - v_h;
     return climb_rate > 0 ? thrust * excess : 0.0;
+}
+
+/* propeller.tabulated: linear between the points in use, the ends held */
+static double tabulated(double x, int n, const double *xs, const double *ys) {
+    int j = 0, k, top = n - 2 > 0 ? n - 2 : 0;
+    if (n < 2) return ys[0];
+    x = minimum(maximum(x, xs[0]), xs[n - 1]);
+    for (k = 0; k < n; k++) j += xs[k] <= x;
+    j = j - 1 < 0 ? 0 : (j - 1 > top ? top : j - 1);
+    k = j + 1 < TABLE_POINTS ? j + 1 : TABLE_POINTS - 1;
+    return ys[j] + (ys[k] - ys[j]) / (xs[k] - xs[j]) * (x - xs[j]);
+}
+
+/* propeller.reynolds_ratio: n D^2 / (n_ref D_ref^2), held within [1e-3, 1e3] */
+static double reynolds_ratio(double speed, const Propulsion *s) {
+    double ratio = (speed / s->reynolds_speed) * square(s->diameter / s->reynolds_diameter);
+    return minimum(maximum(ratio, REYNOLDS_RATIO_LOW), REYNOLDS_RATIO_HIGH);
 }
 
 /* ---- motor.py ----------------------------------------------------------------------------- */
@@ -170,6 +182,48 @@ static double forward_speed(double weight, const Attitude *a, double density, do
 static double ground_speed(double airspeed, double head_wind) { return airspeed - head_wind; }
 
 /* ---- chain.py ----------------------------------------------------------------------------- */
+/* Propulsion.coefficients: C_T and C_M at a speed */
+static void coefficients(const Propulsion *s, const Derived *d, double speed, double *ct, double *cm) {
+    int n = (int)s->table_points;
+    double ratio;
+    *ct = d->thrust_coefficient;
+    *cm = d->torque_coefficient;
+    if (!d->speed_dependent) return;
+    if (n > 0) {
+        *ct = tabulated(speed, n, s->table_speed, s->table_thrust);
+        *cm = tabulated(speed, n, s->table_speed, s->table_power) / (2 * PI);
+    }
+    ratio = reynolds_ratio(speed, s);
+    *ct = *ct * pow(ratio, s->reynolds_thrust);
+    *cm = *cm * pow(ratio, s->reynolds_power);
+}
+
+/* Propulsion.extrapolated */
+static int extrapolated(const Propulsion *s, double speed) {
+    int n = (int)s->table_points;
+    if (n > 0) return speed < s->table_speed[0] || speed > s->table_speed[n - 1];
+    return s->data_speed_max > 0 && (speed < s->data_speed_min || speed > s->data_speed_max);
+}
+
+/* chain.settled_speed: the fixed point w = speed_at(C_T(w), C_M(w)); NaN where it does not settle */
+typedef double (*SpeedAt)(const Propulsion *s, const Derived *d, double parameter, double ct, double cm);
+
+static double settled_speed(const Propulsion *s, const Derived *d, SpeedAt speed_at, double parameter,
+                            double start) {
+    double w = start;
+    int i;
+    for (i = 0; i < SPEED_ITERATIONS; i++) {
+        double ct, cm, next;
+        int settled;
+        coefficients(s, d, w, &ct, &cm);
+        next = speed_at(s, d, parameter, ct, cm);
+        settled = fabs(next - w) <= SPEED_TOLERANCE * fabs(next);
+        w = next;
+        if (settled) return w;
+    }
+    return NAN;
+}
+
 Derived derived(const Propulsion *spec) {
     Derived d;
     d.density = air_density(spec->altitude, spec->temperature);
@@ -177,26 +231,28 @@ Derived derived(const Propulsion *spec) {
     d.thrust_coefficient = spec->given_thrust_coefficient > 0 ? spec->given_thrust_coefficient : thrust_coefficient(spec);
     d.torque_coefficient = spec->given_power_coefficient > 0 ? spec->given_power_coefficient / (2 * PI)
                                                              : torque_coefficient(spec);
+    d.speed_dependent = spec->table_points > 0 || spec->reynolds_thrust != 0 || spec->reynolds_power != 0;
     d.back_emf_constant = back_emf_constant(spec);
     d.diameter4 = pow(spec->diameter, 4);
     d.diameter5 = pow(spec->diameter, 5);
-    d.load_constant = d.density * d.diameter5 * d.torque_coefficient / pow(2 * PI, 2);
     return d;
 }
 
 static OperatingPoint point_at(const Propulsion *s, const Derived *d, double speed, double duty, double weight,
                                const Attitude *a, int saturated, double climb_torque, double head_wind) {
     OperatingPoint p;
-    double m = torque(d->torque_coefficient, d->density, speed, d->diameter5) + climb_torque;
-    double t = thrust(d->thrust_coefficient, d->density, speed, d->diameter4);
-    double ke = d->back_emf_constant;
-    double i_m = motor_current(m, ke, s->no_load_current);
-    double u_m = motor_voltage(speed, i_m, ke, s->motor_resistance);
-    double i_e = esc_current(duty, i_m);
-    double i_b = battery_current(i_e, s->rotor_count, s->controller_current);
-    double u_e = esc_input_voltage(s->battery_voltage, i_b, s->battery_resistance);
-    double i_b_max = max_battery_current(s->capacity, s->max_discharge_rate);
-    double power = s->battery_voltage * i_b; /* [W], zero too when an empty pack gives no voltage */
+    double ct, cm, m, t, ke = d->back_emf_constant;
+    double i_m, u_m, i_e, i_b, u_e, i_b_max, power;
+    coefficients(s, d, speed, &ct, &cm);
+    m = torque(cm, d->density, speed, d->diameter5) + climb_torque;
+    t = thrust(ct, d->density, speed, d->diameter4);
+    i_m = motor_current(m, ke, s->no_load_current);
+    u_m = motor_voltage(speed, i_m, ke, s->motor_resistance);
+    i_e = esc_current(duty, i_m);
+    i_b = battery_current(i_e, s->rotor_count, s->controller_current);
+    u_e = esc_input_voltage(s->battery_voltage, i_b, s->battery_resistance);
+    i_b_max = max_battery_current(s->capacity, s->max_discharge_rate);
+    power = s->battery_voltage * i_b; /* [W], zero too when an empty pack gives no voltage */
     p.motor_speed = speed;
     p.thrust = t;
     p.total_thrust = s->rotor_count * t;
@@ -215,13 +271,14 @@ static OperatingPoint point_at(const Propulsion *s, const Derived *d, double spe
     p.esc_overcurrent = i_e > s->esc_max_current;
     p.battery_overcurrent = s->max_discharge_rate > 0 && i_b > i_b_max;
     p.throttle_saturated = saturated;
+    p.propeller_extrapolated = d->speed_dependent && extrapolated(s, speed);
     return p;
 }
 
-/* K_E w + R I_m(w) = sigma U, a quadratic in w ([1] eqs. (30), (33); chain.throttle_speed). */
-static double throttle_speed(const Propulsion *s, const Derived *d, double duty) {
+/* K_E w + R I_m(w) = sigma U, a quadratic in w ([1] eqs. (30), (33); chain._throttle_speed), C_M held. */
+static double throttle_speed_at(const Propulsion *s, const Derived *d, double duty, double ct, double cm) {
     double ke = d->back_emf_constant;
-    double k = d->load_constant;
+    double k = d->density * d->diameter5 * cm / pow(2 * PI, 2);
     double r = s->motor_resistance + s->esc_resistance;
     double u = s->battery_voltage;
     double drive, a;
@@ -231,7 +288,20 @@ static double throttle_speed(const Propulsion *s, const Derived *d, double duty)
     }
     drive = maximum(duty * u - r * s->no_load_current, 0.0);
     a = r * k / ke;
+    (void)ct;
     return 2 * drive / (ke + sqrt(square(ke) + 4 * a * drive));
+}
+
+/* chain.throttle_speed */
+static double throttle_speed(const Propulsion *s, const Derived *d, double duty) {
+    double speed = throttle_speed_at(s, d, duty, d->thrust_coefficient, d->torque_coefficient);
+    return d->speed_dependent ? settled_speed(s, d, throttle_speed_at, duty, speed) : speed;
+}
+
+/* propeller.speed_for_thrust at a constant C_T: the speed_at of a trim */
+static double trim_speed_at(const Propulsion *s, const Derived *d, double required, double ct, double cm) {
+    (void)s; (void)cm;
+    return speed_for_thrust(required, ct, d->density, d->diameter4);
 }
 
 OperatingPoint throttle_point(const Propulsion *spec, const Derived *d, double duty, double weight, double pitch,
@@ -246,17 +316,20 @@ OperatingPoint trim_point(const Propulsion *s, const Derived *d, double weight, 
     Attitude a = attitude(pitch);
     double t = rotor_thrust(weight, s->rotor_count, &a);
     double speed = speed_for_thrust(t, d->thrust_coefficient, d->density, d->diameter4);
-    double climb_torque = climb_power(t, climb_rate, d->density, s->diameter) / speed;
-    double m = torque(d->torque_coefficient, d->density, speed, d->diameter5) + climb_torque; /* [1] (25), (39) */
-    double ke = d->back_emf_constant;
-    double i_m = motor_current(m, ke, s->no_load_current); /* [1] eq. (26) */
-    double u_m = motor_voltage(speed, i_m, ke, s->motor_resistance);
-    double u_eo = equivalent_dc_voltage(u_m, i_m, s->esc_resistance);
-    double duty = s->loaded_supply != 0
+    double ct, cm, climb_torque, m, ke = d->back_emf_constant, i_m, u_m, u_eo, duty;
+    int saturated;
+    if (d->speed_dependent) speed = settled_speed(s, d, trim_speed_at, t, speed);
+    coefficients(s, d, speed, &ct, &cm);
+    climb_torque = climb_power(t, climb_rate, d->density, s->diameter) / speed;
+    m = torque(cm, d->density, speed, d->diameter5) + climb_torque; /* [1] (25), (39) */
+    i_m = motor_current(m, ke, s->no_load_current); /* [1] eq. (26) */
+    u_m = motor_voltage(speed, i_m, ke, s->motor_resistance);
+    u_eo = equivalent_dc_voltage(u_m, i_m, s->esc_resistance);
+    duty = s->loaded_supply != 0
                       ? loaded_duty_cycle(u_eo, i_m, s->rotor_count, s->battery_voltage, s->battery_resistance,
                                           s->controller_current)
                       : duty_cycle(u_eo, s->battery_voltage); /* [1] eqs. (18), (27) */
-    int saturated = duty > 1;
+    saturated = duty > 1;
     if (saturated) { /* full throttle's point: the thrust falls short, the climb is not flown */
         speed = throttle_speed(s, d, 1.0);
         duty = minimum(duty, 1.0);
@@ -294,7 +367,7 @@ double remaining_charge(const Propulsion *spec, const FlightState *state) {
 }
 
 FlightState initial_state(const Propulsion *spec) {
-    FlightState state = {0.0, 0.0, 0, 0, 0};
+    FlightState state = {0.0, 0.0, 0, 0, 0, 0};
     state.reserve_reached = remaining_charge(spec, &state) <= reserve_charge(spec);
     return state;
 }

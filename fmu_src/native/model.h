@@ -11,6 +11,8 @@
 
 #include <stddef.h>
 
+#include "sizes.h" /* generated: TABLE_POINTS and the like, from interface.py */
+
 /* The vehicle: chain.Propulsion. Integer and Boolean parameters are held as doubles (0 or 1 for
  * Booleans), so that the variable table can map every parameter by its offset. */
 typedef struct {
@@ -21,6 +23,11 @@ typedef struct {
     double aspect_ratio, downwash_factor, area_correction, position_coefficient;
     double oswald_factor, zero_lift_drag, lift_slope, zero_lift_angle; /* [1], K_0 [1/rad], alpha_0 [rad] */
     double given_thrust_coefficient, given_power_coefficient; /* C_T, C_P measured or calibrated; 0: eq. (6) */
+    double table_points;                               /* points of the measured table in use; 0: none */
+    double reynolds_thrust, reynolds_power;            /* r_T, r_P of the Reynolds factor [1] */
+    double reynolds_speed, reynolds_diameter;          /* n_ref [rad/s], D_ref [m] */
+    double data_speed_min, data_speed_max;             /* [rad/s]: the calibrated model's data (max 0: none) */
+    double table_speed[TABLE_POINTS], table_thrust[TABLE_POINTS], table_power[TABLE_POINTS]; /* [rad/s], C_T, C_P */
     double kv, motor_max_current, no_load_current, no_load_voltage, motor_resistance; /* K_V0 [rad/(s.V)] */
     double esc_max_current, esc_resistance, loaded_supply;
     double capacity, battery_voltage, battery_resistance, max_discharge_rate; /* C_b [C], K_b [1/s] */
@@ -34,28 +41,26 @@ typedef struct {
  * Propulsion properties, and the powers of D_p that eqs. (1)-(2) take. */
 typedef struct {
     double density;            /* rho [kg/m3] */
-    double thrust_coefficient; /* C_T [1] */
-    double torque_coefficient; /* C_M [1] */
+    double thrust_coefficient; /* C_T [1], constant: the given one or eq. (6) */
+    double torque_coefficient; /* C_M [1], likewise */
+    int speed_dependent;       /* a table in use or a Reynolds factor: C_T, C_M at each speed */
     double back_emf_constant;  /* K_E [V.s/rad] */
     double diameter4, diameter5; /* D_p^4 [m4], D_p^5 [m5] */
-    double load_constant;      /* k of chain.throttle_speed: rho D_p^5 C_M / (2 pi)^2 */
 } Derived;
 
 /* chain.OperatingPoint, its fields in the same order; the four flags are 0 or 1. */
 typedef struct {
     double motor_speed, thrust, total_thrust, torque, motor_voltage, motor_current, duty_cycle;
     double esc_voltage, esc_current, battery_current, battery_voltage, efficiency, forward_speed, ground_speed;
-    double motor_overcurrent, esc_overcurrent, battery_overcurrent, throttle_saturated;
+    double motor_overcurrent, esc_overcurrent, battery_overcurrent, throttle_saturated, propeller_extrapolated;
 } OperatingPoint;
-
-#define OPERATING_POINT_FIELDS 18
-extern const char *const OPERATING_POINT_NAMES[OPERATING_POINT_FIELDS];
 
 /* flight.FlightState */
 typedef struct {
     double used_charge; /* [C] */
     double distance;    /* [m] */
     int reserve_reached, empty, saturated;
+    int unused;         /* 0: no padding, so that a saved state has no undefined bytes */
 } FlightState;
 
 /* The outputs of flight.outputs that follow the flight state, in SI units. */

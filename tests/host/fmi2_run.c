@@ -1,8 +1,10 @@
 /* A minimal non-Python FMI 2.0 co-simulation host, for testing the FMU outside Python.
  *
- * usage: fmi2_run UNZIPDIR MODEL_ID GUID STEPS STEP_SIZE OUT_VRS [r:VR=VALUE | b:VR=0|1 | i:VR=VALUE ...]
+ * usage: fmi2_run UNZIPDIR MODEL_ID GUID STEPS STEP_SIZE OUT_VRS [r:VR=VALUE | b:VR=0|1 | i:VR=VALUE |
+ *                                                                    s:PATH ...]
  *
- * Sets the given Real/Boolean/Integer values during initialization, then takes
+ * Sets the given Real/Boolean/Integer values during initialization (s:PATH: writes the serialized
+ * FMU state to PATH after initialization and to PATH.end after the last step), then takes
  * STEPS steps and prints CSV: time, then the Real outputs OUT_VRS (comma-separated
  * value references), once before the first step and after each step. FMU log
  * messages go to stderr. Exit code: 0, or the first FMI status above warning + 10.
@@ -44,6 +46,26 @@ static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status sta
 #define CHECK(call) do { fmi2Status s_ = (call); if (s_ > fmi2Warning) { \
     fprintf(stderr, "%s returned status %d\n", #call, (int)s_); return 10 + (int)s_; } } while (0)
 
+/* the FMU's serialized state, written to PATH and SUFFIX; 1 on failure */
+static int save_state(fmi2Component c, fmi2GetFMUstateTYPE *get, fmi2SerializedFMUstateSizeTYPE *size_of,
+                      fmi2SerializeFMUstateTYPE *serialize, fmi2FreeFMUstateTYPE *release, const char *path,
+                      const char *suffix) {
+    fmi2FMUstate state = NULL;
+    size_t size = 0;
+    char name[4096], *bytes;
+    FILE *f;
+    if (get(c, &state) != fmi2OK || size_of(c, state, &size) != fmi2OK) return 1;
+    bytes = malloc(size);
+    if (!bytes || serialize(c, state, bytes, size) != fmi2OK) return 1;
+    snprintf(name, sizeof name, "%s%s", path, suffix);
+    f = fopen(name, "wb");
+    if (!f || fwrite(bytes, 1, size, f) != size) return 1;
+    fclose(f);
+    free(bytes);
+    release(c, &state);
+    return 0;
+}
+
 int main(int argc, char **argv) {
     if (argc < 7) { fprintf(stderr, "usage: see the source\n"); return 2; }
     const char *dir = argv[1], *model = argv[2], *guid = argv[3];
@@ -56,7 +78,8 @@ int main(int argc, char **argv) {
     if (!lib) { fprintf(stderr, "dlopen: %s\n", dlerror()); return 2; }
     LOAD(Instantiate) LOAD(SetupExperiment) LOAD(EnterInitializationMode) LOAD(ExitInitializationMode)
     LOAD(SetReal) LOAD(SetBoolean) LOAD(SetInteger) LOAD(GetReal) LOAD(DoStep) LOAD(Terminate)
-    LOAD(FreeInstance)
+    LOAD(FreeInstance) LOAD(GetFMUstate) LOAD(SerializedFMUstateSize) LOAD(SerializeFMUstate) LOAD(FreeFMUstate)
+    const char *state_path = NULL;
 
     fmi2ValueReference out[256];
     int n_out = 0;
@@ -70,12 +93,15 @@ int main(int argc, char **argv) {
     for (int i = 7; i < argc; i++) {
         char kind = argv[i][0];
         fmi2ValueReference vr = (fmi2ValueReference)atoi(argv[i] + 2);
-        const char *value = strchr(argv[i], '=') + 1;
+        const char *value = strchr(argv[i], '=') ? strchr(argv[i], '=') + 1 : "";
+        if (kind == 's') { state_path = argv[i] + 2; continue; }
         if (kind == 'r') { fmi2Real v = atof(value); CHECK(SetReal(c, &vr, 1, &v)); }
         else if (kind == 'b') { fmi2Boolean v = atoi(value); CHECK(SetBoolean(c, &vr, 1, &v)); }
         else { fmi2Integer v = atoi(value); CHECK(SetInteger(c, &vr, 1, &v)); }
     }
     CHECK(ExitInitializationMode(c));
+    if (state_path && save_state(c, GetFMUstate, SerializedFMUstateSize, SerializeFMUstate, FreeFMUstate, state_path, ""))
+        return 4;
     double values[256];
     for (int k = 0; k <= steps; k++) {
         if (k > 0) CHECK(DoStep(c, (k - 1) * h, h, fmi2True));
@@ -84,6 +110,9 @@ int main(int argc, char **argv) {
         for (int j = 0; j < n_out; j++) printf(",%.17g", values[j]);
         printf("\n");
     }
+    if (state_path && save_state(c, GetFMUstate, SerializedFMUstateSize, SerializeFMUstate, FreeFMUstate, state_path,
+                                 ".end"))
+        return 4;
     CHECK(Terminate(c));
     FreeInstance(c);
     /* pythonfmu 0.7's library destructor reads memory that the exit handlers

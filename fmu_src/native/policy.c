@@ -1,0 +1,326 @@
+/* The model's own policy in the native FMU, as the pythonfmu slave's (fmu_src/MulticopterPropulsion.py)
+ * and flight.py have it: the checks of parameters and inputs, when the chain is evaluated, the
+ * outputs, and what a step does and says. The words are messages.py's (messages.h, generated). */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "instance.h"
+#include "messages.h"
+
+const char *const CATEGORIES[N_CATEGORIES] = {"logStatusWarning", "logStatusDiscard", "logStatusError",
+                                              "logStatusFatal", "logAll"};
+
+/* ---- logging ------------------------------------------------------------------------------ */
+static int category_of(fmi2Status status) {
+    switch (status) {
+    case fmi2Warning: return LOG_WARNING;
+    case fmi2Discard: return LOG_DISCARD;
+    case fmi2Error: return LOG_ERROR;
+    case fmi2Fatal: return LOG_FATAL;
+    default: return LOG_ALL;
+    }
+}
+
+void log_message(Model *m, fmi2Status status, const char *format, ...) {
+    char text[MESSAGE_SIZE], escaped[2 * MESSAGE_SIZE];
+    int category = category_of(status);
+    size_t i, j = 0;
+    va_list args;
+    if (!m->callbacks.logger || !(m->logging[category] || m->logging[LOG_ALL])) return;
+    va_start(args, format);
+    vsnprintf(text, sizeof text, format, args);
+    va_end(args);
+    /* the FMI logger takes a printf format: the message goes in as one, its % doubled */
+    for (i = 0; text[i] && j + 2 < sizeof escaped; i++) {
+        if (text[i] == '%') escaped[j++] = '%';
+        escaped[j++] = text[i];
+    }
+    escaped[j] = '\0';
+    m->callbacks.logger(m->callbacks.componentEnvironment, m->instance_name, status, CATEGORIES[category],
+                        escaped);
+}
+
+/* Python's repr of a float: the fewest significant digits that read back the same, in fixed notation for
+ * decimal exponents -4 to 15 (".0" on integral values), else as 5e-324 or 1e+16. */
+const char *repr(char *buffer, size_t size, double x) {
+    char digits[64];
+    int precision, exponent;
+    if (x != x) return strncpy(buffer, "nan", size);
+    if (isinf(x)) return strncpy(buffer, x > 0 ? "inf" : "-inf", size);
+    for (precision = 1; precision < 17; precision++) {
+        snprintf(digits, sizeof digits, "%.*e", precision - 1, x);
+        if (strtod(digits, NULL) == x) break;
+    }
+    snprintf(digits, sizeof digits, "%.*e", precision - 1, x);
+    exponent = atoi(strchr(digits, 'e') + 1);
+    if (exponent < -4 || exponent >= 16) return strncpy(buffer, digits, size);
+    snprintf(buffer, size, "%.*f", precision - 1 - exponent > 0 ? precision - 1 - exponent : 0, x);
+    if (!strchr(buffer, '.')) strncat(buffer, ".0", size - strlen(buffer) - 1);
+    return buffer;
+}
+
+/* Python's f"{x:g}", NaN without a sign */
+const char *g(char *buffer, size_t size, double x) {
+    if (x != x) return strncpy(buffer, "nan", size);
+    snprintf(buffer, size, "%g", x);
+    return buffer;
+}
+
+/* A variable's value as the Python slave writes it: repr for Reals, digits for Integers. */
+static const char *value_text(char *buffer, size_t size, const Variable *v, double x) {
+    if (v->type == TYPE_INTEGER) {
+        snprintf(buffer, size, "%d", (int)x);
+        return buffer;
+    }
+    return repr(buffer, size, x);
+}
+
+/* interface.Variable.allowed(): "[0.01, 10] m", or "0 or [1e-06, 1]" */
+static void allowed(char *buffer, size_t size, const Variable *v) {
+    char lo[64], hi[64];
+    if (v->least_nonzero > 0) {
+        snprintf(buffer, size, "0 or [%s, %s]%s", g(lo, sizeof lo, v->least_nonzero), g(hi, sizeof hi, v->high),
+                 v->unit_suffix);
+        return;
+    }
+    snprintf(buffer, size, "%s%s, %s%s%s", v->has_low && !v->low_open ? "[" : "(",
+             v->has_low ? g(lo, sizeof lo, v->low) : "-inf", v->has_high ? g(hi, sizeof hi, v->high) : "inf",
+             v->has_high && !v->high_open ? "]" : ")", v->unit_suffix);
+}
+
+/* interface.Variable.problem(): 1 and the message when the value is out of range */
+static int range_problem(char *buffer, size_t size, const Variable *v, double x) {
+    char value[64], range[160];
+    if (v->type == TYPE_BOOLEAN) return 0;
+    if (!(x != x || (v->has_low && (x < v->low || (v->low_open && x == v->low)))
+          || (v->has_high && (x > v->high || (v->high_open && x == v->high)))
+          || (v->least_nonzero > 0 && 0 < x && x < v->least_nonzero)))
+        return 0;
+    allowed(range, sizeof range, v);
+    snprintf(buffer, size, MSG_OUT_OF_RANGE, v->name, value_text(value, sizeof value, v, x), v->unit_suffix, range);
+    return 1;
+}
+
+/* ---- evaluating (flight.checked_propulsion, flight.input_problems, the slave's _evaluate) ----- */
+static void note_problem(Model *m, int log_all, const char *text) {
+    if (m->problems++ == 0) {
+        strncpy(m->problem, text, sizeof m->problem - 1);
+        m->problem[sizeof m->problem - 1] = '\0';
+    }
+    if (log_all) {
+        size_t used = strlen(m->s.refusal);
+        log_message(m, fmi2Error, "%s", text);
+        snprintf(m->s.refusal + used, sizeof m->s.refusal - used, "%s%s", m->problems == 1 ?
+                 MSG_PARAMETERS_REFUSED : "; ", text);
+    }
+}
+
+/* flight.table_problems: the measured table's points in use */
+static void table_problems(Model *m, int log_all) {
+    static const char *const COEFFICIENTS[2] = {"thrust_coefficient", "power_coefficient"};
+    char text[MESSAGE_SIZE], a[64], b[64], c[64], d[64], e[64], least[64];
+    const double *v = m->s.values;
+    int n = (int)v[VR_PROPELLER__TABLE_POINTS], k, i;
+    for (k = 1; k < n; k++) {
+        double speed = v[TABLE_VR(k, SPEED)], before = v[TABLE_VR(k - 1, SPEED)];
+        if (!(speed > before)) {
+            snprintf(a, sizeof a, "%d", k + 1);
+            snprintf(c, sizeof c, "%d", k);
+            snprintf(e, sizeof e, "%d", n);
+            snprintf(text, sizeof text, MSG_TABLE_SPEEDS, a, repr(b, sizeof b, speed), c, repr(d, sizeof d, before), e);
+            note_problem(m, log_all, text);
+        }
+    }
+    for (k = 0; k < n; k++)
+        for (i = 0; i < 2; i++)
+            if (v[TABLE_VR(k, SPEED) + 1 + i] == 0) {
+                snprintf(a, sizeof a, "%d", k + 1);
+                snprintf(e, sizeof e, "%d", n);
+                snprintf(text, sizeof text, MSG_TABLE_ZERO, a, COEFFICIENTS[i], e,
+                         g(least, sizeof least, LEAST_COEFFICIENT));
+                note_problem(m, log_all, text);
+            }
+}
+
+static void build_spec(Model *m, int log_all) {
+    char text[MESSAGE_SIZE], a[64], b[64], c[64];
+    const double *v = m->s.values;
+    int i;
+    for (i = 0; i < FIRST_INPUT; i++)
+        if (range_problem(text, sizeof text, &VARIABLES[i], v[i])) note_problem(m, log_all, text);
+    if (m->problems) return;
+    propulsion_from_values(v, &m->spec);
+    m->derived = derived(&m->spec);
+    if (!(m->derived.back_emf_constant > 0)) {
+        snprintf(text, sizeof text, MSG_NO_BACK_EMF, repr(a, sizeof a, v[VR_MOTOR__NO_LOAD_CURRENT]), repr(b, sizeof b, v[VR_MOTOR__RESISTANCE]),
+                 repr(c, sizeof c, v[VR_MOTOR__NO_LOAD_VOLTAGE]));
+        note_problem(m, log_all, text);
+    }
+    if (!(m->derived.thrust_coefficient > 0)) {
+        snprintf(text, sizeof text, MSG_NO_LIFT, repr(a, sizeof a, v[VR_PROPELLER__ZERO_LIFT_ANGLE]));
+        note_problem(m, log_all, text);
+    }
+    if (v[VR_BATTERY__DISCHARGE_CURVE] != 0) { /* flight._curve_problems */
+        double full = v[VR_BATTERY__CELL_FULL_VOLTAGE], expo = v[VR_BATTERY__CELL_EXPONENTIAL_VOLTAGE];
+        double nom = v[VR_BATTERY__CELL_NOMINAL_VOLTAGE];
+        if (!(full > expo && expo > nom)) {
+            snprintf(text, sizeof text, MSG_CURVE_VOLTAGES, repr(a, sizeof a, full), repr(b, sizeof b, expo), repr(c, sizeof c, nom));
+            note_problem(m, log_all, text);
+        }
+        if (!(v[VR_BATTERY__CELL_EXPONENTIAL_CHARGE] < v[VR_BATTERY__CELL_NOMINAL_CHARGE])) {
+            snprintf(text, sizeof text, MSG_CURVE_CHARGES, repr(a, sizeof a, v[VR_BATTERY__CELL_EXPONENTIAL_CHARGE]),
+                     repr(b, sizeof b, v[VR_BATTERY__CELL_NOMINAL_CHARGE]));
+            note_problem(m, log_all, text);
+        }
+    }
+    table_problems(m, log_all);
+    m->spec_stale = m->problems > 0;
+}
+
+/* flight.point_problem: 1 and the message when a field of the operating point is not finite */
+static int point_problem(char *buffer, size_t size, const OperatingPoint *p, const double *values) {
+    const double *field = (const double *)p;
+    char names[512] = "", a[64], b[64], c[64];
+    int i;
+    for (i = 0; i < OPERATING_POINT_FIELDS; i++)
+        if (!isfinite(field[i])) {
+            if (names[0]) strncat(names, ", ", sizeof names - strlen(names) - 1);
+            strncat(names, OPERATING_POINT_NAMES[i], sizeof names - strlen(names) - 1);
+        }
+    if (!names[0]) return 0;
+    snprintf(buffer, size, MSG_NOT_FINITE, names,
+             repr(a, sizeof a, values[VR_WEIGHT]), repr(b, sizeof b, values[VR_PITCH]),
+             repr(c, sizeof c, values[VR_THROTTLE]));
+    return 1;
+}
+
+static void evaluate(Model *m, int log_all) {
+    char text[MESSAGE_SIZE], a[64], b[64];
+    const double *v = m->s.values;
+    OperatingPoint point;
+    Inputs inputs;
+    int i;
+    m->dirty = 0;
+    m->problems = 0;
+    if (m->spec_stale) build_spec(m, log_all);
+    for (i = FIRST_INPUT; i < FIRST_OUTPUT; i++)
+        if (range_problem(text, sizeof text, &VARIABLES[i], v[i])) note_problem(m, log_all, text);
+    if (m->problems) return;
+    inputs.trim = v[VR_TRIM] != 0;
+    inputs.throttle = v[VR_THROTTLE];
+    inputs.weight = v[VR_WEIGHT];
+    inputs.pitch = v[VR_PITCH];
+    inputs.climb_rate = v[VR_CLIMB_RATE];
+    inputs.head_wind = v[VR_HEAD_WIND];
+    point = operating_point(&m->spec, &m->derived, &m->s.state, &inputs);
+    if (point_problem(text, sizeof text, &point, v)) {
+        note_problem(m, log_all, text);
+        return;
+    }
+    if (point.throttle_saturated != 0 && !m->s.state.saturated) {
+        char thrust[64];
+        snprintf(thrust, sizeof thrust, "%.4g", point.total_thrust);
+        log_message(m, fmi2Warning, MSG_SATURATED, g(a, sizeof a, v[VR_WEIGHT]), g(b, sizeof b, v[VR_PITCH]), thrust);
+    }
+    m->s.state.saturated = point.throttle_saturated != 0;
+    m->good = 1;
+    m->good_spec = m->spec;
+    m->good_derived = m->derived;
+    m->point = point;
+}
+
+/* flight.outputs, in the FMU's units */
+void refresh_outputs(Model *m) {
+    FlightOutputs flight;
+    int i;
+    if (m->outputs_fresh) return;
+    if (m->dirty && !m->s.refusal[0]) evaluate(m, 0);
+    memset(m->outputs, 0, sizeof m->outputs);
+    m->outputs_fresh = 1;
+    if (!m->good) return; /* parameters never valid: nothing to report but zeros */
+    flight = flight_outputs(&m->good_spec, &m->s.state, &m->point);
+    for (i = FIRST_OUTPUT; i < N_VARIABLES; i++) {
+        const Variable *v = &VARIABLES[i];
+        const char *source = v->source == SOURCE_POINT ? (const char *)&m->point : (const char *)&flight;
+        double x = *(const double *)(source + v->offset);
+        m->outputs[i] = v->type == TYPE_BOOLEAN ? (x != 0) : x / v->to_si;
+    }
+}
+
+/* an input the FMU clamps into its range, with a warning (the slave's _set) */
+double clamped_input(Model *m, const Variable *v, double value) {
+    double clamped;
+    char a[64], range[160], b[64];
+    if (!v->clamped || value != value) return value;
+    clamped = value < v->low ? v->low : (value > v->high ? v->high : value);
+    if (clamped != value) {
+        allowed(range, sizeof range, v);
+        log_message(m, fmi2Warning, MSG_CLAMPED, v->name, repr(a, sizeof a, value), v->unit_suffix, range,
+                    g(b, sizeof b, clamped));
+    }
+    return clamped;
+}
+
+/* the slave's exit_initialization_mode: every problem of the parameters logged, and fmi2Error */
+fmi2Status initialize(Model *m) {
+    int saturated;
+    m->s.refusal[0] = '\0';
+    evaluate(m, 1);
+    m->outputs_fresh = 0;
+    if (m->problems) {
+        m->good = 0;
+        return fmi2Error;
+    }
+    saturated = m->s.state.saturated;
+    m->s.state = initial_state(&m->spec);
+    m->s.state.saturated = saturated;
+    return fmi2OK;
+}
+
+/* the slave's do_step: refused (fmi2Error) after bad parameters, refused (fmi2Discard) on bad inputs or an
+ * empty battery, stopped (fmi2Discard) where the battery empties */
+fmi2Status step(Model *m, double time, double step_size) {
+    char t[64], text[MESSAGE_SIZE];
+    StepEvents events;
+    m->outputs_fresh = 0;
+    g(t, sizeof t, time);
+    if (m->s.refusal[0]) {
+        log_message(m, fmi2Error, MSG_STEP_REFUSED, t, m->s.refusal);
+        return fmi2Error;
+    }
+    if (!(step_size > 0)) {
+        char h[64];
+        snprintf(h, sizeof h, "communicationStepSize = %g s: allowed > 0", step_size);
+        log_message(m, fmi2Error, MSG_INPUT_REFUSED, t, h);
+        return fmi2Error;
+    }
+    if (m->s.state.empty) {
+        log_message(m, fmi2Discard, MSG_EMPTY, t);
+        return fmi2Discard;
+    }
+    if (m->dirty) evaluate(m, 0);
+    if (m->problems) {
+        log_message(m, fmi2Discard, MSG_INPUT_REFUSED, t, m->problem);
+        return fmi2Discard;
+    }
+    events = advance(&m->good_spec, &m->s.state, &m->point, step_size, time);
+    if (m->good_spec.discharge_curve != 0) m->dirty = 1; /* the battery voltage follows the charge */
+    if (!isnan(events.empty_at)) {
+        char current[64];
+        m->last_successful_time = events.empty_at;
+        snprintf(t, sizeof t, "%.6g", events.empty_at);
+        snprintf(current, sizeof current, "%.4g", m->point.battery_current);
+        log_message(m, fmi2Discard, MSG_EMPTIED, t, current);
+        (void)text;
+        return fmi2Discard;
+    }
+    m->last_successful_time = time + step_size;
+    if (!isnan(events.reserve_at)) {
+        snprintf(t, sizeof t, "%.6g", events.reserve_at);
+        log_message(m, fmi2Warning, MSG_RESERVE, t);
+    }
+    return fmi2OK;
+}
