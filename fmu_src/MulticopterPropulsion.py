@@ -11,7 +11,6 @@ Error, as the native FMU's fmi2Error); bad inputs and an empty battery make
 ``doStep`` return fmi2Discard too, logged at Discard as in the native FMU.
 The words are ``messages.py``'s, which the native FMU prints too.
 """
-import dataclasses
 import functools
 import importlib
 import math
@@ -27,7 +26,24 @@ interface = importlib.import_module(MODEL_PACKAGE + ".interface")
 messages = importlib.import_module(MODEL_PACKAGE + ".messages")
 
 _TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean}
+
+
+class _Outputs(dict):
+    """The outputs at the present values and state: filled by ``fill`` on the first look-up after a clear.
+
+    Each output's getter is this dict's own ``__getitem__`` with its name (no Python frame per output), the
+    cost the host pays for every output of every step."""
+
+    def __init__(self, fill):
+        super().__init__()
+        self.fill = fill
+
+    def __missing__(self, name):
+        fresh = self.fill()
+        self.update(fresh)
+        return fresh[name]
 _ZERO_OUTPUTS = {v.name: (0.0 if v.type == "Real" else False) for v in interface.OUTPUTS}
+_REALS = {v.name for v in interface.OUTPUTS if v.type == "Real"}
 
 
 def _guarded(fallback):
@@ -61,10 +77,11 @@ class MulticopterPropulsion(Fmi2Slave):
         self.state = flight.FlightState()
         self.refusal = None  # why every step is refused (parameters bad at initialization, an internal error)
         self._spec = None  # flight.propulsion(values), built once per parameter change
+        self._follows_charge = False  # the discharge curve is on: every step changes the operating point
         self._dirty = True  # a value changed since the operating point was evaluated
         self._good = None  # (spec, operating point, its outputs) at the last good values
         self._problems = []  # what is wrong with the present values; the last good point is kept
-        self._out = None  # the outputs, until a value changes or a step is taken
+        self._out = _Outputs(self._fresh_outputs)  # the outputs, until a value changes or a step is taken
         for v in interface.VARIABLES:
             self.register_variable(self._declare(v))
 
@@ -74,7 +91,7 @@ class MulticopterPropulsion(Fmi2Slave):
         variability = getattr(Fmi2Variability, v.variability)
         if v.causality == "output":
             return kind(v.name, causality=causality, variability=variability, description=v.description,
-                        getter=lambda n=v.name: self._outputs()[n])
+                        getter=functools.partial(self._out.__getitem__, v.name))
         return kind(v.name, causality=causality, variability=variability, description=v.description,
                     getter=lambda n=v.name: self.values[n], setter=lambda x, n=v.name: self._set(n, x))
 
@@ -90,7 +107,8 @@ class MulticopterPropulsion(Fmi2Slave):
         self.values[name] = value
         if var.causality == "parameter":
             self._spec = None
-        self._dirty, self._out = True, None
+        self._dirty = True
+        self._out.clear()
 
     @_guarded(None)
     def exit_initialization_mode(self):
@@ -101,7 +119,7 @@ class MulticopterPropulsion(Fmi2Slave):
             self.refusal = messages.PARAMETERS_REFUSED + "; ".join(self._problems)
             self._good = None
             return
-        self.state = dataclasses.replace(flight.initial_state(self._spec), saturated=self.state.saturated)
+        self.state = flight.initial_state(self._spec)._replace(saturated=self.state.saturated)
 
     def _evaluate(self):
         """The operating point at the present values; while they are bad, the last good one and the problems."""
@@ -109,6 +127,7 @@ class MulticopterPropulsion(Fmi2Slave):
         self._problems = []
         if self._spec is None:
             self._spec, self._problems = flight.checked_propulsion(self.values)
+            self._follows_charge = bool(self.values["battery.discharge_curve"])
         self._problems += flight.input_problems(self.values)
         if self._problems:
             return
@@ -122,15 +141,8 @@ class MulticopterPropulsion(Fmi2Slave):
         if saturated and not self.state.saturated:
             self.log(messages.SATURATED.format(f"{v['weight']:g}", f"{v['pitch']:g}", f"{float(point.total_thrust):.4g}"),
                      Fmi2Status.warning)
-        self.state = dataclasses.replace(self.state, saturated=saturated)
+        self.state = self.state._replace(saturated=saturated)
         self._good = (self._spec, point, self._plain(flight.point_outputs(point)))
-
-    def _outputs(self):
-        # called once per output variable on every get: kept to a cache look-up
-        out = self._out
-        if out is None:
-            out = self._out = self._fresh_outputs()
-        return out
 
     @_guarded(lambda: _ZERO_OUTPUTS)
     def _fresh_outputs(self):
@@ -139,7 +151,10 @@ class MulticopterPropulsion(Fmi2Slave):
         if self._good is None:  # parameters never valid: nothing to report but zeros
             return _ZERO_OUTPUTS
         spec, point, point_outputs = self._good
-        return {**point_outputs, **self._plain(flight.state_outputs(spec, self.state, point))}
+        out = dict(point_outputs)
+        for k, x in flight.state_outputs(spec, self.state, point).items():
+            out[k] = float(x) if k in _REALS else bool(x)
+        return out
 
     @staticmethod
     def _plain(outputs):
@@ -149,34 +164,36 @@ class MulticopterPropulsion(Fmi2Slave):
     # -- saved state (fmi2GetFMUstate, fmi2SetFMUstate, serialization as JSON by pythonfmu) --
     @_guarded(dict)
     def _get_fmu_state(self):
-        return {"values": dict(self.values), "state": dataclasses.asdict(self.state), "refusal": self.refusal}
+        return {"values": dict(self.values), "state": self.state._asdict(), "refusal": self.refusal}
 
     @_guarded(None)
     def _set_fmu_state(self, saved):
         self.values = dict(saved["values"])
         self.state = flight.FlightState(**saved["state"])
         self.refusal = saved["refusal"]
-        self._spec = self._good = self._out = None
+        self._spec = self._good = None
+        self._out.clear()
         self._dirty = True
 
     @_guarded(False)
     def do_step(self, current_time, step_size):
-        self._out = None
-        t = f"{current_time:g}"
+        self._out.clear()
         if self.refusal:
-            self.log(messages.STEP_REFUSED.format(t, self.refusal), Fmi2Status.error)
+            self.log(messages.STEP_REFUSED.format(f"{current_time:g}", self.refusal), Fmi2Status.error)
             return False
         if self.state.empty:
-            self.log(messages.EMPTY.format(t), Fmi2Status.discard)
+            self.log(messages.EMPTY.format(f"{current_time:g}"), Fmi2Status.discard)
             return False
         if self._dirty:
             self._evaluate()
         if self._problems:
-            self.log(messages.INPUT_REFUSED.format(t, self._problems[0]), Fmi2Status.discard)
+            self.log(messages.INPUT_REFUSED.format(f"{current_time:g}", self._problems[0]), Fmi2Status.discard)
             return False
         spec, point, _ = self._good
         self.state, events = flight.advance(spec, self.state, point, step_size, current_time)
-        self._dirty = bool(spec.discharge_curve)  # the battery voltage follows the charge: evaluate again
+        self._dirty = self._follows_charge  # the battery voltage follows the charge: evaluate again
+        if events is flight.NOTHING:
+            return True
         if not math.isnan(events.empty_at):
             self.log(messages.EMPTIED.format(f"{events.empty_at:.6g}", f"{float(point.battery_current):.4g}"),
                      Fmi2Status.discard)

@@ -165,6 +165,13 @@ class Propulsion:
         return _given_or(propeller.torque_coefficient_from_power(self.given_power_coefficient), model)
 
     @cached_property
+    def charges(self):
+        """(C_b times the initial state of charge, C_min of [1] eq. (22), C_b) [C]: plain floats for one
+        vehicle, so that the per-step arithmetic of ``flight`` stays in floats."""
+        return tuple(_plain(x) for x in (self.initial_state_of_charge * self.capacity,
+                                         self.reserve_fraction * self.capacity, self.capacity))
+
+    @cached_property
     def speed_dependent(self):
         """True where C_T or C_P depends on the speed: a table in use, or a Reynolds factor."""
         return (np.asarray(self.table_points) > 0) | (np.asarray(self.reynolds_thrust) != 0) | \
@@ -211,6 +218,11 @@ class Propulsion:
         """K_E. [V.s/rad]"""
         return motor.back_emf_constant(self.kv, self.no_load_current, self.no_load_voltage,
                                        self.motor_resistance)
+
+
+def _plain(x):
+    """A Python float or bool from a numpy scalar or 0-d array; arrays as they are."""
+    return x.item() if isinstance(x, (np.generic, np.ndarray)) and np.ndim(x) == 0 else x
 
 
 def _given_or(given, model):

@@ -18,7 +18,8 @@ Everything works on floats and on numpy arrays (one flight per element), but
 for the trim/throttle mode, which is one for all elements.
 """
 import math
-from dataclasses import dataclass, fields, replace
+from dataclasses import fields, replace
+from typing import NamedTuple
 
 import numpy as np
 
@@ -203,9 +204,8 @@ def point_problem(point, values):
                                       repr(values["throttle"]))
 
 
-@dataclass(frozen=True)
-class FlightState:
-    """What evolves during a flight, besides the inputs.
+class FlightState(NamedTuple):
+    """What evolves during a flight, besides the inputs (a named tuple: made anew every step, and cheaply).
 
     Attributes
     ----------
@@ -224,8 +224,7 @@ class FlightState:
     saturated: bool = False
 
 
-@dataclass(frozen=True)
-class StepEvents:
+class StepEvents(NamedTuple):
     """What happened during one step; nan where it did not.
 
     Attributes
@@ -238,6 +237,9 @@ class StepEvents:
     empty_at: float = math.nan
 
 
+NOTHING = StepEvents()  # a step in which nothing happened (the same object every time)
+
+
 def _maximum(a, b):
     """max(a, b) as the FMU has always taken it (NaN in ``a`` kept); elementwise for arrays."""
     return np.maximum(a, b) if _is_array(a) else max(a, b)
@@ -245,12 +247,12 @@ def _maximum(a, b):
 
 def initial_charge(spec):
     """Charge at the start, C_b times the initial state of charge. [C]"""
-    return _plain(spec.initial_state_of_charge * spec.capacity)  # plain: the per-step arithmetic stays in floats
+    return spec.charges[0]
 
 
 def reserve_charge(spec):
     """C_min, the charge kept in reserve ([1] eq. (22)). [C]"""
-    return _plain(spec.reserve_fraction * spec.capacity)
+    return spec.charges[1]
 
 
 def remaining_charge(spec, state):
@@ -303,11 +305,10 @@ def advance(spec, state, point, step, time=0.0):
     battery empties reports only the emptying (the reserve flag rises with it).
     """
     current, speed = point.battery_current, point.ground_speed
-    initial, reserve = initial_charge(spec), reserve_charge(spec)
-    remaining = _maximum(initial - state.used_charge, 0.0)
-    empties = (current * step >= remaining) & (current > 0)
-    if not _is_array(empties):  # one flight: plain arithmetic, and only the branch taken
-        if empties:
+    initial, reserve, _ = spec.charges
+    if not (_is_array(current) or _is_array(state.used_charge) or _is_array(step)):  # one flight: only the branch taken
+        remaining = max(initial - state.used_charge, 0.0)
+        if current * step >= remaining and current > 0:
             flown = remaining / current  # [s] until empty
             return (FlightState(initial, state.distance + speed * flown, True, True, state.saturated),
                     StepEvents(empty_at=time + flown))
@@ -315,7 +316,9 @@ def advance(spec, state, point, step, time=0.0):
         rises = not state.reserve_reached and max(initial - used, 0.0) <= reserve
         return (FlightState(used, state.distance + speed * step, state.reserve_reached or rises, state.empty,
                             state.saturated),
-                StepEvents(reserve_at=time + (remaining - reserve) / current if rises else math.nan))
+                StepEvents(reserve_at=time + (remaining - reserve) / current) if rises else NOTHING)
+    remaining = _maximum(initial - state.used_charge, 0.0)
+    empties = (current * step >= remaining) & (current > 0)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # many: both branches, per element
         flown = np.where(empties, remaining / current, step)
         used = np.where(empties, initial, state.used_charge + current * step)
@@ -362,9 +365,16 @@ def state_outputs(spec, state, point):
         remaining_capacity, state_of_charge, remaining_endurance ([1] eq. (22)
         on the charge left), distance, reserve_reached.
     """
-    remaining = remaining_charge(spec, state)
-    endurance = battery.endurance(remaining, reserve_charge(spec), point.battery_current)  # [1] eq. (22)
-    return {"remaining_capacity": remaining / interface.MAH, "state_of_charge": remaining / spec.capacity,
+    initial, reserve, capacity = spec.charges
+    current = point.battery_current
+    if not (_is_array(current) or _is_array(state.used_charge)):  # one flight: the same arithmetic in floats
+        remaining = max(initial - state.used_charge, 0.0)
+        usable = max(remaining - reserve, 0.0)
+        endurance = (usable / current if current else math.copysign(math.inf, float(current))) if usable > 0 else 0.0
+    else:
+        remaining = remaining_charge(spec, state)
+        endurance = battery.endurance(remaining, reserve, current)  # [1] eq. (22)
+    return {"remaining_capacity": remaining / interface.MAH, "state_of_charge": remaining / capacity,
             "remaining_endurance": endurance / interface.MINUTE, "distance": state.distance,
             "reserve_reached": state.reserve_reached}
 
