@@ -69,7 +69,7 @@ fuzz: $(VENV)/.installed
 
 # Per-step cost of both FMUs in a C host and in fmpy, and a one-hour mission, against a trivial FMU.
 bench: $(FMU) $(NATIVE)
-	$(PY) -m validation.bench --fmu $(FMU) --native $(NATIVE)
+	$(PY) -m validation.dev.bench --fmu $(FMU) --native $(NATIVE)
 
 # fmi-sim, an independent Rust FMI importer, built once per machine into a cache outside the clone.
 FMI_SIM_VERSION := 0.7.0
@@ -83,11 +83,11 @@ $(FMI_SIM):
 
 # The FMU in fmi-sim (no Python in the host) against fmpy, output by output.
 interop: $(FMU) $(NATIVE) $(FMI_SIM)
-	FMI_SIM=$(FMI_SIM) $(PY) -m validation.interop --fmu $(FMU) --native $(NATIVE)
+	FMI_SIM=$(FMI_SIM) $(PY) -m validation.dev.interop --fmu $(FMU) --native $(NATIVE)
 
 # Render every generated block of README.md from the code (make test fails when one is stale).
 docs: $(FMU) $(NATIVE) $(FMI_SIM)
-	$(PY) -m validation.docs --fmu $(FMU) --native $(NATIVE) --fmi-sim $(FMI_SIM)
+	$(PY) -m validation.dev.docs --fmu $(FMU) --native $(NATIVE) --fmi-sim $(FMI_SIM)
 
 clean:
 	rm -rf build $(VENV)

@@ -58,8 +58,8 @@ def changing_inputs(fmu):
 
 def survey_mission(fmu):
     """The shipped survey mission through the mission runner: every record (no messages kept)."""
-    from validation.mission import run_mission
-    from validation.mission_file import MISSIONS, load_mission
+    from validation.planning.mission import run_mission
+    from validation.planning.mission_file import MISSIONS, load_mission
 
     return run_mission(load_mission(MISSIONS / "survey.toml"), fmu).records, []
 

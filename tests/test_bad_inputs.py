@@ -4,8 +4,8 @@ import re
 import pytest
 from fmpy import extract
 
-from validation import docs
-from validation.bad_inputs import CASES, render_table, run_case
+from validation.dev import readme
+from validation.dev.bad_inputs import CASES, render_table, run_case
 
 from conftest import README
 
@@ -13,7 +13,7 @@ from conftest import README
 def _documented():
     """{row number: (pythonfmu answer, native answer, message)} from README.md's bad-input table."""
     rows = {}
-    for line in docs.blocks(README)["bad-inputs"].splitlines():
+    for line in readme.blocks(README)["bad-inputs"].splitlines():
         m = re.match(r"^\| (\d+) \| `[^`]+` \| [^|]+ \| [^|]+ \| ([^|]+) \| ([^|]+) \| (.*) \|$", line)
         if m:
             rows[int(m.group(1))] = tuple(g.strip() for g in m.groups()[1:])
@@ -53,5 +53,5 @@ def test_case_answers_as_documented(answers, number):
 
 
 def test_readme_table_is_the_rendered_one(answers):
-    stale = docs.stale({"bad-inputs": render_table(answers)})
+    stale = readme.stale({"bad-inputs": render_table(answers)})
     assert stale is None, stale

@@ -4,7 +4,9 @@ import re
 import pytest
 from fmpy import read_model_description
 
-from validation import docs, examples
+from validation.dev import docs, readme
+
+from validation.paper import examples
 
 from conftest import README
 
@@ -42,19 +44,19 @@ def test_example_units(fmu):
 def test_readme_variable_table_is_the_interface_table():
     from multicopter import interface
 
-    stale = docs.stale({"variables": interface.markdown_table()})
+    stale = readme.stale({"variables": interface.markdown_table()})
     assert stale is None, stale
 
 
 def test_docs_replaces_a_block_and_finds_a_stale_one(tmp_path):
-    readme = tmp_path / "README.md"
-    readme.write_text("intro\n" + docs.BEGIN.format("x") + "old\n" + docs.END.format("x") + "\nafter\n")
-    assert docs.stale({"x": "new\n"}, readme) == "README.md is stale (x): run `make docs`"
-    readme.write_text(docs.replaced(readme.read_text(), {"x": "new\n"}))
-    assert docs.blocks(readme.read_text()) == {"x": "new\n"} and readme.read_text().endswith("\nafter\n")
-    assert docs.stale({"x": "new\n"}, readme) is None
+    path = tmp_path / "README.md"
+    path.write_text("intro\n" + readme.BEGIN.format("x") + "old\n" + readme.END.format("x") + "\nafter\n")
+    assert readme.stale({"x": "new\n"}, path) == "README.md is stale (x): run `make docs`"
+    path.write_text(readme.replaced(path.read_text(), {"x": "new\n"}))
+    assert readme.blocks(path.read_text()) == {"x": "new\n"} and path.read_text().endswith("\nafter\n")
+    assert readme.stale({"x": "new\n"}, path) is None
     with pytest.raises(KeyError, match="no block 'y'"):
-        docs.replaced(readme.read_text(), {"y": ""})
+        readme.replaced(path.read_text(), {"y": ""})
 
 
 def test_readme_needs_nothing_outside_the_repository():

@@ -10,11 +10,13 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from multicopter import airframe, battery, chain, flight, interface, propeller
-from validation import examples, problems
+from multicopter import problems as layer
+from validation.paper import examples
+from validation.paper import problems
 from validation.__main__ import main
 from validation.fmu import PropulsionFmu
-from validation.mission import run_mission
-from validation.mission_file import MISSIONS, MissionFileError, load_mission, mission_from_dict
+from validation.planning.mission import run_mission
+from validation.planning.mission_file import MISSIONS, MissionFileError, load_mission, mission_from_dict
 from validation.vehicles import load_vehicle
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -109,7 +111,7 @@ def test_the_co_simulated_hover_is_the_ode_of_the_charge(fmu):
     # dq/dt = I_b(U_b(q)) from full to the reserve, solved by scipy, against the FMU flown at 1 s steps
     vehicle = load_vehicle("table2").with_parameters(**{"battery.discharge_curve": True})
     spec = flight.propulsion({v.name: v.start for v in interface.PARAMETERS} |
-                             vehicle.start_values(problems.HOVER_SETTINGS))
+                             vehicle.start_values(layer.HOVER))
 
     def current(t, q):
         state = flight.FlightState(used_charge=float(q[0]))
@@ -238,10 +240,10 @@ def test_bad_climb_and_wind_segments(fmu, segment, message):
 
 
 def test_example_hover_until_reserve_with_the_curve(fmu):
-    from validation import docs
+    from validation.dev import docs, readme
 
     flown = examples.hover_until_reserve(fmu)
     assert flown["constant"][1] == 12.0 and flown["curve"][1] < 3 * CELL["nominal_voltage"]
     assert flown["curve"][0] < flown["constant"][0]
-    stale = docs.stale({"hover-until-reserve": docs.hover_block(flown)})
+    stale = readme.stale({"hover-until-reserve": docs.hover_block(flown)})
     assert stale is None, stale

@@ -6,10 +6,11 @@ import numpy as np
 import pytest
 
 from multicopter import interface
-from validation import bench, problems
+from validation.dev import bench
+from validation.paper import problems
 from validation.__main__ import main
-from validation.mission import run_mission
-from validation.mission_file import MISSIONS, MissionFileError, load_mission, mission_from_dict
+from validation.planning.mission import run_mission
+from validation.planning.mission_file import MISSIONS, MissionFileError, load_mission, mission_from_dict
 from validation.vehicles import load_vehicle
 
 
@@ -196,15 +197,15 @@ def test_unreadable_mission_file_names_the_file(tmp_path):
 
 
 def test_readme_shows_the_survey_budget_of_this_code(flown):
-    from validation import docs
+    from validation.dev import docs, readme
 
-    stale = docs.stale({"survey-budget": docs.budget_block(flown["survey"])})
+    stale = readme.stale({"survey-budget": docs.budget_block(flown["survey"])})
     assert stale is None, stale
 
 
 def test_readme_shows_the_inspection_budget_of_this_code(fmu):
-    from validation import docs
+    from validation.dev import docs, readme
 
-    stale = docs.stale({"inspection-budget": docs.budget_block(run_mission(load_mission(MISSIONS / "inspection.toml"),
+    stale = readme.stale({"inspection-budget": docs.budget_block(run_mission(load_mission(MISSIONS / "inspection.toml"),
                                                                            fmu))})
     assert stale is None, stale

@@ -18,8 +18,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from multicopter import interface
+from multicopter import problems as layer
 from test_properties import accepted_parameters, values
-from validation import problems
 from validation.fmu import FmuError, PropulsionFmu
 from validation.vehicles import shipped_vehicles
 
@@ -47,8 +47,8 @@ def both(python_fmu, native_fmu):
 @pytest.mark.parametrize("vehicle", sorted(shipped_vehicles()))
 def test_published_vehicles_at_every_problems_settings(both, vehicle):
     v = shipped_vehicles()[vehicle]
-    cases = [(problems.HOVER_SETTINGS, {"trim": True, "pitch": p}) for p in (0.0, 0.2, 0.5, 0.9, 1.2)]
-    cases += [(problems.THRUST_SETTINGS, {"trim": False, "throttle": t}) for t in (0.05, 0.3, 0.8, 1.0)]
+    cases = [(layer.HOVER, {"trim": True, "pitch": p}) for p in (0.0, 0.2, 0.5, 0.9, 1.2)]
+    cases += [(layer.THRUST, {"trim": False, "throttle": t}) for t in (0.05, 0.3, 0.8, 1.0)]
     for settings_, inputs in cases:
         runs = []
         for fmu, unzipped in both:
@@ -174,7 +174,7 @@ def test_win64_dll_imports_only_windows_own_libraries(native_fmu):
 
 def test_bench_host_drives_the_native_fmu_like_fmpy(native_fmu, tmp_path):
     # make bench's C loop: the outputs after its last step are fmpy's after the same steps
-    from validation import bench
+    from validation.dev import bench
 
     if shutil.which(os.environ.get("CC", "cc")) is None:
         pytest.skip("no C compiler on this machine")

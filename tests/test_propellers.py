@@ -6,12 +6,15 @@ import numpy as np
 import pytest
 
 from multicopter import chain
-from validation import problems, propellers as P
-from validation.__main__ import CALIBRATION_TOLERANCE, main
+from multicopter import problems as layer
+from validation.paper import problems
+from validation.design import calibration as calibration_report, propellers as P
+from validation.__main__ import main
+from validation.commands import CALIBRATION_TOLERANCE
 from validation.fmu import PropulsionFmu
-from validation.vehicles import load_vehicle
+from validation.vehicles import VEHICLES, load_vehicle
 
-MEASURED = P.Path(P.__file__).parent / "vehicles" / "measured" / "table2_mas10x5.toml"
+MEASURED = VEHICLES / "measured" / "table2_mas10x5.toml"
 
 
 def test_given_coefficients_replace_eq_6_exactly(fmu):
@@ -63,7 +66,7 @@ def test_the_fmu_settles_at_the_measured_coefficients_of_its_own_speed(fmu):
     full = problems.full_throttle(vehicle, fmu)
     assert full["full_throttle_propeller_extrapolated"] == (full["full_throttle_motor_speed"] > data.rpm[-1])
     # at full throttle the torque is the table's C_P at the settled speed: M = C_P / (2 pi) rho n^2 D^5
-    with PropulsionFmu(vehicle.start_values(problems.THRUST, trim=False, throttle=1.0), fmu) as p:
+    with PropulsionFmu(vehicle.start_values(layer.THRUST, trim=False, throttle=1.0), fmu) as p:
         out = p.get()
     n = out["motor_speed"] / 60
     _, cp, _ = at(data, out["motor_speed"])
@@ -72,7 +75,7 @@ def test_the_fmu_settles_at_the_measured_coefficients_of_its_own_speed(fmu):
 
 def test_a_calibrated_family_is_the_fmus_model(fmu):
     vehicle = load_vehicle("table2").with_propeller_family("apcsf")
-    with PropulsionFmu(vehicle.start_values(problems.HOVER, trim=True), fmu) as p:
+    with PropulsionFmu(vehicle.start_values(layer.HOVER, trim=True), fmu) as p:
         out = p.get()
     ct, _ = P.predict(P.family_constants("apcsf"), 0.254, 0.1143, 2, out["motor_speed"])
     n, rho = out["motor_speed"] / 60, chain.Propulsion().density
@@ -111,12 +114,12 @@ def test_the_report_prints_its_own_numbers(calibration, tmp_path, capsys):
         mean_ct, _, mean_cp, _ = P.pooled(calibration, level, P.BAND)
         line = next(x for x in text.splitlines() if label in x)
         assert f"mean |C_T error| {100 * mean_ct:.1f} %, |C_P error| {100 * mean_cp:.1f} %" in line
-    rows = {r[0]: r for r in P.report_rows(calibration, P.BAND)}
+    rows = {r[0]: r for r in calibration_report.report_rows(calibration, P.BAND)}
     assert f"{100 * calibration[0].figures('calibrated', P.BAND)[0]:.1f}" == rows[calibration[0].family][8]
     assert (tmp_path / "calibration.md").read_text().count("| apcsf |") == 2
-    from validation import docs
+    from validation.dev import docs, readme
 
-    stale = docs.stale({"calibration": docs.calibration_block(calibration)})
+    stale = readme.stale({"calibration": docs.calibration_block(calibration)})
     assert stale is None, stale
     assert (tmp_path / "plots" / "calibration.png").read_bytes()[:4] == b"\x89PNG"
 

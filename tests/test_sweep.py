@@ -8,21 +8,25 @@ import pyarrow.parquet as pq
 import pytest
 
 from multicopter import problems as layer
-from validation import problems, sweep as sweeps, uncertainty
-from validation.__main__ import VERIFY_TOLERANCE, main
-from validation.vehicles import load_vehicle, vehicle_from_dict
+from validation.paper import problems
+from validation.design import sweep as sweeps
+from validation.design import uncertainty
+from validation.__main__ import main
+from validation.commands import VERIFY_TOLERANCE
+from validation.design import catalogues
+from validation.vehicles import VEHICLES, load_vehicle, vehicle_from_dict
 
-EXAMPLE = sweeps.Path(sweeps.__file__).parent / "sweeps" / "quad_candidates.toml"
+EXAMPLE = VEHICLES.parent / "sweeps" / "quad_candidates.toml"
 
 
 @pytest.fixture(scope="module")
 def example():
-    return sweeps.load_sweep(EXAMPLE)
+    return catalogues.load_sweep(EXAMPLE)
 
 
 def test_the_example_is_the_product_of_its_catalogues(example):
     assert example.shape == (4, 4, 3, 4, 2, 2) and example.size == 768
-    values, weight, idx = sweeps.design_values(example, np.array([0, 767]))
+    values, weight, idx = catalogues.design_values(example, np.array([0, 767]))
     # design 0: APC 10x4.5 MR, the 890 KV motor, 30 A ESC, ACE 4000 mAh on 4 rotors, no payload:
     # G = 9.8 (0.45 + 4 (0.020 + 0.060 + 0.025) + 0.320) N
     assert weight[0] == pytest.approx(9.8 * (0.45 + 4 * (0.020 + 0.060 + 0.025) + 0.320), rel=1e-12)
@@ -38,7 +42,7 @@ def test_the_sweeps_numbers_are_the_fmus(example, fmu, problem4):
     assert flags == 0
 
 
-MEASURED = sweeps.Path(sweeps.__file__).parent / "vehicles" / "measured" / "table2_mas10x5.toml"
+MEASURED = VEHICLES / "measured" / "table2_mas10x5.toml"
 
 
 @pytest.mark.parametrize("vehicle", ["table2", str(MEASURED)])
@@ -63,7 +67,7 @@ def test_the_vectorised_problems_are_the_fmus(fmu, vehicle, state_of_charge):
 
 def test_a_sweep_on_a_measured_propeller_is_the_fmus(fmu, tmp_path):
     (tmp_path / "s.toml").write_text(f'name = "measured"\nbase = "{MEASURED}"\nframe_mass = 1.5\npayload = [0.0, 0.3]\n')
-    sweep = sweeps.load_sweep(tmp_path / "s.toml")
+    sweep = catalogues.load_sweep(tmp_path / "s.toml")
     columns = sweeps.evaluate(sweep, 0, sweep.size)
     assert columns["weight"][0] == pytest.approx(14.7, rel=1e-15)  # frame_mass 1.5 kg, the base's parts weigh 0
     assert columns["hover_endurance"][0] == pytest.approx(problems.hover(load_vehicle(MEASURED), fmu)
@@ -110,7 +114,7 @@ def test_dask_workers_and_an_existing_cluster_give_identical_rows(example, tmp_p
         assert a.schema == b.schema
         for name in a.column_names:
             x, y = a.column(name), b.column(name)
-            if name in sweeps.GROUPS:
+            if name in catalogues.GROUPS:
                 assert x.to_pylist() == y.to_pylist(), name
             else:
                 assert np.array_equal(x.to_numpy(), y.to_numpy(), equal_nan=x.type == "double"), (other, name)
@@ -132,15 +136,15 @@ def test_pareto_front():
 def test_bad_catalogues_are_named_by_file_row_and_column(tmp_path, row, message):
     (tmp_path / "props.csv").write_text(row)
     (tmp_path / "s.toml").write_text('base = "table2"\n[catalogues]\npropeller = "props.csv"\n')
-    with pytest.raises(sweeps.SweepFileError, match=message):
-        sweeps.load_sweep(tmp_path / "s.toml")
+    with pytest.raises(catalogues.SweepFileError, match=message):
+        catalogues.load_sweep(tmp_path / "s.toml")
 
 
 def test_bad_sweep_file_lists_every_problem(tmp_path):
     (tmp_path / "s.toml").write_text('base = "table2"\nrotor_count = [4, 4.5]\nframe_mass = { 4 = 0.4 }\n'
                                      'payloads = [1]\n[catalogues]\nmotr = "m.csv"\n')
-    with pytest.raises(sweeps.SweepFileError) as err:
-        sweeps.load_sweep(tmp_path / "s.toml")
+    with pytest.raises(catalogues.SweepFileError) as err:
+        catalogues.load_sweep(tmp_path / "s.toml")
     text = str(err.value)
     assert "unknown key(s) payloads" in text and "rotor_count = [4, 4.5]" in text and "[catalogues] motr" in text
 

@@ -4,7 +4,9 @@ import math
 
 import pytest
 
-from validation import problems, report
+from validation.paper import problems
+
+from validation.paper import report
 from validation.__main__ import main
 from validation.vehicles import VehicleFileError, load_vehicle, shipped_vehicles, vehicle_from_dict
 
@@ -142,9 +144,9 @@ def test_cli_without_an_fmu_says_how_to_build_it(tmp_path, capsys):
 
 
 def test_readme_shows_the_validation_table_of_this_code(rows):
-    from validation import docs
+    from validation.dev import docs, readme
 
-    stale = docs.stale({"validation": docs.validation_block(rows)})
+    stale = readme.stale({"validation": docs.validation_block(rows)})
     assert stale is None, stale
 
 

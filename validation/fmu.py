@@ -1,4 +1,8 @@
-"""A thin fmpy driver for the propulsion FMU: set parameters and inputs by name, read outputs."""
+"""A thin fmpy driver for the propulsion FMU: set parameters and inputs by name, read outputs, fly.
+
+``PropulsionFmu.fly`` is the one loop that flies the FMU over time (missions, Problem 1 with the discharge
+curve); ``make bench`` keeps its own bare loop, which is what it measures.
+"""
 import shutil
 from pathlib import Path
 
@@ -9,6 +13,8 @@ from fmpy.fmi1 import calloc, free
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 from fmpy.logging import addLoggerProxy
+
+from multicopter.interface import MAH
 
 STATUS = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")
 
@@ -132,6 +138,47 @@ class PropulsionFmu:
         self._call(f"doStep(t={self.time:g})", self._fmu.doStep, currentCommunicationPoint=self.time,
                    communicationStepSize=step_size)
         self.time += step_size
+
+    def fly(self, duration, step, until=None, between=None):
+        """Fly the FMU at its present inputs for ``duration`` seconds, in steps of ``step`` (the last shorter).
+
+        Parameters
+        ----------
+        duration : float
+            How long; math.inf: until ``until`` or an empty battery. [s]
+        step : float
+            Communication step size. [s]
+        until : callable, optional
+            record -> bool: stop before the next step where it is true (it sees the record at the start too).
+        between : callable, optional
+            seconds -> None, called after each step before its record (an input that moves with the flight,
+            e.g. the altitude of a climb).
+
+        Returns
+        -------
+        (list of dict, bool)
+            Every output with the ``time``: the record at the start, then one after each step; and whether
+            the battery emptied, which stops the flight: the FMU stops that step where the charge runs out
+            ([1] eq. (22) at the step's current), and the last record is at that time.
+        """
+        records = [{"time": self.time, **self.get()}]
+        left = duration
+        while left > 1e-12 and not (until and until(records[-1])):
+            h = min(step, left)
+            before = records[-1]
+            try:
+                self.step(h)
+            except FmuError as exc:
+                if "battery empty" not in str(exc):
+                    raise
+                self.time = before["time"] + before["remaining_capacity"] * MAH / before["battery_current"]
+                records.append({"time": self.time, **self.get()})
+                return records, True
+            left -= h
+            if between:
+                between(h)
+            records.append({"time": self.time, **self.get()})
+        return records, False
 
     def save_state(self):
         """The FMU's state and the time (fmi2GetFMUstate); free it with free_state."""

@@ -9,7 +9,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .fmu import DEFAULT_FMU  # noqa: E402
-from .problems import flight_sweep, throttle_sweep  # noqa: E402
+from .paper.problems import flight_sweep, throttle_sweep  # noqa: E402
 
 MISSION_SERIES = (("state_of_charge", "state of charge [1]"), ("battery_voltage", "battery voltage [V]"),
                   ("battery_current", "battery current [A]"),

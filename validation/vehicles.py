@@ -55,7 +55,7 @@ class Vehicle:
     def with_propeller_family(self, family):
         """A copy whose propeller takes the model calibrated for its family (propellers.py): FMU parameters
         (a measured table the file has is replaced)."""
-        from .propellers import family_parameters
+        from .design.propellers import family_parameters
 
         table = {v.name: v.start for v in interface.PARAMETERS if v.index is not None}
         return replace(self, parameters={**self.parameters, **table, **family_parameters(family)},
@@ -126,7 +126,7 @@ def load_vehicle(name_or_path):
 def _propeller_data(table, path, problems):
     """[propeller] data = "FILE": the FMU's table parameters of the measured static data it names (relative to
     the vehicle file), and its name; ({}, "") without one."""
-    from .propellers import PropellerDataError, read_static, table_parameters
+    from .design.propellers import PropellerDataError, read_static, table_parameters
 
     name = table.pop("data", None) if isinstance(table, dict) else None
     if name is None:

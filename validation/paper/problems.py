@@ -12,11 +12,8 @@ import numpy as np
 
 from multicopter import interface
 from multicopter import problems as P
-from multicopter.problems import G, HOVER, MAX_LOAD_DUTY_CYCLE, PARTS, THRUST, rating_rows  # noqa: F401
 
-from .fmu import DEFAULT_FMU, PropulsionFmu
-
-HOVER_SETTINGS, THRUST_SETTINGS = HOVER, THRUST  # the names the harness has always used
+from ..fmu import DEFAULT_FMU, PropulsionFmu
 
 
 class FmuBackend:
@@ -59,14 +56,14 @@ class FmuBackend:
     def hover_to_reserve(self, settings, inputs, step):
         """Flown through a fresh instance, as a host would: steps of ``step`` until the reserve is within the
         next, where [1] eq. (22) at that step's current (the FMU's own explicit Euler) gives the rest. [min]"""
+        def within_a_step(record):
+            left = interface.MINUTE * record["remaining_endurance"]  # [s]
+            return not math.isfinite(left) or left <= step
+
         with PropulsionFmu({**self.vehicle.start_values(settings), **inputs}, self.fmu) as p:
-            while True:
-                left = interface.MINUTE * p.get(["remaining_endurance"])["remaining_endurance"]  # [s]
-                if not math.isfinite(left):
-                    return math.inf
-                if left <= step:
-                    return (p.time + left) / interface.MINUTE
-                p.step(step)
+            records, _ = p.fly(math.inf, step, until=within_a_step)
+        last = records[-1]
+        return (last["time"] + interface.MINUTE * last["remaining_endurance"]) / interface.MINUTE
 
     def close(self):
         for p in self._instances.values():

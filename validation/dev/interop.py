@@ -3,12 +3,12 @@
 fmi-sim (crates.io, version 0.7.0) loads an FMU's library without Python: the
 pythonfmu FMU through tools/with-fmu-python, the native FMU as it is, with no
 launcher, no preload and an empty environment. The same inputs are run in
-fmi-sim and in fmpy (validation.fmu.PropulsionFmu), 0 to 20 s, and every
+fmi-sim and in fmpy (its own ``simulate_fmu``), 0 to 20 s, and every
 output column is compared. (fmi-sim 0.7.0 does not implement its --initial-fmu-state-file and
 writes nothing for --final-fmu-state-file, so saved states are tested with
 fmpy only.)
 
-Usage: python -m validation.interop [--fmu FMU] [--native FMU] [--fmi-sim PATH]
+Usage: python -m validation.dev.interop [--fmu FMU] [--native FMU] [--fmi-sim PATH]
 """
 import argparse
 import csv
@@ -20,7 +20,9 @@ import sys
 import tempfile
 from pathlib import Path
 
-from .fmu import DEFAULT_FMU, DEFAULT_NATIVE, ROOT, PropulsionFmu
+from fmpy import simulate_fmu
+
+from ..fmu import DEFAULT_FMU, DEFAULT_NATIVE, ROOT
 
 LAUNCHER = ROOT / "tools" / "with-fmu-python"
 SETTINGS = {"weight": 16.0, "pitch": 0.3, "esc.loaded_supply": False, "trim": True,
@@ -51,14 +53,10 @@ def read_csv(path):
 
 
 def fmpy_run(fmu, names):
-    """The same run through fmpy: {column: [values]} at the same times."""
-    steps = round(STOP / INTERVAL)
-    with PropulsionFmu(SETTINGS, fmu) as p:
-        rows = [{"time": 0.0, **p.get(names)}]
-        for _ in range(steps):
-            p.step(INTERVAL)
-            rows.append({"time": p.time, **p.get(names)})
-    return {k: [float(r[k]) for r in rows] for k in ["time", *names]}
+    """The same run through fmpy's own simulate_fmu: {column: [values]} at the same times."""
+    result = simulate_fmu(str(fmu), start_values=SETTINGS, stop_time=STOP, output_interval=INTERVAL,
+                          output=list(names))
+    return {k: [float(x) for x in result[k]] for k in ["time", *names]}
 
 
 def compare(a, b):
@@ -108,9 +106,9 @@ def both(fmu, native, executable):
 
 
 def main(argv=None):
-    from . import docs
+    from .readme import fenced, stale
 
-    parser = argparse.ArgumentParser(prog="python -m validation.interop", description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m validation.dev.interop", description=__doc__.split("\n")[0])
     parser.add_argument("--fmu", default=str(DEFAULT_FMU), help="the pythonfmu FMU (default: %(default)s)")
     parser.add_argument("--native", default=str(DEFAULT_NATIVE), help="the native FMU (default: %(default)s)")
     parser.add_argument("--fmi-sim", default=os.environ.get("FMI_SIM") or shutil.which("fmi-sim") or "fmi-sim",
@@ -118,10 +116,10 @@ def main(argv=None):
     args = parser.parse_args(argv)
     text, ok = both(args.fmu, args.native, args.fmi_sim)
     print(text)
-    stale = docs.stale({"interop": docs.fenced(text)})
-    if stale:
-        print(stale, file=sys.stderr)
-    return 0 if ok and not stale else 1
+    shown = stale({"interop": fenced(text)})
+    if shown:
+        print(shown, file=sys.stderr)
+    return 0 if ok and not shown else 1
 
 
 if __name__ == "__main__":

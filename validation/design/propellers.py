@@ -30,7 +30,7 @@ from scipy.optimize import least_squares
 from multicopter import interface, propeller
 from multicopter.interface import RPM
 
-DATA = Path(__file__).resolve().parent / "data"
+DATA = Path(__file__).resolve().parent.parent / "data"
 UIUC = DATA / "uiuc"
 CALIBRATION = DATA / "propeller_calibration.toml"
 INCH = 0.0254  # [m]
@@ -308,64 +308,6 @@ def _family_rpm_span(family):
     database, _ = load_database()
     rpm = np.concatenate([p.rpm for p in database[family]])
     return float(rpm.min()), float(rpm.max())
-
-
-# ---- the calibration's report ---------------------------------------------------------------------------
-REPORT_COLUMNS = ("family", "name", "propellers", "points", "generic C_T mean", "worst", "generic C_P mean",
-                  "worst", "calibrated C_T mean", "worst", "calibrated C_P mean", "worst")
-
-
-def report_rows(reports, band=None):
-    """Rows of the leave-one-out table (|error| in %), one per family and the pooled row of all."""
-    def cells(figures):
-        return tuple(f"{100 * x:.1f}" for x in figures)
-
-    rows = []
-    for r in reports:
-        rpm = r.held_out["generic"][0]  # the same points at every level
-        points = int(np.sum((rpm >= band[0]) & (rpm <= band[1]))) if band else len(rpm)
-        rows.append((r.family, r.name, str(r.propellers), str(points), *cells(r.figures("generic", band)),
-                     *cells(r.figures("calibrated", band))))
-    total = pooled(reports, "generic", band)
-    rpm = np.concatenate([r.held_out["generic"][0] for r in reports])
-    points = int(np.sum((rpm >= band[0]) & (rpm <= band[1]))) if band else len(rpm)
-    rows.append(("all", "every family above", str(sum(r.propellers for r in reports)), str(points),
-                 *cells(total), *cells(pooled(reports, "calibrated", band))))
-    return rows
-
-
-def summary_lines(reports):
-    """The pooled figures of the three levels, in the band and over all points."""
-    lines = []
-    for level, label in (("generic", "generic model ([1]'s nominal constants)"),
-                         ("paper_constants", "[1]'s constants fitted per family"),
-                         ("calibrated", "and a Reynolds factor (calibrated)")):
-        band, every = pooled(reports, level, BAND), pooled(reports, level)
-        lines.append(f"{label}: mean |C_T error| {100 * band[0]:.1f} %, |C_P error| {100 * band[2]:.1f} % in "
-                     f"{BAND[0]:g}-{BAND[1]:g} rpm ({100 * every[0]:.1f} %, {100 * every[2]:.1f} % over all points)")
-    return lines
-
-
-def calibration_plot(reports, path):
-    """Predicted (left out) against measured C_T and C_P, calibrated and generic; the PNG."""
-    from .plots import plt, save
-
-    fig, axes = plt.subplots(1, 2, figsize=(11, 5))
-    for r in reports:
-        _, ct, pct, cp, pcp = r.held_out["calibrated"]
-        _, _, gct, _, gcp = r.held_out["generic"]
-        for ax, measured, mine, theirs in ((axes[0], ct, pct, gct), (axes[1], cp, pcp, gcp)):
-            ax.plot(measured, theirs, ".", color="0.75", ms=2)
-            ax.plot(measured, mine, ".", color="C0", ms=2)
-    for ax, name in zip(axes, ("C_T", "C_P")):
-        top = ax.get_xlim()[1]
-        ax.plot([0, top], [0, top], "k-", lw=0.8)
-        ax.set(xlabel=f"measured {name}", ylabel=f"predicted {name}", title=f"{name}, each propeller left out")
-        ax.plot([], [], ".", color="C0", label="calibrated per family")
-        ax.plot([], [], ".", color="0.75", label="generic model")
-        ax.legend(fontsize=8)
-        ax.grid(alpha=0.3)
-    return save(fig, path)
 
 
 def calibration_difference(reports, path=CALIBRATION):

@@ -10,7 +10,7 @@ level of a problem is the log message's status.)
 """
 import math
 
-from .fmu import FmuError, PropulsionFmu
+from ..fmu import FmuError, PropulsionFmu
 
 STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 NAN = math.nan

@@ -7,11 +7,12 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-from .fmu import DEFAULT_FMU, ROOT
+from ..fmu import DEFAULT_FMU, ROOT
+from ..tables import fixed_width, markdown
 from .problems import all_problems
-from .vehicles import load_vehicle
+from ..vehicles import load_vehicle
 
-PUBLISHED = Path(__file__).resolve().parent / "data" / "published.toml"
+PUBLISHED = Path(__file__).resolve().parent.parent / "data" / "published.toml"
 REFERENCES = {"ecalc": "eCalc", "dji": "DJI", "experiment": "Experiment"}
 COLUMNS = ("table", "vehicle", "quantity", "unit", "source", "published", "ours", "error", "tolerance", "verdict")
 
@@ -97,15 +98,6 @@ def failures(rows):
     return [r for r in rows if r.verdict == "FAIL" or (r.source == "Proposed" and not math.isfinite(r.ours))]
 
 
-def fixed_width(columns, rows):
-    """Rows of strings under their column names, aligned, with a rule below the header."""
-    cells = [columns, *rows]
-    widths = [max(len(c[i]) for c in cells) for i in range(len(columns))]
-    lines = ["  ".join(c[i].ljust(widths[i]) for i in range(len(columns))).rstrip() for c in cells]
-    lines.insert(1, "  ".join("-" * w for w in widths))
-    return "\n".join(lines)
-
-
 def text_table(rows):
     """The comparison as a fixed-width table for the terminal."""
     return fixed_width(COLUMNS, [r.cells() for r in rows])
@@ -113,9 +105,7 @@ def text_table(rows):
 
 def markdown_table(rows):
     """The same table in Markdown."""
-    lines = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
-    lines += ["| " + " | ".join(r.cells()) + " |" for r in rows]
-    return "\n".join(lines)
+    return markdown(COLUMNS, [r.cells() for r in rows])
 
 
 def csv_text(rows):

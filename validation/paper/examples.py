@@ -1,7 +1,7 @@
 """Examples from the README, as functions the tests run."""
 from fmpy import read_model_description, simulate_fmu
 
-from .fmu import DEFAULT_FMU
+from ..fmu import DEFAULT_FMU
 
 
 def hover_endurance_with_fmpy(fmu=DEFAULT_FMU, weight=14.7):
@@ -26,7 +26,7 @@ def battery_current_over_a_throttle_sweep(fmu=DEFAULT_FMU, throttles=(0.2, 0.4, 
     list of float
         battery_current at each throttle. [A]
     """
-    from .fmu import PropulsionFmu
+    from ..fmu import PropulsionFmu
 
     with PropulsionFmu({"trim": False, "weight": 14.7}, fmu) as p:
         currents = []
@@ -50,8 +50,8 @@ def hover_until_reserve(fmu=DEFAULT_FMU, step=1.0):
     dict
         {"constant": (minutes, battery voltage at the end [V]), "curve": (minutes, voltage)}.
     """
-    from .mission import run_mission
-    from .mission_file import mission_from_dict
+    from ..planning.mission import run_mission
+    from ..planning.mission_file import mission_from_dict
 
     flown = {}
     for case, curve in (("constant", False), ("curve", True)):

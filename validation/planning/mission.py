@@ -16,9 +16,11 @@ from scipy.optimize import brentq
 
 from multicopter.interface import BY_NAME, MAH
 
-from .fmu import DEFAULT_FMU, FmuError, PropulsionFmu
+from ..fmu import DEFAULT_FMU, PropulsionFmu
 from .mission_file import Mission, MissionFileError
-from .problems import HOVER_SETTINGS, max_load_and_pitch
+from multicopter.problems import HOVER
+
+from ..paper.problems import max_load_and_pitch
 
 FLAGS = ("motor_overcurrent", "esc_overcurrent", "battery_overcurrent", "throttle_saturated", "reserve_reached")
 
@@ -63,7 +65,7 @@ class MissionResult:
 
 def _start_values(mission, env, **inputs):
     """FMU start values: the vehicle file's, Problems 1 and 4's settings, the file's [parameters], ``env``."""
-    return mission.vehicle.start_values(HOVER_SETTINGS, mission.parameters, env, **inputs)
+    return mission.vehicle.start_values(HOVER, mission.parameters, env, **inputs)
 
 
 def _cruise_pitch(mission, segment, weight, env, fmu):
@@ -132,8 +134,9 @@ def plan(mission, fmu=DEFAULT_FMU):
     return steps
 
 
-def _record(p, seg_index):
-    out = {"time": p.time, "segment": seg_index, **p.get()}
+def _record(flown, seg_index):
+    """A record of the flight as the mission keeps it: the time, the segment, every output (flags as bools)."""
+    out = {"time": flown["time"], "segment": seg_index, **{k: v for k, v in flown.items() if k != "time"}}
     for flag in FLAGS:
         out[flag] = bool(out[flag])
     return out
@@ -162,7 +165,7 @@ def run_mission(mission, fmu=DEFAULT_FMU, step=None):
             altitude = env["environment.altitude"]
             report = SegmentReport(seg.name, seg.action, start=p.time, pitch=pitch, weight=weight)
             reports.append(report)
-            first = _record(p, i)
+            first = _record({"time": p.time, **p.get()}, i)
             records.append(first)
             if seg.until_reserve:
                 remaining = math.inf
@@ -172,29 +175,18 @@ def run_mission(mission, fmu=DEFAULT_FMU, step=None):
                 remaining = climb_duration(seg)
             else:
                 remaining = seg.duration or 0.0
-            seg_records = [first]
-            while remaining > 1e-12:
-                if seg.until_reserve and seg_records[-1]["reserve_reached"]:
-                    break
-                h = min(step, remaining)
-                before = seg_records[-1]
-                try:
-                    p.step(h)
-                except FmuError as exc:
-                    if "battery empty" not in str(exc):
-                        raise
-                    # the FMU stopped the step where the battery emptied
-                    empty_at = before["time"] + before["remaining_capacity"] * MAH / before["battery_current"]
-                    p.time = empty_at
-                    seg_records.append(_record(p, i))
-                    records.append(seg_records[-1])
-                    break
-                remaining -= h
-                if rate:  # the climb's next step starts higher (or lower): the density follows
-                    altitude += rate * h
-                    p.set(**{"environment.altitude": altitude})
-                seg_records.append(_record(p, i))
-                records.append(seg_records[-1])
+
+            def climbed(h):  # the climb's next step starts higher (or lower): the density follows
+                nonlocal altitude
+                altitude += rate * h
+                p.set(**{"environment.altitude": altitude})
+
+            seg_records, emptied = p.fly(remaining, step, until=(lambda r: r["reserve_reached"]) if seg.until_reserve
+                                         else None, between=climbed if rate else None)
+            seg_records = [first] + [_record(r, i) for r in seg_records[1:]]
+            records.extend(seg_records[1:])
+            if emptied:
+                empty_at = seg_records[-1]["time"]
             report.end_altitude = altitude
             _summarize(report, seg_records)
             report.completed = empty_at is None

@@ -25,14 +25,14 @@ from pathlib import Path
 from fmpy import extract, read_model_description
 
 from multicopter import interface
+from multicopter.problems import HOVER
 
-from .fmu import DEFAULT_FMU, DEFAULT_NATIVE, PropulsionFmu
+from ..fmu import DEFAULT_FMU, DEFAULT_NATIVE, PropulsionFmu
 from .interop import LAUNCHER
-from .sweep import CHUNK
-from .mission import run_mission
-from .mission_file import Mission, Segment
-from .problems import HOVER_SETTINGS
-from .vehicles import load_vehicle
+from ..design.sweep import CHUNK
+from ..planning.mission import run_mission
+from ..planning.mission_file import Mission, Segment
+from ..vehicles import load_vehicle
 
 STEP = 0.1  # [s]
 REPEATS = 3  # each FMU timed this many times, alternately; the fastest run counts
@@ -187,7 +187,7 @@ def bench_sweep():
     """A synthetic sweep of 2^20 designs: its catalogues spread over the ranges of real components."""
     import numpy as np
 
-    from .sweep import Catalogue, Sweep
+    from ..design.catalogues import Catalogue, Sweep
 
     def catalogue(group, n, mass, **columns):
         return Catalogue(group, tuple(f"{group} {k}" for k in range(n)), np.asarray(mass, float),
@@ -214,7 +214,7 @@ def sweep_figures(tmp):
     """(designs/s evaluating, designs/s end to end with Parquet, designs/s of a scalar loop, peak traced memory)."""
     import numpy as np
 
-    from .sweep import chunks, evaluate, evaluate_designs, run
+    from ..design.sweep import chunks, evaluate, evaluate_designs, run
 
     sweep = bench_sweep()
     evaluate(sweep, 0, 1000)  # warm-up
@@ -245,13 +245,13 @@ def sweep_figures(tmp):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(prog="python -m validation.bench", description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m validation.dev.bench", description=__doc__.split("\n")[0])
     parser.add_argument("--fmu", default=str(DEFAULT_FMU), help="the pythonfmu FMU (default: %(default)s)")
     parser.add_argument("--native", default=str(DEFAULT_NATIVE), help="the native FMU (default: %(default)s)")
     args = parser.parse_args(argv)
     fmus = {"native": args.native, "pythonfmu": args.fmu}
     vehicle = load_vehicle("table2")
-    parameters = vehicle.start_values(HOVER_SETTINGS, PARAMETERS)
+    parameters = vehicle.start_values(HOVER, PARAMETERS)
     with tempfile.TemporaryDirectory(prefix="bench_") as tmp:
         host = build_host(tmp)
         per_step = {k: min(host_per_step(host, f, HOST_STEPS[k])[0] for _ in range(REPEATS))

@@ -2,7 +2,7 @@
 import csv
 from pathlib import Path
 
-from .report import fixed_width
+from ..tables import fixed_width
 
 BUDGET_COLUMNS = ("segment", "action", "start [s]", "duration [s]", "distance [m]", "charge [mAh]",
                   "energy [Wh]", "U_b end [V]", "mean I_b [A]", "peak I_b [A]", "min endurance [min]",

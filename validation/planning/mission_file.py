@@ -29,9 +29,9 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .vehicles import VehicleFileError, load_vehicle, parameter_problem, read_toml, vehicle_path
+from ..vehicles import VehicleFileError, load_vehicle, parameter_problem, read_toml, vehicle_path
 
-MISSIONS = Path(__file__).resolve().parent / "missions"
+MISSIONS = Path(__file__).resolve().parent.parent / "missions"
 ACTIONS = ("hover", "climb", "cruise", "payload")
 SEGMENT_FIELDS = {"name", "action", "duration", "distance", "until", "speed", "pitch", "weight_change",
                   "altitude", "temperature", "rate", "height", "head_wind"}

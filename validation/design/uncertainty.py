@@ -63,7 +63,7 @@ def band(vehicle, samples, seed=0, head_wind=0.0):
 
 def histogram_plot(vehicle, draws, summary, path):
     """A histogram of each quantity over the draws, the nominal value and the 5-95 % band marked; the PNG."""
-    from .plots import plt, save
+    from ..plots import plt, save
 
     names = list(draws)
     cols = 4

@@ -1,0 +1,262 @@
+"""The subcommands of ``python -m validation``: each reads what its arguments name, asks the library, and prints.
+
+``__main__.py`` parses the arguments and calls one of these with them and the vehicle, mission or sweep
+it has read; each returns the exit status.
+"""
+import json
+import sys
+from pathlib import Path
+
+from .paper.report import load_published
+
+# The unit of every quantity the problems return: the published data file's, and the others'.
+VERIFY_TOLERANCE = 1e-9  # relative: the sweep's numbers and the FMU's are one model's
+UNITS = {**load_published()["units"], "max_pitch_rad": "rad", "max_speed_pitch": "deg", "max_distance_pitch": "deg",
+         "hover_battery_voltage": "V", "hover_motor_current": "A", "full_throttle_motor_current": "A",
+         "motor_max_current": "A", "esc_max_current": "A", "battery_max_current": "A"}
+PART_NAMES = {"motor": "motor", "esc": "ESC", "battery": "battery"}
+
+
+def _rating_report(result):
+    """The ratings block of the problems table: current, rating and margin per case and part, and a
+    warning line for every rating exceeded."""
+    from multicopter.problems import rating_rows
+
+    lines = ["ratings (Problem 2 is there to check them):",
+             f"  {'case':14s}{'part':9s}{'current [A]':>12s}{'rating [A]':>12s}{'margin [A]':>12s}"]
+    warnings = []
+    for case, part, current, rating, margin, exceeded in rating_rows(result):
+        label = case.replace("_", " ")
+        shown = ("not rated", "") if rating is None else (f"{rating:.4g}", f"{margin:+.4g}")
+        lines.append(f"  {label:14s}{PART_NAMES[part]:9s}{current:12.4g}{shown[0]:>12s}{shown[1]:>12s}"
+                     + ("  EXCEEDED" if exceeded else ""))
+        if exceeded:
+            warnings.append(f"WARNING: at {label} the {PART_NAMES[part]} draws {current:.4g} A, over its rating of "
+                            f"{rating:.4g} A by {-margin:.4g} A")
+    return lines + warnings
+
+
+def _with_state_of_charge(vehicle, state_of_charge):
+    """The vehicle with the discharge curve on from ``state_of_charge``; ValueError when it is not in (0, 1]."""
+    if not 0 < state_of_charge <= 1:
+        raise ValueError(f"--state-of-charge = {state_of_charge!r}: allowed (0, 1]")
+    return vehicle.with_parameters(**{"battery.discharge_curve": True,
+                                      "battery.initial_state_of_charge": state_of_charge})
+
+
+def validate(args, _):
+    from .paper import report
+    from .plots import validation_plots
+    from .vehicles import shipped_vehicles
+
+    rows, results = report.compare(args.fmu, with_results=True)
+    print(report.text_table(rows))
+    print()
+    print(report.summary(rows))
+    vehicles = shipped_vehicles()
+    plots = validation_plots(vehicles, {k: results[(k, ())] for k in vehicles if (k, ()) in results},
+                             Path(args.out) / "plots", args.fmu)
+    md, csv_path = report.write_report(rows, args.out, plots, args.fmu)
+    print(f"written: {md}, {csv_path}")
+    bad = report.failures(rows)
+    for r in bad:
+        print(f"OUT OF TOLERANCE: Table {r.table} {r.vehicle} {r.quantity}: published {r.published:g}, "
+              f"ours {r.ours:.4g}", file=sys.stderr)
+    return 1 if bad else 0
+
+
+def problems(args, vehicle):
+    from multicopter.problems import rating_rows
+
+    from .paper.problems import all_problems
+
+    if args.state_of_charge is not None:
+        vehicle = _with_state_of_charge(vehicle, args.state_of_charge)
+    if args.propeller_family:
+        vehicle = vehicle.with_propeller_family(args.propeller_family)
+    result = all_problems(vehicle, args.fmu, args.head_wind)
+    margins = {f"{case}_{part}_margin": margin for case, part, _, _, margin, _ in rating_rows(result)}
+    conditions = {"state_of_charge": args.state_of_charge, "head_wind": args.head_wind}
+    if args.json:
+        bands = {}
+        if args.uncertainty:
+            from .design.uncertainty import band
+
+            bands = {"uncertainty": band(vehicle, args.uncertainty, args.seed, args.head_wind)[0]}
+        print(json.dumps({"vehicle": vehicle.name, **conditions, **result, **margins, **bands}, indent=2))
+    else:
+        print(vehicle.name + "".join(f", {k.replace('_', ' ')} {v:g}" for k, v in conditions.items() if v))
+        if vehicle.propeller_source:
+            print(f"  propeller C_T and C_P: {vehicle.propeller_source}, at each problem's own speed (in the FMU)")
+        for k, v in result.items():
+            if not isinstance(v, bool) and v is not None:
+                print(f"  {k:32s} {v:12.5g}  {UNITS.get(k, '')}")
+        print("\n".join(_rating_report(result)))
+        for key, outside in result.items():
+            if key.endswith("_propeller_extrapolated") and outside:
+                case = key.removesuffix("_propeller_extrapolated").replace("_", " ")
+                print(f"NOTE: for {case} the propeller turns outside the speeds its coefficients come from: "
+                      f"{vehicle.propeller_source or 'the propeller model'} is extrapolated there (measured data: the "
+                      f"nearest end held)")
+        if args.uncertainty:
+            from .design.uncertainty import band
+
+            summary, _, drawn = band(vehicle, args.uncertainty, args.seed, args.head_wind)
+            print("uncertainty band of Problems 1-3 over the propeller constants (the FMU's answer is 'nominal'):")
+            print(_band_text(vehicle, summary, drawn, args.uncertainty))
+    if args.csv:
+        with open(args.csv, "w") as f:
+            f.write("quantity,value,unit\n")
+            f.writelines(f"{k},{'' if v is None else str(v).lower() if isinstance(v, bool) else repr(v)},"
+                         f"{UNITS.get(k, 'A' if k.endswith('_margin') else '')}\n"
+                         for k, v in {**result, **margins}.items())
+        print(f"written: {args.csv}", file=sys.stderr)
+    if args.plot:
+        from .plots import vehicle_curves
+
+        p4 = result if "max_distance" in result else None
+        path = vehicle_curves(vehicle, Path(args.out) / "plots" / f"{vehicle.key}_curves.png", args.fmu, p4,
+                              result["max_pitch_rad"] if p4 else None)
+        print(f"written: {path}", file=sys.stderr)
+    return 0
+
+
+def mission(args, mission):
+    from .planning.budget import budget_json, budget_table, write_csv
+    from .planning.mission import run_mission
+
+    result = run_mission(mission, args.fmu, args.step)
+    if args.json:
+        print(json.dumps(budget_json(result), indent=2))
+    else:
+        print(budget_table(result))
+    stem = Path(args.file).stem
+    if args.csv:
+        print(f"written: {write_csv(result, args.csv)}", file=sys.stderr)
+    if args.plot:
+        from .plots import mission_plot
+
+        print(f"written: {mission_plot(result, Path(args.out) / 'plots' / f'mission_{stem}.png')}",
+              file=sys.stderr)
+    return 1 if (args.check and not result.feasible) else 0
+
+
+def uncertainty(args, vehicle):
+    from .design.uncertainty import band, histogram_plot
+
+    if args.state_of_charge is not None:
+        vehicle = _with_state_of_charge(vehicle, args.state_of_charge)
+    summary, draws, drawn = band(vehicle, args.samples, args.seed, args.head_wind)
+    if args.json:
+        print(json.dumps({**summary, "vehicle": vehicle.name, "samples": args.samples, "seed": args.seed,
+                          "state_of_charge": args.state_of_charge, "head_wind": args.head_wind,
+                          "ranges": {k: list(v) for k, v in drawn.items()}}, indent=2))
+    else:
+        print(_band_text(vehicle, summary, drawn, args.samples))
+    if args.plot:
+        path = histogram_plot(vehicle, draws, summary, Path(args.out) / "plots" / f"{vehicle.key}uncertainty.png")
+        print(f"written: {path}", file=sys.stderr)
+    return 0
+
+
+def _band_text(vehicle, summary, drawn, samples):
+    from .tables import fixed_width
+
+    rows = [(k, UNITS.get(k, ""), f"{s['nominal']:.5g}", f"{s['p5']:.5g}", f"{s['p50']:.5g}", f"{s['p95']:.5g}",
+             f"{s['mean']:.5g}") for k, s in summary.items()]
+    return (f"{vehicle.name}: {samples} draws, uniform over " + ", ".join(f"{k.split('.')[1]} [{a:g}, {b:g}]"
+                                                                        for k, (a, b) in drawn.items())
+            + "\n" + fixed_width(("quantity", "unit", "nominal", "p5", "p50", "p95", "mean"), rows))
+
+
+def sweep(args, sweep):
+    from .design.sweep import pareto_plot, run, summary_text, verify
+
+    summary = run(sweep, args.out, args.problem4, args.workers, args.scheduler)
+    print(summary_text(summary))
+    if args.out:
+        print(f"written: {args.out}", file=sys.stderr)
+    if args.plot:
+        path = pareto_plot(summary, Path(args.plot_dir) / f"sweep_{Path(args.file).stem}.png")
+        print(f"written: {path}", file=sys.stderr)
+    if args.verify:
+        worst, quantity, design, flags = verify(sweep, args.verify, args.fmu, args.problem4, args.seed)
+        print(f"verified {min(args.verify, sweep.size)} random designs through {Path(args.fmu).name} ({args.fmu}): "
+              f"largest relative deviation {worst:.3g}" + (f" ({quantity}, design {design})" if quantity else "")
+              + f"; flags that differ: {flags}")
+        return 1 if worst > VERIFY_TOLERANCE or flags else 0
+    return 0
+
+
+CALIBRATION_TOLERANCE = 1e-6  # relative: a fresh fit must reproduce the shipped constants to this
+
+
+def calibrate(args, _):
+    from .design import calibration, propellers as P
+
+    reports = P.calibrate()
+    print(calibration.text(reports))
+    md, plot = calibration.write_report(reports, args.out)
+    print(f"written: {md}, {plot}", file=sys.stderr)
+    if args.write:
+        print(f"written: {P.write_calibration(reports)}")
+        return 0
+    difference = P.calibration_difference(reports)
+    print(f"the shipped calibration ({P.CALIBRATION.name}) is {'reproduced' if difference <= CALIBRATION_TOLERANCE else 'NOT reproduced'}: "
+          f"largest relative difference of a fresh fit {difference:.2g}")
+    return 0 if difference <= CALIBRATION_TOLERANCE else 1
+
+
+def propeller(args, _):
+    from .design import propellers as P
+
+    if (args.data is None) == (args.family is None):
+        raise ValueError("give --family F --diameter D --pitch H, or --data FILE")
+    if args.data:
+        values = P.table_parameters(P.read_static(args.data))
+        label = f"measured {args.data}"
+    else:
+        if args.diameter is None or args.pitch is None:
+            raise ValueError("--family needs --diameter and --pitch [in]")
+        values = {**P.family_parameters(args.family), "propeller.diameter": args.diameter * P.INCH,
+                  "propeller.pitch": args.pitch * P.INCH, "propeller.blade_count": args.blades}
+        label = f"family {args.family}, {args.diameter:g} x {args.pitch:g} in, {args.blades} blades"
+    rows = [(n, float(ct), float(cp), bool(out)) for n, ct, cp, out in zip(args.rpm, *P.coefficients_at(values, args.rpm))]
+    if args.json:
+        print(json.dumps([{"rpm": n, "propeller.thrust_coefficient": ct, "propeller.power_coefficient": cp}
+                          for n, ct, cp, _ in rows], indent=2))
+    else:
+        print(label)
+        print(f"  {'rpm':>8s} {'C_T':>10s} {'C_P':>10s}")
+        for n, ct, cp, outside in rows:
+            print(f"  {n:8.0f} {ct:10.5f} {cp:10.5f}" + ("  (outside the data)" if outside else ""))
+    if args.plot and args.family:
+        from .design.calibration import propeller_plot
+
+        path = propeller_plot(args.family, args.diameter, args.pitch, args.blades, args.rpm,
+                              Path(args.out) / "plots" / f"propeller_{args.family}_{args.diameter:g}x{args.pitch:g}.png")
+        print(f"written: {path}", file=sys.stderr)
+    return 0
+
+
+def parameters(args, vehicle):
+    from .vehicles import write_ssv
+
+    if args.propeller_family:
+        vehicle = vehicle.with_propeller_family(args.propeller_family)
+    values = {**vehicle.all_parameters(), "weight": vehicle.weight}
+    if args.ssv:
+        print(f"written: {write_ssv(vehicle, args.ssv)}", file=sys.stderr)
+    if args.json or not args.ssv:
+        print(json.dumps(values, indent=2))
+    return 0
+
+
+def fit_area(args, vehicle):
+    from .paper.problems import fit_frontal_area
+
+    area = fit_frontal_area(vehicle, args.max_speed, args.fmu)
+    print(f"vehicle.frontal_area = {area:.6g}  # m2, fitted to V_max = {args.max_speed:g} m/s")
+    return 0
+
+

@@ -1,0 +1,206 @@
+"""Sweep files and component catalogues: what a sweep crosses into designs (``python -m validation sweep``).
+
+A sweep file (TOML) names a base vehicle, catalogue files and the axes::
+
+    name = "Survey quad candidates"
+    base = "table2"                  # a shipped vehicle or a path (relative to this file)
+    frame_mass = 0.45                # [kg], or a table per rotor count: { 4 = 0.45, 6 = 0.7 }
+    rotor_count = [4, 6]
+    payload = [0.0, 0.5]             # [kg]
+    [catalogues]                     # paths relative to this file; any may be left out
+    propeller = "propellers.csv"
+    motor = "motors.csv"
+    esc = "escs.csv"
+    battery = "batteries.csv"
+    [base_mass]                      # [kg] of the base vehicle's part where a catalogue is left out (default 0)
+    esc = 0.03
+
+A catalogue (CSV) has the columns ``name``, ``mass`` [kg], that group's FMU
+parameter names without the group prefix, in the FMU's units (``diameter`` [m],
+``kv`` [rpm/V], ``capacity`` [mAh], ...), and optionally ``source`` (free text,
+where the row's numbers come from). A design is one element of the product
+propeller x motor x ESC x battery x rotor count x payload, in that order (the
+row order of the result); its total weight is
+G = g (frame + n_r (propeller + motor + ESC) + battery + payload).
+
+A propeller catalogue gives each design its own propeller: the base vehicle's
+measured table or calibrated model does not carry over to it (every
+propeller parameter a row has no column for takes its start value).
+"""
+import csv
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from multicopter import interface
+from multicopter.problems import G
+
+from ..vehicles import KEYS, VehicleFileError, load_vehicle, vehicle_path
+
+GROUPS = ("propeller", "motor", "esc", "battery")
+REQUIRED = {"propeller": ("diameter", "pitch", "blade_count"),
+            "motor": ("kv", "max_current", "no_load_current", "no_load_voltage", "resistance"),
+            "esc": ("max_current", "resistance"),
+            "battery": ("capacity", "voltage", "resistance", "max_discharge_rate")}
+# A propeller catalogue's row is the whole propeller: a propeller.* parameter it has no column for takes its
+# start value (eq. (6) with [1]'s constants), never the base vehicle's measured table or calibrated model.
+OWN_PROPELLER = {v.name for v in interface.PARAMETERS if v.name.startswith("propeller.")}
+
+
+class SweepFileError(ValueError):
+    """A sweep or catalogue file that cannot be used; the message lists every problem, by file, row and column."""
+
+
+@dataclass(frozen=True)
+class Catalogue:
+    """One group's components: names, masses [kg] and FMU parameter values by full name."""
+
+    group: str
+    names: tuple
+    mass: np.ndarray
+    parameters: dict
+
+
+@dataclass(frozen=True)
+class Sweep:
+    name: str
+    base: object  # vehicles.Vehicle
+    catalogues: dict  # group -> Catalogue (a group left out: the base's part, one entry)
+    rotor_counts: np.ndarray
+    payloads: np.ndarray  # [kg]
+    frame_mass: np.ndarray  # [kg] per rotor count
+    path: Path = None
+
+    @property
+    def shape(self):
+        return tuple(len(self.catalogues[g].names) for g in GROUPS) + (len(self.rotor_counts), len(self.payloads))
+
+    @property
+    def size(self):
+        return math.prod(self.shape)
+
+
+def read_catalogue(path, group, problems):
+    """A Catalogue from a CSV file; problems (file, row, column) are appended to ``problems``."""
+    allowed = ["name", "mass", "source", *KEYS[group]]
+    try:
+        with open(path, newline="") as f:
+            rows = list(csv.DictReader(line for line in f if not line.lstrip().startswith("#")))
+    except OSError as exc:
+        problems.append(f"{path}: {exc}")
+        return None
+    if not rows:
+        problems.append(f"{path}: no components")
+        return None
+    columns = list(rows[0])
+    unknown = [c for c in columns if c not in allowed]
+    if unknown:
+        problems.append(f"{path}: unknown column(s) {', '.join(unknown)}: allowed {', '.join(allowed)}")
+    missing = [c for c in ("name", "mass", *REQUIRED[group]) if c not in columns]
+    if missing:
+        problems.append(f"{path}: missing column(s) {', '.join(missing)}")
+    if unknown or missing:
+        return None
+    values = {c: [] for c in columns if c not in ("name", "source")}
+    for number, row in enumerate(rows, 2):  # line 1 is the header
+        for c in values:
+            try:
+                x = float(row[c])
+            except (TypeError, ValueError):
+                problems.append(f"{path}: row {number} ({row['name']}), {c} = {row[c]!r}: a number is required")
+                continue
+            bad = (not x >= 0) if c == "mass" else interface.BY_NAME[f"{group}.{c}"].problem(x)
+            if bad:
+                problems.append(f"{path}: row {number} ({row['name']}): "
+                                + (f"mass = {x!r}: allowed >= 0 kg" if c == "mass" else bad))
+            values[c].append(x)
+    if any(len(v) != len(rows) for v in values.values()):
+        return None
+    return Catalogue(group, tuple(r["name"] for r in rows), np.array(values.pop("mass")),
+                     {f"{group}.{c}": np.array(v) for c, v in values.items()})
+
+
+def load_sweep(path):
+    """Read and check a sweep file and its catalogues; raises SweepFileError listing every problem."""
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except (OSError, tomllib.TOMLDecodeError) as exc:
+        raise SweepFileError(f"{path}: {exc}") from None
+    problems = []
+    unknown = sorted(set(data) - {"name", "base", "frame_mass", "rotor_count", "payload", "catalogues", "base_mass"})
+    if unknown:
+        problems.append(f"{path}: unknown key(s) {', '.join(unknown)}: allowed name, base, frame_mass, rotor_count, "
+                        f"payload, catalogues, base_mass")
+    base = None
+    try:
+        ref = data.get("base", "")
+        local = path.parent / str(ref)
+        base = load_vehicle(local if local.suffix == ".toml" else vehicle_path(ref))
+    except VehicleFileError as exc:
+        problems.append(f"{path}: base: {exc}")
+
+    def numbers(key, default, low, integer=False):
+        raw = data.get(key, default)
+        raw = raw if isinstance(raw, list) else [raw]
+        good = [x for x in raw if isinstance(x, (int, float)) and not isinstance(x, bool) and x >= low
+                and (not integer or float(x).is_integer())]
+        if len(good) != len(raw) or not raw:
+            problems.append(f"{path}: {key} = {data.get(key)!r}: allowed a list of {'whole ' if integer else ''}"
+                            f"numbers >= {low:g}")
+        return np.array(good, dtype=float)
+
+    rotor_counts = numbers("rotor_count", base.parameters.get("vehicle.rotor_count", 4) if base else 4, 1, True)
+    payloads = numbers("payload", 0.0, 0.0)
+    frame = data.get("frame_mass", 0.0)
+    if isinstance(frame, dict):
+        try:
+            frame = {int(k): float(v) for k, v in frame.items()}
+        except (TypeError, ValueError):
+            problems.append(f"{path}: frame_mass = {frame!r}: allowed a number [kg] or {{rotor count = kg}}")
+            frame = {}
+        lacking = [int(n) for n in rotor_counts if int(n) not in frame]
+        if lacking:
+            problems.append(f"{path}: frame_mass has no mass for rotor_count {', '.join(map(str, lacking))}")
+        frame_mass = np.array([frame.get(int(n), 0.0) for n in rotor_counts])
+    elif isinstance(frame, (int, float)) and not isinstance(frame, bool) and frame >= 0:
+        frame_mass = np.full(len(rotor_counts), float(frame))
+    else:
+        problems.append(f"{path}: frame_mass = {frame!r}: allowed a number >= 0 kg or {{rotor count = kg}}")
+        frame_mass = np.zeros(len(rotor_counts))
+    files = data.get("catalogues", {})
+    base_mass = data.get("base_mass", {})
+    for table, key in ((files, "catalogues"), (base_mass, "base_mass")):
+        bad = sorted(set(table) - set(GROUPS)) if isinstance(table, dict) else [repr(table)]
+        if bad:
+            problems.append(f"{path}: [{key}] {', '.join(bad)}: allowed {', '.join(GROUPS)}")
+    catalogues = {}
+    for group in GROUPS:
+        if group in files:
+            catalogues[group] = read_catalogue(path.parent / files[group], group, problems)
+        elif base is not None:  # the base vehicle's part, as one component
+            mass = base_mass.get(group, 0.0)
+            params = {k: np.array([v]) for k, v in base.all_parameters().items() if k.startswith(group + ".")}
+            catalogues[group] = Catalogue(group, (f"{base.key} {group}",), np.array([float(mass)]), params)
+    if problems:
+        raise SweepFileError("; ".join(problems))
+    return Sweep(name=str(data.get("name", path.stem)), base=base, catalogues=catalogues, rotor_counts=rotor_counts,
+                 payloads=payloads, frame_mass=frame_mass, path=path)
+
+
+def design_values(sweep, indices):
+    """FMU parameter values (arrays, FMU units) and total weights [N] of the designs at flat ``indices``."""
+    idx = np.unravel_index(indices, sweep.shape)
+    values = sweep.base.all_parameters() | {v.name: v.start for v in interface.PARAMETERS if v.name in OWN_PROPELLER}
+    masses = {}
+    for k, group in enumerate(GROUPS):
+        catalogue = sweep.catalogues[group]
+        values.update({name: column[idx[k]] for name, column in catalogue.parameters.items()})
+        masses[group] = catalogue.mass[idx[k]]
+    values["vehicle.rotor_count"] = n_r = sweep.rotor_counts[idx[4]]
+    weight = G * (sweep.frame_mass[idx[4]] + n_r * (masses["propeller"] + masses["motor"] + masses["esc"])
+                  + masses["battery"] + sweep.payloads[idx[5]])
+    return values, weight, idx

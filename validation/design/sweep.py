@@ -1,0 +1,249 @@
+"""Sweeps: every design of a sweep (``catalogues.py``) through the problems at once, summarised.
+
+The numbers are the FMU's: the one problem layer (``multicopter.problems``) on
+its vectorised back end, the code the FMU runs, in chunks, in this process or
+on a Dask cluster; ``--verify N`` asks the same problems of N random designs
+through the FMU with fmpy, each design's every parameter included (a measured
+propeller, the discharge curve), and gives the largest deviation.
+"""
+import math
+from collections import deque
+from dataclasses import dataclass, field
+from itertools import islice
+
+import numpy as np
+
+from multicopter import interface, problems
+
+from .catalogues import GROUPS, Sweep, design_values
+from .results import Writer, to_table
+
+CHUNK = 1 << 17  # designs per chunk: what is evaluated, and written, at once
+# The result's columns after the design's own, with their units (problems' names); flags are booleans.
+QUANTITIES = {"hover_endurance": "min", "hover_duty_cycle": "%", "hover_esc_current": "A", "hover_esc_voltage": "V",
+              "hover_battery_current": "A", "hover_motor_speed": "rpm", "hover_motor_current": "A",
+              "full_throttle_esc_current": "A", "full_throttle_esc_voltage": "V",
+              "full_throttle_battery_current": "A", "full_throttle_motor_speed": "rpm",
+              "full_throttle_efficiency": "%", "full_throttle_motor_current": "A", "max_load": "kg", "max_pitch": "deg"}
+PROBLEM4 = {"max_speed": "m/s", "max_distance": "m"}
+FLAGS = ("hover_throttle_saturated", "hover_motor_overcurrent", "hover_esc_overcurrent", "hover_battery_overcurrent",
+         "full_throttle_motor_overcurrent", "full_throttle_esc_overcurrent", "full_throttle_battery_overcurrent")
+
+
+UNITS = {"payload": "kg", "weight": "N", **QUANTITIES, **PROBLEM4}  # of the result's columns
+
+
+def evaluate(sweep, start, stop, problem4=False):
+    """The result's columns (dict of arrays) for designs [start, stop) of the sweep."""
+    return evaluate_designs(sweep, np.arange(start, stop), problem4)
+
+
+def evaluate_designs(sweep, indices, problem4=False):
+    """The result's columns (dict of arrays) for the designs at flat ``indices``."""
+    values, weight, idx = design_values(sweep, indices)
+    result = problems.all_problems(problems.Model(values), weight, problem4)
+    columns = {"design": indices}
+    columns.update({g: idx[k] for k, g in enumerate(GROUPS)})  # catalogue rows: names are attached on writing
+    columns.update({"rotor_count": sweep.rotor_counts[idx[4]].astype(np.int64), "payload": sweep.payloads[idx[5]],
+                    "weight": weight})
+    saturated = result["hover_throttle_saturated"]
+    for name in {**QUANTITIES, **(PROBLEM4 if problem4 else {})}:
+        columns[name] = np.asarray(np.broadcast_to(result[name], indices.shape), dtype=float)
+    columns["hover_endurance"] = np.where(saturated, np.nan, columns["hover_endurance"])  # it cannot hover
+    for flag in FLAGS:
+        columns[flag] = np.asarray(np.broadcast_to(result[flag], indices.shape), dtype=bool)
+    columns["feasible"] = (~np.any([columns[f] for f in FLAGS], axis=0) & (columns["max_load"] >= 0)
+                           & np.isfinite(columns["hover_endurance"]))
+    return columns
+
+
+def chunks(size, chunk=CHUNK):
+    """(start, stop) of every chunk."""
+    return [(a, min(a + chunk, size)) for a in range(0, size, chunk)]
+
+
+def _in_process(sweep, ranges, problem4):
+    for a, b in ranges:
+        yield evaluate(sweep, a, b, problem4)
+
+
+def _on_dask(sweep, ranges, problem4, workers, scheduler):
+    """The chunks' columns in order, computed on a Dask cluster, a bounded number in flight."""
+    from dask.distributed import Client, LocalCluster
+
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, dashboard_address=None) if scheduler is None \
+        else None
+    try:
+        with Client(scheduler or cluster) as client:
+            shared = client.scatter(sweep, broadcast=True)
+            window = 2 * max(sum(client.nthreads().values()), 1)  # in flight: memory stays bounded
+            todo = iter(ranges)
+            pending = deque(client.submit(evaluate, shared, a, b, problem4, pure=False)
+                            for a, b in islice(todo, window))
+            while pending:
+                future = pending.popleft()
+                yield future.result()
+                future.release()
+                more = next(todo, None)
+                if more is not None:
+                    pending.append(client.submit(evaluate, shared, *more, problem4, pure=False))
+    finally:
+        if cluster is not None:
+            cluster.close()
+
+
+@dataclass
+class Summary:
+    """What a sweep found: counts, the ten best feasible designs, the Pareto front and a sample to plot."""
+
+    sweep: Sweep
+    evaluated: int = 0
+    feasible: int = 0
+    best: dict = field(default_factory=dict)  # columns of the ten best by hover endurance
+    front: dict = field(default_factory=dict)  # (hover endurance, max load, design) of the Pareto front
+    sample: list = field(default_factory=list)  # (hover endurance, max load) of feasible designs, for the plot
+    seconds: float = 0.0
+
+    def add(self, columns, sample_size):
+        ok = columns["feasible"]
+        self.evaluated += len(ok)
+        self.feasible += int(ok.sum())
+        pool = {k: np.concatenate([self.best.get(k, v[:0]), v[ok]]) for k, v in columns.items()}
+        top = np.argsort(-pool["hover_endurance"], kind="stable")[:10]
+        self.best = {k: v[top] for k, v in pool.items()}
+        e, m, d = (np.concatenate([self.front.get(k, np.empty(0)), columns[c][ok]])
+                   for k, c in (("hover_endurance", "hover_endurance"), ("max_load", "max_load"), ("design", "design")))
+        self.front = dict(zip(("hover_endurance", "max_load", "design"), pareto_front(e, m, d)))
+        if ok.any():
+            rng = np.random.default_rng(int(columns["design"][0]))
+            keep = rng.choice(int(ok.sum()), size=min(int(ok.sum()), sample_size), replace=False)
+            self.sample.append(np.column_stack([columns["hover_endurance"][ok][keep], columns["max_load"][ok][keep]]))
+
+
+def pareto_front(endurance, load, design):
+    """The designs no other beats on both hover endurance and maximum load, by endurance, longest first."""
+    order = np.lexsort((-load, -endurance))
+    e, m, d = endurance[order], load[order], design[order]
+    best_load = np.maximum.accumulate(np.concatenate([[-np.inf], m[:-1]]))
+    keep = m > best_load
+    return e[keep], m[keep], d[keep]
+
+
+def run(sweep, out=None, problem4=False, workers=None, scheduler=None, chunk=CHUNK, sample=20000, progress=None):
+    """Evaluate every design of ``sweep``, stream the rows to ``out``, and summarise.
+
+    Parameters
+    ----------
+    out : path, optional
+        A .parquet or .csv file for one row per design.
+    workers : int, optional
+        Run the chunks on a dask.distributed LocalCluster of this many worker processes.
+    scheduler : str, optional
+        Run them on the existing Dask cluster at this address.
+    progress : bool, optional
+        A tqdm progress bar; by default when stderr is a terminal.
+
+    Returns
+    -------
+    Summary
+    """
+    import time
+
+    from tqdm import tqdm
+
+    ranges = chunks(sweep.size, chunk)
+    results = (_on_dask(sweep, ranges, problem4, workers, scheduler) if workers or scheduler
+               else _in_process(sweep, ranges, problem4))
+    writer = Writer(out) if out else None
+    summary = Summary(sweep)
+    start = time.perf_counter()
+    per_chunk = max(1, sample * chunk // max(sweep.size, 1))
+    with tqdm(total=sweep.size, unit="design", unit_scale=True, disable=None if progress is None else not progress,
+              desc=sweep.name) as bar:
+        try:
+            for columns in results:
+                if writer:
+                    writer.write(to_table(sweep, columns, UNITS))
+                summary.add(columns, per_chunk)
+                bar.update(len(columns["design"]))
+        finally:
+            if writer:
+                writer.close()
+    summary.seconds = time.perf_counter() - start
+    return summary
+
+
+def summary_text(summary):
+    """The summary for the terminal: counts, speed and the ten best designs that carry the payload."""
+    s = summary
+    lines = [f"Sweep: {s.sweep.name} ({' x '.join(map(str, s.sweep.shape))} = {s.evaluated} designs: propellers x "
+             f"motors x ESCs x batteries x rotor counts x payloads)",
+             f"evaluated {s.evaluated} designs in {s.seconds:.2f} s ({s.evaluated / max(s.seconds, 1e-9):.3g} "
+             f"designs/s); feasible {s.feasible} (hovers, carries the payload with the throttle at "
+             f"{problems.MAX_LOAD_DUTY_CYCLE:g}, every rating respected at hover and full throttle)"]
+    if not s.feasible:
+        return "\n".join(lines + ["no feasible design"])
+    from ..tables import fixed_width
+
+    header = ("#", "propeller", "motor", "ESC", "battery", "n_r", "payload [kg]", "weight [N]", "hover [min]",
+              "max load [kg]", "full-throttle I_b [A]")
+    rows = []
+    for k in range(len(s.best["design"])):
+        b = {c: v[k] for c, v in s.best.items()}
+        rows.append((str(k + 1), *(s.sweep.catalogues[g].names[int(b[g])] for g in GROUPS), str(int(b["rotor_count"])),
+                     f"{b['payload']:g}", f"{b['weight']:.2f}", f"{b['hover_endurance']:.2f}", f"{b['max_load']:.3f}",
+                     f"{b['full_throttle_battery_current']:.1f}"))
+    return "\n".join(lines + ["the ten longest hovers among them:", fixed_width(header, rows)])
+
+
+def pareto_plot(summary, path):
+    """Hover endurance against maximum load of the feasible designs, the Pareto front highlighted; the PNG."""
+    from ..plots import plt, save
+
+    fig, ax = plt.subplots(figsize=(7, 5))
+    if summary.sample:
+        points = np.concatenate(summary.sample)
+        ax.scatter(points[:, 1], points[:, 0], s=4, alpha=0.4, color="0.5", label="feasible designs (sample)")
+    ax.plot(summary.front.get("max_load", []), summary.front.get("hover_endurance", []), "o-", color="C3", ms=4,
+            label="Pareto front")
+    ax.set(xlabel="maximum load [kg]", ylabel="hover endurance [min]", title=summary.sweep.name)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return save(fig, path)
+
+
+def verify(sweep, n, fmu, problem4=False, seed=0):
+    """Ask the problems of ``n`` random designs through the FMU and compare with the sweep's numbers.
+
+    Returns
+    -------
+    (float, str, int, int)
+        The largest relative deviation over every quantity, its quantity, its design, and the number of
+        flags that differ.
+    """
+    from ..paper.problems import FmuBackend
+    from ..vehicles import Vehicle
+
+    rng = np.random.default_rng(seed)
+    picks = np.sort(rng.choice(sweep.size, size=min(n, sweep.size), replace=False))
+    ours = evaluate_designs(sweep, picks, problem4)
+    values, weight, _ = design_values(sweep, picks)
+    worst, where, flags = 0.0, ("", -1), 0
+    for k, design in enumerate(picks):
+        params = {name: (v[k] if np.ndim(v) else v) for name, v in values.items()}
+        params = {name: (bool(x) if interface.BY_NAME[name].type == "Boolean" else
+                         int(x) if interface.BY_NAME[name].type == "Integer" else float(x)) for name, x in params.items()}
+        vehicle = Vehicle(f"design {design}", float(weight[k]), params)
+        with FmuBackend(vehicle, fmu) as backend:
+            theirs = problems.all_problems(backend, vehicle.weight, problem4)
+        for name in {**QUANTITIES, **(PROBLEM4 if problem4 else {})}:
+            a, b = ours[name][k], theirs.get(name, math.nan)
+            if name == "hover_endurance" and ours["hover_throttle_saturated"][k]:
+                continue  # no hover: the sweep gives nan
+            if (math.isnan(a) and math.isnan(b)) or a == b:
+                continue
+            deviation = abs(a - b) / max(abs(a), abs(b))
+            if not deviation <= worst:
+                worst, where = deviation, (name, int(design))
+        flags += sum(bool(ours[f][k]) != bool(theirs[f]) for f in FLAGS if f in theirs)
+    return worst, where[0], where[1], flags

@@ -1,0 +1,1 @@
+"""Development tools: benchmarks, the interop run, the README's generated blocks, the bad-input table."""

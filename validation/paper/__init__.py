@@ -1,0 +1,1 @@
+"""The paper's four problems through the FMU, and the comparison with its published tables."""
