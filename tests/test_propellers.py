@@ -150,3 +150,23 @@ def test_problems_with_a_propeller_family(fmu, capsys):
     generic = json.loads(capsys.readouterr().out)
     assert out["hover_endurance"] != generic["hover_endurance"]
     assert "hover_propeller_extrapolated" not in generic
+
+
+def test_a_host_given_the_vehicles_parameters_reproduces_problems(fmu, tmp_path, capsys):
+    """`parameters VEHICLE --json` (and --ssv) hands the measured vehicle to a plain fmpy run: no harness in between,
+    the hover current of Problem 1 to 1e-9."""
+    from fmpy import simulate_fmu
+    from fmpy.ssp.ssd import read_ssv
+
+    assert main(["parameters", str(MEASURED), "--json", "--ssv", str(tmp_path / "v.ssv")]) == 0
+    values = json.loads(capsys.readouterr().out)
+    assert values["propeller.table_points"] == 16 and values["propeller.table[16].speed"] == 6617.0
+    expected = problems.hover(load_vehicle(MEASURED), fmu)["hover_battery_current"]
+    ssv = {p.name: (float(p.value) if p.type == "Real" else int(p.value) if p.type == "Integer" else
+                    p.value == "true") for p in read_ssv(str(tmp_path / "v.ssv")).parameters}  # validated on reading
+    assert ssv == values
+    for start in (values, ssv):
+        result = simulate_fmu(str(fmu), start_values={**start, **layer.HOVER, "trim": True}, stop_time=1.0,
+                              output_interval=1.0, output=["battery_current"])
+        assert result["battery_current"][0] == pytest.approx(expected, rel=1e-9)
+    assert expected == pytest.approx(17.415, abs=5e-4)  # the measured propeller's, not eq. (6)'s 15.27 A

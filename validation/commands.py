@@ -96,8 +96,9 @@ def problems(args, vehicle):
             if key.endswith("_propeller_extrapolated") and outside:
                 case = key.removesuffix("_propeller_extrapolated").replace("_", " ")
                 print(f"NOTE: for {case} the propeller turns outside the speeds its coefficients come from: "
-                      f"{vehicle.propeller_source or 'the propeller model'} is extrapolated there (measured data: the "
-                      f"nearest end held)")
+                      + (f"{vehicle.propeller_source}: its nearest end is held there" if
+                         vehicle.propeller_source.startswith("measured") else
+                         f"{vehicle.propeller_source or 'the propeller model'} is extrapolated there"))
         if args.uncertainty:
             from .design.uncertainty import band
 

@@ -283,27 +283,26 @@ fmi2Status initialize(Model *m) {
 /* the slave's do_step: refused (fmi2Error) after bad parameters, refused (fmi2Discard) on bad inputs or an
  * empty battery, stopped (fmi2Discard) where the battery empties */
 fmi2Status step(Model *m, double time, double step_size) {
-    char t[64], text[MESSAGE_SIZE];
+    char t[64]; /* the time as messages give it, formatted only for one */
     StepEvents events;
     m->outputs_fresh = 0;
-    g(t, sizeof t, time);
     if (m->s.refusal[0]) {
-        log_message(m, fmi2Error, MSG_STEP_REFUSED, t, m->s.refusal);
+        log_message(m, fmi2Error, MSG_STEP_REFUSED, g(t, sizeof t, time), m->s.refusal);
         return fmi2Error;
     }
     if (!(step_size > 0)) {
         char h[64];
         snprintf(h, sizeof h, "communicationStepSize = %g s: allowed > 0", step_size);
-        log_message(m, fmi2Error, MSG_INPUT_REFUSED, t, h);
+        log_message(m, fmi2Error, MSG_INPUT_REFUSED, g(t, sizeof t, time), h);
         return fmi2Error;
     }
     if (m->s.state.empty) {
-        log_message(m, fmi2Discard, MSG_EMPTY, t);
+        log_message(m, fmi2Discard, MSG_EMPTY, g(t, sizeof t, time));
         return fmi2Discard;
     }
     if (m->dirty) evaluate(m, 0);
     if (m->problems) {
-        log_message(m, fmi2Discard, MSG_INPUT_REFUSED, t, m->problem);
+        log_message(m, fmi2Discard, MSG_INPUT_REFUSED, g(t, sizeof t, time), m->problem);
         return fmi2Discard;
     }
     events = advance(&m->good_spec, &m->s.state, &m->point, step_size, time);
@@ -314,7 +313,6 @@ fmi2Status step(Model *m, double time, double step_size) {
         snprintf(t, sizeof t, "%.6g", events.empty_at);
         snprintf(current, sizeof current, "%.4g", m->point.battery_current);
         log_message(m, fmi2Discard, MSG_EMPTIED, t, current);
-        (void)text;
         return fmi2Discard;
     }
     m->last_successful_time = time + step_size;

@@ -31,11 +31,11 @@ STOP, INTERVAL = 20.0, 0.5  # [s]
 TOLERANCE = 1e-12  # relative: CSV round trips of doubles are exact; this allows for a last-digit print
 
 
-def fmi_sim(executable, fmu, out_csv, start, stop, launcher):
+def fmi_sim(executable, fmu, out_csv, start, stop, launcher, settings=SETTINGS):
     """Run fmi-sim, through the launcher or in an empty environment; returns the CompletedProcess."""
     args = [str(executable), "-q", "--model", str(fmu), "-o", str(out_csv), "co-simulation", "-s", repr(start),
             "-f", repr(stop), "--output-interval", repr(INTERVAL)]
-    for name, value in SETTINGS.items():
+    for name, value in settings.items():
         text = str(value).lower() if isinstance(value, bool) else repr(value)
         args += ["--init-values", f"{name}={text}"]
     if launcher:
@@ -99,10 +99,39 @@ def run(fmu, executable, launcher=True):
     return "\n".join(lines), ok
 
 
+HANDED = "measured/table2_mas10x5"  # a vehicle with a measured propeller: the FMU's table, not eq. (6)
+HANDED_TOLERANCE = 1e-9  # relative: the host's hover current against the harness's Problem 1
+
+
+def handed_over(fmu, executable, launcher):
+    """A vehicle handed to fmi-sim as `python -m validation parameters VEHICLE --json` prints it, with Problem 1's
+    setting: its battery current at t = 0 against `problems`' hover current; (report line, True when equal)."""
+    from multicopter.problems import HOVER
+
+    from ..paper.problems import hover
+    from ..vehicles import VEHICLES, load_vehicle
+
+    vehicle = load_vehicle(VEHICLES / f"{HANDED}.toml")
+    values = {**vehicle.all_parameters(), "weight": vehicle.weight, **HOVER, "trim": True}
+    with tempfile.TemporaryDirectory(prefix="interop_") as tmp:
+        out = Path(tmp) / "handed.csv"
+        done = fmi_sim(executable, fmu, out, 0.0, INTERVAL, launcher, values)
+        if done.returncode != 0:
+            return f"fmi-sim failed on the handed-over vehicle ({done.returncode}):\n{done.stderr[-3000:]}", False
+        theirs = read_csv(out)["battery_current"][0]
+    ours = hover(vehicle, fmu)["hover_battery_current"]
+    difference = abs(theirs - ours) / abs(ours)
+    ok = difference <= HANDED_TOLERANCE
+    return (f"{HANDED} handed over as its {len(values)} start values: battery current {theirs:.12g} A in fmi-sim, "
+            f"problems' hover current {ours:.12g} A: relative difference {difference:.3g} -> "
+            f"{'match' if ok else 'MISMATCH'}"), ok
+
+
 def both(fmu, native, executable):
-    """Both FMUs' comparisons as one text; True when both match."""
-    (a, ok_a), (b, ok_b) = run(fmu, executable, launcher=True), run(native, executable, launcher=False)
-    return f"{a}\n\n{b}", ok_a and ok_b
+    """Both FMUs' comparisons, and the handed-over vehicle in each, as one text; True when all match."""
+    parts = [run(fmu, executable, launcher=True), handed_over(fmu, executable, launcher=True),
+             run(native, executable, launcher=False), handed_over(native, executable, launcher=False)]
+    return "\n\n".join(text for text, _ in parts), all(ok for _, ok in parts)
 
 
 def main(argv=None):
