@@ -4,8 +4,7 @@ import re
 import pytest
 from fmpy import read_model_description
 
-from validation.dev import docs, readme
-
+from validation.dev import readme
 from validation.paper import examples
 
 from conftest import README
