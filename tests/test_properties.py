@@ -54,7 +54,8 @@ def accepted_parameters(draw):
     points = p["propeller.table_points"]
     if points:  # rising speeds, and coefficients in use as a propeller has them: C ~ n^e, |e| <= 0.5, 1 % scatter
         speed = draw(st.floats(100.0, 1e4))
-        ratio = draw(st.floats(1.05, max(1.05, min(1.5, (1e6 / speed) ** (1 / max(points - 1, 1))))))
+        top = (1e6 / speed) ** (1 / max(points - 1, 1)) * (1 - 1e-9)  # the last speed stays within 1e6 rpm
+        ratio = draw(st.floats(1.01, max(1.01, min(1.5, top))))
         bases, exponents = draw(st.tuples(st.floats(1e-3, 0.5), st.floats(1e-3, 0.5))), \
             draw(st.tuples(st.floats(-0.5, 0.5), st.floats(-0.5, 0.5)))
         for k in range(1, points + 1):
