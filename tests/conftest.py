@@ -11,7 +11,8 @@ import pytest
 from hypothesis import settings
 
 # make test draws the same cases on every run (a fixed seed, no example database); make fuzz draws fresh ones.
-settings.register_profile("fixed", derandomize=True, database=None)
+# How many cases each property test draws is the profile's (test_native.py's agreement test draws 2.5 times as many).
+settings.register_profile("fixed", derandomize=True, database=None, max_examples=60)
 settings.register_profile("fuzz", derandomize=False, database=None, max_examples=400)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "fixed"))
 

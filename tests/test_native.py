@@ -89,7 +89,8 @@ INPUT_CHANGES = st.fixed_dictionaries({"pitch": values(interface.BY_NAME["pitch"
                                        "weight": st.floats(0.5, 200.0), "trim": st.booleans()})
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=round(2.5 * settings.default.max_examples), deadline=None,
+          suppress_health_check=[HealthCheck.too_slow])
 @given(parameters=accepted_parameters(), inputs=st.fixed_dictionaries({v.name: values(v) for v in interface.INPUTS}),
        plan=st.lists(st.tuples(INPUT_CHANGES, st.floats(1e-3, 300.0)), max_size=5))
 def test_random_parameters_and_inputs_agree(both, parameters, inputs, plan):

@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 from multicopter import interface
 from validation.fmu import FmuError, PropulsionFmu
 
-SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+SETTINGS = settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])  # cases: the profile's
 ROUND_OFF = 1e-12  # relative: what the arithmetic of one evaluation may lose, where a property is about physics
 
 
