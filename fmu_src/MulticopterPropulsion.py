@@ -15,7 +15,7 @@ import functools
 import importlib
 import math
 
-from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
+from pythonfmu import Boolean, DefaultExperiment, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
 from pythonfmu.enums import Fmi2Status
 
 # The build replaces this name with the bundled package's versioned name, so
@@ -70,6 +70,7 @@ class MulticopterPropulsion(Fmi2Slave):
     description = ("Propulsion chain of an electric multicopter (propeller, motor, ESC, battery) after "
                    "Shi, Dai, Zhang, Quan, IEEE/ASME Trans. Mechatronics 22(3), 2017")
     version = importlib.import_module(MODEL_PACKAGE).__version__
+    default_experiment = DefaultExperiment(**interface.DEFAULT_EXPERIMENT)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

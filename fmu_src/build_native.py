@@ -83,6 +83,9 @@ def raw_model_description():
     categories = ET.SubElement(root, "LogCategories")
     for name, description in LOG_CATEGORIES:
         ET.SubElement(categories, "Category", name=name, description=description)
+    experiment = interface.DEFAULT_EXPERIMENT  # as pythonfmu writes it for the other FMU
+    ET.SubElement(root, "DefaultExperiment", startTime=str(experiment["start_time"]),
+                  stopTime=str(experiment["stop_time"]), stepSize=str(experiment["step_size"]))
     variables = ET.SubElement(root, "ModelVariables")
     outputs = []
     for vr, v in enumerate(interface.VARIABLES):

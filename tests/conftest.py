@@ -66,3 +66,31 @@ def instance(fmu):
     yield make
     for p in opened:
         p.close()
+
+
+def write_vehicle(path, base="table2", **changes):
+    """A complete vehicle file at ``path``: a shipped one's with some parameters changed ("motor.max_current": 15)
+    or dropped (None), and top-level keys ("weight": "1.5 kg")."""
+    import tomllib
+
+    from validation.vehicles import vehicle_path
+
+    data = tomllib.loads(vehicle_path(base).read_text())
+    data.pop("fitted", None)
+    for name, value in changes.items():
+        section, _, key = name.rpartition(".")
+        table = data.setdefault(section, {}) if section else data
+        if value is None:
+            table.pop(key, None)
+        else:
+            table[key] = value
+
+    def text(value):
+        return str(value).lower() if isinstance(value, bool) else (f'"{value}"' if isinstance(value, str) else repr(value))
+
+    lines = [f"{k} = {text(v)}" for k, v in data.items() if not isinstance(v, dict)]
+    for section, table in data.items():
+        if isinstance(table, dict):
+            lines += ["", f"[{section}]"] + [f"{k} = {text(v)}" for k, v in table.items()]
+    Path(path).write_text("\n".join(lines) + "\n")
+    return Path(path)

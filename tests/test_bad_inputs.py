@@ -7,13 +7,12 @@ from fmpy import extract
 from validation.dev import readme
 from validation.dev.bad_inputs import CASES, render_table, run_case
 
-from conftest import README
 
 
 def _documented():
     """{row number: (pythonfmu answer, native answer, message)} from README.md's bad-input table."""
     rows = {}
-    for line in readme.blocks(README)["bad-inputs"].splitlines():
+    for line in readme.blocks(readme.where("bad-inputs").read_text())["bad-inputs"].splitlines():
         m = re.match(r"^\| (\d+) \| `[^`]+` \| [^|]+ \| [^|]+ \| ([^|]+) \| ([^|]+) \| (.*) \|$", line)
         if m:
             rows[int(m.group(1))] = tuple(g.strip() for g in m.groups()[1:])

@@ -12,10 +12,10 @@ from conftest import README
 
 def test_every_fmu_variable_is_in_the_readme_with_its_unit(fmu):
     rows = {m.group(1): m.group(2).strip() for m in re.finditer(r"^\| `([^`]+)` \|[^|]+\|[^|]+\| ([^|]+) \|",
-                                                                  README, re.M)}
+                                                                  readme.where("variables").read_text(), re.M)}
     for v in read_model_description(str(fmu)).modelVariables:
         name = re.sub(r"\[\d+\]", "[k]", v.name)  # an indexed parameter has one row for every k
-        assert name in rows, f"{v.name} is not documented in README.md"
+        assert name in rows, f"{v.name} is not documented in docs/variables.md"
         assert rows[name] == (v.unit or "-"), f"{v.name}: README says {rows[name]}, FMU says {v.unit}"
 
 
@@ -59,4 +59,7 @@ def test_docs_replaces_a_block_and_finds_a_stale_one(tmp_path):
 
 
 def test_readme_needs_nothing_outside_the_repository():
-    assert "../" not in README and "shared/" not in README
+    for path in readme.DOCUMENTS:  # a fresh clone alone: links stay in the repository
+        text = path.read_text()
+        assert "shared/" not in text and "../../" not in text, path
+        assert "../" not in text.replace("](../README.md)", ""), path

@@ -19,6 +19,8 @@ from validation.planning.mission import run_mission
 from validation.planning.mission_file import MISSIONS, MissionFileError, load_mission, mission_from_dict
 from validation.vehicles import load_vehicle
 
+from conftest import write_vehicle
+
 ROOT = Path(__file__).resolve().parent.parent
 CELL = {k: interface.BY_NAME[f"battery.cell_{k}"].start for k in
         ("full_voltage", "exponential_voltage", "exponential_charge", "nominal_voltage", "nominal_charge")}
@@ -170,8 +172,9 @@ def test_problems_at_a_state_of_charge(fmu, capsys):
     assert main(["problems", "table2", "--json", "--fmu", str(fmu)]) == 0
     full = json.loads(capsys.readouterr().out)
     assert out["full_throttle_motor_speed"] < full["full_throttle_motor_speed"]  # 10.9 V instead of 12 V
-    assert main(["problems", "table2", "--state-of-charge", "0", "--fmu", str(fmu)]) == 2
-    assert "--state-of-charge = 0.0: allowed (0, 1]" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:
+        main(["problems", "table2", "--state-of-charge", "0", "--fmu", str(fmu)])
+    assert exc.value.code == 2 and "--state-of-charge: 0: allowed (0, 1]" in capsys.readouterr().err
 
 
 def test_problem_4_over_the_ground_in_a_head_wind(fmu):
@@ -185,7 +188,7 @@ def test_problem_4_over_the_ground_in_a_head_wind(fmu):
 
 def test_ratings_are_reported_and_exceeded_ones_warned(fmu, tmp_path, capsys):
     weak = tmp_path / "weak.toml"  # the case: a motor rated 15 A, a 10 C pack
-    weak.write_text("weight = 14.7\n[motor]\nmax_current = 15.0\n[battery]\nmax_discharge_rate = 10.0\n")
+    write_vehicle(weak, **{"motor.max_current": 15.0, "battery.max_discharge_rate": 10.0})
     assert main(["problems", str(weak), "--fmu", str(fmu)]) == 0
     text = capsys.readouterr().out
     assert "WARNING: at full throttle the motor draws 16.57 A, over its rating of 15 A by 1.57 A" in text

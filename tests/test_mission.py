@@ -73,7 +73,7 @@ def test_cruise_at_a_speed_flies_that_speed(flown):
 
 def test_example_missions_verdicts(flown):
     assert flown["survey"].feasible and flown["delivery"].feasible
-    assert flown["survey"].verdict.startswith("feasible with reserve")
+    assert flown["survey"].verdict.startswith("feasible with ") and "mAh left above the" in flown["survey"].verdict
     bad = flown["infeasible"]
     assert not bad.feasible
     assert "the reserve is reached in segment 'cruise out'" in bad.verdict
@@ -146,7 +146,7 @@ def test_cli_mission(fmu, tmp_path, capsys):
     assert main(["mission", str(MISSIONS / "survey.toml"), "--fmu", str(fmu), "--plot", "--csv", str(out_csv),
                  "--out", str(tmp_path)]) == 0
     text = capsys.readouterr().out
-    assert "hover on station" in text and "Verdict: feasible with reserve" in text
+    assert "hover on station" in text and "Verdict: feasible with " in text
     assert (tmp_path / "plots" / "mission_survey.png").read_bytes()[:4] == b"\x89PNG"
     header, *rows = out_csv.read_text().splitlines()
     assert header.startswith("time,segment,motor_speed") and len(rows) > 600

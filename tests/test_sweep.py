@@ -131,7 +131,8 @@ def test_pareto_front():
     ("name,mass,diameter,blade_count\nx,0.02,0.25,2\n", r"missing column\(s\) pitch"),
     ("name,mass,diameter,pitch,blade_count\nx,0.02,25,0.11,2\n",
      r"row 2 \(x\): propeller.diameter = 25.0 m is out of range: allowed \[0.01, 10\] m"),
-    ("name,mass,diameter,pitch,blade_count\nx,heavy,0.25,0.11,2\n", r"row 2 \(x\), mass = 'heavy': a number"),
+    ("name,mass,diameter,pitch,blade_count\nx,heavy,0.25,0.11,2\n", r"row 2 \(x\): mass = 'heavy': a number and a unit"),
+    ("name,mass,diameter,pitch,blade_count\nx,20 g,10 in,4.5 in,2.5\n", r"row 2 \(x\): \[propeller\] blade_count = 2.5: a whole"),
 ])
 def test_bad_catalogues_are_named_by_file_row_and_column(tmp_path, row, message):
     (tmp_path / "props.csv").write_text(row)
@@ -212,5 +213,5 @@ def test_cli_uncertainty_json_and_problems_band(fmu, capsys):
                                                                                      "nominal"}
     assert main(["problems", "table2", "--uncertainty", "2000", "--fmu", str(fmu)]) == 0
     text = capsys.readouterr().out
-    assert "uncertainty band of Problems 1-3" in text and "hover_endurance" in text.split("uncertainty band")[1]
+    assert "uncertainty band over the propeller constants" in text and "hover_endurance" in text.split("uncertainty band")[1]
     assert math.isfinite(out["max_load"]["p95"])

@@ -8,6 +8,7 @@ from validation.paper import problems
 
 from validation.paper import report
 from validation.__main__ import main
+from conftest import write_vehicle
 from validation.vehicles import VehicleFileError, load_vehicle, shipped_vehicles, vehicle_from_dict
 
 PUBLISHED = report.load_published()
@@ -87,7 +88,9 @@ def test_shipped_vehicles_all_load():
 @pytest.mark.parametrize("data, message", [
     ({"weight": -1}, "weight = -1"),
     ({"weight": 14.7, "propeler": {"diameter": 0.25}}, r"\[propeler\] is not a component table"),
-    ({"weight": 14.7, "motor": {"kv": "890"}}, r"\[motor\] kv = '890': a number is required"),
+    ({"weight": 14.7, "motor": {"kv": "890"}}, r"\[motor\] kv = '890': a unit is required"),
+    ({"weight": 14.7, "motor": {"kv": "890 m"}}, r"\[motor\] kv = '890 m': 'm' is not a unit of rpm/V"),
+    ({"weight": 14.7, "vehicle": {"rotor_count": 6.9}}, r"\[vehicle\] rotor_count = 6.9: a whole number is required"),
 ])
 def test_bad_vehicle_file_names_the_field(data, message):
     with pytest.raises(VehicleFileError, match=message):
@@ -99,7 +102,7 @@ def test_bad_vehicle_file_names_the_field(data, message):
      r"\[motor\] kvv: no such parameter; allowed in \[motor\]: kv, max_current, no_load_current, "
      r"no_load_voltage, resistance \(did you mean kv\?\)"),
     ({"weight": 14.7, "esc": {"loaded_supply": 1}}, r"\[esc\] loaded_supply = 1: true or false is required"),
-    ({"weight": 14.7, "battery": {"voltage": True}}, r"\[battery\] voltage = True: a number is required"),
+    ({"weight": 14.7, "battery": {"voltage": True}}, r"\[battery\] voltage = True: a number \[V\]"),
     ({"weight": 14.7, "batery": {"voltage": 12}}, r"\[batery\] is not a component table.*did you mean battery"),
 ])
 def test_unknown_or_mistyped_key_is_refused_when_read(data, message):
@@ -109,7 +112,7 @@ def test_unknown_or_mistyped_key_is_refused_when_read(data, message):
 
 def test_cli_names_a_mistyped_key_before_loading_any_fmu(tmp_path, capsys):
     bad = tmp_path / "typo.toml"
-    bad.write_text("weight = 14.7\n[motor]\nkvv = 890.0\n")
+    write_vehicle(bad, **{"motor.kvv": 890.0})
     # no FMU is needed to refuse the file: the FMU given does not even exist
     assert main(["problems", str(bad), "--fmu", str(tmp_path / "none.fmu")]) == 2
     err = capsys.readouterr().err
@@ -133,7 +136,7 @@ def test_cli_validate_writes_reports(fmu, tmp_path, capsys):
 
 def test_cli_reports_a_bad_vehicle_file(fmu, tmp_path, capsys):
     bad = tmp_path / "bad.toml"
-    bad.write_text("weight = 14.7\n[motor]\nkv = -5.0\n")
+    write_vehicle(bad, **{"motor.kv": -5.0})
     assert main(["problems", str(bad), "--fmu", str(fmu)]) == 2
     assert "motor.kv = -5.0 rpm/V is out of range: allowed [1, 100000] rpm/V" in capsys.readouterr().err
 

@@ -1,5 +1,6 @@
 """Command line: ``python -m validation COMMAND ...``; ``--help`` on each. The commands are ``commands.py``'s."""
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -8,11 +9,13 @@ from .commands import VERIFY_TOLERANCE
 from .design.catalogues import load_sweep
 from .fmu import DEFAULT_FMU, FmuError
 from .planning.mission_file import MissionFileError, load_mission
+from .units import unit_option
 from .vehicles import VehicleFileError, load_vehicle
 
 
 def parser():
-    p = argparse.ArgumentParser(prog="python -m validation",
+    p = argparse.ArgumentParser(prog=Path(sys.argv[0]).name if Path(sys.argv[0]).name == "multicopter"
+                                else "python -m validation",
                                 description="Drive the multicopter propulsion FMU through the problems of "
                                             "Shi et al. (2017) and compare with the published tables.")
     common = argparse.ArgumentParser(add_help=False)
@@ -33,14 +36,17 @@ def parser():
     pr.add_argument("--plot", action="store_true",
                     help="write the thrust-speed, current-speed, V(theta) and Z(theta) curves as PNG under OUTDIR/plots")
     pr.add_argument("--out", metavar="OUTDIR", default="build", help="folder for plots (default: %(default)s)")
-    pr.add_argument("--state-of-charge", type=float, metavar="S",
+    pr.add_argument("--state-of-charge", type=fraction, metavar="S",
                     help="answer with the battery's discharge curve from state of charge S in (0, 1]: Problem 1 "
                          "flown to the reserve, Problems 2-4 at U_b(S)")
-    pr.add_argument("--head-wind", type=float, default=0.0, metavar="W",
-                    help="head wind [m/s] for Problem 4: the maximum distance over the ground, and its pitch")
+    pr.add_argument("--head-wind", type=unit_option("m/s"), default=0.0, metavar="W",
+                    help="head wind [m/s, or with a unit: '18 km/h'] for Problem 4: the maximum distance over the "
+                         "ground, and its pitch")
+    pr.add_argument("--speed", type=positive("m/s", unit_option("m/s"), low=0.0), metavar="V",
+                    help="also the flight time and range at airspeed V [m/s, or with a unit] (in the head wind)")
     pr.add_argument("--propeller-family", metavar="F",
                     help="take C_T, C_P calibrated for the propeller's family (see `calibrate`) at each problem's speed")
-    pr.add_argument("--uncertainty", type=int, default=0, metavar="N",
+    pr.add_argument("--uncertainty", type=count(0), default=0, metavar="N",
                     help="add the 5-95 %% band of Problems 1-3 over N draws of the propeller constants")
     pr.add_argument("--seed", type=int, default=0, help="the draws of --uncertainty (default: %(default)s)")
     pr.set_defaults(run=commands.problems, read=lambda a: load_vehicle(a.vehicle))
@@ -48,12 +54,12 @@ def parser():
     un = sub.add_parser("uncertainty", parents=[common],
                         help="the band of Problems 1-3 over the propeller constants' ranges ([1] eq. 8)")
     un.add_argument("vehicle", help="a vehicle TOML file, or the stem of a shipped one")
-    un.add_argument("--samples", type=int, default=10000, help="draws (default: %(default)s)")
+    un.add_argument("--samples", type=count(1), default=10000, help="draws, >= 1 (default: %(default)s)")
     un.add_argument("--seed", type=int, default=0, help="random seed (default: %(default)s)")
     un.add_argument("--json", action="store_true", help="print JSON: {quantity: {p5, p50, p95, mean, nominal}}")
-    un.add_argument("--state-of-charge", type=float, metavar="S",
+    un.add_argument("--state-of-charge", type=fraction, metavar="S",
                     help="with the battery's discharge curve from state of charge S in (0, 1], as `problems` takes it")
-    un.add_argument("--head-wind", type=float, default=0.0, metavar="W",
+    un.add_argument("--head-wind", type=unit_option("m/s"), default=0.0, metavar="W",
                     help="head wind [m/s] for Problem 4, as `problems` takes it (where the vehicle has a frontal area)")
     un.add_argument("--plot", action="store_true", help="write the histograms as PNG under OUTDIR/plots")
     un.add_argument("--out", metavar="OUTDIR", default="build", help="folder for plots (default: %(default)s)")
@@ -61,7 +67,7 @@ def parser():
 
     mi = sub.add_parser("mission", parents=[common], help="fly a mission file through the FMU: energy budget")
     mi.add_argument("file", help="a mission TOML file (see validation/missions/)")
-    mi.add_argument("--step", type=float, default=None,
+    mi.add_argument("--step", type=positive("s"), default=None,
                     help="communication step size [s] (default: the file's step, else 1)")
     mi.add_argument("--json", action="store_true", help="print the budget as JSON instead of a table")
     mi.add_argument("--csv", metavar="OUT", help="write every recorded FMU output, one row per step, to OUT")
@@ -75,9 +81,9 @@ def parser():
     sw.add_argument("file", help="a sweep TOML file (see validation/sweeps/)")
     sw.add_argument("--out", metavar="RESULT", help="write one row per design to RESULT.parquet or RESULT.csv")
     sw.add_argument("--problem4", action="store_true", help="add Problem 4: max_speed [m/s], max_distance [m]")
-    sw.add_argument("--workers", type=int, metavar="N", help="run on a dask.distributed LocalCluster of N workers")
+    sw.add_argument("--workers", type=count(1), metavar="N", help="run on a dask.distributed LocalCluster of N workers")
     sw.add_argument("--scheduler", metavar="ADDRESS", help="run on the Dask cluster at ADDRESS")
-    sw.add_argument("--verify", type=int, default=0, metavar="N",
+    sw.add_argument("--verify", type=count(0), default=0, metavar="N",
                     help=f"fly N random designs through the FMU (--fmu) and print the largest deviation "
                          f"(exit 1 above {VERIFY_TOLERANCE:g})")
     sw.add_argument("--seed", type=int, default=0, help="the random designs of --verify (default: %(default)s)")
@@ -94,11 +100,12 @@ def parser():
     pp = sub.add_parser("propeller", parents=[common],
                         help="C_T and C_P of a propeller: calibrated for its family, or from its measured data")
     pp.add_argument("--family", help="a calibrated family (UIUC code, e.g. apcsf)")
-    pp.add_argument("--diameter", type=float, help="[in], as propellers are sold")
-    pp.add_argument("--pitch", type=float, help="[in]")
-    pp.add_argument("--blades", type=int, default=2)
+    pp.add_argument("--diameter", type=positive("in", unit_option("in")),
+                    help="[in], as propellers are sold (or with a unit: '330 mm')")
+    pp.add_argument("--pitch", type=positive("in", unit_option("in")), help="[in] (or with a unit)")
+    pp.add_argument("--blades", type=count(1), default=2, help="blade count (default: %(default)s)")
     pp.add_argument("--data", help="a measured static data file (UIUC format RPM CT CP, or CSV rpm,ct,cp)")
-    pp.add_argument("--rpm", type=float, nargs="+", required=True, help="speeds [rpm]")
+    pp.add_argument("--rpm", type=positive("rpm"), nargs="+", required=True, help="speeds [rpm]")
     pp.add_argument("--json", action="store_true")
     pp.add_argument("--plot", action="store_true", help="C_T, C_P against rpm: prediction, generic, measured")
     pp.add_argument("--out", metavar="OUTDIR", default="build")
@@ -116,21 +123,71 @@ def parser():
     fa = sub.add_parser("fit-area", parents=[common],
                         help="fit vehicle.frontal_area S to a published maximum speed")
     fa.add_argument("vehicle", help="a vehicle TOML file, or the stem of a shipped one")
-    fa.add_argument("max_speed", type=float, help="the published V_max [m/s]")
+    fa.add_argument("max_speed", type=positive("m/s", unit_option("m/s")),
+                    help="the published V_max [m/s, or with a unit]")
     fa.set_defaults(run=commands.fit_area, read=lambda a: load_vehicle(a.vehicle))
     return p
 
 
+def count(low):
+    """An argparse type: a whole number >= low."""
+    def parse(text):
+        try:
+            n = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r}: a whole number >= {low} is required") from None
+        if n < low:
+            raise argparse.ArgumentTypeError(f"{text}: allowed >= {low}")
+        return n
+    return parse
+
+
+def positive(unit, parse=float, low=None):
+    """An argparse type: a number > 0 (>= ``low`` where given) in ``unit``, read by ``parse``."""
+    def check(text):
+        try:
+            x = parse(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r}: a number [{unit}] is required") from None
+        if not (x >= low if low is not None else x > 0) or x != x or x == float("inf"):
+            raise argparse.ArgumentTypeError(f"{text}: allowed {'>= %g' % low if low is not None else '> 0'} {unit}")
+        return x
+    return check
+
+
+def fraction(text):
+    """An argparse type: a state of charge in (0, 1]."""
+    try:
+        x = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: a number in (0, 1] is required") from None
+    if not 0 < x <= 1:
+        raise argparse.ArgumentTypeError(f"{text}: allowed (0, 1]")
+    return x
+
+
 def main(argv=None):
+    """Run one command; every problem ends as one line ``error: ...`` on stderr and exit status 2."""
     args = parser().parse_args(argv)
     try:
         subject = args.read(args)  # a bad vehicle or mission file is refused before any FMU is looked at
         if getattr(args, "needs_fmu", lambda a: True)(args) and not Path(args.fmu).is_file():
             print(f"error: no FMU at {args.fmu}: build it with `make fmu` (or give --fmu)", file=sys.stderr)
             return 2
-        return args.run(args, subject)
+        status = args.run(args, subject)
+        sys.stdout.flush()  # a closed pipe shows here, not at the interpreter's exit
+        return status
+    except BrokenPipeError:
+        # the reader went away (`| head`): say so once, and send what is left to nowhere
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        print("error: the output was closed before the command finished", file=sys.stderr)
+        return 2
+    except OSError as exc:  # a file that cannot be read or written: its path and why
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"error: {where}{exc.strerror or exc}", file=sys.stderr)
+        return 2
     except (VehicleFileError, MissionFileError, FmuError, KeyError, ValueError) as exc:  # sweep, propeller errors too
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {exc}".splitlines()[0] if isinstance(exc, KeyError) else f"error: {exc}", file=sys.stderr)
         return 2
 
 

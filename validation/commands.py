@@ -7,13 +7,14 @@ import json
 import sys
 from pathlib import Path
 
+from multicopter import interface
+from multicopter import problems as problems_layer
+
 from .paper.report import load_published
 
 # The unit of every quantity the problems return: the published data file's, and the others'.
 VERIFY_TOLERANCE = 1e-9  # relative: the sweep's numbers and the FMU's are one model's
-UNITS = {**load_published()["units"], "max_pitch_rad": "rad", "max_speed_pitch": "deg", "max_distance_pitch": "deg",
-         "hover_battery_voltage": "V", "hover_motor_current": "A", "full_throttle_motor_current": "A",
-         "motor_max_current": "A", "esc_max_current": "A", "battery_max_current": "A"}
+UNITS = {**problems_layer.UNITS, **load_published()["units"]}  # the published data file's agree (a test holds them)
 PART_NAMES = {"motor": "motor", "esc": "ESC", "battery": "battery"}
 
 
@@ -65,6 +66,46 @@ def validate(args, _):
     return 1 if bad else 0
 
 
+def _notes(vehicle, result, head_wind, speed):
+    """What the numbers leave unsaid: defaults taken, a Problem 4 that cannot be answered, no headway, an
+    extrapolated propeller; one line each."""
+    notes = []
+    if vehicle.defaults:
+        notes.append("defaults taken, the file having none: " + ", ".join(
+            f"{k} = {str(v).lower() if isinstance(v, bool) else f'{v:g}'}{interface.BY_NAME[k].unit_suffix}"
+            + (" (from battery.voltage at 3.7 V a cell)" if k == "battery.cell_count" else "")
+            for k, v in vehicle.defaults.items()))
+    if "vehicle.frontal_area" not in vehicle.parameters:
+        notes.append("Problem 4 (maximum speed and distance) needs vehicle.frontal_area, which the file does not "
+                     "give: add it, or fit it to a known maximum speed with `python -m validation fit-area "
+                     f"{vehicle.path or vehicle.key} V_MAX`" + (" (so is --speed)" if speed is not None else ""))
+    elif "max_speed" not in result:
+        notes.append("Problem 4: the vehicle cannot hold its weight at the throttle of Problem 3: no forward flight")
+    if result.get("max_distance_no_headway"):
+        notes.append(f"Problem 4: the head wind of {head_wind:g} m/s reaches the airspeed at every pitch (V_max "
+                     f"{result['max_speed']:.3g} m/s): the vehicle makes no headway, no distance")
+    if result.get("cruise_unreachable"):
+        notes.append(f"--speed {speed:g} m/s is above the vehicle's maximum speed {result['max_speed']:.3g} m/s")
+    elif result.get("cruise_no_headway"):
+        notes.append(f"--speed {speed:g} m/s into a head wind of {head_wind:g} m/s: no headway, no range")
+    for key, outside in result.items():
+        if key.endswith("_propeller_extrapolated") and outside:
+            case = key.removesuffix("_propeller_extrapolated").replace("_", " ")
+            notes.append(f"for {case} the propeller turns outside the speeds its coefficients come from: "
+                         + (f"{vehicle.propeller_source}: its nearest end is held there" if
+                            vehicle.propeller_source.startswith("measured") else
+                            f"{vehicle.propeller_source or 'the propeller model'} is extrapolated there"))
+    return notes
+
+
+def _plain(x):
+    """A JSON value: NaN as null (JSON has no NaN), numpy numbers as Python's."""
+    if isinstance(x, bool) or x is None:
+        return x
+    x = float(x)
+    return None if x != x else x
+
+
 def problems(args, vehicle):
     from multicopter.problems import rating_rows
 
@@ -74,43 +115,44 @@ def problems(args, vehicle):
         vehicle = _with_state_of_charge(vehicle, args.state_of_charge)
     if args.propeller_family:
         vehicle = vehicle.with_propeller_family(args.propeller_family)
-    result = all_problems(vehicle, args.fmu, args.head_wind)
+    result = all_problems(vehicle, args.fmu, args.head_wind, args.speed)
     margins = {f"{case}_{part}_margin": margin for case, part, _, _, margin, _ in rating_rows(result)}
-    conditions = {"state_of_charge": args.state_of_charge, "head_wind": args.head_wind}
+    conditions = {"state_of_charge": args.state_of_charge, "head_wind": args.head_wind, "speed": args.speed}
+    notes = _notes(vehicle, result, args.head_wind, args.speed)
+    units = {k: UNITS.get(k, "A" if k.endswith("_margin") else "1") for k, v in {**result, **margins}.items()
+             if not isinstance(v, bool)}
     if args.json:
         bands = {}
         if args.uncertainty:
             from .design.uncertainty import band
 
             bands = {"uncertainty": band(vehicle, args.uncertainty, args.seed, args.head_wind)[0]}
-        print(json.dumps({"vehicle": vehicle.name, **conditions, **result, **margins, **bands}, indent=2))
+        quantities = {k: _plain(v) for k, v in {**result, **margins}.items()}
+        print(json.dumps({"vehicle": vehicle.name, **conditions, **quantities, **bands,
+                          "units": {**units, "head_wind": "m/s", "speed": "m/s", "state_of_charge": "1"},
+                          "defaults": vehicle.defaults, "notes": notes}, indent=2))
     else:
-        print(vehicle.name + "".join(f", {k.replace('_', ' ')} {v:g}" for k, v in conditions.items() if v))
+        shown = {"state_of_charge": "", "head_wind": " m/s", "speed": " m/s"}
+        print(vehicle.name + "".join(f", {k.replace('_', ' ')} {v:g}{shown[k]}" for k, v in conditions.items() if v))
         if vehicle.propeller_source:
             print(f"  propeller C_T and C_P: {vehicle.propeller_source}, at each problem's own speed (in the FMU)")
         for k, v in result.items():
             if not isinstance(v, bool) and v is not None:
                 print(f"  {k:32s} {v:12.5g}  {UNITS.get(k, '')}")
         print("\n".join(_rating_report(result)))
-        for key, outside in result.items():
-            if key.endswith("_propeller_extrapolated") and outside:
-                case = key.removesuffix("_propeller_extrapolated").replace("_", " ")
-                print(f"NOTE: for {case} the propeller turns outside the speeds its coefficients come from: "
-                      + (f"{vehicle.propeller_source}: its nearest end is held there" if
-                         vehicle.propeller_source.startswith("measured") else
-                         f"{vehicle.propeller_source or 'the propeller model'} is extrapolated there"))
+        for note in notes:
+            print(f"NOTE: {note}")
         if args.uncertainty:
             from .design.uncertainty import band
 
             summary, _, drawn = band(vehicle, args.uncertainty, args.seed, args.head_wind)
-            print("uncertainty band of Problems 1-3 over the propeller constants (the FMU's answer is 'nominal'):")
+            print("uncertainty band over the propeller constants (the FMU's answer is 'nominal'):")
             print(_band_text(vehicle, summary, drawn, args.uncertainty))
     if args.csv:
         with open(args.csv, "w") as f:
             f.write("quantity,value,unit\n")
             f.writelines(f"{k},{'' if v is None else str(v).lower() if isinstance(v, bool) else repr(v)},"
-                         f"{UNITS.get(k, 'A' if k.endswith('_margin') else '')}\n"
-                         for k, v in {**result, **margins}.items())
+                         f"{units.get(k, '')}\n" for k, v in {**result, **margins}.items())
         print(f"written: {args.csv}", file=sys.stderr)
     if args.plot:
         from .plots import vehicle_curves

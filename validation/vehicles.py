@@ -1,13 +1,22 @@
 """Vehicle files: a multicopter's component specs as FMU parameters, in TOML.
 
 A vehicle file has top-level ``name``, ``source``, ``weight`` (total weight G,
-[N]) and optionally ``fitted`` (FMU parameter name -> how it was fitted), and
-one table per component whose keys are the FMU parameter names below that
-prefix, in the FMU's units::
+[N], or a mass: "3.68 kg") and optionally ``fitted`` (FMU parameter name -> how
+it was fitted), and one table per component whose keys are the FMU parameter
+names below that prefix, in the FMU's units or as a string with a unit::
 
-    weight = 14.7
+    weight = "1.5 kg"
     [propeller]
-    diameter = 0.254   # [m]
+    diameter = "10 in"   # or 0.254 [m]
+
+Every manufacturer spec (``REQUIRED``) must be there: a file that leaves one
+out is refused, naming every one missing. What may be left out takes the
+FMU's start value, and the vehicle says so (``Vehicle.defaults``): the
+paper's model constants, the conditions, the settings and I_control
+(``MAY_DEFAULT``), and the cell count, which follows from the pack voltage at
+3.7 V a cell; the extensions beyond the paper (a measured table, the discharge
+curve's points, ...) are off unless set. ``vehicle.frontal_area`` is optional:
+Problem 4 needs it.
 """
 import difflib
 import tomllib
@@ -15,6 +24,8 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from multicopter import interface
+
+from .units import in_unit
 
 VEHICLES = Path(__file__).resolve().parent / "vehicles"
 # Each component table's keys: the FMU parameter names below that prefix.
@@ -24,6 +35,20 @@ for _v in interface.PARAMETERS:
     KEYS.setdefault(_section, []).append(_key)
 SECTIONS = tuple(KEYS)
 TOP_LEVEL = ("name", "source", "weight", "fitted", "uncertainty")
+# What a datasheet gives and no default can stand for.
+REQUIRED = ("vehicle.rotor_count", "propeller.diameter", "propeller.pitch", "propeller.blade_count", "motor.kv",
+            "motor.no_load_current", "motor.no_load_voltage", "motor.resistance", "motor.max_current",
+            "esc.max_current", "esc.resistance", "battery.capacity", "battery.voltage", "battery.resistance",
+            "battery.max_discharge_rate")
+# What may be left out, taking the FMU's start value, said in every answer: [1]'s model constants and drag
+# parameters, the conditions, the settings, I_control.
+MAY_DEFAULT = ("propeller.aspect_ratio", "propeller.downwash_factor", "propeller.area_correction",
+               "propeller.position_coefficient", "propeller.oswald_factor", "propeller.zero_lift_drag",
+               "propeller.zero_lift_angle", "propeller.lift_slope", "vehicle.drag_c1", "vehicle.drag_c2",
+               "environment.altitude", "environment.temperature", "battery.reserve_fraction",
+               "battery.initial_state_of_charge", "battery.discharge_curve", "vehicle.controller_current")
+CELL_VOLTAGE = 3.7  # [V]: a lithium cell's nominal voltage, for the cell count a pack voltage stands for
+CELL_RANGE = (3.0, 4.35)  # [V]: the nominal cell voltages of lithium chemistries (LiFePO4 3.2 to LiHV 3.85)
 
 
 class VehicleFileError(ValueError):
@@ -42,6 +67,7 @@ class Vehicle:
     path: Path = None
     uncertainty: dict = field(default_factory=dict)  # FMU parameter -> (low, high), for uncertainty bands
     propeller_source: str = ""  # where a speed-dependent propeller's coefficients come from, for reports
+    defaults: dict = field(default_factory=dict)  # FMU parameter -> the start value taken, the file having none
 
     @property
     def key(self):
@@ -84,42 +110,79 @@ def unknown_key(section, key):
             + (f" (did you mean {close[0]}?)" if close else ""))
 
 
-def parameter_problem(name, value):
-    """None if ``name = value`` can be an FMU parameter value of a file, else why not (unknown name, not a number)."""
+def parameter_value(name, value):
+    """(``value`` in the FMU's units, None) if ``name = value`` can be an FMU parameter value of a file, else
+    (None, why not): an unknown name, not a number, a unit of another dimension, a count that is not whole."""
     section, _, key = name.partition(".")
     if section not in KEYS:
         close = difflib.get_close_matches(section, SECTIONS, n=1)
-        return (f"{name}: no such parameter; parameters start with {', '.join(s + '.' for s in SECTIONS)}"
-                + (f" (did you mean {close[0]}.{key}?)" if close else ""))
+        return None, (f"{name}: no such parameter; parameters start with {', '.join(s + '.' for s in SECTIONS)}"
+                      + (f" (did you mean {close[0]}.{key}?)" if close else ""))
     unknown = unknown_key(section, key)
     if unknown:
-        return unknown
-    if isinstance(value, bool) != (interface.BY_NAME[name].type == "Boolean") or \
-            not isinstance(value, (int, float)):
-        kind = "true or false" if interface.BY_NAME[name].type == "Boolean" else "a number"
-        return f"[{section}] {key} = {value!r}: {kind} is required"
-    return None
+        return None, unknown
+    var = interface.BY_NAME[name]
+    if var.type == "Boolean":
+        return (value, None) if isinstance(value, bool) else (None, f"[{section}] {key} = {value!r}: true or false "
+                                                                    f"is required")
+    try:
+        value = in_unit(value, var.unit, f"[{section}] {key}")
+    except ValueError as exc:
+        return None, str(exc)
+    if var.type == "Integer":
+        if not float(value).is_integer():
+            return None, f"[{section}] {key} = {value!r}: a whole number is required"
+        value = int(value)
+    return value, None
+
+
+def parameter_problem(name, value):
+    """None if ``name = value`` can be an FMU parameter value of a file, else why not."""
+    return parameter_value(name, value)[1]
+
+
+def battery_problems(parameters, defaults):
+    """The cell count and the pack voltage: a count the file has must agree with the voltage (a nominal cell
+    voltage in CELL_RANGE); one it has not follows from it, and is added to ``parameters`` and ``defaults``."""
+    volts = parameters.get("battery.voltage")
+    if volts is None:
+        return []
+    if "battery.cell_count" not in parameters:
+        cells = max(1, round(volts / CELL_VOLTAGE))
+        parameters["battery.cell_count"] = defaults["battery.cell_count"] = cells
+    cells = parameters["battery.cell_count"]
+    if cells > 0 and CELL_RANGE[0] <= volts / cells <= CELL_RANGE[1]:
+        return []
+    return [f"battery.voltage = {volts:g} V and battery.cell_count = {cells} disagree: {volts / cells:.3g} V a cell, "
+            f"allowed {CELL_RANGE[0]:g} to {CELL_RANGE[1]:g} V (a {volts:g} V pack has about "
+            f"{max(1, round(volts / CELL_VOLTAGE))} cells)"]
 
 
 def vehicle_path(name_or_path):
-    """A shipped vehicle by stem ('table2') or any file path."""
+    """A file path as it is where it exists, else a shipped vehicle by stem ('table2')."""
     p = Path(name_or_path)
-    if p.suffix != ".toml":
-        p = VEHICLES / f"{name_or_path}.toml"
-    return p
+    if p.exists() or p.suffix == ".toml":
+        return p
+    return VEHICLES / f"{name_or_path}.toml"
 
 
 def read_toml(path, error=ValueError):
     """A TOML file's content; ``error`` naming the file if it cannot be read or parsed."""
     try:
         return tomllib.loads(Path(path).read_text())
-    except (OSError, tomllib.TOMLDecodeError) as exc:
-        raise error(f"{path}: {exc}") from None
+    except (OSError, tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        why = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc
+        raise error(f"{path}: not a TOML file: {why}" if not isinstance(exc, OSError) else f"{path}: {why}") from None
 
 
 def load_vehicle(name_or_path):
     """Read a vehicle file; raises VehicleFileError naming the file and the field."""
     path = vehicle_path(name_or_path)
+    if not path.exists():
+        shipped = ", ".join(sorted(q.stem for q in VEHICLES.glob("*.toml")))
+        raise VehicleFileError(f"{name_or_path}: no such vehicle file, nor a shipped vehicle (shipped: {shipped})")
+    if path.is_dir():
+        raise VehicleFileError(f"{path}: a folder, not a vehicle file")
     return vehicle_from_dict(read_toml(path, VehicleFileError), path)
 
 
@@ -147,8 +210,13 @@ def vehicle_from_dict(data, path=None):
     where = path or "vehicle"
     problems = []
     weight = data.get("weight")
-    if not isinstance(weight, (int, float)) or isinstance(weight, bool) or not weight > 0:
-        problems.append(f"weight = {weight!r}: a number of newtons > 0 is required")
+    try:
+        weight = in_unit(weight, "N", "weight", weight=True) if weight is not None else None
+    except ValueError as exc:
+        problems.append(str(exc))
+        weight = 0.0
+    if weight is not None and not weight > 0:
+        problems.append(f"weight = {data.get('weight')!r}: a weight > 0 N (or a mass) is required")
     parameters = {}
     data = {k: (dict(v) if isinstance(v, dict) else v) for k, v in data.items()}  # [propeller] data is taken out
     table, source = _propeller_data(data.get("propeller"), path, problems)
@@ -161,22 +229,28 @@ def vehicle_from_dict(data, path=None):
                             f"{', '.join(TOP_LEVEL)}" + (f" (did you mean {close[0]}?)" if close else ""))
             continue
         for name, v in value.items():
-            problem = parameter_problem(f"{key}.{name}", v)
+            converted, problem = parameter_value(f"{key}.{name}", v)
             if problem:
                 problems.append(problem)
             else:
-                parameters[f"{key}.{name}"] = v
+                parameters[f"{key}.{name}"] = converted
+    missing = [n for n in REQUIRED if n not in parameters] + (["weight"] if weight is None else [])
+    if missing:
+        problems.insert(0, f"missing manufacturer spec{'s' if len(missing) > 1 else ''}: "
+                           + ", ".join(f"[{n.split('.')[0]}] {n.split('.', 1)[1]}" if "." in n else n for n in missing))
     uncertainty = _uncertainty(data.get("uncertainty", {}), problems)
     clash = sorted(set(table) & set(parameters))
     if clash:
         problems.append(f"[propeller] data and {', '.join(clash)}: give the measured table one way")
     parameters.update(table)
+    defaults = {n: interface.BY_NAME[n].start for n in MAY_DEFAULT if n not in parameters}
+    problems += battery_problems(parameters, defaults)
     if problems:
         raise VehicleFileError(f"{where}: " + "; ".join(problems))
     return Vehicle(name=str(data.get("name", Path(str(where)).stem)), weight=float(weight),
                    parameters=parameters, source=str(data.get("source", "")),
                    fitted=dict(data.get("fitted", {})), path=Path(path) if path else None, uncertainty=uncertainty,
-                   propeller_source=source)
+                   propeller_source=source, defaults=defaults)
 
 
 def _uncertainty(table, problems):

@@ -292,6 +292,11 @@ OUTPUTS = (
     _o("reserve_reached", "Boolean", "The charge has reached the reserve battery.reserve_fraction * capacity"),
 )
 
+# The experiment both FMUs suggest to a host that asks (a modelDescription's DefaultExperiment): half an hour,
+# longer than any shipped vehicle hovers (27 min at most), at the 1 s step Problem 1 flies the discharge curve
+# with and missions default to; at it the explicit Euler of the charge is within 1e-4 of an exact integral.
+DEFAULT_EXPERIMENT = {"start_time": 0.0, "stop_time": 1800.0, "step_size": 1.0}
+
 VARIABLES = PARAMETERS + INPUTS + OUTPUTS
 BY_NAME = {v.name: v for v in VARIABLES}
 

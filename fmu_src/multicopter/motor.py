@@ -97,3 +97,50 @@ def motor_voltage(speed, current, back_emf_const, resistance):
         U_m. [V]
     """
     return back_emf_const * np.asarray(speed, dtype=float) + current * resistance  # [1] eq. (59)
+
+
+def best_efficiency_current(voltage, no_load_current, resistance):
+    """The current at which the motor model converts electrical power best, at a motor voltage.
+
+    Parameters
+    ----------
+    voltage : float or array_like
+        Motor voltage, U_m. [V]
+    no_load_current : float or array_like
+        I_m0. [A]
+    resistance : float or array_like
+        R_m. [Ohm]
+
+    Returns
+    -------
+    float or ndarray
+        I* = sqrt(U_m I_m0 / R_m); inf without resistance. [A]
+
+    Notes
+    -----
+    Not in [1]: with its motor model (eqs. (57)-(59), K_T = K_E) the shaft
+    power is (I - I_m0)(U_m - I R_m), so the efficiency
+    eta(I) = (I - I_m0)(U_m - I R_m) / (U_m I) peaks where I^2 = U_m I_m0 / R_m:
+    the figure motor datasheets and eCalc give as the best-efficiency point.
+    """
+    with np.errstate(divide="ignore"):
+        return np.sqrt(np.asarray(voltage, dtype=float) * no_load_current / np.asarray(resistance, dtype=float))
+
+
+def best_efficiency(voltage, no_load_current, resistance):
+    """The motor model's best efficiency at a motor voltage, (1 - sqrt(I_m0 R_m / U_m))^2. [1]
+
+    Parameters
+    ----------
+    voltage : float or array_like
+        Motor voltage, U_m. [V]
+    no_load_current : float or array_like
+        I_m0. [A]
+    resistance : float or array_like
+        R_m. [Ohm]
+
+    Notes
+    -----
+    eta(I*) of :func:`best_efficiency_current`, not in [1].
+    """
+    return (1 - np.sqrt(no_load_current * np.asarray(resistance, dtype=float) / np.asarray(voltage, dtype=float))) ** 2

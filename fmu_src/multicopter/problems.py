@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from . import airframe, battery, flight, interface
+from . import airframe, battery, flight, interface, motor
 
 HOVER = {"esc.loaded_supply": False}
 THRUST = {"esc.loaded_supply": True, "vehicle.controller_current": 0.0}
@@ -37,6 +37,20 @@ PITCH_GRID = 41  # pitches of Problem 4's first sweep over [0, theta_max]
 PITCH_TOLERANCE = 1e-9  # [rad]: the bracket Problem 4's distance maximum is refined to
 SPEED_DEPENDENT = ("propeller.table_points", "propeller.reynolds_thrust_exponent",
                    "propeller.reynolds_power_exponent")
+CRUISE_ITERATIONS = 60  # bisections of the pitch for a chosen airspeed: [0, theta_max] / 2^60, below round-off
+
+# The unit of every quantity the problems give, by name (flags and ratings' None aside).
+UNITS = {"hover_endurance": "min", "hover_duty_cycle": "%", "hover_esc_current": "A", "hover_esc_voltage": "V",
+         "hover_battery_current": "A", "hover_motor_speed": "rpm", "hover_battery_voltage": "V",
+         "hover_motor_current": "A", "hover_power": "W", "hover_shaft_power": "W", "hover_specific_thrust": "g/W",
+         "motor_best_efficiency_current": "A", "motor_best_efficiency": "1",
+         "full_throttle_esc_current": "A", "full_throttle_esc_voltage": "V", "full_throttle_battery_current": "A",
+         "full_throttle_motor_speed": "rpm", "full_throttle_efficiency": "%", "full_throttle_motor_current": "A",
+         "full_throttle_thrust_to_weight": "1", "max_load": "kg", "max_pitch": "deg", "max_pitch_rad": "rad",
+         "max_speed": "m/s", "max_speed_pitch": "deg", "max_distance": "m", "max_distance_pitch": "deg",
+         "cruise_speed": "m/s", "cruise_pitch": "deg", "cruise_battery_current": "A", "cruise_power": "W",
+         "cruise_endurance": "min", "cruise_range": "m",
+         "motor_max_current": "A", "esc_max_current": "A", "battery_max_current": "A"}
 
 
 def inputs(weight, trim, throttle=0.0, pitch=0.0, head_wind=0.0):
@@ -141,11 +155,21 @@ def hover(backend, weight):
     curve = np.asarray(backend.parameter("battery.discharge_curve"), bool)
     if np.any(curve):
         endurance = np.where(curve, backend.hover_to_reserve(HOVER, at, HOVER_STEP), endurance)
-    return {"hover_endurance": _number(endurance), "hover_duty_cycle": 100 * out["duty_cycle"],
-            "hover_esc_current": out["esc_current"], "hover_esc_voltage": out["esc_voltage"],
-            "hover_battery_current": out["battery_current"], "hover_motor_speed": out["motor_speed"],
-            "hover_battery_voltage": out["battery_voltage"], **_currents(out, "hover"),
-            "hover_throttle_saturated": _flag(out["throttle_saturated"]), **_extrapolated(backend, out, "hover")}
+    power = out["battery_voltage"] * out["battery_current"]  # [W]
+    rotors = np.asarray(backend.parameter("vehicle.rotor_count"))
+    no_load, resistance = backend.parameter("motor.no_load_current"), backend.parameter("motor.resistance")
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return {"hover_endurance": _number(endurance), "hover_duty_cycle": 100 * out["duty_cycle"],
+                "hover_esc_current": out["esc_current"], "hover_esc_voltage": out["esc_voltage"],
+                "hover_battery_current": out["battery_current"], "hover_motor_speed": out["motor_speed"],
+                "hover_battery_voltage": out["battery_voltage"], **_currents(out, "hover"),
+                "hover_power": power,
+                "hover_shaft_power": rotors * out["torque"] * out["motor_speed"] * interface.RPM,  # n_r M w [W]
+                "hover_specific_thrust": np.asarray(weight) / G * 1000 / power,  # [gram-force / W]
+                "motor_best_efficiency_current": motor.best_efficiency_current(out["motor_voltage"], no_load,
+                                                                               resistance),
+                "motor_best_efficiency": motor.best_efficiency(out["motor_voltage"], no_load, resistance),
+                "hover_throttle_saturated": _flag(out["throttle_saturated"]), **_extrapolated(backend, out, "hover")}
 
 
 def full_throttle(backend, weight):
@@ -162,6 +186,7 @@ def full_throttle(backend, weight):
     return {"full_throttle_esc_current": out["esc_current"], "full_throttle_esc_voltage": out["esc_voltage"],
             "full_throttle_battery_current": out["battery_current"],
             "full_throttle_motor_speed": out["motor_speed"], "full_throttle_efficiency": 100 * out["efficiency"],
+            "full_throttle_thrust_to_weight": out["total_thrust"] / np.asarray(weight),
             **_currents(out, "full_throttle"), **_extrapolated(backend, out, "full_throttle")}
 
 
@@ -223,7 +248,9 @@ def forward_flight(backend, weight, max_pitch, head_wind=0.0):
     dict
         max_speed [m/s] (through the air: V(theta_max), since V rises with
         the pitch, [1] eq. (42)), max_speed_pitch [deg], max_distance [m] and
-        max_distance_pitch [deg] ([1] eq. (43)).
+        max_distance_pitch [deg] ([1] eq. (43)); max_distance_no_headway,
+        True where the head wind reaches the airspeed at every pitch: then
+        max_distance and its pitch are nan, never a negative distance.
 
     Notes
     -----
@@ -243,10 +270,73 @@ def forward_flight(backend, weight, max_pitch, head_wind=0.0):
     hi = np.take_along_axis(pitches, np.minimum(best + 1, PITCH_GRID - 1)[None], 0)[0]
     x, zx = _golden_maximum(lambda p: flight_curve(backend, weight, p, head_wind)[1], lo, hi)
     pitch = np.where(zx >= grid_best, x, np.take_along_axis(pitches, best[None], 0)[0])
+    distance = np.maximum(zx, grid_best)
+    headway = flies & (distance > 0)
     return {"max_speed": _number(np.where(flies, speed_top, np.nan)),
             "max_speed_pitch": _number(np.where(flies, np.degrees(top), np.nan)),
-            "max_distance": _number(np.where(flies, np.maximum(zx, grid_best), np.nan)),
-            "max_distance_pitch": _number(np.where(flies, np.degrees(pitch), np.nan))}
+            "max_distance": _number(np.where(headway, distance, np.nan)),
+            "max_distance_pitch": _number(np.where(headway, np.degrees(pitch), np.nan)),
+            "max_distance_no_headway": _flag(flies & ~headway)}
+
+
+def cruise(backend, weight, speed, max_pitch, head_wind=0.0):
+    """Flight time and range at an airspeed the user picks (eCalc's "at speed" figures), in a head wind.
+
+    Parameters
+    ----------
+    backend : Model or an FMU back end
+        The vehicle(s).
+    weight : float or array_like
+        Total weight G. [N]
+    speed : float or array_like
+        Airspeed, >= 0. [m/s]
+    max_pitch : float or array_like
+        theta_max, Problem 3's (nan: no flight). [rad]
+    head_wind : float or array_like, optional
+        Wind against the flight. [m/s]
+
+    Returns
+    -------
+    dict
+        cruise_speed [m/s], cruise_pitch [deg] (the pitch whose V(theta), [1]
+        eq. (37), is the speed), cruise_battery_current [A], cruise_power [W],
+        cruise_endurance [min] ([1] eq. (22)) and cruise_range [m] (over the
+        ground, [1] eq. (41) with the ground speed); cruise_unreachable, True
+        where the speed exceeds V(theta_max) (then all nan), and
+        cruise_no_headway, True where the head wind reaches the speed (then
+        the range is nan).
+
+    Notes
+    -----
+    V rises with the pitch, so the pitch is found by bisection over
+    [0, theta_max], CRUISE_ITERATIONS halvings, every vehicle at once.
+    """
+    theta_max = np.asarray(max_pitch, dtype=float)
+    target = np.asarray(speed, dtype=float)
+    top = np.where(np.isfinite(theta_max), theta_max, 0.0)
+    speed_top, _ = flight_curve(backend, weight, top, head_wind)
+    reachable = np.isfinite(theta_max) & (target <= speed_top)
+    lo, hi = np.zeros(np.broadcast_shapes(top.shape, target.shape)), top + 0 * target
+    for _ in range(CRUISE_ITERATIONS):
+        mid = (lo + hi) / 2
+        v, _ = flight_curve(backend, weight, mid, head_wind)
+        below = v < target
+        lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
+    pitch = np.where(reachable, (lo + hi) / 2, 0.0)
+    out = backend.start(HOVER, inputs(weight, True, pitch=pitch, head_wind=head_wind))
+    ground = target - np.asarray(head_wind, dtype=float)
+    endurance = out["remaining_endurance"]
+    with np.errstate(invalid="ignore"):
+        distance = airframe.flight_distance(ground, interface.MINUTE * endurance)
+
+    def where(x):
+        return _number(np.where(reachable, x, np.nan))
+
+    return {"cruise_speed": _number(np.broadcast_to(target, pitch.shape)), "cruise_pitch": where(np.degrees(pitch)),
+            "cruise_battery_current": where(out["battery_current"]),
+            "cruise_power": where(out["battery_voltage"] * out["battery_current"]),
+            "cruise_endurance": where(endurance), "cruise_range": where(np.where(ground > 0, distance, np.nan)),
+            "cruise_unreachable": _flag(~reachable), "cruise_no_headway": _flag(reachable & (ground <= 0))}
 
 
 def _golden_maximum(f, lo, hi):
@@ -283,19 +373,23 @@ def ratings(backend):
             "battery_max_current": (None if np.isnan(pack) else float(pack)) if pack.ndim == 0 else pack}
 
 
-def all_problems(backend, weight, problem4=True, head_wind=0.0):
-    """Problems 1-3, and 4 (in ``head_wind`` [m/s]) where ``problem4`` and the vehicle flies; the ratings.
+def all_problems(backend, weight, problem4=True, head_wind=0.0, speed=None):
+    """Problems 1-3, and 4 (in ``head_wind`` [m/s]) where ``problem4`` and the vehicle flies; the cruise at
+    ``speed`` [m/s] where given (with Problem 4); the ratings.
 
     Returns
     -------
     dict
         Every quantity of :func:`hover`, :func:`full_throttle`,
-        :func:`max_load_and_pitch`, :func:`forward_flight` and :func:`ratings`.
+        :func:`max_load_and_pitch`, :func:`forward_flight`, :func:`cruise` and
+        :func:`ratings`.
     """
     result = {**hover(backend, weight), **full_throttle(backend, weight)}
     result.update(max_load_and_pitch(backend, weight))
     if problem4 and np.any(np.isfinite(result["max_pitch_rad"])):
         result.update(forward_flight(backend, weight, result["max_pitch_rad"], head_wind))
+        if speed is not None:
+            result.update(cruise(backend, weight, speed, result["max_pitch_rad"], head_wind))
     result.update(ratings(backend))
     return result
 

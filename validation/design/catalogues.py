@@ -38,7 +38,8 @@ import numpy as np
 from multicopter import interface
 from multicopter.problems import G
 
-from ..vehicles import KEYS, VehicleFileError, load_vehicle, vehicle_path
+from ..units import in_unit
+from ..vehicles import KEYS, VehicleFileError, battery_problems, load_vehicle, parameter_value, vehicle_path
 
 GROUPS = ("propeller", "motor", "esc", "battery")
 REQUIRED = {"propeller": ("diameter", "pitch", "blade_count"),
@@ -105,22 +106,45 @@ def read_catalogue(path, group, problems):
     if unknown or missing:
         return None
     values = {c: [] for c in columns if c not in ("name", "source")}
+    derived = []  # cell counts that follow from the pack voltages, where the catalogue has none
     for number, row in enumerate(rows, 2):  # line 1 is the header
         for c in values:
-            try:
-                x = float(row[c])
-            except (TypeError, ValueError):
-                problems.append(f"{path}: row {number} ({row['name']}), {c} = {row[c]!r}: a number is required")
-                continue
-            bad = (not x >= 0) if c == "mass" else interface.BY_NAME[f"{group}.{c}"].problem(x)
+            x, bad = _cell(group, c, row[c])
+            if bad is None and c != "mass":
+                bad = interface.BY_NAME[f"{group}.{c}"].problem(x)
             if bad:
-                problems.append(f"{path}: row {number} ({row['name']}): "
-                                + (f"mass = {x!r}: allowed >= 0 kg" if c == "mass" else bad))
+                problems.append(f"{path}: row {number} ({row['name']}): {bad}")
+                continue
             values[c].append(x)
+        if group == "battery" and len(values["voltage"]) == number - 1:  # a vehicle file's rules for the pack
+            pack = {"battery.voltage": values["voltage"][-1]}
+            if "cell_count" in values and len(values["cell_count"]) == number - 1:
+                pack["battery.cell_count"] = values["cell_count"][-1]
+            problems += [f"{path}: row {number} ({row['name']}): {p}" for p in battery_problems(pack, {})]
+            derived.append(pack["battery.cell_count"])
+    if group == "battery" and "cell_count" not in columns:
+        values["cell_count"] = derived
     if any(len(v) != len(rows) for v in values.values()):
         return None
     return Catalogue(group, tuple(r["name"] for r in rows), np.array(values.pop("mass")),
                      {f"{group}.{c}": np.array(v) for c, v in values.items()})
+
+
+def _cell(group, column, text):
+    """(value in the FMU's units, or in kg for the mass; None) or (None, why not) of one catalogue cell: a number,
+    or a number with a unit ("13 in", "4500 mAh")."""
+    text = (text or "").strip()
+    try:
+        value = float(text)
+    except ValueError:
+        value = text
+    if column == "mass":
+        try:
+            mass = in_unit(value, "kg", "mass")
+        except ValueError as exc:
+            return None, str(exc)
+        return (mass, None) if mass >= 0 else (None, f"mass = {text!r}: allowed >= 0 kg")
+    return parameter_value(f"{group}.{column}", value)
 
 
 def load_sweep(path):

@@ -24,7 +24,9 @@ QUANTITIES = {"hover_endurance": "min", "hover_duty_cycle": "%", "hover_esc_curr
               "hover_battery_current": "A", "hover_motor_speed": "rpm", "hover_motor_current": "A",
               "full_throttle_esc_current": "A", "full_throttle_esc_voltage": "V",
               "full_throttle_battery_current": "A", "full_throttle_motor_speed": "rpm",
-              "full_throttle_efficiency": "%", "full_throttle_motor_current": "A", "max_load": "kg", "max_pitch": "deg"}
+              "full_throttle_efficiency": "%", "full_throttle_motor_current": "A", "max_load": "kg", "max_pitch": "deg",
+              "hover_power": "W", "hover_shaft_power": "W", "hover_specific_thrust": "g/W",
+              "full_throttle_thrust_to_weight": "1", "motor_best_efficiency_current": "A", "motor_best_efficiency": "1"}
 PROBLEM4 = {"max_speed": "m/s", "max_distance": "m"}
 FLAGS = ("hover_throttle_saturated", "hover_motor_overcurrent", "hover_esc_overcurrent", "hover_battery_overcurrent",
          "full_throttle_motor_overcurrent", "full_throttle_esc_overcurrent", "full_throttle_battery_overcurrent")

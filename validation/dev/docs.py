@@ -1,4 +1,4 @@
-"""``make docs``: every generated block of README.md, rendered from the code.
+"""``make docs``: every generated block of README.md and docs/*.md, rendered from the code.
 
 Where each block stands, and the check that the README shows it as rendered,
 are ``readme.py``'s.
@@ -9,7 +9,7 @@ import argparse
 import sys
 
 from ..fmu import DEFAULT_FMU, DEFAULT_NATIVE
-from .readme import README, blocks, fenced, replaced
+from .readme import DOCUMENTS, blocks, fenced, replaced, where
 
 def validation_block(rows):
     """The validation block: report rows as Markdown, and the summary line."""
@@ -41,6 +41,21 @@ def hover_block(flown):
                                                    ("the 3S LiPo discharge curve", flown["curve"])))
 
 
+def hexacopter_block(fmu):
+    """The tour's block: `problems` on the datasheet-unit hexacopter, as the README's command runs it."""
+    import contextlib
+    import io
+
+    from ..__main__ import main
+    from ..vehicles import VEHICLES
+
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        main(["problems", str((VEHICLES / "datasheet" / "hexacopter_6s.toml").relative_to(VEHICLES.parent.parent)),
+              "--speed", "8", "--head-wind", "18 km/h", "--fmu", str(fmu)])
+    return fenced(out.getvalue().rstrip())
+
+
 def render(fmu=DEFAULT_FMU, native=DEFAULT_NATIVE):
     """Every block that the FMUs and the code give (the interop block comes from ``validation.interop``)."""
     from multicopter import interface
@@ -62,6 +77,7 @@ def render(fmu=DEFAULT_FMU, native=DEFAULT_NATIVE):
         answers[kind] = [bad_inputs.run_case(path, unzipped, *c) for c in bad_inputs.CASES]
     return {
         "variables": interface.markdown_table(),
+        "hexacopter": hexacopter_block(native),
         "bad-inputs": bad_inputs.render_table(answers),
         "validation": validation_block(report.compare(fmu)),
         "survey-budget": budget_block(run_mission(load_mission(MISSIONS / "survey.toml"), fmu)),
@@ -86,12 +102,25 @@ def main(argv=None):
             print(text, file=sys.stderr)
             return 1
         rendered["interop"] = fenced(text)
-    before = README.read_text()
-    after = replaced(before, rendered)
-    README.write_text(after)
-    changed = [n for n in rendered if blocks(before).get(n) != rendered[n]]
-    print(f"README.md: {len(rendered)} blocks rendered, {', '.join(changed) or 'none'} changed")
+    changed = []
+    for path in DOCUMENTS:
+        before = path.read_text()
+        mine = {n: body for n, body in rendered.items() if n in blocks(before)}
+        path.write_text(replaced(before, mine))
+        changed += [n for n in mine if blocks(before)[n] != mine[n]]
+    missing = [n for n in rendered if where_or_none(n) is None]
+    if missing:
+        print(f"no document has the block(s) {', '.join(missing)}", file=sys.stderr)
+        return 1
+    print(f"{len(DOCUMENTS)} documents: {len(rendered)} blocks rendered, {', '.join(changed) or 'none'} changed")
     return 0
+
+
+def where_or_none(name):
+    try:
+        return where(name)
+    except KeyError:
+        return None
 
 
 if __name__ == "__main__":

@@ -105,10 +105,11 @@ def forward_flight(vehicle, fmu=DEFAULT_FMU, max_pitch=None, head_wind=0.0):
         return P.forward_flight(backend, vehicle.weight, max_pitch, head_wind)
 
 
-def all_problems(vehicle, fmu=DEFAULT_FMU, head_wind=0.0):
-    """Problems 1-3, and 4 when the vehicle has a frontal area, and the ratings, through the FMU."""
+def all_problems(vehicle, fmu=DEFAULT_FMU, head_wind=0.0, speed=None):
+    """Problems 1-3, and 4 (and the cruise at ``speed`` [m/s]) when the vehicle has a frontal area, and the
+    ratings, through the FMU."""
     return _ask(P.all_problems, vehicle, fmu, problem4="vehicle.frontal_area" in vehicle.parameters,
-                head_wind=head_wind)
+                head_wind=head_wind, speed=speed)
 
 
 def ratings(vehicle, fmu=DEFAULT_FMU):
@@ -132,13 +133,16 @@ def fit_frontal_area(vehicle, max_speed, fmu=DEFAULT_FMU):
     """The S that makes Problem 4's V_max equal a published value.
 
     V is proportional to S^(-1/2) ([1] eq. (37)), so one run of Problem 4
-    with the file's S gives the fit exactly.
+    with the file's S (or the FMU's start value) gives the fit exactly.
 
     Returns
     -------
     float
         S. [m2]
     """
-    area = vehicle.parameters["vehicle.frontal_area"]
+    area = vehicle.parameters.get("vehicle.frontal_area", interface.BY_NAME["vehicle.frontal_area"].start)
     v = forward_flight(vehicle, fmu)["max_speed"]
+    if not math.isfinite(v):
+        raise ValueError(f"{vehicle.name}: the vehicle cannot hold its weight at the throttle of Problem 3: "
+                         f"no forward flight to fit vehicle.frontal_area to")
     return area * (v / max_speed) ** 2

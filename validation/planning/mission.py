@@ -203,8 +203,9 @@ def run_mission(mission, fmu=DEFAULT_FMU, step=None):
         if empty_at is not None:
             verdict += f"; the battery empties at t = {empty_at:.1f} s"
     else:
-        verdict = (f"feasible with reserve {reserve_left:.0f} mAh / {last['remaining_endurance']:.1f} min left "
-                   f"(above the {reserve:.0f} mAh reserve)")
+        verdict = (f"feasible with {reserve_left:.0f} mAh left above the {reserve:.0f} mAh reserve "
+                   f"({last['remaining_endurance']:.1f} min more at the last segment's current)" if reserve_left >= 0.5
+                   else f"feasible: it ends at the {reserve:.0f} mAh reserve")
     return MissionResult(mission, records, reports, failure is None, verdict, reserve_left,
                          last["remaining_endurance"], empty_at)
 

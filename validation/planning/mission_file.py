@@ -29,7 +29,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..vehicles import VehicleFileError, load_vehicle, parameter_problem, read_toml, vehicle_path
+from ..vehicles import VehicleFileError, battery_problems, load_vehicle, parameter_value, read_toml, vehicle_path
 
 MISSIONS = Path(__file__).resolve().parent.parent / "missions"
 ACTIONS = ("hover", "climb", "cruise", "payload")
@@ -182,7 +182,20 @@ def mission_from_dict(data, path=None):
     if not isinstance(parameters, dict):
         problems.append("[parameters] must be a table of FMU parameter names and values")
         parameters = {}
-    problems += [f"[parameters] {p}" for p in (parameter_problem(k, v) for k, v in parameters.items()) if p]
+    converted = {}
+    for k, v in parameters.items():
+        value, problem = parameter_value(k, v)
+        if problem:
+            problems.append(f"[parameters] {problem}")
+        else:
+            converted[k] = value
+    parameters = converted
+    if vehicle is not None and ({"battery.voltage", "battery.cell_count"} & set(parameters)):
+        # the mission's pack, as a vehicle file's: a voltage it changes brings its own cell count
+        merged = {k: v for k, v in vehicle.parameters.items()
+                  if not (k == "battery.cell_count" and k in vehicle.defaults)} | parameters
+        problems += [f"[parameters] {p}" for p in battery_problems(merged, {})]
+        parameters["battery.cell_count"] = merged.get("battery.cell_count", vehicle.parameters["battery.cell_count"])
     raw_segments = data.get("segment", [])
     if not isinstance(raw_segments, list) or not raw_segments:
         problems.append("no [[segment]]: a mission needs at least one")

@@ -1,0 +1,70 @@
+"""No traceback anywhere: every subcommand, given what a user can type wrong, ends with one line naming the problem
+and exit status 2."""
+import subprocess
+import sys
+
+import pytest
+
+from validation.__main__ import main
+from validation.vehicles import VEHICLES
+
+SURVEY = str(VEHICLES.parent / "missions" / "survey.toml")
+SWEEP = str(VEHICLES.parent / "sweeps" / "quad_candidates.toml")
+NOWHERE = "/proc/no/such/folder"  # not writable, even as root
+# (arguments, what the error line must say)
+CASES = [
+    (["validate", "--fmu", "/nonexistent.fmu"], "no FMU at /nonexistent.fmu"),
+    (["problems", "nosuch"], "nosuch: no such vehicle file"),
+    (["problems", "/tmp"], "/tmp: a folder, not a vehicle file"),
+    (["problems", "README.md"], "README.md: not a TOML file"),
+    (["problems", "table2", "--csv", f"{NOWHERE}/x.csv"], f"{NOWHERE}/x.csv"),
+    (["problems", "table2", "--plot", "--out", NOWHERE], "/proc/no"),
+    (["problems", "table2", "--speed", "-1"], "--speed: -1: allowed >= 0 m/s"),
+    (["problems", "table2", "--state-of-charge", "2"], "--state-of-charge: 2: allowed (0, 1]"),
+    (["problems", "table2", "--uncertainty", "-1"], "--uncertainty: -1: allowed >= 0"),
+    (["problems", "table2", "--head-wind", "abc"], "--head-wind"),
+    (["problems", "table2", "--head-wind", "5 kg"], "'kg' is not a unit of m/s"),
+    (["uncertainty", "table2", "--samples", "0"], "--samples: 0: allowed >= 1"),
+    (["uncertainty", "table2", "--samples", "-5"], "--samples: -5: allowed >= 1"),
+    (["uncertainty", "table2", "--samples", "10", "--plot", "--out", NOWHERE], "/proc/no"),
+    (["mission", "nosuch.toml"], "nosuch.toml"),
+    (["mission", SURVEY, "--step", "0"], "--step: 0: allowed > 0 s"),
+    (["mission", SURVEY, "--step", "-1"], "--step: -1: allowed > 0 s"),
+    (["mission", SURVEY, "--csv", f"{NOWHERE}/x.csv"], f"{NOWHERE}/x.csv"),
+    (["sweep", "Makefile"], "Makefile"),
+    (["sweep", SWEEP, "--out", "x.txt"], "--out x.txt: allowed a .parquet or a .csv file"),
+    (["sweep", SWEEP, "--workers", "0"], "--workers: 0: allowed >= 1"),
+    (["sweep", SWEEP, "--verify", "-1"], "--verify: -1: allowed >= 0"),
+    (["sweep", SWEEP, "--out", f"{NOWHERE}/x.parquet"], "/proc/no"),
+    (["calibrate", "--bogus"], "unrecognized arguments: --bogus"),
+    (["propeller", "--family", "apcsf", "--diameter", "-3", "--pitch", "4", "--rpm", "3000"],
+     "--diameter: -3: allowed > 0 in"),
+    (["propeller", "--data", "nosuch.txt", "--rpm", "3000"], "nosuch.txt"),
+    (["propeller", "--family", "apcsf", "--diameter", "10", "--pitch", "4.7", "--rpm", "0"], "--rpm: 0: allowed > 0"),
+    (["propeller", "--rpm", "3000"], "give --family F --diameter D --pitch H, or --data FILE"),
+    (["parameters", "nosuch"], "nosuch: no such vehicle file"),
+    (["parameters", "table2", "--ssv", f"{NOWHERE}/v.ssv"], "/proc/no"),
+    (["fit-area", "vehicle1", "-5"], "max_speed: -5: allowed > 0 m/s"),
+    (["fit-area", "vehicle1", "fast"], "max_speed"),
+]
+
+
+@pytest.mark.parametrize("argv, says", CASES, ids=[" ".join(a)[:60] for a, _ in CASES])
+def test_a_bad_argument_is_one_line_and_status_2(argv, says, fmu, capsys):
+    if argv[0] not in ("validate", "calibrate", "propeller", "parameters", "uncertainty") and "--fmu" not in argv:
+        argv = [*argv, "--fmu", str(fmu)]
+    try:
+        status = main(argv)
+    except SystemExit as exc:  # argparse's usage error
+        status = exc.code
+    assert status == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err and "Traceback" not in "\n".join(err)
+    assert "error: " in err[-1] and says in err[-1], err[-1]
+
+
+def test_a_closed_pipe_is_one_line_and_status_2(fmu):
+    done = subprocess.run(f"{sys.executable} -m validation problems table2 --fmu {fmu} | head -1; "
+                          "exit ${PIPESTATUS[0]}", shell=True, executable="/bin/bash", capture_output=True, text=True)
+    assert done.returncode == 2 and done.stdout.strip() == "Vehicle of Tables II-V"
+    assert done.stderr.strip().splitlines() == ["error: the output was closed before the command finished"]
