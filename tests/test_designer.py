@@ -128,3 +128,30 @@ def test_the_console_command_is_the_command_line():
 
 def test_the_tour_block_is_current(native_fmu):
     assert readme.stale({"hexacopter": docs.hexacopter_block(native_fmu)}) is None
+
+
+def test_mission_and_sweep_files_take_units_too(fmu, tmp_path):
+    from validation.design.catalogues import load_sweep
+    from validation.planning.mission import run_mission
+    from validation.planning.mission_file import mission_from_dict
+
+    def flown(**fields):
+        segments = [{"action": "climb", "rate": fields["rate"], "height": fields["height"]},
+                    {"action": "cruise", "speed": fields["speed"], "distance": fields["distance"]},
+                    {"action": "payload", "weight_change": fields["drop"]},
+                    {"action": "hover", "duration": fields["duration"]}]
+        return run_mission(mission_from_dict({"name": "m", "vehicle": "table2", "segment": segments}), fmu)
+
+    written = flown(rate="2 m/s", height="50 m", speed="36 km/h", distance="1 km", drop="-0.3 kg", duration="1 min")
+    si = flown(rate=2.0, height=50.0, speed=10.0, distance=1000.0, drop=-0.3 * 9.8, duration=60.0)
+    assert [s.charge for s in written.segments] == pytest.approx([s.charge for s in si.segments], rel=1e-12)
+    (tmp_path / "s.toml").write_text('base = "table2"\nframe_mass = "1500 g"\npayload = ["0 g", "0.3 kg"]\n')
+    sweep = load_sweep(tmp_path / "s.toml")
+    assert list(sweep.frame_mass) == [1.5] and list(sweep.payloads) == [0.0, 0.3]
+
+
+def test_the_fmu_driver_never_truncates_a_count(fmu):
+    from validation.fmu import PropulsionFmu
+
+    with pytest.raises(ValueError, match=r"vehicle.rotor_count = 6.9: a whole number is required"):
+        PropulsionFmu({"vehicle.rotor_count": 6.9}, fmu)

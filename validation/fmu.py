@@ -78,7 +78,7 @@ class PropulsionFmu:
             errors = [m for m in self.messages[start:] if m.startswith(("[ERROR]", "[FATAL]"))]
             if errors and refuse_logged_errors:  # pythonfmu cannot return fmi2Error; the FMU logs it instead
                 raise FmuError("exitInitializationMode: the FMU refused its parameters", errors)
-        except FmuError:
+        except Exception:  # a refusal, or a value no FMU variable takes: the instance goes with it
             self.close()
             raise
         self.outputs = tuple(v.name for v in self.model_description.modelVariables if v.causality == "output")
@@ -107,6 +107,8 @@ class PropulsionFmu:
             if var.type == "Real":
                 self._call(f"setReal({name})", self._fmu.setReal, vr, [float(value)])
             elif var.type == "Integer":
+                if float(value) != int(value):  # never truncated: 6.9 rotors are no 6
+                    raise ValueError(f"{name} = {value!r}: a whole number is required")
                 self._call(f"setInteger({name})", self._fmu.setInteger, vr, [int(value)])
             elif var.type == "Boolean":
                 self._call(f"setBoolean({name})", self._fmu.setBoolean, vr, [bool(value)])

@@ -167,9 +167,18 @@ def load_sweep(path):
     except VehicleFileError as exc:
         problems.append(f"{path}: base: {exc}")
 
+    def kg(x):
+        """A mass: a number [kg] or a string with a unit ("450 g"); None where it is neither."""
+        try:
+            return in_unit(x, "kg", "mass")
+        except ValueError:
+            return None
+
     def numbers(key, default, low, integer=False):
         raw = data.get(key, default)
         raw = raw if isinstance(raw, list) else [raw]
+        if not integer:
+            raw = [kg(x) if isinstance(x, str) else x for x in raw]
         good = [x for x in raw if isinstance(x, (int, float)) and not isinstance(x, bool) and x >= low
                 and (not integer or float(x).is_integer())]
         if len(good) != len(raw) or not raw:
@@ -182,7 +191,7 @@ def load_sweep(path):
     frame = data.get("frame_mass", 0.0)
     if isinstance(frame, dict):
         try:
-            frame = {int(k): float(v) for k, v in frame.items()}
+            frame = {int(k): float(kg(v)) for k, v in frame.items()}
         except (TypeError, ValueError):
             problems.append(f"{path}: frame_mass = {frame!r}: allowed a number [kg] or {{rotor count = kg}}")
             frame = {}
@@ -190,8 +199,8 @@ def load_sweep(path):
         if lacking:
             problems.append(f"{path}: frame_mass has no mass for rotor_count {', '.join(map(str, lacking))}")
         frame_mass = np.array([frame.get(int(n), 0.0) for n in rotor_counts])
-    elif isinstance(frame, (int, float)) and not isinstance(frame, bool) and frame >= 0:
-        frame_mass = np.full(len(rotor_counts), float(frame))
+    elif kg(frame) is not None and kg(frame) >= 0:
+        frame_mass = np.full(len(rotor_counts), float(kg(frame)))
     else:
         problems.append(f"{path}: frame_mass = {frame!r}: allowed a number >= 0 kg or {{rotor count = kg}}")
         frame_mass = np.zeros(len(rotor_counts))
@@ -206,7 +215,7 @@ def load_sweep(path):
         if group in files:
             catalogues[group] = read_catalogue(path.parent / files[group], group, problems)
         elif base is not None:  # the base vehicle's part, as one component
-            mass = base_mass.get(group, 0.0)
+            mass = kg(base_mass.get(group, 0.0)) or 0.0
             params = {k: np.array([v]) for k, v in base.all_parameters().items() if k.startswith(group + ".")}
             catalogues[group] = Catalogue(group, (f"{base.key} {group}",), np.array([float(mass)]), params)
     if problems:

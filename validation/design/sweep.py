@@ -14,6 +14,7 @@ from itertools import islice
 import numpy as np
 
 from multicopter import interface, problems
+from multicopter.problems import G
 
 from .catalogues import GROUPS, Sweep, design_values
 from .results import Writer, to_table
@@ -187,13 +188,13 @@ def summary_text(summary):
         return "\n".join(lines + ["no feasible design"])
     from ..tables import fixed_width
 
-    header = ("#", "propeller", "motor", "ESC", "battery", "n_r", "payload [kg]", "weight [N]", "hover [min]",
+    header = ("#", "propeller", "motor", "ESC", "battery", "n_r", "payload [kg]", "mass [kg]", "hover [min]",
               "max load [kg]", "full-throttle I_b [A]")
     rows = []
     for k in range(len(s.best["design"])):
         b = {c: v[k] for c, v in s.best.items()}
         rows.append((str(k + 1), *(s.sweep.catalogues[g].names[int(b[g])] for g in GROUPS), str(int(b["rotor_count"])),
-                     f"{b['payload']:g}", f"{b['weight']:.2f}", f"{b['hover_endurance']:.2f}", f"{b['max_load']:.3f}",
+                     f"{b['payload']:g}", f"{b['weight'] / G:.3f}", f"{b['hover_endurance']:.2f}", f"{b['max_load']:.3f}",
                      f"{b['full_throttle_battery_current']:.1f}"))
     return "\n".join(lines + ["the ten longest hovers among them:", fixed_width(header, rows)])
 

@@ -29,6 +29,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..units import in_unit
 from ..vehicles import VehicleFileError, battery_problems, load_vehicle, parameter_value, read_toml, vehicle_path
 
 MISSIONS = Path(__file__).resolve().parent.parent / "missions"
@@ -74,8 +75,29 @@ def _number(value):
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
+# The unit of each number of a segment; a string with a unit ("2 km", "10 m/s", "5 min", "0.5 kg") is
+# converted to it (a mass for a weight_change times g).
+FIELD_UNITS = {"duration": "s", "distance": "m", "speed": "m/s", "pitch": "rad", "altitude": "m",
+               "temperature": "degC", "weight_change": "N", "rate": "m/s", "height": "m", "head_wind": "m/s"}
+
+
+def _with_units(raw, where, problems):
+    """The segment's fields, strings with units converted; a field that cannot be is named and left out."""
+    converted = dict(raw)
+    for key, unit in FIELD_UNITS.items():
+        if isinstance(raw.get(key), str):
+            try:
+                converted[key] = in_unit(raw[key], unit, f"{where}: {key}", weight=key == "weight_change")
+            except ValueError as exc:
+                problems.append(str(exc))
+                converted[key] = None
+    return converted
+
+
 def _segment(i, raw, problems):
     where = f"segment {i + 1}" + (f" ({raw['name']!r})" if isinstance(raw.get("name"), str) else "")
+    given = _with_units(raw, where, problems)
+    raw = {k: v for k, v in given.items() if v is not None}
     bad = sorted(set(raw) - SEGMENT_FIELDS)
     if bad:
         problems.append(f"{where}: unknown field(s) {', '.join(bad)}: allowed {', '.join(sorted(SEGMENT_FIELDS))}")
@@ -176,6 +198,12 @@ def mission_from_dict(data, path=None):
         except VehicleFileError as exc:
             problems.append(f"vehicle: {exc}")
     step = data.get("step", 1.0)
+    if isinstance(step, str):
+        try:
+            step = in_unit(step, "s", "step")
+        except ValueError as exc:
+            problems.append(str(exc))
+            step = 1.0
     if not _number(step) or step <= 0:
         problems.append(f"step = {step!r}: allowed a number > 0 s")
     parameters = data.get("parameters", {})
