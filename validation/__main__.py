@@ -166,6 +166,13 @@ def fraction(text):
     return x
 
 
+def console():
+    """The ``multicopter`` console command: ``main``, then the process ends as ``fmu.leave`` ends it."""
+    from .fmu import leave
+
+    leave(main())
+
+
 def main(argv=None):
     """Run one command; every problem ends as one line ``error: ...`` on stderr and exit status 2."""
     args = parser().parse_args(argv)
@@ -192,4 +199,6 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    from .fmu import leave
+
+    leave(main())

@@ -3,7 +3,9 @@
 ``PropulsionFmu.fly`` is the one loop that flies the FMU over time (missions, Problem 1 with the discharge
 curve); ``make bench`` keeps its own bare loop, which is what it measures.
 """
+import os
 import shutil
+import sys
 from pathlib import Path
 
 from ctypes import byref
@@ -21,6 +23,19 @@ STATUS = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_FMU = ROOT / "build" / "MulticopterPropulsion.fmu"
 DEFAULT_NATIVE = ROOT / "build" / "native" / "MulticopterPropulsion.fmu"
+
+
+def leave(status):
+    """End a process that may have run the pythonfmu FMU: flush, then exit without the exit handlers.
+
+    pythonfmu 0.7's library destructor reads memory the exit handlers have already freed (valgrind:
+    finalizePythonInterpreter) and, the more of its instances a process made, the likelier it aborts the
+    process at exit ("corrupted double-linked list"), after all its work is done; tests/host/fmi2_run.c
+    leaves the same way. Every command's process ends here; in-process callers (the tests) use ``main``.
+    """
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(status)
 
 
 class FmuError(RuntimeError):

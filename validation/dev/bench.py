@@ -304,4 +304,6 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    from ..fmu import leave
+
+    leave(main())

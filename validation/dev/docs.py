@@ -124,4 +124,6 @@ def where_or_none(name):
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    from ..fmu import leave
+
+    leave(main())

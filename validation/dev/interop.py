@@ -3,7 +3,7 @@
 fmi-sim (crates.io, version 0.7.0) loads an FMU's library without Python: the
 pythonfmu FMU through tools/with-fmu-python, the native FMU as it is, with no
 launcher, no preload and an empty environment. The same inputs are run in
-fmi-sim and in fmpy (its own ``simulate_fmu``), 0 to 20 s, and every
+fmi-sim and in fmpy (``validation.fmu.PropulsionFmu``), 0 to 20 s, and every
 output column is compared. (fmi-sim 0.7.0 does not implement its --initial-fmu-state-file and
 writes nothing for --final-fmu-state-file, so saved states are tested with
 fmpy only.)
@@ -20,9 +20,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from fmpy import simulate_fmu
-
-from ..fmu import DEFAULT_FMU, DEFAULT_NATIVE, ROOT
+from ..fmu import DEFAULT_FMU, DEFAULT_NATIVE, ROOT, PropulsionFmu
 
 LAUNCHER = ROOT / "tools" / "with-fmu-python"
 SETTINGS = {"weight": 16.0, "pitch": 0.3, "esc.loaded_supply": False, "trim": True,
@@ -53,10 +51,13 @@ def read_csv(path):
 
 
 def fmpy_run(fmu, names):
-    """The same run through fmpy's own simulate_fmu: {column: [values]} at the same times."""
-    result = simulate_fmu(str(fmu), start_values=SETTINGS, stop_time=STOP, output_interval=INTERVAL,
-                          output=list(names))
-    return {k: [float(x) for x in result[k]] for k in ["time", *names]}
+    """The same run through fmpy (``PropulsionFmu.fly``): {column: [values]} at the same times.
+
+    Not fmpy's ``simulate_fmu``: in one process with the pythonfmu FMU's other instances, its instance's
+    teardown made the process abort at exit now and then ("corrupted double-linked list", pythonfmu 0.7)."""
+    with PropulsionFmu(SETTINGS, fmu) as p:
+        records, _ = p.fly(STOP, INTERVAL)
+    return {k: [float(r[k]) for r in records] for k in ["time", *names]}
 
 
 def compare(a, b):
@@ -152,4 +153,6 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    from ..fmu import leave
+
+    leave(main())
