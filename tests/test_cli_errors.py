@@ -1,5 +1,6 @@
 """No traceback anywhere: every subcommand, given what a user can type wrong, ends with one line naming the problem
 and exit status 2."""
+import os
 import subprocess
 import sys
 
@@ -64,7 +65,13 @@ def test_a_bad_argument_is_one_line_and_status_2(argv, says, fmu, capsys):
 
 
 def test_a_closed_pipe_is_one_line_and_status_2(fmu):
-    done = subprocess.run(f"{sys.executable} -m validation problems table2 --fmu {fmu} | head -1; "
-                          "exit ${PIPESTATUS[0]}", shell=True, executable="/bin/bash", capture_output=True, text=True)
-    assert done.returncode == 2 and done.stdout.strip() == "Vehicle of Tables II-V"
+    """The reader has gone (`| head` that has read its line) before the command writes: one line, status 2."""
+    read, write = os.pipe()
+    os.close(read)  # closed before anything is written, so that the writing fails whatever the timing
+    try:
+        done = subprocess.run([sys.executable, "-m", "validation", "problems", "table2", "--fmu", str(fmu)],
+                              stdout=write, stderr=subprocess.PIPE, text=True)
+    finally:
+        os.close(write)
+    assert done.returncode == 2
     assert done.stderr.strip().splitlines() == ["error: the output was closed before the command finished"]
