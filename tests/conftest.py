@@ -94,3 +94,21 @@ def write_vehicle(path, base="table2", **changes):
             lines += ["", f"[{section}]"] + [f"{k} = {text(v)}" for k, v in table.items()]
     Path(path).write_text("\n".join(lines) + "\n")
     return Path(path)
+
+
+def pytest_sessionfinish(session, exitstatus):
+    session.config.stash[_STATUS] = int(exitstatus)
+
+
+@pytest.hookimpl(trylast=True)
+def pytest_unconfigure(config):
+    """End the test process as the commands end theirs (``validation.fmu.leave``): after pytest has said all it
+    says, without the exit handlers, in which pythonfmu 0.7's library destructor can abort a process that made
+    many of its instances (valgrind: finalizePythonInterpreter reads freed memory), after every test passed."""
+    if _STATUS in config.stash:
+        from validation.fmu import leave
+
+        leave(config.stash[_STATUS])
+
+
+_STATUS = pytest.StashKey[int]()
