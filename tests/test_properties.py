@@ -51,6 +51,8 @@ def accepted_parameters(draw):
         for k, x in zip(("full_voltage", "exponential_voltage", "nominal_voltage"), volts):
             p[f"battery.cell_{k}"] = x
         p["battery.cell_exponential_charge"], p["battery.cell_nominal_charge"] = charges
+        n = p["battery.cell_count"]
+        p["battery.voltage"] = draw(st.floats(max(n * volts[2], 0.1), min(n * volts[0], 1e4)))  # the curve's pack
     points = p["propeller.table_points"]
     if points:  # rising speeds, and coefficients in use as a propeller has them: C ~ n^e, |e| <= 0.5, 1 % scatter
         speed = draw(st.floats(100.0, 1e4))

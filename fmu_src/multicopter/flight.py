@@ -113,7 +113,8 @@ def table_problems(values):
 
 
 def _curve_problems(values):
-    """The discharge curve's datasheet points out of order, as messages naming them."""
+    """The discharge curve's datasheet points out of order, or a pack voltage its cells cannot have, as messages
+    naming them."""
     v = {k: values[f"battery.cell_{k}"] for k in ("full_voltage", "exponential_voltage", "nominal_voltage",
                                                    "exponential_charge", "nominal_charge")}
     problems = []
@@ -122,6 +123,10 @@ def _curve_problems(values):
                                                        repr(v["nominal_voltage"])))
     if not v["exponential_charge"] < v["nominal_charge"]:
         problems.append(messages.CURVE_CHARGES.format(repr(v["exponential_charge"]), repr(v["nominal_charge"])))
+    cells, volts = values["battery.cell_count"], values["battery.voltage"]
+    low, high = cells * v["nominal_voltage"], cells * v["full_voltage"]
+    if not low <= volts <= high:  # a 6S pack on 3 cells' curve would fly at half its voltage
+        problems.append(messages.CURVE_CELLS.format(repr(volts), cells, repr(low), repr(high)))
     return problems
 
 

@@ -16,6 +16,8 @@ CURVE_VOLTAGES = ("battery.cell_full_voltage = {} V, battery.cell_exponential_vo
                   "battery.cell_nominal_voltage = {} V are out of order: allowed V_full > V_exp > V_nom > 0")
 CURVE_CHARGES = ("battery.cell_exponential_charge = {}, battery.cell_nominal_charge = {} are out of order: "
                  "allowed 0 < f_exp < f_nom < 1")
+CURVE_CELLS = ("battery.voltage = {} V does not fit battery.cell_count = {} cells on the discharge curve: allowed "
+               "cell_count * cell_nominal_voltage <= voltage <= cell_count * cell_full_voltage, here [{}, {}] V")
 TABLE_SPEEDS = ("propeller.table[{}].speed = {} rpm is not above propeller.table[{}].speed = {} rpm: allowed "
                 "rising speeds over the propeller.table_points = {} points in use")
 TABLE_ZERO = "propeller.table[{}].{} = 0.0 in a point in use (propeller.table_points = {}): allowed [{}, 1]"

@@ -175,6 +175,17 @@ static void build_spec(Model *m, int log_all) {
                      repr(b, sizeof b, v[VR_BATTERY__CELL_NOMINAL_CHARGE]));
             note_problem(m, log_all, text);
         }
+        { /* a pack voltage the cells on the curve can have */
+            double cells = v[VR_BATTERY__CELL_COUNT], volts = v[VR_BATTERY__VOLTAGE];
+            double low = cells * nom, high = cells * full;
+            char n[32];
+            if (!(low <= volts && volts <= high)) {
+                snprintf(n, sizeof n, "%d", (int)cells);
+                snprintf(text, sizeof text, MSG_CURVE_CELLS, repr(a, sizeof a, volts), n, repr(b, sizeof b, low),
+                         repr(c, sizeof c, high));
+                note_problem(m, log_all, text);
+            }
+        }
     }
     table_problems(m, log_all);
     m->spec_stale = m->problems > 0;

@@ -77,6 +77,7 @@ CASES = [
       "propeller.table[1].power_coefficient": 0.05, "propeller.table[2].thrust_coefficient": 0.11,
       "propeller.table[2].power_coefficient": 0.05}),
     ("propeller.table_points", 30, "init"),
+    ("battery.voltage", 22.2, "init", {"battery.discharge_curve": True}),  # a 6S pack on the 3 cells' curve
     ("propeller.reynolds_thrust_exponent", 2.0, "init"),
 ]
 
