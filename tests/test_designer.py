@@ -85,7 +85,7 @@ def test_the_figures_designers_compare_by(fmu):
     u, i0, rm = hover["motor_voltage"], v.parameters["motor.no_load_current"], v.parameters["motor.resistance"]
     current = np.linspace(0.6, 20.0, 200001)
     eta = (current - i0) * (u - current * rm) / (u * current)
-    assert r["motor_best_efficiency_current"] == pytest.approx(current[np.argmax(eta)], abs=2e-4)
+    assert r["motor_best_efficiency_current"] == pytest.approx(current[np.argmax(eta)], abs=2e-4)  # 2 grid steps
     assert r["motor_best_efficiency"] == pytest.approx(eta.max(), rel=1e-9)
     assert motor.best_efficiency(u, i0, rm) == r["motor_best_efficiency"]
     # at a chosen airspeed: V(theta) of that pitch is the speed, the range is speed x endurance

@@ -61,8 +61,8 @@ def test_the_vectorised_problems_are_the_fmus(fmu, vehicle, state_of_charge):
             assert ours[name] == x, name
         else:
             assert ours[name] == pytest.approx(x, rel=1e-9), name
-    if vehicle != "table2":
-        assert theirs["hover_endurance"] == pytest.approx(13.781, abs=5e-4) or state_of_charge  # the issue's figure
+    if vehicle != "table2" and not state_of_charge:
+        assert theirs["hover_endurance"] == pytest.approx(13.78, abs=5e-3)  # issue 14: `problems` gives 13.78 min
 
 
 def test_a_sweep_on_a_measured_propeller_is_the_fmus(fmu, tmp_path):

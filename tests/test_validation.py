@@ -169,3 +169,11 @@ def test_table2_vehicle_file_holds_the_fmu_defaults():
     assert missing <= {"esc.loaded_supply"} | beyond, missing  # loaded_supply: set per problem
     default = chain.Propulsion()
     assert default.frontal_area == table2.parameters["vehicle.frontal_area"]  # chain's defaults are the FMU's
+
+
+def test_the_published_units_are_the_problem_layers():
+    # data/published.toml gives each quantity of the paper's tables its unit; the problem layer names the same
+    from multicopter.problems import UNITS
+
+    published = report.load_published()["units"]
+    assert {k: UNITS[k] for k in published} == published

@@ -10,23 +10,20 @@ from pathlib import Path
 from multicopter import interface
 from multicopter import problems as problems_layer
 
-from .paper.report import load_published
 
 # The unit of every quantity the problems return: the published data file's, and the others'.
 VERIFY_TOLERANCE = 1e-9  # relative: the sweep's numbers and the FMU's are one model's
-UNITS = {**problems_layer.UNITS, **load_published()["units"]}  # the published data file's agree (a test holds them)
+UNITS = problems_layer.UNITS  # the published data file's units are these (tests/test_validation.py holds them)
 PART_NAMES = {"motor": "motor", "esc": "ESC", "battery": "battery"}
 
 
 def _rating_report(result):
     """The ratings block of the problems table: current, rating and margin per case and part, and a
     warning line for every rating exceeded."""
-    from multicopter.problems import rating_rows
-
     lines = ["ratings (Problem 2 is there to check them):",
              f"  {'case':14s}{'part':9s}{'current [A]':>12s}{'rating [A]':>12s}{'margin [A]':>12s}"]
     warnings = []
-    for case, part, current, rating, margin, exceeded in rating_rows(result):
+    for case, part, current, rating, margin, exceeded in problems_layer.rating_rows(result):
         label = case.replace("_", " ")
         shown = ("not rated", "") if rating is None else (f"{rating:.4g}", f"{margin:+.4g}")
         lines.append(f"  {label:14s}{PART_NAMES[part]:9s}{current:12.4g}{shown[0]:>12s}{shown[1]:>12s}"
@@ -107,8 +104,6 @@ def _plain(x):
 
 
 def problems(args, vehicle):
-    from multicopter.problems import rating_rows
-
     from .paper.problems import all_problems
 
     if args.state_of_charge is not None:
@@ -116,7 +111,7 @@ def problems(args, vehicle):
     if args.propeller_family:
         vehicle = vehicle.with_propeller_family(args.propeller_family)
     result = all_problems(vehicle, args.fmu, args.head_wind, args.speed)
-    margins = {f"{case}_{part}_margin": margin for case, part, _, _, margin, _ in rating_rows(result)}
+    margins = {f"{case}_{part}_margin": margin for case, part, _, _, margin, _ in problems_layer.rating_rows(result)}
     conditions = {"state_of_charge": args.state_of_charge, "head_wind": args.head_wind, "speed": args.speed}
     notes = _notes(vehicle, result, args.head_wind, args.speed)
     units = {k: UNITS.get(k, "A" if k.endswith("_margin") else "1") for k, v in {**result, **margins}.items()

@@ -168,7 +168,7 @@ class Propulsion:
     def charges(self):
         """(C_b times the initial state of charge, C_min of [1] eq. (22), C_b) [C]: plain floats for one
         vehicle, so that the per-step arithmetic of ``flight`` stays in floats."""
-        return tuple(_plain(x) for x in (self.initial_state_of_charge * self.capacity,
+        return tuple(plain(x) for x in (self.initial_state_of_charge * self.capacity,
                                          self.reserve_fraction * self.capacity, self.capacity))
 
     @cached_property
@@ -220,8 +220,9 @@ class Propulsion:
                                        self.motor_resistance)
 
 
-def _plain(x):
-    """A Python float or bool from a numpy scalar or 0-d array; arrays as they are."""
+def plain(x):
+    """A Python float or bool from a numpy scalar or 0-d array (saved states are JSON, and the per-step
+    arithmetic of one flight stays in floats); arrays as they are."""
     return x.item() if isinstance(x, (np.generic, np.ndarray)) and np.ndim(x) == 0 else x
 
 

@@ -197,7 +197,7 @@ def operating_point(spec, state, inputs):
             point = chain.throttle_point(spec, inputs["throttle"], weight, pitch, wind)
     if _is_array(point.battery_current):
         return point
-    return chain.OperatingPoint(**{k: _plain(v) for k, v in point.as_dict().items()})
+    return chain.OperatingPoint(**{k: chain.plain(v) for k, v in point.as_dict().items()})
 
 
 def point_problem(point, values):
@@ -267,17 +267,12 @@ def remaining_charge(spec, state):
 
 def initial_state(spec):
     """The state at the start of a flight: nothing drawn, the reserve flag as the initial charge says."""
-    return FlightState(reserve_reached=_plain(remaining_charge(spec, FlightState()) <= reserve_charge(spec)))
+    return FlightState(reserve_reached=chain.plain(remaining_charge(spec, FlightState()) <= reserve_charge(spec)))
 
 
 def _is_array(x):
     """True for an array of one or more dimensions; False for a number, numpy scalar or 0-d array."""
     return isinstance(x, np.ndarray) and x.ndim > 0
-
-
-def _plain(x):
-    """A Python float or bool from a numpy scalar or 0-d array (saved states are JSON); arrays as they are."""
-    return x.item() if isinstance(x, (np.generic, np.ndarray)) and not _is_array(x) else x
 
 
 def advance(spec, state, point, step, time=0.0):

@@ -71,13 +71,17 @@ class Model:
 
     def __init__(self, values):
         self.values = {v.name: v.start for v in interface.PARAMETERS} | dict(values)
+        self._flights = {}  # settings -> (spec, initial state): Problem 4's search asks the same spec ~100 times
 
     def parameter(self, name):
         return self.values[name]
 
     def _flight(self, settings):
-        spec = flight.propulsion({**self.values, **settings})
-        return spec, flight.initial_state(spec)
+        key = tuple(sorted(settings.items()))
+        if key not in self._flights:
+            spec = flight.propulsion({**self.values, **settings})
+            self._flights[key] = spec, flight.initial_state(spec)
+        return self._flights[key]
 
     def start(self, settings, inputs):
         spec, state = self._flight(settings)
@@ -316,7 +320,8 @@ def cruise(backend, weight, speed, max_pitch, head_wind=0.0):
     top = np.where(np.isfinite(theta_max), theta_max, 0.0)
     speed_top, _ = flight_curve(backend, weight, top, head_wind)
     reachable = np.isfinite(theta_max) & (target <= speed_top)
-    lo, hi = np.zeros(np.broadcast_shapes(top.shape, target.shape)), top + 0 * target
+    shape = np.broadcast_shapes(top.shape, target.shape)
+    lo, hi = np.zeros(shape), np.broadcast_to(top, shape)
     for _ in range(CRUISE_ITERATIONS):
         mid = (lo + hi) / 2
         v, _ = flight_curve(backend, weight, mid, head_wind)

@@ -9,7 +9,7 @@ import argparse
 import sys
 
 from ..fmu import DEFAULT_FMU, DEFAULT_NATIVE
-from .readme import DOCUMENTS, blocks, fenced, replaced, where
+from .readme import DOCUMENTS, blocks, fenced, replaced
 
 def validation_block(rows):
     """The validation block: report rows as Markdown, and the summary line."""
@@ -102,25 +102,19 @@ def main(argv=None):
             print(text, file=sys.stderr)
             return 1
         rendered["interop"] = fenced(text)
-    changed = []
+    changed, shown = [], set()
     for path in DOCUMENTS:
         before = path.read_text()
         mine = {n: body for n, body in rendered.items() if n in blocks(before)}
         path.write_text(replaced(before, mine))
         changed += [n for n in mine if blocks(before)[n] != mine[n]]
-    missing = [n for n in rendered if where_or_none(n) is None]
+        shown |= set(mine)
+    missing = [n for n in rendered if n not in shown]
     if missing:
         print(f"no document has the block(s) {', '.join(missing)}", file=sys.stderr)
         return 1
     print(f"{len(DOCUMENTS)} documents: {len(rendered)} blocks rendered, {', '.join(changed) or 'none'} changed")
     return 0
-
-
-def where_or_none(name):
-    try:
-        return where(name)
-    except KeyError:
-        return None
 
 
 if __name__ == "__main__":

@@ -38,7 +38,9 @@ class FmuBackend:
         return self._instances[key]
 
     def parameter(self, name):
-        return self._instance({}).get([name])[name]
+        """A parameter's value as the FMU holds it, from an instance already open whose settings leave it be."""
+        open_ = next((p for key, p in self._instances.items() if name not in dict(key)), None)
+        return (open_ or self._instance({})).get([name])[name]
 
     def start(self, settings, inputs):
         p = self._instance(settings)
