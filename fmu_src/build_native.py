@@ -13,7 +13,11 @@ and packs them with the sources (a source FMU: ``sources/``, listed in
 ``<SourceFiles>``) into a zip with fixed timestamps: the same sources give a
 byte-identical FMU. It says what it left out, and how to add it.
 
-Usage: python fmu_src/build_native.py [DEST.fmu]
+With ``--fmi3`` it builds the FMI 3.0 FMU (default ``build/fmi3/``) from the
+same sources and variable table: ``fmi3.c`` in place of ``fmi2.c``, FMI 3's
+platform folders, ``sources/buildDescription.xml``.
+
+Usage: python fmu_src/build_native.py [DEST.fmu] [--fmi3]
 """
 import hashlib
 import io
@@ -28,9 +32,22 @@ from xml.etree import ElementTree as ET
 
 HERE = Path(__file__).resolve().parent
 NATIVE = HERE / "native"
-SOURCES = ("model.h", "model.c", "instance.h", "policy.c", "fmi2.c")  # hand-written; the rest is generated
+SOURCES = ("model.h", "model.c", "instance.h", "policy.c", "glue.c", "fmi2.c", "fmi3.c")  # the rest generated
 GENERATED = ("variables.h", "variables.c", "sizes.h", "messages.h")
-COMPILED = ("model.c", "variables.c", "policy.c", "fmi2.c")
+COMMON = ("model.c", "variables.c", "policy.c", "glue.c")
+COMPILED = {2: COMMON + ("fmi2.c",), 3: COMMON + ("fmi3.c",)}  # by FMI version
+DEFAULT_DEST3 = HERE.parent / "build" / "fmi3" / "MulticopterPropulsion.fmu"
+PLATFORMS = {2: ("linux64", "win64"), 3: ("x86_64-linux", "x86_64-windows")}  # binaries/ folders
+# FMI 3's variables after the FMI 2 table (fmi3.c: TIME_VR, INDICATOR_VR): time, then the event indicators
+FMI3_EXTRA = (("time", "independent", "s", "Simulation time"),
+              ("reserve_margin", "local", "C", "Event indicator: the charge above the reserve "
+               "(initial charge - charge_drawn - reserve); crosses 0 when the reserve is reached"),
+              ("charge_margin", "local", "C", "Event indicator: the charge left (initial charge - charge_drawn); "
+               "crosses 0 when the battery is empty"))
+# Model Exchange's continuous states, in the order of the state vector (policy.c's get_states), each with the
+# variable that is its derivative; and its event indicators (policy.c's event_indicators).
+STATES = (("charge_drawn", "battery_current"), ("distance", "ground_speed"))
+EVENT_INDICATORS = 2
 DEFAULT_DEST = HERE.parent / "build" / "native" / "MulticopterPropulsion.fmu"
 IDENTIFIER = "MulticopterPropulsion"
 MINGW = "x86_64-w64-mingw32-gcc"
@@ -70,7 +87,14 @@ def raw_model_description():
     root = ET.Element("fmiModelDescription", fmiVersion="2.0", modelName=IDENTIFIER, guid="",
                       generationTool="multicopter-fmu build_native.py", variableNamingConvention="structured",
                       description=DESCRIPTION, author="multicopter-fmu contributors", version=__version__,
-                      numberOfEventIndicators="0")
+                      numberOfEventIndicators=str(EVENT_INDICATORS))
+    me = ET.SubElement(root, "ModelExchange", modelIdentifier=IDENTIFIER, needsExecutionTool="false",
+                       completedIntegratorStepNotNeeded="true", canBeInstantiatedOnlyOncePerProcess="false",
+                       canNotUseMemoryManagementFunctions="false", canGetAndSetFMUstate="true",
+                       canSerializeFMUstate="true", providesDirectionalDerivative="false")
+    files = ET.SubElement(me, "SourceFiles")
+    for name in COMPILED[2]:
+        ET.SubElement(files, "File", name=name)
     cs = ET.SubElement(root, "CoSimulation", modelIdentifier=IDENTIFIER, needsExecutionTool="false",
                        canHandleVariableCommunicationStepSize="true", canInterpolateInputs="false",
                        maxOutputDerivativeOrder="0", canRunAsynchronuously="false",
@@ -78,7 +102,7 @@ def raw_model_description():
                        canGetAndSetFMUstate="true", canSerializeFMUstate="true",
                        providesDirectionalDerivative="false")
     files = ET.SubElement(cs, "SourceFiles")
-    for name in COMPILED:
+    for name in COMPILED[2]:
         ET.SubElement(files, "File", name=name)
     categories = ET.SubElement(root, "LogCategories")
     for name, description in LOG_CATEGORIES:
@@ -88,16 +112,94 @@ def raw_model_description():
                   stopTime=str(experiment["stop_time"]), stepSize=str(experiment["step_size"]))
     variables = ET.SubElement(root, "ModelVariables")
     outputs = []
+    index = {v.name: vr + 1 for vr, v in enumerate(interface.VARIABLES)}
+    derivative_of = {derivative: state for state, derivative in STATES}
     for vr, v in enumerate(interface.VARIABLES):
         sv = ET.SubElement(variables, "ScalarVariable", name=v.name, valueReference=str(vr),
                            description=v.description, causality=v.causality, variability=v.variability)
-        ET.SubElement(sv, v.type, {} if v.start is None else {"start": _start(v)})
+        attributes = {} if v.start is None else {"start": _start(v)}
+        if v.name in derivative_of:
+            attributes["derivative"] = str(index[derivative_of[v.name]])
+        ET.SubElement(sv, v.type, attributes)
         if v.causality == "output":
             outputs.append(vr + 1)
-    structure = ET.SubElement(ET.SubElement(root, "ModelStructure"), "Outputs")
-    for index in outputs:
-        ET.SubElement(structure, "Unknown", index=str(index))
+    structure = ET.SubElement(root, "ModelStructure")
+    listed = ET.SubElement(structure, "Outputs")
+    for k in outputs:
+        ET.SubElement(listed, "Unknown", index=str(k))
+    listed = ET.SubElement(structure, "Derivatives")
+    for _, derivative in STATES:
+        ET.SubElement(listed, "Unknown", index=str(index[derivative]))
     return ET.tostring(root, encoding="utf-8")
+
+
+def fmi3_model_description(token):
+    """The FMI 3.0 modelDescription of the same variables (value references, types, units, ranges, starts,
+    descriptions), with time and the event indicators after them."""
+    root = ET.Element("fmiModelDescription", fmiVersion="3.0", modelName=IDENTIFIER, instantiationToken=token,
+                      description=DESCRIPTION, author="multicopter-fmu contributors", version=__version__,
+                      generationTool="multicopter-fmu build_native.py", variableNamingConvention="structured")
+    ET.SubElement(root, "ModelExchange", modelIdentifier=IDENTIFIER, needsCompletedIntegratorStep="false",
+                  canGetAndSetFMUState="true", canSerializeFMUState="true")
+    ET.SubElement(root, "CoSimulation", modelIdentifier=IDENTIFIER, canHandleVariableCommunicationStepSize="true",
+                  canGetAndSetFMUState="true", canSerializeFMUState="true", hasEventMode="false")
+    units = build_fmu._unit_definitions()
+    unit = ET.SubElement(units, "Unit", name="s")
+    ET.SubElement(unit, "BaseUnit", s="1")
+    root.append(units)
+    categories = ET.SubElement(root, "LogCategories")
+    for name, description in LOG_CATEGORIES:
+        ET.SubElement(categories, "Category", name=name, description=description.replace("fmi2", "fmi3"))
+    experiment = interface.DEFAULT_EXPERIMENT
+    ET.SubElement(root, "DefaultExperiment", startTime=str(experiment["start_time"]),
+                  stopTime=str(experiment["stop_time"]), stepSize=str(experiment["step_size"]))
+    variables = ET.SubElement(root, "ModelVariables")
+    n = len(interface.VARIABLES)
+    vr_of = {v.name: vr for vr, v in enumerate(interface.VARIABLES)}
+    derivative_of = {derivative: state for state, derivative in STATES}
+    for k, (name, causality, unit_name, description) in enumerate(FMI3_EXTRA):
+        ET.SubElement(variables, "Float64", name=name, valueReference=str(n + k), description=description,
+                      causality=causality, variability="continuous", unit=unit_name)
+    for vr, v in enumerate(interface.VARIABLES):
+        kind = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}[v.type]
+        attributes = dict(name=v.name, valueReference=str(vr), description=v.description, causality=v.causality,
+                          variability=v.variability)
+        if v.start is not None:
+            attributes["start"] = _start(v)
+        if v.type == "Real" and v.unit:
+            attributes["unit"] = v.unit
+        if v.type in ("Real", "Integer"):
+            fmt = repr if v.type == "Real" else (lambda x: str(int(x)))
+            if v.low is not None:
+                attributes["min"] = fmt(float(v.low) if v.type == "Real" else v.low)
+            if v.high is not None:
+                attributes["max"] = fmt(float(v.high) if v.type == "Real" else v.high)
+        if v.name in derivative_of:
+            attributes["derivative"] = str(vr_of[derivative_of[v.name]])
+        ET.SubElement(variables, kind, attributes)
+    structure = ET.SubElement(root, "ModelStructure")
+    outputs = [vr for vr, v in enumerate(interface.VARIABLES) if v.causality == "output"]
+    for vr in outputs:
+        ET.SubElement(structure, "Output", valueReference=str(vr))
+    for _, derivative in STATES:
+        ET.SubElement(structure, "ContinuousStateDerivative", valueReference=str(vr_of[derivative]))
+    for vr in outputs:
+        ET.SubElement(structure, "InitialUnknown", valueReference=str(vr))
+    for k in range(EVENT_INDICATORS):
+        ET.SubElement(structure, "EventIndicator", valueReference=str(n + 1 + k))
+    ET.indent(root)
+    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8") + b"\n"
+
+
+def build_description():
+    """sources/buildDescription.xml: FMI 3's list of the sources to compile."""
+    root = ET.Element("fmiBuildDescription", fmiVersion="3.0")
+    files = ET.SubElement(ET.SubElement(root, "BuildConfiguration", modelIdentifier=IDENTIFIER), "SourceFileSet",
+                          language="C99")
+    for name in COMPILED[3]:
+        ET.SubElement(files, "SourceFile", name=name)
+    ET.indent(root)
+    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8") + b"\n"
 
 
 def _c_identifier(name):
@@ -224,31 +326,40 @@ def stage(directory):
     return md
 
 
-def compile_library(compiler, directory, output, extra=()):
+def compile_library(compiler, directory, output, extra=(), fmi_version=2):
     """Compile the sources in ``directory`` into a shared library; raises CalledProcessError with the output."""
-    args = [compiler, *FLAGS, "-shared", "-I", str(fmi_headers()), "-I", ".", "-o", output, *COMPILED, *extra]
+    args = [compiler, *FLAGS, "-shared", "-I", str(fmi_headers()), "-I", ".", "-o", output,
+            *COMPILED[fmi_version], *extra]
     subprocess.run(args, cwd=directory, check=True, capture_output=True, text=True)
     return directory / output
 
 
-def build(dest=DEFAULT_DEST, cc=None):
-    """Build the native FMU at ``dest``; returns (path, list of what was left out and how to add it)."""
-    dest = Path(dest).resolve()
+def build(dest=None, cc=None, fmi_version=2):
+    """Build the native FMU (FMI 2 or FMI 3) at ``dest``; returns (path, list of what was left out and how to
+    add it)."""
+    dest = Path(dest or (DEFAULT_DEST if fmi_version == 2 else DEFAULT_DEST3)).resolve()
     cc = cc or os.environ.get("CC", "cc")
     left_out = []
+    linux, windows = PLATFORMS[fmi_version]
     with tempfile.TemporaryDirectory(prefix="mcnative_") as tmp:
         work = Path(tmp)
         md = stage(work)
+        if fmi_version == 3:
+            md = fmi3_model_description(ET.fromstring(md).get("guid"))
         entries = {"modelDescription.xml": md}
-        entries.update({f"sources/{p.name}": p.read_bytes() for p in sorted(work.glob("*.[ch]"))})
-        linux = compile_library(cc, work, f"{IDENTIFIER}.so", ["-fPIC", "-fvisibility=hidden", "-lm"])
-        entries[f"binaries/linux64/{IDENTIFIER}.so"] = linux.read_bytes()
+        other_glue = COMPILED[5 - fmi_version][-1]  # fmi3.c in the FMI 2 FMU's sources, fmi2.c in the FMI 3 one's
+        entries.update({f"sources/{p.name}": p.read_bytes() for p in sorted(work.glob("*.[ch]"))
+                        if p.name != other_glue})
+        if fmi_version == 3:
+            entries["sources/buildDescription.xml"] = build_description()
+        library = compile_library(cc, work, f"{IDENTIFIER}.so", ["-fPIC", "-fvisibility=hidden", "-lm"], fmi_version)
+        entries[f"binaries/{linux}/{IDENTIFIER}.so"] = library.read_bytes()
         if shutil.which(MINGW):
             dll = compile_library(MINGW, work, f"{IDENTIFIER}.dll",
-                                  ["-static", "-static-libgcc", "-Wl,--no-insert-timestamp", "-lm"])
-            entries[f"binaries/win64/{IDENTIFIER}.dll"] = dll.read_bytes()
+                                  ["-static", "-static-libgcc", "-Wl,--no-insert-timestamp", "-lm"], fmi_version)
+            entries[f"binaries/{windows}/{IDENTIFIER}.dll"] = dll.read_bytes()
         else:
-            left_out.append(f"binaries/win64 (no {MINGW}: apt-get install gcc-mingw-w64-x86-64, then build again)")
+            left_out.append(f"binaries/{windows} (no {MINGW}: apt-get install gcc-mingw-w64-x86-64, then build again)")
     buffer = io.BytesIO()
     with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as out:
         for name in sorted(entries):
@@ -262,8 +373,12 @@ def build(dest=DEFAULT_DEST, cc=None):
 
 
 def main(argv):
+    fmi_version = 2
+    if "--fmi3" in argv:
+        argv = [a for a in argv if a != "--fmi3"]
+        fmi_version = 3
     try:
-        path, left_out = build(*argv[:1])
+        path, left_out = build(*argv[:1], fmi_version=fmi_version)
     except subprocess.CalledProcessError as exc:
         print(f"build_native: {' '.join(exc.cmd)} failed:\n{exc.stdout}{exc.stderr}", file=sys.stderr)
         return 1

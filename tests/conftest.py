@@ -39,6 +39,13 @@ def native_fmu(tmp_path_factory):
     return path
 
 
+@pytest.fixture(scope="session")
+def fmi3_fmu(tmp_path_factory):
+    """Path of the FMI 3.0 native FMU built from this checkout's sources."""
+    path, _ = build_native.build(tmp_path_factory.mktemp("fmi3") / "MulticopterPropulsion.fmu", fmi_version=3)
+    return path
+
+
 @pytest.fixture(scope="session", params=KINDS)
 def fmu(request):
     """Each FMU in turn."""

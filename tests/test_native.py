@@ -102,15 +102,16 @@ def test_random_parameters_and_inputs_agree(both, parameters, inputs, plan):
         assert_close(a, b, f"record {k}: ")
 
 
-def test_sources_compile_with_any_c99_compiler_alone_and_without_a_warning(native_fmu, tmp_path):
+@pytest.mark.parametrize("version", [2, 3])
+def test_sources_compile_with_any_c99_compiler_alone_and_without_a_warning(version, native_fmu, fmi3_fmu, tmp_path):
     import fmpy
 
     cc = shutil.which("cc") or shutil.which("gcc")
     if cc is None:
         pytest.skip("no C compiler on this machine")
-    unzipped = Path(extract(str(native_fmu), str(tmp_path / "fmu")))
+    unzipped = Path(extract(str(native_fmu if version == 2 else fmi3_fmu), str(tmp_path / "fmu")))
     sources = sorted((unzipped / "sources").glob("*.c"))
-    assert [s.name for s in sources] == ["fmi2.c", "model.c", "policy.c", "variables.c"]
+    assert [s.name for s in sources] == [f"fmi{version}.c", "glue.c", "model.c", "policy.c", "variables.c"]
     done = subprocess.run([cc, "-std=c99", "-Wall", "-Wextra", "-pedantic", "-c", "-I",
                            str(Path(fmpy.__file__).parent / "c-code"), *map(str, sources)], cwd=tmp_path,
                           capture_output=True, text=True)

@@ -363,7 +363,7 @@ def state_outputs(spec, state, point):
     -------
     dict
         remaining_capacity, state_of_charge, remaining_endurance ([1] eq. (22)
-        on the charge left), distance, reserve_reached.
+        on the charge left), distance, charge_drawn, reserve_reached.
     """
     initial, reserve, capacity = spec.charges
     current = point.battery_current
@@ -376,7 +376,7 @@ def state_outputs(spec, state, point):
         endurance = battery.endurance(remaining, reserve, current)  # [1] eq. (22)
     return {"remaining_capacity": remaining / interface.MAH, "state_of_charge": remaining / capacity,
             "remaining_endurance": endurance / interface.MINUTE, "distance": state.distance,
-            "reserve_reached": state.reserve_reached}
+            "charge_drawn": state.used_charge, "reserve_reached": state.reserve_reached}
 
 
 def outputs(spec, state, point):

@@ -280,7 +280,10 @@ OUTPUTS = (
        "Time to the reserve at the present battery current ([1] eq. 22 on the remaining charge); "
        "inf when no current flows", "min",
        to_si=MINUTE, low=0.0),
-    _o("distance", "Real", "Distance flown over the ground, the integral of ground_speed", "m"),
+    _o("distance", "Real", "Distance flown over the ground, the integral of ground_speed (a continuous state "
+       "in Model Exchange)", "m"),
+    _o("charge_drawn", "Real", "Charge drawn from the battery since the start, the integral of battery_current "
+       "(a continuous state in Model Exchange)", "C", low=0.0),
     _o("motor_overcurrent", "Boolean", "motor_current exceeds motor.max_current ([1] eq. 57)"),
     _o("esc_overcurrent", "Boolean", "esc_current exceeds esc.max_current ([1] eq. 15)"),
     _o("battery_overcurrent", "Boolean",
@@ -334,6 +337,7 @@ UNITS = {
     "rpm/V": dict(kg=-1, m=-2, s=2, A=1, rad=1, factor=RPM),
     "rpm": dict(s=-1, rad=1, factor=RPM),
     "mAh": dict(s=1, A=1, factor=MAH),
+    "C": dict(s=1, A=1),
     "1/h": dict(s=-1, factor=PER_HOUR),
     "N": dict(kg=1, m=1, s=-2),
     "N.m": dict(kg=1, m=2, s=-2),

@@ -31,6 +31,7 @@ STEP_REFUSED = "at t = {} s: step refused{}"
 INPUT_REFUSED = "at t = {} s: {}; step refused"
 EMPTY = "at t = {} s: the battery is empty; step refused"
 EMPTIED = "battery empty at t = {} s (battery current {} A): step stopped there"
+EMPTIED_EVENT = "battery empty at t = {} s (battery current {} A): the simulation ends there"  # Model Exchange
 RESERVE = "reserve reached at t = {} s"
 
 TEMPLATES = {k: v for k, v in dict(globals()).items() if k.isupper() and isinstance(v, str)}

@@ -1,19 +1,25 @@
-/* One instance of the native FMU: its values, flight state and evaluation cache (Model), shared by
- * the generic FMI 2 glue (fmi2.c) and the model's own policy (policy.c: what is checked, when the
- * chain is evaluated, what is said). No globals: every instance is its own Model. */
+/* One instance of the native FMU: its values, flight state and evaluation cache (Model), shared by the
+ * FMI glue of each standard (fmi2.c, fmi3.c), the generic handling both share (glue.c: values, states,
+ * saved states) and the model's own policy (policy.c: what is checked, when the chain is evaluated, what
+ * is said). No FMI header here: the glue wraps a Model with its host's callbacks. No globals: every
+ * instance is its own Model. */
 #ifndef MULTICOPTER_INSTANCE_H
 #define MULTICOPTER_INSTANCE_H
 
 #include <stdint.h>
 
-#include "fmi2Functions.h"
 #include "model.h"
 #include "variables.h"
 
 #define MESSAGE_SIZE 2048
 #define REFUSAL_SIZE 4096
+#define N_STATES 2           /* Model Exchange: charge_drawn [C], distance [m] */
+#define N_EVENT_INDICATORS 2 /* the charge above the reserve, the charge left [C] */
 
-typedef enum { INSTANTIATED, INITIALIZATION, STEPPING, TERMINATED } Mode;
+/* FMI 2 and FMI 3 number their statuses alike: fmi2OK = fmi3OK = 0 ... fmi2Fatal = fmi3Fatal = 4 */
+typedef enum { STATUS_OK, STATUS_WARNING, STATUS_DISCARD, STATUS_ERROR, STATUS_FATAL } Status;
+
+typedef enum { INSTANTIATED, INITIALIZATION, STEPPING, EVENT_MODE, CONTINUOUS_MODE, TERMINATED } Mode;
 
 enum { LOG_WARNING, LOG_DISCARD, LOG_ERROR, LOG_FATAL, LOG_ALL, N_CATEGORIES };
 extern const char *const CATEGORIES[N_CATEGORIES];
@@ -35,10 +41,16 @@ typedef struct {
 
 #define SERIAL_MAGIC "MCPSv2"
 
-typedef struct {
+typedef struct Model Model;
+/* hands a finished message to the host's logger (the glue's: FMI 2 and FMI 3 loggers differ) */
+typedef void (*Emit)(const Model *m, Status status, const char *category, const char *text);
+
+struct Model {
     Saved s;
     Mode mode;
-    fmi2CallbackFunctions callbacks;
+    int model_exchange;        /* instantiated for Model Exchange (else Co-Simulation) */
+    double time;               /* Model Exchange: the time the host set [s] */
+    Emit emit;                 /* NULL: the host gave no logger */
     char instance_name[256];
     int logging[N_CATEGORIES];
     /* evaluation */
@@ -55,15 +67,35 @@ typedef struct {
     int outputs_fresh;         /* outputs[] holds the outputs at the present values and state */
     double outputs[N_VARIABLES];
     double last_successful_time;
-} Model;
+};
 
-/* policy.c */
-void log_message(Model *m, fmi2Status status, const char *format, ...);
+/* policy.c: the model's policy */
+void log_message(Model *m, Status status, const char *format, ...);
 const char *repr(char *buffer, size_t size, double x);
 const char *g(char *buffer, size_t size, double x);
 double clamped_input(Model *m, const Variable *v, double value);
-fmi2Status initialize(Model *m);
+Status initialize(Model *m);
 void refresh_outputs(Model *m);
-fmi2Status step(Model *m, double time, double step_size);
+Status step(Model *m, double time, double step_size);
+Status derivatives(Model *m, double dx[N_STATES]);
+void event_indicators(const Model *m, double z[N_EVENT_INDICATORS]);
+void get_states(const Model *m, double x[N_STATES]);
+void set_states(Model *m, const double x[N_STATES]);
+void state_nominals(const Model *m, double nominal[N_STATES]);
+int event_update(Model *m, int *changed);
+
+/* glue.c: what every FMI standard's glue does alike */
+void start_values(Model *m);
+void init_instance(Model *m, const char *instance_name, int model_exchange, int logging, Emit emit);
+Status misplaced(Model *m, const char *call, const char *why);
+const Variable *lookup(Model *m, const char *call, uint32_t vr, VariableType type);
+Status get_value(Model *m, const char *call, uint32_t vr, VariableType type, double *out);
+Status set_value(Model *m, const char *call, uint32_t vr, VariableType type, double value);
+Status set_debug_logging(Model *m, const char *call, int on, size_t n, const char *const categories[]);
+Status exit_initialization(Model *m);
+void restored(Model *m);
+size_t serialized_size(void);
+void serialize(const Saved *saved, unsigned char *out);
+int deserialize(const unsigned char *in, size_t size, Saved *saved); /* 0: not a state of this FMU */
 
 #endif

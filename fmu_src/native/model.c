@@ -402,6 +402,7 @@ FlightOutputs flight_outputs(const Propulsion *spec, const FlightState *state, c
     out.state_of_charge = remaining / spec->capacity;
     out.remaining_endurance = endurance(remaining, reserve_charge(spec), point->battery_current);
     out.distance = state->distance;
+    out.charge_drawn = state->used_charge;
     out.reserve_reached = state->reserve_reached;
     return out;
 }

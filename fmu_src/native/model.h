@@ -69,6 +69,7 @@ typedef struct {
     double state_of_charge;     /* [1] */
     double remaining_endurance; /* [s], [1] eq. (22) */
     double distance;            /* [m] */
+    double charge_drawn;        /* [C] */
     double reserve_reached;     /* 0 or 1 */
 } FlightOutputs;
 

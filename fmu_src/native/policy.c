@@ -14,33 +14,25 @@ const char *const CATEGORIES[N_CATEGORIES] = {"logStatusWarning", "logStatusDisc
                                               "logStatusFatal", "logAll"};
 
 /* ---- logging ------------------------------------------------------------------------------ */
-static int category_of(fmi2Status status) {
+static int category_of(Status status) {
     switch (status) {
-    case fmi2Warning: return LOG_WARNING;
-    case fmi2Discard: return LOG_DISCARD;
-    case fmi2Error: return LOG_ERROR;
-    case fmi2Fatal: return LOG_FATAL;
+    case STATUS_WARNING: return LOG_WARNING;
+    case STATUS_DISCARD: return LOG_DISCARD;
+    case STATUS_ERROR: return LOG_ERROR;
+    case STATUS_FATAL: return LOG_FATAL;
     default: return LOG_ALL;
     }
 }
 
-void log_message(Model *m, fmi2Status status, const char *format, ...) {
-    char text[MESSAGE_SIZE], escaped[2 * MESSAGE_SIZE];
+void log_message(Model *m, Status status, const char *format, ...) {
+    char text[MESSAGE_SIZE];
     int category = category_of(status);
-    size_t i, j = 0;
     va_list args;
-    if (!m->callbacks.logger || !(m->logging[category] || m->logging[LOG_ALL])) return;
+    if (!m->emit || !(m->logging[category] || m->logging[LOG_ALL])) return;
     va_start(args, format);
     vsnprintf(text, sizeof text, format, args);
     va_end(args);
-    /* the FMI logger takes a printf format: the message goes in as one, its % doubled */
-    for (i = 0; text[i] && j + 2 < sizeof escaped; i++) {
-        if (text[i] == '%') escaped[j++] = '%';
-        escaped[j++] = text[i];
-    }
-    escaped[j] = '\0';
-    m->callbacks.logger(m->callbacks.componentEnvironment, m->instance_name, status, CATEGORIES[category],
-                        escaped);
+    m->emit(m, status, CATEGORIES[category], text);
 }
 
 /* Python's repr of a float: the fewest significant digits that read back the same, in fixed notation for
@@ -112,7 +104,7 @@ static void note_problem(Model *m, int log_all, const char *text) {
     }
     if (log_all) {
         size_t used = strlen(m->s.refusal);
-        log_message(m, fmi2Error, "%s", text);
+        log_message(m, STATUS_ERROR, "%s", text);
         snprintf(m->s.refusal + used, sizeof m->s.refusal - used, "%s%s", m->problems == 1 ?
                  MSG_PARAMETERS_REFUSED : "; ", text);
     }
@@ -234,7 +226,7 @@ static void evaluate(Model *m, int log_all) {
     if (point.throttle_saturated != 0 && !m->s.state.saturated) {
         char thrust[64];
         snprintf(thrust, sizeof thrust, "%.4g", point.total_thrust);
-        log_message(m, fmi2Warning, MSG_SATURATED, g(a, sizeof a, v[VR_WEIGHT]), g(b, sizeof b, v[VR_PITCH]), thrust);
+        log_message(m, STATUS_WARNING, MSG_SATURATED, g(a, sizeof a, v[VR_WEIGHT]), g(b, sizeof b, v[VR_PITCH]), thrust);
     }
     m->s.state.saturated = point.throttle_saturated != 0;
     m->good = 1;
@@ -269,52 +261,52 @@ double clamped_input(Model *m, const Variable *v, double value) {
     clamped = value < v->low ? v->low : (value > v->high ? v->high : value);
     if (clamped != value) {
         allowed(range, sizeof range, v);
-        log_message(m, fmi2Warning, MSG_CLAMPED, v->name, repr(a, sizeof a, value), v->unit_suffix, range,
+        log_message(m, STATUS_WARNING, MSG_CLAMPED, v->name, repr(a, sizeof a, value), v->unit_suffix, range,
                     g(b, sizeof b, clamped));
     }
     return clamped;
 }
 
-/* the slave's exit_initialization_mode: every problem of the parameters logged, and fmi2Error */
-fmi2Status initialize(Model *m) {
+/* the slave's exit_initialization_mode: every problem of the parameters logged, and STATUS_ERROR */
+Status initialize(Model *m) {
     int saturated;
     m->s.refusal[0] = '\0';
     evaluate(m, 1);
     m->outputs_fresh = 0;
     if (m->problems) {
         m->good = 0;
-        return fmi2Error;
+        return STATUS_ERROR;
     }
     saturated = m->s.state.saturated;
     m->s.state = initial_state(&m->spec);
     m->s.state.saturated = saturated;
-    return fmi2OK;
+    return STATUS_OK;
 }
 
-/* the slave's do_step: refused (fmi2Error) after bad parameters, refused (fmi2Discard) on bad inputs or an
- * empty battery, stopped (fmi2Discard) where the battery empties */
-fmi2Status step(Model *m, double time, double step_size) {
+/* the slave's do_step: refused (STATUS_ERROR) after bad parameters, refused (STATUS_DISCARD) on bad inputs or an
+ * empty battery, stopped (STATUS_DISCARD) where the battery empties */
+Status step(Model *m, double time, double step_size) {
     char t[64]; /* the time as messages give it, formatted only for one */
     StepEvents events;
     m->outputs_fresh = 0;
     if (m->s.refusal[0]) {
-        log_message(m, fmi2Error, MSG_STEP_REFUSED, g(t, sizeof t, time), m->s.refusal);
-        return fmi2Error;
+        log_message(m, STATUS_ERROR, MSG_STEP_REFUSED, g(t, sizeof t, time), m->s.refusal);
+        return STATUS_ERROR;
     }
     if (!(step_size > 0)) {
         char h[64];
         snprintf(h, sizeof h, "communicationStepSize = %g s: allowed > 0", step_size);
-        log_message(m, fmi2Error, MSG_INPUT_REFUSED, g(t, sizeof t, time), h);
-        return fmi2Error;
+        log_message(m, STATUS_ERROR, MSG_INPUT_REFUSED, g(t, sizeof t, time), h);
+        return STATUS_ERROR;
     }
     if (m->s.state.empty) {
-        log_message(m, fmi2Discard, MSG_EMPTY, g(t, sizeof t, time));
-        return fmi2Discard;
+        log_message(m, STATUS_DISCARD, MSG_EMPTY, g(t, sizeof t, time));
+        return STATUS_DISCARD;
     }
     if (m->dirty) evaluate(m, 0);
     if (m->problems) {
-        log_message(m, fmi2Discard, MSG_INPUT_REFUSED, g(t, sizeof t, time), m->problem);
-        return fmi2Discard;
+        log_message(m, STATUS_DISCARD, MSG_INPUT_REFUSED, g(t, sizeof t, time), m->problem);
+        return STATUS_DISCARD;
     }
     events = advance(&m->good_spec, &m->s.state, &m->point, step_size, time);
     if (m->good_spec.discharge_curve != 0) m->dirty = 1; /* the battery voltage follows the charge */
@@ -323,13 +315,91 @@ fmi2Status step(Model *m, double time, double step_size) {
         m->last_successful_time = events.empty_at;
         snprintf(t, sizeof t, "%.6g", events.empty_at);
         snprintf(current, sizeof current, "%.4g", m->point.battery_current);
-        log_message(m, fmi2Discard, MSG_EMPTIED, t, current);
-        return fmi2Discard;
+        log_message(m, STATUS_DISCARD, MSG_EMPTIED, t, current);
+        return STATUS_DISCARD;
     }
     m->last_successful_time = time + step_size;
     if (!isnan(events.reserve_at)) {
         snprintf(t, sizeof t, "%.6g", events.reserve_at);
-        log_message(m, fmi2Warning, MSG_RESERVE, t);
+        log_message(m, STATUS_WARNING, MSG_RESERVE, t);
     }
-    return fmi2OK;
+    return STATUS_OK;
+}
+
+/* ---- Model Exchange: the flight state as continuous states, the reserve and empty as state events ---- */
+
+/* d(charge_drawn)/dt = battery_current, d(distance)/dt = ground_speed at the present values and state; 0
+ * once the battery is empty (the flight is over). Refused as a step is: STATUS_ERROR after bad parameters,
+ * STATUS_DISCARD on bad inputs. */
+Status derivatives(Model *m, double dx[N_STATES]) {
+    char t[64];
+    if (m->s.refusal[0]) {
+        log_message(m, STATUS_ERROR, MSG_STEP_REFUSED, g(t, sizeof t, m->time), m->s.refusal);
+        return STATUS_ERROR;
+    }
+    if (m->dirty) evaluate(m, 0);
+    if (m->problems) {
+        log_message(m, STATUS_DISCARD, MSG_INPUT_REFUSED, g(t, sizeof t, m->time), m->problem);
+        return STATUS_DISCARD;
+    }
+    dx[0] = m->s.state.empty ? 0.0 : m->point.battery_current;
+    dx[1] = m->s.state.empty ? 0.0 : m->point.ground_speed;
+    return STATUS_OK;
+}
+
+/* The charge above the reserve and the charge left [C], unclamped: each crosses zero from above at its
+ * event (flight.advance's reserve_at and empty_at). */
+void event_indicators(const Model *m, double z[N_EVENT_INDICATORS]) {
+    Propulsion spec;
+    double left;
+    propulsion_from_values(m->s.values, &spec); /* the charges need no evaluation, only the parameters */
+    left = initial_charge(&spec) - m->s.state.used_charge;
+    z[0] = left - reserve_charge(&spec);
+    z[1] = left;
+}
+
+void get_states(const Model *m, double x[N_STATES]) {
+    x[0] = m->s.state.used_charge;
+    x[1] = m->s.state.distance;
+}
+
+void set_states(Model *m, const double x[N_STATES]) {
+    m->s.state.used_charge = x[0];
+    m->s.state.distance = x[1];
+    m->outputs_fresh = 0;
+    if (m->s.values[VR_BATTERY__DISCHARGE_CURVE] != 0) m->dirty = 1; /* the battery voltage follows the charge */
+}
+
+/* The nominal sizes of the states, for the solver's error control: the capacity [C], a kilometre. */
+void state_nominals(const Model *m, double nominal[N_STATES]) {
+    nominal[0] = m->s.values[VR_BATTERY__CAPACITY] * VARIABLES[VR_BATTERY__CAPACITY].to_si;
+    nominal[1] = 1000.0;
+}
+
+/* Event mode: the reserve and the empty battery latched and said, as a step says them. Returns 1 when the
+ * flight is over (the battery empty); *changed when the states were changed (the charge held at the
+ * initial charge). */
+int event_update(Model *m, int *changed) {
+    Propulsion spec;
+    char t[64], current[64];
+    double initial;
+    *changed = 0;
+    propulsion_from_values(m->s.values, &spec);
+    initial = initial_charge(&spec);
+    if (!m->s.state.reserve_reached && initial - m->s.state.used_charge <= reserve_charge(&spec)) {
+        m->s.state.reserve_reached = 1;
+        snprintf(t, sizeof t, "%.6g", m->time);
+        log_message(m, STATUS_WARNING, MSG_RESERVE, t);
+    }
+    if (!m->s.state.empty && m->s.state.used_charge >= initial) {
+        m->s.state.empty = m->s.state.reserve_reached = 1;
+        m->s.state.used_charge = initial;
+        *changed = 1;
+        snprintf(t, sizeof t, "%.6g", m->time);
+        snprintf(current, sizeof current, "%.4g", m->good ? m->point.battery_current : 0.0);
+        log_message(m, STATUS_WARNING, MSG_EMPTIED_EVENT, t, current);
+    }
+    m->outputs_fresh = 0;
+    if (*changed && spec.discharge_curve != 0) m->dirty = 1;
+    return m->s.state.empty;
 }
