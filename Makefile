@@ -5,10 +5,11 @@ VENV := .venv
 PY := $(VENV)/bin/python
 FMU := build/MulticopterPropulsion.fmu
 NATIVE := build/native/MulticopterPropulsion.fmu
+FMI3 := build/fmi3/MulticopterPropulsion.fmu
 SOURCES := $(wildcard fmu_src/*.py fmu_src/multicopter/*.py)
 NATIVE_SOURCES := $(wildcard fmu_src/native/*.c fmu_src/native/*.h fmu_src/multicopter/*.py) fmu_src/build_native.py fmu_src/build_fmu.py
 
-.PHONY: all validate test fuzz fmu native bench interop docs clean
+.PHONY: all validate test fuzz fmu native fmi3 bench interop docs clean
 
 # $(call apt,PACKAGE): a Debian package the target needs. Installed when missing where we may (as root,
 # as on CI); elsewhere the build stops with the line to run.
@@ -48,11 +49,20 @@ $(NATIVE): $(VENV)/.installed $(NATIVE_SOURCES)
 
 native: $(NATIVE)
 
-# Build both FMUs, check their modelDescriptions, run every published configuration through each;
-# cross-validate the propeller calibration and check that it reproduces the shipped one.
-validate: $(FMU) $(NATIVE)
+# The same model as an FMI 3.0 FMU (Co-Simulation and Model Exchange): fmi3.c in place of fmi2.c.
+$(FMI3): $(VENV)/.installed $(NATIVE_SOURCES)
+	$(call apt_if_root,gcc-mingw-w64-x86-64)
+	$(PY) fmu_src/build_native.py $@ --fmi3
+
+fmi3: $(FMI3)
+
+# Build the FMUs (pythonfmu: FMI 2 CS; native: FMI 2 CS + ME, FMI 3 CS + ME), check their modelDescriptions,
+# run every published configuration through both FMI 2 ones; cross-validate the propeller calibration and
+# check that it reproduces the shipped one.
+validate: $(FMU) $(NATIVE) $(FMI3)
 	$(VENV)/bin/fmpy validate $(FMU)
 	$(VENV)/bin/fmpy validate $(NATIVE)
+	$(VENV)/bin/fmpy validate $(FMI3)
 	$(PY) -m validation validate --fmu $(FMU) --out build
 	$(PY) -m validation validate --fmu $(NATIVE) --out build/native
 	$(PY) -m validation calibrate --out build
@@ -82,12 +92,12 @@ $(FMI_SIM):
 	cargo install fmi-sim --version $(FMI_SIM_VERSION) --root $(TOOLS) --quiet
 
 # The FMU in fmi-sim (no Python in the host) against fmpy, output by output.
-interop: $(FMU) $(NATIVE) $(FMI_SIM)
-	FMI_SIM=$(FMI_SIM) $(PY) -m validation.dev.interop --fmu $(FMU) --native $(NATIVE)
+interop: $(FMU) $(NATIVE) $(FMI3) $(FMI_SIM)
+	FMI_SIM=$(FMI_SIM) $(PY) -m validation.dev.interop --fmu $(FMU) --native $(NATIVE) --fmi3 $(FMI3)
 
 # Render every generated block of README.md from the code (make test fails when one is stale).
-docs: $(FMU) $(NATIVE) $(FMI_SIM)
-	$(PY) -m validation.dev.docs --fmu $(FMU) --native $(NATIVE) --fmi-sim $(FMI_SIM)
+docs: $(FMU) $(NATIVE) $(FMI3) $(FMI_SIM)
+	$(PY) -m validation.dev.docs --fmu $(FMU) --native $(NATIVE) --fmi3 $(FMI3) --fmi-sim $(FMI_SIM)
 
 clean:
 	rm -rf build $(VENV)

@@ -93,11 +93,12 @@ def main(argv=None):
     parser = argparse.ArgumentParser(prog="python -m validation.dev.docs", description=__doc__.split("\n")[0])
     parser.add_argument("--fmu", default=str(DEFAULT_FMU), help="the pythonfmu FMU (default: %(default)s)")
     parser.add_argument("--native", default=str(DEFAULT_NATIVE), help="the native FMU (default: %(default)s)")
+    parser.add_argument("--fmi3", default=str(interop.DEFAULT_FMI3), help="the FMI 3 FMU (default: %(default)s)")
     parser.add_argument("--fmi-sim", help="fmi-sim, to render the interop block too")
     args = parser.parse_args(argv)
     rendered = render(args.fmu, args.native)
     if args.fmi_sim:
-        text, ok = interop.both(args.fmu, args.native, args.fmi_sim)
+        text, ok = interop.every(args.fmu, args.native, args.fmi3, args.fmi_sim)
         if not ok:
             print(text, file=sys.stderr)
             return 1

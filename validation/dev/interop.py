@@ -1,38 +1,51 @@
-"""``make interop``: both FMUs in fmi-sim, an independent Rust FMI importer, against fmpy.
+"""``make interop``: every FMU in fmi-sim, an independent Rust FMI importer, against fmpy.
 
 fmi-sim (crates.io, version 0.7.0) loads an FMU's library without Python: the
-pythonfmu FMU through tools/with-fmu-python, the native FMU as it is, with no
+pythonfmu FMU through tools/with-fmu-python, the native FMUs as they are, with no
 launcher, no preload and an empty environment. The same inputs are run in
-fmi-sim and in fmpy (``validation.fmu.PropulsionFmu``), 0 to 20 s, and every
-output column is compared. (fmi-sim 0.7.0 does not implement its --initial-fmu-state-file and
+fmi-sim and in fmpy, 0 to 20 s, and every output column is compared: the pythonfmu
+FMU as Co-Simulation; the FMI 2 and the FMI 3 native FMU as Co-Simulation and as
+Model Exchange (both importers' forward Euler at the same step: fmi-sim has no
+other solver). (fmi-sim 0.7.0 does not implement its --initial-fmu-state-file and
 writes nothing for --final-fmu-state-file, so saved states are tested with
-fmpy only.)
+fmpy only. Its FMI 3 reader, fmi-schema 0.8.0, refuses the standard's ``unit``
+attribute and spells BaseUnit's A and K as a and k: it is given a copy of the FMI 3
+FMU without its units, which no simulation uses.)
 
-Usage: python -m validation.dev.interop [--fmu FMU] [--native FMU] [--fmi-sim PATH]
+Usage: python -m validation.dev.interop [--fmu FMU] [--native FMU] [--fmi3 FMU] [--fmi-sim PATH]
 """
 import argparse
 import csv
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
 import tempfile
+import zipfile
 from pathlib import Path
 
 from ..fmu import DEFAULT_FMU, DEFAULT_NATIVE, ROOT, PropulsionFmu
 
+DEFAULT_FMI3 = ROOT / "build" / "fmi3" / "MulticopterPropulsion.fmu"
+
 LAUNCHER = ROOT / "tools" / "with-fmu-python"
 SETTINGS = {"weight": 16.0, "pitch": 0.3, "esc.loaded_supply": False, "trim": True,
-            "battery.capacity": 120.0}  # the reserve is reached at about 18.9 s: a flag changes on the way
+            "battery.capacity": 120.0, "battery.discharge_curve": True}
+# the reserve is reached at about 18.5 s: a flag changes on the way (a state event in Model Exchange)
 STOP, INTERVAL = 20.0, 0.5  # [s]
+EULER_STEP = 0.1  # [s]: Model Exchange, in both importers
+INTERFACES = {"co-simulation": "Co-Simulation", "model-exchange": "Model Exchange"}  # fmi-sim's commands
 TOLERANCE = 1e-12  # relative: CSV round trips of doubles are exact; this allows for a last-digit print
 
 
-def fmi_sim(executable, fmu, out_csv, start, stop, launcher, settings=SETTINGS):
+def fmi_sim(executable, fmu, out_csv, start, stop, launcher, settings=SETTINGS, interface="co-simulation"):
     """Run fmi-sim, through the launcher or in an empty environment; returns the CompletedProcess."""
-    args = [str(executable), "-q", "--model", str(fmu), "-o", str(out_csv), "co-simulation", "-s", repr(start),
+    args = [str(executable), "-q", "--model", str(fmu), "-o", str(out_csv), interface, "-s", repr(start),
             "-f", repr(stop), "--output-interval", repr(INTERVAL)]
+    if interface == "model-exchange":
+        args += ["--step", repr(EULER_STEP)]
     for name, value in settings.items():
         text = str(value).lower() if isinstance(value, bool) else repr(value)
         args += ["--init-values", f"{name}={text}"]
@@ -43,11 +56,41 @@ def fmi_sim(executable, fmu, out_csv, start, stop, launcher, settings=SETTINGS):
 
 
 def read_csv(path):
-    """{column: [values]} of a CSV written by fmi-sim (booleans as 0/1)."""
+    """{column: [values]} of a CSV written by fmi-sim (booleans as 0/1); at a time it wrote twice (an
+    event), the row after the event."""
     with open(path) as f:
         rows = list(csv.DictReader(f))
+    rows = list({r["time"]: r for r in rows}.values())
     return {k.strip('"'): [1.0 if v == "true" else 0.0 if v == "false" else float(v) for v in
                            (r[k] for r in rows)] for k in rows[0]}
+
+
+def readable_by_fmi_sim(fmu, folder):
+    """The FMU as fmi-sim 0.7.0 can read it: an FMI 3 FMU without its units (see the module's notes)."""
+    with zipfile.ZipFile(fmu) as z:
+        entries = {name: z.read(name) for name in z.namelist()}
+    md = entries["modelDescription.xml"].decode()
+    if 'fmiVersion="3.0"' not in md:
+        return fmu
+    md = re.sub(r"\s*<UnitDefinitions>.*?</UnitDefinitions>", "", md, flags=re.S)
+    entries["modelDescription.xml"] = re.sub(r' unit="[^"]*"', "", md).encode()
+    copy = Path(folder) / Path(fmu).name
+    with zipfile.ZipFile(copy, "w") as z:
+        for name, data in entries.items():
+            z.writestr(name, data)
+    return copy
+
+
+def fmpy_simulate(fmu, names, interface):
+    """The same run through fmpy's simulate_fmu: {column: [values]} at the same times (after each event)."""
+    import fmpy
+
+    options = dict(solver="Euler", step_size=EULER_STEP) if interface == "model-exchange" else {}
+    result = fmpy.simulate_fmu(str(fmu), fmi_type="ModelExchange" if interface == "model-exchange" else
+                               "CoSimulation", start_values=SETTINGS, stop_time=STOP, output_interval=INTERVAL,
+                               output=names, **options)
+    rows = list({float(r["time"]): r for r in result}.values())
+    return {k: [float(r[k]) for r in rows] for k in ["time", *names]}
 
 
 def fmpy_run(fmu, names):
@@ -73,22 +116,23 @@ def compare(a, b):
     return result
 
 
-def run(fmu, executable, launcher=True):
-    """Run the comparison for one FMU; (report text, True when every column matches)."""
+def run(fmu, executable, launcher=True, interface="co-simulation", label=None):
+    """Run the comparison for one FMU as one interface; (report text, True when every column matches)."""
     with tempfile.TemporaryDirectory(prefix="interop_") as tmp:
         out = Path(tmp) / "fmi-sim.csv"
-        done = fmi_sim(executable, fmu, out, 0.0, STOP, launcher)
+        done = fmi_sim(executable, readable_by_fmi_sim(fmu, tmp), out, 0.0, STOP, launcher, interface=interface)
         if done.returncode != 0:
             return f"fmi-sim failed ({done.returncode}):\n{done.stderr[-3000:]}", False
         theirs = read_csv(out)
     names = [k for k in theirs if k != "time"]
-    ours = fmpy_run(fmu, names)
+    ours = fmpy_run(fmu, names) if launcher else fmpy_simulate(fmu, names, interface)
     diffs = compare(theirs, ours)
     worst = max(d for _, d in diffs)
     ok = worst <= TOLERANCE
     how = "pythonfmu FMU, through tools/with-fmu-python" if launcher else \
-        "native FMU, no launcher, no preload, an empty environment"
-    lines = [f"fmi-sim 0.7.0 vs fmpy, {how}:",
+        f"{label}, no launcher, no preload, an empty environment"
+    solver = f", forward Euler at {EULER_STEP:g} s in both" if interface == "model-exchange" else ""
+    lines = [f"fmi-sim 0.7.0 vs fmpy, {how}, {INTERFACES[interface]}{solver}:",
              f"{len(theirs['time'])} output points, 0 to {STOP:g} s every {INTERVAL:g} s,",
              f"inputs {SETTINGS}",
              f"{'column':22s} {'fmi-sim at 20 s':>22s} {'fmpy at 20 s':>22s} {'max rel. diff':>14s}"]
@@ -128,10 +172,15 @@ def handed_over(fmu, executable, launcher):
             f"{'match' if ok else 'MISMATCH'}"), ok
 
 
-def both(fmu, native, executable):
-    """Both FMUs' comparisons, and the handed-over vehicle in each, as one text; True when all match."""
+def every(fmu, native, fmi3, executable):
+    """Every FMU's comparisons, as each interface it has, and the handed-over vehicle in the FMI 2 ones, as one
+    text; True when all match."""
     parts = [run(fmu, executable, launcher=True), handed_over(fmu, executable, launcher=True),
-             run(native, executable, launcher=False), handed_over(native, executable, launcher=False)]
+             run(native, executable, launcher=False, label="native FMI 2 FMU"),
+             run(native, executable, launcher=False, interface="model-exchange", label="native FMI 2 FMU"),
+             handed_over(native, executable, launcher=False),
+             run(fmi3, executable, launcher=False, label="native FMI 3 FMU"),
+             run(fmi3, executable, launcher=False, interface="model-exchange", label="native FMI 3 FMU")]
     return "\n\n".join(text for text, _ in parts), all(ok for _, ok in parts)
 
 
@@ -141,10 +190,11 @@ def main(argv=None):
     parser = argparse.ArgumentParser(prog="python -m validation.dev.interop", description=__doc__.split("\n")[0])
     parser.add_argument("--fmu", default=str(DEFAULT_FMU), help="the pythonfmu FMU (default: %(default)s)")
     parser.add_argument("--native", default=str(DEFAULT_NATIVE), help="the native FMU (default: %(default)s)")
+    parser.add_argument("--fmi3", default=str(DEFAULT_FMI3), help="the FMI 3 FMU (default: %(default)s)")
     parser.add_argument("--fmi-sim", default=os.environ.get("FMI_SIM") or shutil.which("fmi-sim") or "fmi-sim",
                         help="the fmi-sim executable (default: $FMI_SIM, else fmi-sim on PATH)")
     args = parser.parse_args(argv)
-    text, ok = both(args.fmu, args.native, args.fmi_sim)
+    text, ok = every(args.fmu, args.native, args.fmi3, args.fmi_sim)
     print(text)
     shown = stale({"interop": fenced(text)})
     if shown:
