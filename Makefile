@@ -6,10 +6,11 @@ PY := $(VENV)/bin/python
 FMU := build/MulticopterPropulsion.fmu
 NATIVE := build/native/MulticopterPropulsion.fmu
 FMI3 := build/fmi3/MulticopterPropulsion.fmu
+SSP := validation/systems/altitude_hold.ssp
 SOURCES := $(wildcard fmu_src/*.py fmu_src/multicopter/*.py)
 NATIVE_SOURCES := $(wildcard fmu_src/native/*.c fmu_src/native/*.h fmu_src/multicopter/*.py) fmu_src/build_native.py fmu_src/build_fmu.py
 
-.PHONY: all validate test fuzz fmu native fmi3 bench interop docs clean
+.PHONY: all validate test fuzz fmu native fmi3 ssp bench interop docs clean
 
 # $(call apt,PACKAGE): a Debian package the target needs. Installed when missing where we may (as root,
 # as on CI); elsewhere the build stops with the line to run.
@@ -56,13 +57,22 @@ $(FMI3): $(VENV)/.installed $(NATIVE_SOURCES)
 
 fmi3: $(FMI3)
 
+# The closed-loop example: the native FMU, a vertical-dynamics and an altitude-controller FMU (C sources in
+# fmu_src/system) in an SSP 1.0 package.
+$(SSP): $(NATIVE) $(wildcard fmu_src/system/*) fmu_src/build_system.py validation/system.py
+	$(PY) fmu_src/build_system.py $(NATIVE) $@
+
+ssp: $(SSP)
+
 # Build the FMUs (pythonfmu: FMI 2 CS; native: FMI 2 CS + ME, FMI 3 CS + ME), check their modelDescriptions,
-# run every published configuration through both FMI 2 ones; cross-validate the propeller calibration and
+# run every published configuration through both FMI 2 ones, run the closed-loop example (plot in build/);
+# cross-validate the propeller calibration and
 # check that it reproduces the shipped one.
-validate: $(FMU) $(NATIVE) $(FMI3)
+validate: $(FMU) $(NATIVE) $(FMI3) $(SSP)
 	$(VENV)/bin/fmpy validate $(FMU)
 	$(VENV)/bin/fmpy validate $(NATIVE)
 	$(VENV)/bin/fmpy validate $(FMI3)
+	$(PY) -m validation system $(SSP) --plot build/altitude_hold.png
 	$(PY) -m validation validate --fmu $(FMU) --out build
 	$(PY) -m validation validate --fmu $(NATIVE) --out build/native
 	$(PY) -m validation calibrate --out build
@@ -100,4 +110,4 @@ docs: $(FMU) $(NATIVE) $(FMI3) $(FMI_SIM)
 	$(PY) -m validation.dev.docs --fmu $(FMU) --native $(NATIVE) --fmi3 $(FMI3) --fmi-sim $(FMI_SIM)
 
 clean:
-	rm -rf build $(VENV)
+	rm -rf build $(VENV) $(SSP)

@@ -120,6 +120,17 @@ def parser():
     pa.add_argument("--propeller-family", metavar="F", help="with the model calibrated for the propeller's family")
     pa.set_defaults(run=commands.parameters, read=lambda a: load_vehicle(a.vehicle), needs_fmu=lambda a: False)
 
+    sy = sub.add_parser("system", help="run an SSP package of FMUs (validation/systems/altitude_hold.ssp: the "
+                                       "propulsion FMU in a closed altitude loop) with a fixed-step master over fmpy")
+    sy.add_argument("package", help="an SSP 1.0 file (.ssp)")
+    sy.add_argument("--stop-time", type=positive("s", unit_option("s")), default=None,
+                    help="the end of the run [s, or with a unit] (default: the package's, 70 s)")
+    sy.add_argument("--step", type=positive("s", unit_option("s")), default=0.01,
+                    help="the communication step [s] (default: %(default)s)")
+    sy.add_argument("--plot", metavar="FILE", help="altitude, throttle, battery current and state of charge")
+    sy.add_argument("--json", action="store_true", help="the summary as JSON")
+    sy.set_defaults(run=commands.system, read=lambda a: None, needs_fmu=lambda a: False)
+
     fa = sub.add_parser("fit-area", parents=[common],
                         help="fit vehicle.frontal_area S to a published maximum speed")
     fa.add_argument("vehicle", help="a vehicle TOML file, or the stem of a shipped one")

@@ -290,6 +290,27 @@ def parameters(args, vehicle):
     return 0
 
 
+def system(args, _):
+    from . import system as closed_loop
+
+    result, messages = closed_loop.simulate(args.package, args.stop_time, args.step)
+    summary = closed_loop.summary(result)
+    if args.plot:
+        print(f"written: {closed_loop.plot(result, args.plot)}", file=sys.stderr)
+    if args.json:
+        print(json.dumps({"summary": summary, "messages": messages}, indent=2))
+        return 0
+    print(f"{args.package}: {len(result)} communication points, every {args.step:g} s, to {result['time'][-1]:g} s")
+    print(f"target altitude {summary['target_altitude']:g} m held from {summary['hold_start']:g} s to "
+          f"{summary['hold_end']:g} s: settled within 0.5 m after {summary['settling_time']:.2f} s, then within "
+          f"{summary['hold_error']:.3f} m; highest {summary['max_altitude']:.2f} m")
+    print(f"landed at {summary['landed_at']:.2f} s; energy {summary['energy'] / 3600:.3f} Wh, charge drawn "
+          f"{summary['charge_drawn'] / 3.6:.1f} mAh, state of charge at the end {summary['final_state_of_charge']:.4f}")
+    for message in messages:
+        print(message)
+    return 0
+
+
 def fit_area(args, vehicle):
     from .paper.problems import fit_frontal_area
 

@@ -1,0 +1,102 @@
+"""The closed-loop example (validation/systems/altitude_hold.ssp): the propulsion FMU in a system of FMUs.
+
+Built here from this checkout's sources into a temporary folder, with the native FMU; run by the master of
+validation/system.py over fmpy, as `python -m validation system` runs it.
+"""
+import zipfile
+
+import fmpy
+import fmpy.validation
+import numpy as np
+import pytest
+from fmpy.ssp.ssd import read_ssd, read_ssv
+
+from validation import system
+from validation.__main__ import main
+from validation.vehicles import load_vehicle, write_ssv
+
+HOLD_TOLERANCE = 0.5  # [m]: issue 16's "holds its altitude within 0.5 m after its settling time"
+
+
+@pytest.fixture(scope="module")
+def package(native_fmu, tmp_path_factory):
+    return system.write_package(native_fmu, tmp_path_factory.mktemp("ssp") / "altitude_hold.ssp")
+
+
+@pytest.fixture(scope="module")
+def run(package):
+    return system.simulate(package)
+
+
+def test_the_package_is_an_ssp_with_the_three_fmus_and_the_vehicles_parameter_set(package, tmp_path):
+    ssd = read_ssd(str(package), validate=True)  # against the SSP 1.0 schema
+    assert [e.name for e in ssd.system.elements] == ["propulsion", "vertical", "controller"]
+    assert len(ssd.system.connections) == 4
+    # the propulsion's parameter set is `python -m validation parameters table2 --ssv`, value for value
+    bound = ssd.system.elements[0].parameterBindings[0].parameterValues[0]
+    expected = read_ssv(str(write_ssv(load_vehicle("table2"), tmp_path / "table2.ssv")))
+    assert [(p.name, p.value) for p in bound.parameters] == [(p.name, p.value) for p in expected.parameters]
+    with zipfile.ZipFile(package) as z:
+        for name in ("VerticalDynamics.fmu", "AltitudeController.fmu"):
+            (tmp_path / name).write_bytes(z.read(f"resources/{name}"))
+            assert fmpy.validation.validate_fmu(str(tmp_path / name)) == [], name
+
+
+def test_the_loop_takes_off_holds_its_altitude_and_lands(run):
+    result, messages = run
+    s = system.summary(result)
+    assert s["target_altitude"] == 10.0
+    assert s["hold_error"] <= HOLD_TOLERANCE and s["settling_time"] < 5.0
+    assert 10.0 < s["max_altitude"] < 10.0 + HOLD_TOLERANCE
+    assert s["landed_at"] == pytest.approx(61.0, abs=0.5)
+    assert result["vertical.altitude"][-1] == 0.0 and result["controller.throttle"][-1] == 0.0
+    assert not np.any(result["propulsion.throttle_saturated"]) and messages == []
+
+
+def test_the_energy_is_the_propulsion_fmus_own_integral(run):
+    """Without the discharge curve U_b is battery.voltage: the master's integral of U_b I_b over its
+    communication steps is U_b times the charge the FMU drew."""
+    result, _ = run
+    s = system.summary(result)
+    voltage = load_vehicle("table2").all_parameters()["battery.voltage"]
+    assert s["energy"] == pytest.approx(voltage * s["charge_drawn"], rel=1e-12)
+    assert s["energy"] / 3600 == pytest.approx(3.12, abs=0.01)  # [Wh]: 15.5 A at 12 V for 60 s of flight
+
+
+def test_direct_feedthrough_is_resolved_without_a_steps_delay(run):
+    result, _ = run
+    np.testing.assert_array_equal(result["propulsion.throttle"], result["controller.throttle"])
+    np.testing.assert_array_equal(result["vertical.thrust"], result["propulsion.total_thrust"])
+
+
+class _Fake:
+    def __init__(self, depends):
+        self._depends = depends
+
+    def depends(self, output):
+        return self._depends[output]
+
+
+def test_an_algebraic_loop_is_refused_naming_it():
+    components = {"a": _Fake({"y": ["u"]}), "b": _Fake({"z": ["v"]})}
+    with pytest.raises(system.PackageError, match="a.y -> b.v, b.z -> a.u form an algebraic loop"):
+        system._order(components, [("a", "y", "b", "v"), ("b", "z", "a", "u")])
+
+
+def test_the_command_runs_the_package_and_refuses_a_missing_one(package, tmp_path, capsys):
+    assert main(["system", str(package), "--stop-time", "20", "--plot", str(tmp_path / "loop.png")]) == 0
+    out = capsys.readouterr().out
+    assert "2001 communication points, every 0.01 s, to 20 s" in out
+    assert (tmp_path / "loop.png").stat().st_size > 10000
+    assert main(["system", str(tmp_path / "none.ssp")]) == 2
+    assert "none.ssp: no such file" in capsys.readouterr().err
+
+
+def test_a_small_fmu_refuses_a_parameter_out_of_range(package, tmp_path):
+    with zipfile.ZipFile(package) as z:
+        (tmp_path / "VerticalDynamics.fmu").write_bytes(z.read("resources/VerticalDynamics.fmu"))
+    messages = []
+    with pytest.raises(Exception):
+        fmpy.simulate_fmu(str(tmp_path / "VerticalDynamics.fmu"), start_values={"weight": -1.0}, stop_time=1.0,
+                          logger=lambda *args: messages.append(args[-1].decode()), debug_logging=True)
+    assert any("weight = -1 N is out of range: allowed [0.001, 1e+06] N" in m for m in messages), messages

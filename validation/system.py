@@ -1,0 +1,301 @@
+"""The closed-loop example: the propulsion FMU beside a vertical-dynamics FMU and an altitude controller, as an
+SSP 1.0 package, run by a small fixed-step master over fmpy.
+
+``write_package`` builds ``validation/systems/altitude_hold.ssp``; ``simulate`` runs a package: it reads the
+SSD with fmpy (``fmpy.ssp.ssd.read_ssd``, validated against the SSP schema), applies each component's
+parameter binding (an ``.ssv`` in the package, or inline values), and steps every FMU at a fixed
+communication step. At each communication point the outputs are read and handed on in the order the FMUs'
+own ModelStructure allows: an output is read only after every input it depends on at once (its direct
+feedthrough) has been set, so that the controller's throttle reaches the propulsion and its thrust reaches
+the vertical dynamics in the same instant, without a step's delay. A cycle through direct feedthrough
+would be an algebraic loop: refused, naming it.
+"""
+import shutil
+import tempfile
+import zipfile
+from pathlib import Path
+from xml.etree import ElementTree as ET
+
+from ctypes import byref
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import calloc, free
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+from fmpy.logging import addLoggerProxy
+from fmpy.ssp.ssd import read_ssd
+
+from .fmu import STATUS
+
+SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
+SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
+SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
+ROOT = Path(__file__).resolve().parent.parent
+PACKAGE = ROOT / "validation" / "systems" / "altitude_hold.ssp"
+VEHICLE = "table2"  # the paper's vehicle (Tables II-V)
+STEP = 0.01  # [s]: the communication step
+STOP_TIME = 70.0  # [s]: take-off at 1 s, climb to 10 m at 1 m/s, 30 s hold, descent at 0.5 m/s: landed at about 61 s
+# the connections: (from component, its output) -> (to component, its input)
+CONNECTIONS = [("vertical", "altitude", "controller", "altitude"),
+               ("vertical", "vertical_speed", "controller", "vertical_speed"),
+               ("controller", "throttle", "propulsion", "throttle"),
+               ("propulsion", "total_thrust", "vertical", "thrust")]
+RECORDED = {"propulsion": ["battery_current", "battery_voltage", "state_of_charge", "total_thrust", "charge_drawn",
+                           "throttle_saturated"],
+            "vertical": ["altitude", "vertical_speed", "on_ground"],
+            "controller": ["throttle", "altitude_setpoint", "clamped"]}
+
+
+class PackageError(ValueError):
+    """A package that cannot be run; the message says why."""
+
+
+def write_package(propulsion_fmu, dest=PACKAGE, vehicle_name=VEHICLE):
+    """Write the altitude-hold SSP package at ``dest``, with ``propulsion_fmu`` and the two small FMUs built now."""
+    import sys
+
+    sys.path.insert(0, str(ROOT / "fmu_src"))
+    import build_system
+    from multicopter import problems
+
+    from .vehicles import load_vehicle, write_ssv
+
+    vehicle = load_vehicle(vehicle_name)
+    hover = problems.hover(problems.Model(vehicle.all_parameters()), vehicle.weight)
+    hover_throttle = float(hover["hover_duty_cycle"]) / 100
+    with tempfile.TemporaryDirectory(prefix="mcssp_") as tmp:
+        work = Path(tmp)
+        fmus = {"propulsion": Path(propulsion_fmu), "vertical": build_system.build_fmu_of("VerticalDynamics", work),
+                "controller": build_system.build_fmu_of("AltitudeController", work)}
+        ssv = write_ssv(vehicle, work / "propulsion.ssv")
+        ssd = _ssd(fmus, vehicle, hover_throttle)
+        entries = {"SystemStructure.ssd": ssd, "resources/propulsion.ssv": ssv.read_bytes()}
+        entries.update({f"resources/{path.name}": path.read_bytes() for path in fmus.values()})
+    dest = Path(dest)
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    dest.write_bytes(build_system._zip(entries))
+    return dest
+
+
+def _ssd(fmus, vehicle, hover_throttle):
+    """SystemStructure.ssd: the three components, their connectors, parameters and connections."""
+    ET.register_namespace("ssd", SSD)
+    ET.register_namespace("ssc", SSC)
+    ET.register_namespace("ssv", SSV)
+    root = ET.Element(f"{{{SSD}}}SystemStructureDescription", version="1.0", name="altitude_hold")
+    system = ET.SubElement(root, f"{{{SSD}}}System", name="altitude_hold",
+                           description=f"{vehicle.key}: take off, climb to the controller's target altitude, hold "
+                                       "it, descend and land; the propulsion FMU in throttle mode")
+    elements = ET.SubElement(system, f"{{{SSD}}}Elements")
+    inline = {"propulsion": {"trim": False},  # throttle mode: the controller's throttle drives the chain
+              "vertical": {"weight": vehicle.weight},
+              "controller": {"hover_throttle": hover_throttle}}
+    for name, path in fmus.items():
+        md = read_model_description(str(path), validate=False)
+        component = ET.SubElement(elements, f"{{{SSD}}}Component", name=name, source=f"resources/{path.name}",
+                                  type="application/x-fmu-sharedlibrary")
+        connectors = ET.SubElement(component, f"{{{SSD}}}Connectors")
+        used = {c for a, c in ((a, b) for a, b, *_ in CONNECTIONS) if a == name} | \
+            {d for _, _, c, d in CONNECTIONS if c == name} | set(RECORDED[name])
+        for v in md.modelVariables:
+            if v.name in used:
+                connector = ET.SubElement(connectors, f"{{{SSD}}}Connector", name=v.name, kind=v.causality)
+                typed = ET.SubElement(connector, f"{{{SSC}}}{v.type}")
+                if v.type == "Real" and v.unit:
+                    typed.set("unit", v.unit)
+        bindings = ET.SubElement(component, f"{{{SSD}}}ParameterBindings")
+        if name == "propulsion":  # the vehicle, as `parameters VEHICLE --ssv` writes it
+            ET.SubElement(bindings, f"{{{SSD}}}ParameterBinding", source="resources/propulsion.ssv")
+        values = ET.SubElement(ET.SubElement(bindings, f"{{{SSD}}}ParameterBinding"), f"{{{SSD}}}ParameterValues")
+        parameters = ET.SubElement(ET.SubElement(values, f"{{{SSV}}}ParameterSet", version="1.0", name=name),
+                                   f"{{{SSV}}}Parameters")
+        for parameter, value in inline[name].items():
+            entry = ET.SubElement(ET.SubElement(parameters, f"{{{SSV}}}Parameter", name=parameter),
+                                  f"{{{SSV}}}{'Boolean' if isinstance(value, bool) else 'Real'}")
+            entry.set("value", str(value).lower() if isinstance(value, bool) else repr(float(value)))
+    connections = ET.SubElement(system, f"{{{SSD}}}Connections")
+    for a, b, c, d in CONNECTIONS:
+        ET.SubElement(connections, f"{{{SSD}}}Connection", startElement=a, startConnector=b, endElement=c,
+                      endConnector=d)
+    ET.SubElement(root, f"{{{SSD}}}DefaultExperiment", startTime="0.0", stopTime=repr(STOP_TIME))
+    ET.indent(root)
+    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8") + b"\n"
+
+
+class _Component:
+    """One FMU of the system, instantiated through fmpy."""
+
+    def __init__(self, component, unzipped, messages):
+        self.name = component.name
+        path = Path(unzipped) / component.source
+        self.md = read_model_description(str(path))
+        self.variables = {v.name: v for v in self.md.modelVariables}
+        self.unzipdir = extract(str(path))
+        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
+                             modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=self.name)
+        self.messages = messages
+        # kept on self: ctypes must not free the callbacks while the FMU lives
+        self._callbacks = fmi2CallbackFunctions()
+        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
+        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(byref(self._callbacks))
+        self.fmu.instantiate(loggingOn=True, callbacks=self._callbacks)
+        self.fmu.setupExperiment(startTime=0.0)
+
+    def _log(self, env, instance, status, category, message):
+        text = message.decode() if isinstance(message, bytes) else str(message)
+        self.messages.append(f"{self.name} [{STATUS[status] if 0 <= status < len(STATUS) else status}] {text}")
+
+    def set(self, name, value):
+        v = self.variables[name]
+        if v.type == "Real":
+            self.fmu.setReal([v.valueReference], [float(value)])
+        elif v.type == "Integer":
+            self.fmu.setInteger([v.valueReference], [int(value)])
+        elif v.type == "Boolean":
+            self.fmu.setBoolean([v.valueReference], [value in (True, "true", "1", 1)])
+        else:
+            raise PackageError(f"{self.name}.{name}: type {v.type} is not supported")
+
+    def get(self, name):
+        v = self.variables[name]
+        if v.type == "Real":
+            return self.fmu.getReal([v.valueReference])[0]
+        return bool(self.fmu.getBoolean([v.valueReference])[0])
+
+    def depends(self, output):
+        """The inputs ``output`` depends on at once (all inputs when the modelDescription does not say)."""
+        inputs = [v.name for v in self.md.modelVariables if v.causality == "input"]
+        for unknown in self.md.outputs:
+            if unknown.variable.name == output:
+                if unknown.dependencies is None:
+                    return inputs
+                return [d.name for d in unknown.dependencies if d.causality == "input"]
+        raise PackageError(f"{self.name}.{output} is not an output")
+
+    def close(self):
+        self.fmu.terminate()
+        self.fmu.freeInstance()
+        shutil.rmtree(self.unzipdir, ignore_errors=True)
+
+
+def _order(components, connections):
+    """The connections in an order that respects direct feedthrough: each output is read after every
+    connection into the inputs it depends on."""
+    remaining, ordered, done = list(connections), [], set()
+    while remaining:
+        for conn in remaining:
+            a, b, _, _ = conn
+            needs = {(a, i) for i in components[a].depends(b)}
+            feeding = {(c, d) for c, d in ((x[2], x[3]) for x in remaining)}
+            if not (needs & feeding):
+                ordered.append(conn)
+                remaining.remove(conn)
+                done.add((conn[2], conn[3]))
+                break
+        else:
+            loop = ", ".join(f"{a}.{b} -> {c}.{d}" for a, b, c, d in remaining)
+            raise PackageError(f"the connections {loop} form an algebraic loop through direct feedthrough")
+    return ordered
+
+
+def simulate(package, stop_time=None, step=STEP):
+    """Run an SSP package; returns (record array of the connectors at every communication point, messages)."""
+    package = Path(package)
+    if not package.is_file():
+        raise PackageError(f"{package}: no such file (make validate builds validation/systems/altitude_hold.ssp)")
+    ssd = read_ssd(str(package))
+    system = ssd.system
+    stop_time = STOP_TIME if stop_time is None else stop_time
+    if not stop_time > 0:
+        raise PackageError(f"--stop-time = {stop_time} s: allowed > 0")
+    connections = [(c.startElement, c.startConnector, c.endElement, c.endConnector) for c in system.connections]
+    messages = []
+    with tempfile.TemporaryDirectory(prefix="mcsystem_") as unzipped:
+        with zipfile.ZipFile(package) as z:
+            z.extractall(unzipped)
+        components = {}
+        try:
+            for element in system.elements:
+                components[element.name] = _Component(element, unzipped, messages)
+            for element in system.elements:
+                c = components[element.name]
+                for binding in element.parameterBindings:
+                    for parameter_set in binding.parameterValues:
+                        for p in parameter_set.parameters:
+                            c.set(p.name, p.value)
+                c.fmu.enterInitializationMode()
+                c.fmu.exitInitializationMode()
+            ordered = _order(components, connections)
+            columns = [(e.name, k.name) for e in system.elements for k in e.connectors]
+            rows, time = [], 0.0
+            n = int(round(stop_time / step))
+            for k in range(n + 1):
+                time = k * step
+                for a, b, c, d in ordered:  # the outputs at this instant, handed on in feedthrough order
+                    components[c].set(d, components[a].get(b))
+                rows.append((time, *(components[a].get(b) for a, b in columns)))
+                if k == n:
+                    break
+                for c in components.values():
+                    c.fmu.doStep(currentCommunicationPoint=time, communicationStepSize=step)
+        finally:
+            for c in components.values():
+                c.close()
+    dtype = [("time", float)] + [(f"{a}.{b}", bool if isinstance(rows[0][1 + i], bool) else float)
+                                 for i, (a, b) in enumerate(columns)]
+    return np.array(rows, dtype=dtype), messages
+
+
+def summary(result, tolerance=0.5):
+    """What the run did: hold error, settling time, energy, charge, landing. [SI units]"""
+    t, z, r = result["time"], result["vertical.altitude"], result["controller.altitude_setpoint"]
+    target = float(np.max(r))
+    reached = np.flatnonzero(r >= target)  # the commanded hold
+    hold_start, hold_end = t[reached[0]], t[reached[-1]]
+    off = np.abs(z - target) > tolerance
+    inside = (t >= hold_start) & (t <= hold_end)
+    late = np.flatnonzero(off & inside)
+    settled = hold_start if late.size == 0 else t[late[-1]] + (t[1] - t[0])
+    step = t[1] - t[0]
+    power = result["propulsion.battery_voltage"] * result["propulsion.battery_current"]
+    energy = float(np.sum(power[:-1]) * step)  # the rectangle rule of the FMU's own Euler steps [J]
+    return {"target_altitude": target, "hold_start": hold_start, "hold_end": hold_end,
+            "settling_time": settled - hold_start,
+            "hold_error": float(np.max(np.abs(z[(t >= settled) & (t <= hold_end)] - target))),
+            "max_altitude": float(np.max(z)), "energy": energy,
+            "charge_drawn": float(result["propulsion.charge_drawn"][-1]),
+            "final_state_of_charge": float(result["propulsion.state_of_charge"][-1]),
+            "landed_at": float(t[np.flatnonzero(result["vertical.on_ground"] & (t > hold_end))[0]])
+            if np.any(result["vertical.on_ground"] & (t > hold_end)) else float("nan")}
+
+
+def plot(result, path):
+    """Altitude, throttle, battery current and state of charge over time."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = result["time"]
+    fig, axes = plt.subplots(4, 1, sharex=True, figsize=(8, 8))
+    axes[0].plot(t, result["controller.altitude_setpoint"], "--", label="commanded")
+    axes[0].plot(t, result["vertical.altitude"], label="flown")
+    axes[0].set_ylabel("altitude [m]")
+    axes[0].legend()
+    axes[1].plot(t, result["controller.throttle"])
+    axes[1].set_ylabel("throttle [1]")
+    axes[2].plot(t, result["propulsion.battery_current"])
+    axes[2].set_ylabel("battery current [A]")
+    axes[3].plot(t, result["propulsion.state_of_charge"])
+    axes[3].set_ylabel("state of charge [1]")
+    axes[3].set_xlabel("time [s]")
+    fig.suptitle("altitude_hold.ssp: propulsion FMU, vertical dynamics, altitude controller")
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
