@@ -109,6 +109,13 @@ def rewrite_archive(raw_fmu, dest):
     with zipfile.ZipFile(raw_fmu) as src:
         entries = {info.filename: src.read(info) for info in src.infolist() if not info.is_dir()}
     entries["modelDescription.xml"] = complete_model_description(entries["modelDescription.xml"])
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    dest.write_bytes(archive(entries))
+
+
+def archive(entries):
+    """A zip of {name: bytes}, sorted, with fixed timestamps (the same entries give the same bytes) and the
+    binaries executable: every FMU and package the project builds."""
     buffer = io.BytesIO()
     with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as out:
         for name in sorted(entries):
@@ -116,8 +123,7 @@ def rewrite_archive(raw_fmu, dest):
             info.compress_type = zipfile.ZIP_DEFLATED
             info.external_attr = (0o755 if name.startswith("binaries/") else 0o644) << 16
             out.writestr(info, entries[name])
-    dest.parent.mkdir(parents=True, exist_ok=True)
-    dest.write_bytes(buffer.getvalue())
+    return buffer.getvalue()
 
 
 def build(dest=DEFAULT_DEST):

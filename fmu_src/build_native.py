@@ -20,13 +20,11 @@ platform folders, ``sources/buildDescription.xml``.
 Usage: python fmu_src/build_native.py [DEST.fmu] [--fmi3]
 """
 import hashlib
-import io
 import os
 import shutil
 import subprocess
 import sys
 import tempfile
-import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
@@ -360,15 +358,8 @@ def build(dest=None, cc=None, fmi_version=2):
             entries[f"binaries/{windows}/{IDENTIFIER}.dll"] = dll.read_bytes()
         else:
             left_out.append(f"binaries/{windows} (no {MINGW}: apt-get install gcc-mingw-w64-x86-64, then build again)")
-    buffer = io.BytesIO()
-    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as out:
-        for name in sorted(entries):
-            info = zipfile.ZipInfo(name, date_time=build_fmu.ZIP_DATE)
-            info.compress_type = zipfile.ZIP_DEFLATED
-            info.external_attr = (0o755 if name.startswith("binaries/") else 0o644) << 16
-            out.writestr(info, entries[name])
     dest.parent.mkdir(parents=True, exist_ok=True)
-    dest.write_bytes(buffer.getvalue())
+    dest.write_bytes(build_fmu.archive(entries))
     return dest, left_out
 
 

@@ -15,13 +15,11 @@ Problem 1's duty cycle for the vehicle, from the model).
 Usage: python fmu_src/build_system.py PROPULSION.fmu [DEST.ssp]
 """
 import hashlib
-import io
 import shutil
 import subprocess
 import sys
 import tempfile
 import uuid
-import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
@@ -169,19 +167,8 @@ def build_fmu_of(name, folder):
                            text=True)
             entries[f"binaries/{platform}/{name}.{suffix}"] = (work / f"{name}.{suffix}").read_bytes()
     path = Path(folder) / f"{name}.fmu"
-    path.write_bytes(_zip(entries))
+    path.write_bytes(build_fmu.archive(entries))
     return path
-
-
-def _zip(entries):
-    buffer = io.BytesIO()
-    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as out:
-        for name in sorted(entries):
-            info = zipfile.ZipInfo(name, date_time=build_fmu.ZIP_DATE)
-            info.compress_type = zipfile.ZIP_DEFLATED
-            info.external_attr = (0o755 if name.startswith("binaries/") else 0o644) << 16
-            out.writestr(info, entries[name])
-    return buffer.getvalue()
 
 
 if __name__ == "__main__":

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from fmpy.ssp.ssd import read_ssd, read_ssv
 
+from multicopter import problems
 from validation import system
 from validation.__main__ import main
 from validation.vehicles import load_vehicle, write_ssv
@@ -60,7 +61,12 @@ def test_the_energy_is_the_propulsion_fmus_own_integral(run):
     s = system.summary(result)
     voltage = load_vehicle("table2").all_parameters()["battery.voltage"]
     assert s["energy"] == pytest.approx(voltage * s["charge_drawn"], rel=1e-12)
-    assert s["energy"] / 3600 == pytest.approx(3.12, abs=0.01)  # [Wh]: 15.5 A at 12 V for 60 s of flight
+    # and it is what hovering costs: Problem 1's hover current for table2 (15.27 A, `problems table2`) at 12 V over
+    # the 60 s from take-off (1 s) to landing (61 s), 3.05 Wh, within 3 %: the loop's parameter set keeps
+    # esc.loaded_supply = true, which Problem 1 sets false (15.46 A against 15.27 A, 1.2 %), and the climb's and
+    # the descent's transients add about 1 %
+    hover = problems.hover(problems.Model(load_vehicle("table2").all_parameters()), load_vehicle("table2").weight)
+    assert s["energy"] == pytest.approx(hover["hover_battery_current"] * voltage * 60.0, rel=0.03)
 
 
 def test_direct_feedthrough_is_resolved_without_a_steps_delay(run):

@@ -56,6 +56,7 @@ def write_package(propulsion_fmu, dest=PACKAGE, vehicle_name=VEHICLE):
     import sys
 
     sys.path.insert(0, str(ROOT / "fmu_src"))
+    import build_fmu
     import build_system
     from multicopter import problems
 
@@ -74,7 +75,7 @@ def write_package(propulsion_fmu, dest=PACKAGE, vehicle_name=VEHICLE):
         entries.update({f"resources/{path.name}": path.read_bytes() for path in fmus.values()})
     dest = Path(dest)
     dest.parent.mkdir(parents=True, exist_ok=True)
-    dest.write_bytes(build_system._zip(entries))
+    dest.write_bytes(build_fmu.archive(entries))
     return dest
 
 
@@ -96,8 +97,8 @@ def _ssd(fmus, vehicle, hover_throttle):
         component = ET.SubElement(elements, f"{{{SSD}}}Component", name=name, source=f"resources/{path.name}",
                                   type="application/x-fmu-sharedlibrary")
         connectors = ET.SubElement(component, f"{{{SSD}}}Connectors")
-        used = {c for a, c in ((a, b) for a, b, *_ in CONNECTIONS) if a == name} | \
-            {d for _, _, c, d in CONNECTIONS if c == name} | set(RECORDED[name])
+        used = {b for a, b, _, _ in CONNECTIONS if a == name} | {d for _, _, c, d in CONNECTIONS if c == name} | \
+            set(RECORDED[name])
         for v in md.modelVariables:
             if v.name in used:
                 connector = ET.SubElement(connectors, f"{{{SSD}}}Connector", name=v.name, kind=v.causality)
@@ -184,16 +185,14 @@ class _Component:
 def _order(components, connections):
     """The connections in an order that respects direct feedthrough: each output is read after every
     connection into the inputs it depends on."""
-    remaining, ordered, done = list(connections), [], set()
+    remaining, ordered = list(connections), []
     while remaining:
         for conn in remaining:
             a, b, _, _ = conn
             needs = {(a, i) for i in components[a].depends(b)}
-            feeding = {(c, d) for c, d in ((x[2], x[3]) for x in remaining)}
-            if not (needs & feeding):
+            if not needs & {(c, d) for _, _, c, d in remaining}:  # every input it needs is set already
                 ordered.append(conn)
                 remaining.remove(conn)
-                done.add((conn[2], conn[3]))
                 break
         else:
             loop = ", ".join(f"{a}.{b} -> {c}.{d}" for a, b, c, d in remaining)

@@ -261,29 +261,15 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
 }
 
 /* ---- Model Exchange ----------------------------------------------------------------------- */
-static Model *exchanging(fmi2Component c, const char *call, int mode) {
-    Model *m = (Model *)c;
-    if (!m) return NULL;
-    if (!m->model_exchange) {
-        misplaced(m, call, "this instance is Co-Simulation");
-        return NULL;
-    }
-    if (mode >= 0 && (int)m->mode != mode) {
-        misplaced(m, call, mode == EVENT_MODE ? "allowed only in event mode" : "allowed only in continuous-time mode");
-        return NULL;
-    }
-    return m;
-}
-
 fmi2Status fmi2EnterEventMode(fmi2Component c) {
-    Model *m = exchanging(c, "fmi2EnterEventMode", CONTINUOUS_MODE);
+    Model *m = exchanging(c, "fmi2EnterEventMode", CONTINUOUS_MODE, 0, 0);
     if (!m) return fmi2Error;
     m->mode = EVENT_MODE;
     return fmi2OK;
 }
 
 fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
-    Model *m = exchanging(c, "fmi2NewDiscreteStates", EVENT_MODE);
+    Model *m = exchanging(c, "fmi2NewDiscreteStates", EVENT_MODE, 0, 0);
     int changed;
     if (!m || !info) return fmi2Error;
     info->terminateSimulation = event_update(m, &changed) ? fmi2True : fmi2False;
@@ -296,7 +282,7 @@ fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
 }
 
 fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) {
-    Model *m = exchanging(c, "fmi2EnterContinuousTimeMode", EVENT_MODE);
+    Model *m = exchanging(c, "fmi2EnterContinuousTimeMode", EVENT_MODE, 0, 0);
     if (!m) return fmi2Error;
     m->mode = CONTINUOUS_MODE;
     return fmi2OK;
@@ -304,7 +290,7 @@ fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) {
 
 fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStatePriorToCurrentPoint,
                                        fmi2Boolean *enterEventMode, fmi2Boolean *terminateSimulation) {
-    Model *m = exchanging(c, "fmi2CompletedIntegratorStep", CONTINUOUS_MODE);
+    Model *m = exchanging(c, "fmi2CompletedIntegratorStep", CONTINUOUS_MODE, 0, 0);
     (void)noSetFMUStatePriorToCurrentPoint;
     if (!m || !enterEventMode || !terminateSimulation) return fmi2Error;
     *enterEventMode = fmi2False; /* the events are state events: the indicators find them */
@@ -313,52 +299,42 @@ fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStat
 }
 
 fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {
-    Model *m = exchanging(c, "fmi2SetTime", -1);
+    Model *m = exchanging(c, "fmi2SetTime", -1, 0, 0);
     if (!m) return fmi2Error;
     m->time = time;
     return fmi2OK;
 }
 
-static fmi2Status wrong_size(Model *m, const char *call, size_t n, size_t expected) {
-    log_message(m, STATUS_ERROR, "%s: %u values asked for: this FMU has %u", call, (unsigned)n, (unsigned)expected);
-    return fmi2Error;
-}
-
 fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx) {
-    Model *m = exchanging(c, "fmi2SetContinuousStates", -1);
+    Model *m = exchanging(c, "fmi2SetContinuousStates", -1, nx, N_STATES);
     if (!m) return fmi2Error;
-    if (nx != N_STATES) return wrong_size(m, "fmi2SetContinuousStates", nx, N_STATES);
     set_states(m, x);
     return fmi2OK;
 }
 
 fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
-    Model *m = exchanging(c, "fmi2GetContinuousStates", -1);
+    Model *m = exchanging(c, "fmi2GetContinuousStates", -1, nx, N_STATES);
     if (!m) return fmi2Error;
-    if (nx != N_STATES) return wrong_size(m, "fmi2GetContinuousStates", nx, N_STATES);
     get_states(m, x);
     return fmi2OK;
 }
 
 fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx) {
-    Model *m = exchanging(c, "fmi2GetNominalsOfContinuousStates", -1);
+    Model *m = exchanging(c, "fmi2GetNominalsOfContinuousStates", -1, nx, N_STATES);
     if (!m) return fmi2Error;
-    if (nx != N_STATES) return wrong_size(m, "fmi2GetNominalsOfContinuousStates", nx, N_STATES);
     state_nominals(m, x_nominal);
     return fmi2OK;
 }
 
 fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives_[], size_t nx) {
-    Model *m = exchanging(c, "fmi2GetDerivatives", -1);
+    Model *m = exchanging(c, "fmi2GetDerivatives", -1, nx, N_STATES);
     if (!m) return fmi2Error;
-    if (nx != N_STATES) return wrong_size(m, "fmi2GetDerivatives", nx, N_STATES);
     return (fmi2Status)derivatives(m, derivatives_);
 }
 
 fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real eventIndicators[], size_t ni) {
-    Model *m = exchanging(c, "fmi2GetEventIndicators", -1);
+    Model *m = exchanging(c, "fmi2GetEventIndicators", -1, ni, N_EVENT_INDICATORS);
     if (!m) return fmi2Error;
-    if (ni != N_EVENT_INDICATORS) return wrong_size(m, "fmi2GetEventIndicators", ni, N_EVENT_INDICATORS);
     event_indicators(m, eventIndicators);
     return fmi2OK;
 }
@@ -366,20 +342,13 @@ fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real eventIndicators[], s
 /* ---- saved state -------------------------------------------------------------------------- */
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
     Instance *instance = (Instance *)c;
-    Saved *saved;
     if (!instance || !state) return fmi2Error;
-    saved = *state ? (Saved *)*state : (Saved *)instance->callbacks.allocateMemory(1, sizeof(Saved));
-    if (!saved) return (fmi2Status)misplaced(&instance->model, "fmi2GetFMUstate", "out of memory");
-    *saved = instance->model.s;
-    *state = saved;
-    return fmi2OK;
+    return (fmi2Status)save_state(&instance->model, "fmi2GetFMUstate", state, instance->callbacks.allocateMemory);
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
-    Model *m = (Model *)c;
-    if (!m || !state) return fmi2Error;
-    m->s = *(const Saved *)state;
-    restored(m);
+    if (!c || !state) return fmi2Error;
+    restore_state((Model *)c, state);
     return fmi2OK;
 }
 
@@ -409,14 +378,8 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte s
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[], size_t size,
                                    fmi2FMUstate *state) {
     Instance *instance = (Instance *)c;
-    Saved *saved;
     if (!instance || !state) return fmi2Error;
-    saved = *state ? (Saved *)*state : (Saved *)instance->callbacks.allocateMemory(1, sizeof(Saved));
-    if (!saved) return (fmi2Status)misplaced(&instance->model, "fmi2DeSerializeFMUstate", "out of memory");
-    if (!deserialize((const unsigned char *)serializedState, size, saved)) {
-        if (!*state) instance->callbacks.freeMemory(saved);
-        return (fmi2Status)misplaced(&instance->model, "fmi2DeSerializeFMUstate", "not a state of this FMU");
-    }
-    *state = saved;
-    return fmi2OK;
+    return (fmi2Status)deserialized_state(&instance->model, "fmi2DeSerializeFMUstate",
+                                          (const unsigned char *)serializedState, size, state,
+                                          instance->callbacks.allocateMemory, instance->callbacks.freeMemory);
 }

@@ -401,22 +401,8 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
 }
 
 /* ---- Model Exchange ----------------------------------------------------------------------- */
-static Model *exchanging(fmi3Instance instance, const char *call, int mode) {
-    Model *m = (Model *)instance;
-    if (!m) return NULL;
-    if (!m->model_exchange) {
-        misplaced(m, call, "this instance is Co-Simulation");
-        return NULL;
-    }
-    if (mode >= 0 && (int)m->mode != mode) {
-        misplaced(m, call, mode == EVENT_MODE ? "allowed only in event mode" : "allowed only in continuous-time mode");
-        return NULL;
-    }
-    return m;
-}
-
 fmi3Status fmi3EnterEventMode(fmi3Instance instance) {
-    Model *m = exchanging(instance, "fmi3EnterEventMode", CONTINUOUS_MODE);
+    Model *m = exchanging(instance, "fmi3EnterEventMode", CONTINUOUS_MODE, 0, 0);
     if (!m) return fmi3Error;
     m->mode = EVENT_MODE;
     return fmi3OK;
@@ -426,7 +412,7 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discrete
                                     fmi3Boolean *terminateSimulation, fmi3Boolean *nominalsOfContinuousStatesChanged,
                                     fmi3Boolean *valuesOfContinuousStatesChanged, fmi3Boolean *nextEventTimeDefined,
                                     fmi3Float64 *nextEventTime) {
-    Model *m = exchanging(instance, "fmi3UpdateDiscreteStates", EVENT_MODE);
+    Model *m = exchanging(instance, "fmi3UpdateDiscreteStates", EVENT_MODE, 0, 0);
     int changed, over;
     if (!m) return fmi3Error;
     over = event_update(m, &changed);
@@ -440,7 +426,7 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discrete
 }
 
 fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance) {
-    Model *m = exchanging(instance, "fmi3EnterContinuousTimeMode", EVENT_MODE);
+    Model *m = exchanging(instance, "fmi3EnterContinuousTimeMode", EVENT_MODE, 0, 0);
     if (!m) return fmi3Error;
     m->mode = CONTINUOUS_MODE;
     return fmi3OK;
@@ -448,7 +434,7 @@ fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance) {
 
 fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance, fmi3Boolean noSetFMUStatePriorToCurrentPoint,
                                        fmi3Boolean *enterEventMode, fmi3Boolean *terminateSimulation) {
-    Model *m = exchanging(instance, "fmi3CompletedIntegratorStep", CONTINUOUS_MODE);
+    Model *m = exchanging(instance, "fmi3CompletedIntegratorStep", CONTINUOUS_MODE, 0, 0);
     (void)noSetFMUStatePriorToCurrentPoint;
     if (!m || !enterEventMode || !terminateSimulation) return fmi3Error;
     *enterEventMode = false; /* the events are state events: the indicators find them */
@@ -457,52 +443,42 @@ fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance, fmi3Boolean noSetF
 }
 
 fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time) {
-    Model *m = exchanging(instance, "fmi3SetTime", -1);
+    Model *m = exchanging(instance, "fmi3SetTime", -1, 0, 0);
     if (!m) return fmi3Error;
     m->time = time;
     return fmi3OK;
 }
 
-static fmi3Status wrong_size(Model *m, const char *call, size_t n, size_t expected) {
-    log_message(m, STATUS_ERROR, "%s: %u values asked for: this FMU has %u", call, (unsigned)n, (unsigned)expected);
-    return fmi3Error;
-}
-
 fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 x[], size_t nx) {
-    Model *m = exchanging(instance, "fmi3SetContinuousStates", -1);
+    Model *m = exchanging(instance, "fmi3SetContinuousStates", -1, nx, N_STATES);
     if (!m) return fmi3Error;
-    if (nx != N_STATES) return wrong_size(m, "fmi3SetContinuousStates", nx, N_STATES);
     set_states(m, x);
     return fmi3OK;
 }
 
 fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 x[], size_t nx) {
-    Model *m = exchanging(instance, "fmi3GetContinuousStates", -1);
+    Model *m = exchanging(instance, "fmi3GetContinuousStates", -1, nx, N_STATES);
     if (!m) return fmi3Error;
-    if (nx != N_STATES) return wrong_size(m, "fmi3GetContinuousStates", nx, N_STATES);
     get_states(m, x);
     return fmi3OK;
 }
 
 fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 nominals[], size_t nx) {
-    Model *m = exchanging(instance, "fmi3GetNominalsOfContinuousStates", -1);
+    Model *m = exchanging(instance, "fmi3GetNominalsOfContinuousStates", -1, nx, N_STATES);
     if (!m) return fmi3Error;
-    if (nx != N_STATES) return wrong_size(m, "fmi3GetNominalsOfContinuousStates", nx, N_STATES);
     state_nominals(m, nominals);
     return fmi3OK;
 }
 
 fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 derivatives_[], size_t nx) {
-    Model *m = exchanging(instance, "fmi3GetContinuousStateDerivatives", -1);
+    Model *m = exchanging(instance, "fmi3GetContinuousStateDerivatives", -1, nx, N_STATES);
     if (!m) return fmi3Error;
-    if (nx != N_STATES) return wrong_size(m, "fmi3GetContinuousStateDerivatives", nx, N_STATES);
     return (fmi3Status)derivatives(m, derivatives_);
 }
 
 fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[], size_t ni) {
-    Model *m = exchanging(instance, "fmi3GetEventIndicators", -1);
+    Model *m = exchanging(instance, "fmi3GetEventIndicators", -1, ni, N_EVENT_INDICATORS);
     if (!m) return fmi3Error;
-    if (ni != N_EVENT_INDICATORS) return wrong_size(m, "fmi3GetEventIndicators", ni, N_EVENT_INDICATORS);
     event_indicators(m, eventIndicators);
     return fmi3OK;
 }
@@ -521,21 +497,13 @@ fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *n) {
 
 /* ---- saved state -------------------------------------------------------------------------- */
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *state) {
-    Model *m = (Model *)instance;
-    Saved *saved;
-    if (!m || !state) return fmi3Error;
-    saved = *state ? (Saved *)*state : (Saved *)malloc(sizeof(Saved));
-    if (!saved) return (fmi3Status)misplaced(m, "fmi3GetFMUState", "out of memory");
-    *saved = m->s;
-    *state = saved;
-    return fmi3OK;
+    if (!instance || !state) return fmi3Error;
+    return (fmi3Status)save_state((Model *)instance, "fmi3GetFMUState", state, calloc);
 }
 
 fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState state) {
-    Model *m = (Model *)instance;
-    if (!m || !state) return fmi3Error;
-    m->s = *(const Saved *)state;
-    restored(m);
+    if (!instance || !state) return fmi3Error;
+    restore_state((Model *)instance, state);
     return fmi3OK;
 }
 
@@ -563,15 +531,7 @@ fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState state, fmi3
 
 fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[], size_t size,
                                    fmi3FMUState *state) {
-    Model *m = (Model *)instance;
-    Saved *saved;
-    if (!m || !state) return fmi3Error;
-    saved = *state ? (Saved *)*state : (Saved *)malloc(sizeof(Saved));
-    if (!saved) return (fmi3Status)misplaced(m, "fmi3DeserializeFMUState", "out of memory");
-    if (!deserialize((const unsigned char *)serializedState, size, saved)) {
-        if (!*state) free(saved);
-        return (fmi3Status)misplaced(m, "fmi3DeserializeFMUState", "not a state of this FMU");
-    }
-    *state = saved;
-    return fmi3OK;
+    if (!instance || !state) return fmi3Error;
+    return (fmi3Status)deserialized_state((Model *)instance, "fmi3DeserializeFMUState",
+                                          (const unsigned char *)serializedState, size, state, calloc, free);
 }

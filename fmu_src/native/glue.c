@@ -93,15 +93,66 @@ Status set_debug_logging(Model *m, const char *call, int on, size_t n, const cha
     return STATUS_OK;
 }
 
+/* The instance, if it may take this Model Exchange call now: instantiated for Model Exchange, in ``mode``
+ * (-1: any), with ``n`` values where it has ``expected`` (0: a call without values); NULL, after saying
+ * why, if not. */
+Model *exchanging(void *instance, const char *call, int mode, size_t n, size_t expected) {
+    Model *m = (Model *)instance;
+    if (!m) return NULL;
+    if (!m->model_exchange) {
+        misplaced(m, call, "this instance is Co-Simulation");
+        return NULL;
+    }
+    if (mode >= 0 && (int)m->mode != mode) {
+        misplaced(m, call, mode == EVENT_MODE ? "allowed only in event mode" : "allowed only in continuous-time mode");
+        return NULL;
+    }
+    if (n != expected) {
+        log_message(m, STATUS_ERROR, "%s: %u values asked for: this FMU has %u", call, (unsigned)n,
+                    (unsigned)expected);
+        return NULL;
+    }
+    return m;
+}
+
 /* initialization ends: Co-Simulation steps, Model Exchange starts in event mode */
 Status exit_initialization(Model *m) {
     m->mode = m->model_exchange ? EVENT_MODE : STEPPING;
     return initialize(m);
 }
 
-void restored(Model *m) {
+
+static void restored(Model *m) {
     m->spec_stale = m->dirty = 1; /* as the slave: everything is evaluated again from the values */
     m->good = m->outputs_fresh = 0;
+}
+
+/* fmi2GetFMUstate / fmi3GetFMUState: the values and flight state into *state, a new one from allocate when
+ * the host gives none back to overwrite */
+Status save_state(Model *m, const char *call, void **state, Allocate allocate) {
+    Saved *saved = *state ? (Saved *)*state : (Saved *)allocate(1, sizeof(Saved));
+    if (!saved) return misplaced(m, call, "out of memory");
+    *saved = m->s;
+    *state = saved;
+    return STATUS_OK;
+}
+
+void restore_state(Model *m, const void *state) {
+    m->s = *(const Saved *)state;
+    restored(m);
+}
+
+/* fmi2DeSerializeFMUstate / fmi3DeserializeFMUState: a serialized state into *state (as save_state) */
+Status deserialized_state(Model *m, const char *call, const unsigned char *in, size_t size, void **state,
+                          Allocate allocate, void (*release)(void *)) {
+    Saved *saved = *state ? (Saved *)*state : (Saved *)allocate(1, sizeof(Saved));
+    if (!saved) return misplaced(m, call, "out of memory");
+    if (!deserialize(in, size, saved)) {
+        if (!*state) release(saved);
+        return misplaced(m, call, "not a state of this FMU");
+    }
+    *state = saved;
+    return STATUS_OK;
 }
 
 size_t serialized_size(void) { return sizeof(SerialHeader) + sizeof(Saved); }

@@ -92,8 +92,13 @@ const Variable *lookup(Model *m, const char *call, uint32_t vr, VariableType typ
 Status get_value(Model *m, const char *call, uint32_t vr, VariableType type, double *out);
 Status set_value(Model *m, const char *call, uint32_t vr, VariableType type, double value);
 Status set_debug_logging(Model *m, const char *call, int on, size_t n, const char *const categories[]);
+Model *exchanging(void *instance, const char *call, int mode, size_t n, size_t expected);
 Status exit_initialization(Model *m);
-void restored(Model *m);
+typedef void *(*Allocate)(size_t count, size_t size); /* the host's (FMI 2) or calloc (FMI 3) */
+Status save_state(Model *m, const char *call, void **state, Allocate allocate);
+void restore_state(Model *m, const void *state);
+Status deserialized_state(Model *m, const char *call, const unsigned char *in, size_t size, void **state,
+                          Allocate allocate, void (*release)(void *));
 size_t serialized_size(void);
 void serialize(const Saved *saved, unsigned char *out);
 int deserialize(const unsigned char *in, size_t size, Saved *saved); /* 0: not a state of this FMU */
