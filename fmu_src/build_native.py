@@ -304,6 +304,7 @@ def sizes_header():
         f"#define TABLE_POINTS {interface.TABLE_POINTS} /* interface.TABLE_POINTS */",
         f"#define SPEED_TOLERANCE {_c_double(chain.SPEED_TOLERANCE)} /* chain.SPEED_TOLERANCE */",
         f"#define SPEED_ITERATIONS {chain.SPEED_ITERATIONS} /* chain.SPEED_ITERATIONS */",
+        f"#define INFLOW_ITERATIONS {propeller.INFLOW_ITERATIONS} /* propeller.INFLOW_ITERATIONS */",
         f"#define REYNOLDS_RATIO_LOW {_c_double(low)} /* propeller.REYNOLDS_RATIO_LIMITS */",
         f"#define REYNOLDS_RATIO_HIGH {_c_double(high)}",
         f"#define LEAST_COEFFICIENT {_c_double(interface.LEAST_COEFFICIENT)} /* interface.LEAST_COEFFICIENT */",

@@ -81,7 +81,8 @@ def test_problem_4_maxima_are_maxima(fmu):
 
 def test_shipped_vehicles_all_load():
     vehicles = shipped_vehicles()
-    assert set(vehicles) == {"table2", "vehicle1", "vehicle2", "vehicle3", "inspire1", "test1", "test2"}
+    assert set(vehicles) == {"table2", "vehicle1", "vehicle2", "vehicle3", "inspire1", "test1", "test2", "matrice100",
+                             "matrice100_calibrated"}
     assert vehicles["test2"].parameters["propeller.diameter"] == pytest.approx(30 * 0.0254)
 
 
@@ -162,7 +163,9 @@ def test_table2_vehicle_file_holds_the_fmu_defaults():
     assert table2.weight == starts["weight"]
     assert {k: starts[k] for k in table2.parameters} == table2.parameters
     missing = {v.name for v in interface.PARAMETERS} - set(table2.parameters)
-    beyond = {v.name for v in interface.PARAMETERS if v.name.startswith(("battery.cell_", "battery.discharge"))}
+    beyond = {v.name for v in interface.PARAMETERS if v.name.startswith(("battery.cell_", "battery.discharge",
+                                                                        "vehicle.forward_inflow",
+                                                                        "vehicle.inflow_factor"))}
     beyond |= {v.name for v in interface.PARAMETERS if v.name.startswith("propeller.") and (
         v.index is not None or "coefficient" in v.name or "reynolds" in v.name or "data_speed" in v.name
         or v.name == "propeller.table_points")}  # the paper: eq. (6), constant coefficients, no curve

@@ -69,6 +69,38 @@ def forward_speed(weight, pitch, density, frontal_area, c1, c2):
     return np.sqrt(2 * weight * np.tan(pitch) / (density * frontal_area * cd))  # [1] eq. (37)
 
 
+def pitch_for_speed(speed, weight, density, frontal_area, c1, c2, high=1.5):
+    """The pitch of steady level flight at a forward speed: [1] eq. (37) solved for theta.
+
+    Parameters
+    ----------
+    speed : float or array_like
+        Forward speed through the air, V. [m/s]
+    weight, density, frontal_area, c1, c2 :
+        As ``forward_speed``. [N], [kg/m3], [m2], [1], [1]
+    high : float, optional
+        The largest pitch returned: a speed beyond that of ``high`` gets it. [rad]
+
+    Returns
+    -------
+    float or ndarray
+        theta in [0, high]; 0 for V <= 0. [rad]
+
+    Notes
+    -----
+    Bisection on [0, high], 60 halvings (to the last bit of a double), where
+    ``forward_speed`` rises with the pitch, as it does for any C_1, C_2 >= 0
+    until C_D's growth overtakes tan theta near pi/2.
+    """
+    speed = np.asarray(speed, dtype=float)
+    low_end, high_end = np.zeros(speed.shape), np.full(speed.shape, float(high))
+    for _ in range(60):
+        middle = (low_end + high_end) / 2
+        below = forward_speed(weight, middle, density, frontal_area, c1, c2) < speed
+        low_end, high_end = np.where(below, middle, low_end), np.where(below, high_end, middle)
+    return np.where(speed > 0, (low_end + high_end) / 2, 0.0)
+
+
 def maximum_load(total_thrust, weight):
     """Payload that a total thrust can lift beyond the weight.
 

@@ -116,3 +116,35 @@ def cell_voltage(fraction_drawn, full_voltage, exponential_voltage, exponential_
         kq = (e0 + a * np.exp(-3 * nominal_charge / exponential_charge) - nominal_voltage) \
             * (1 - nominal_charge) / nominal_charge  # [2] K Q, from E(f_nom Q) = V_nom
         return e0 - kq * x / (1 - x) + a * np.exp(-3 * x / exponential_charge)  # [2] eq. (1), discharge
+
+
+def fraction_drawn_at(cell_voltage_, full_voltage, exponential_voltage, exponential_charge, nominal_voltage,
+                      nominal_charge):
+    """The fraction of the capacity drawn at which the discharge curve gives a cell voltage: ``cell_voltage``
+    inverted.
+
+    Parameters
+    ----------
+    cell_voltage_ : float or array_like
+        The cell's voltage at rest. [V]
+    full_voltage, exponential_voltage, exponential_charge, nominal_voltage, nominal_charge :
+        The curve, as ``cell_voltage`` takes it. [V], [1]
+
+    Returns
+    -------
+    float or ndarray
+        q / Q in [0, 1): 0 at or above V_full. [1]
+
+    Notes
+    -----
+    Bisection on [0, 1), 60 halvings, where E falls with the charge drawn (as
+    it does for any curve whose points fall: V_full > V_exp > V_nom).
+    """
+    target = np.asarray(cell_voltage_, dtype=float)
+    low, high = np.zeros(target.shape), np.ones(target.shape)
+    for _ in range(60):
+        middle = (low + high) / 2
+        above = cell_voltage(middle, full_voltage, exponential_voltage, exponential_charge, nominal_voltage,
+                             nominal_charge) > target
+        low, high = np.where(above, middle, low), np.where(above, high, middle)
+    return np.where(target >= full_voltage, 0.0, low)

@@ -40,6 +40,10 @@ class Propulsion:
     frontal_area : Maximum cross-sectional area, S. [m2]
     drag_c1, drag_c2 : Airframe drag parameters C_1, C_2 of [1] eq. (67). [1]
     controller_current : Flight-controller current, I_control. [A]
+    forward_inflow : True: a trim in forward flight adds the rotors' power
+        change from momentum theory (``propeller.forward_flight_power``) at
+        the airspeed of [1] eq. (37), times ``inflow_factor``; False: [1].
+    inflow_factor : The share of that change the vehicle realises, k_f. [1]
     diameter : Propeller diameter, D_p. [m]
     pitch : Propeller geometric pitch, H_p. [m]
     blade_count : Number of blades, B_p. [1]
@@ -96,6 +100,8 @@ class Propulsion:
     drag_c1: float = _DEFAULTS["drag_c1"]
     drag_c2: float = _DEFAULTS["drag_c2"]
     controller_current: float = _DEFAULTS["controller_current"]
+    forward_inflow: bool = _DEFAULTS["forward_inflow"]
+    inflow_factor: float = _DEFAULTS["inflow_factor"]
     diameter: float = _DEFAULTS["diameter"]
     pitch: float = _DEFAULTS["pitch"]
     blade_count: float = _DEFAULTS["blade_count"]
@@ -451,7 +457,12 @@ def trim_duty_cycle(spec, weight, pitch=0.0, climb_rate=0.0):
     Notes
     -----
     A climb keeps the thrust G / (n_r cos theta) (its drag neglected) and adds
-    the power ``propeller.climb_power`` at the same speed.
+    the power ``propeller.climb_power`` at the same speed. With
+    ``forward_inflow`` the forward flight's ``propeller.forward_flight_power``
+    (times ``inflow_factor``) is added the same way, at the airspeed of [1]
+    eq. (37); the two are summed, as if the climb and the forward flow did
+    not interact (both are small beside the hover power in the flights this
+    is for). Returned with the climb's in ``climb_torque``.
     """
     t = airframe.rotor_thrust(weight, spec.rotor_count, pitch)
     speed = propeller.speed_for_thrust(t, spec.thrust_coefficient, spec.density, spec.diameter)
@@ -459,7 +470,12 @@ def trim_duty_cycle(spec, weight, pitch=0.0, climb_rate=0.0):
         speed = np.where(spec.speed_dependent, settled_speed(
             spec, lambda ct, cm: propeller.speed_for_thrust(t, ct, spec.density, spec.diameter), speed), speed)
     _, cm = spec.coefficients(speed)
-    climb_torque = propeller.climb_power(t, climb_rate, spec.density, spec.diameter) / speed
+    extra = propeller.climb_power(t, climb_rate, spec.density, spec.diameter)
+    if np.any(spec.forward_inflow):
+        airspeed = airframe.forward_speed(weight, pitch, spec.density, spec.frontal_area, spec.drag_c1, spec.drag_c2)
+        forward = spec.inflow_factor * propeller.forward_flight_power(t, airspeed, pitch, spec.density, spec.diameter)
+        extra = extra + np.where(spec.forward_inflow, forward, 0.0)
+    climb_torque = extra / speed
     m = propeller.torque(cm, spec.density, speed, spec.diameter) + climb_torque  # [1] (25), (39)
     ke = spec.back_emf_constant
     i_m = motor.motor_current(m, ke, spec.no_load_current)  # [1] eq. (26)

@@ -136,6 +136,14 @@ PARAMETERS = (
        field="drag_c2"),
     _p("vehicle.controller_current", "Real", "Flight-controller current, I_control ([1] eq. 17)", "A", 1.0,
        0.0, 1000.0, field="controller_current"),
+    _p("vehicle.forward_inflow", "Boolean",
+       "true: a trim in forward flight adds the rotors' power change from momentum theory (Glauert's inflow at the "
+       "airspeed of [1] eq. 37) times vehicle.inflow_factor; false: the hover power at the thrust, as [1]", "", False,
+       field="forward_inflow"),
+    _p("vehicle.inflow_factor", "Real",
+       "k_f: the share of the momentum-theory power change in forward flight that the vehicle realises "
+       "(1: isolated ideal rotors; fitted to flight logs, it takes up the rotors' interference)", "1", 1.0, 0.0, 2.0,
+       field="inflow_factor"),
     _p("propeller.diameter", "Real", "Propeller diameter, D_p", "m", 0.254, 0.01, 10.0,
        field="diameter"),
     _p("propeller.pitch", "Real", "Propeller geometric pitch, H_p", "m", 0.1143, 0.001, 10.0,

@@ -249,6 +249,56 @@ def climb_power(thrust, climb_rate, density, diameter):
     return np.where(climb_rate > 0, thrust * excess, 0.0)
 
 
+# Newton steps for the induced velocity of a rotor in forward flight: from v_h the iteration falls monotonically
+# onto the root (f below is increasing and convex), to the last bit well within this many; a fixed count keeps the
+# Python and C models' arithmetic the same.
+INFLOW_ITERATIONS = 12
+
+
+def forward_flight_power(thrust, airspeed, pitch, density, diameter):
+    """Change in a rotor's ideal power from hover to forward flight at the same thrust, from momentum theory.
+
+    Parameters
+    ----------
+    thrust : float or array_like
+        Thrust of one rotor, T. [N]
+    airspeed : float or array_like
+        Forward speed through the air, V. [m/s]
+    pitch : float or array_like
+        Pitch angle theta, the rotor disc tilted forward by it. [rad]
+    density : float or array_like
+        Air density rho. [kg/m3]
+    diameter : float or array_like
+        Propeller diameter, D_p. [m]
+
+    Returns
+    -------
+    float or ndarray
+        Delta P = T (V sin theta + v_i - v_h), where v_h is the hover induced
+        velocity sqrt(T / (2 rho pi D_p^2 / 4)) and v_i solves Glauert's
+        v_i = v_h^2 / sqrt((V cos theta)^2 + (V sin theta + v_i)^2); negative
+        where the induced power saved exceeds the airframe's drag power
+        T V sin theta. [W]
+
+    Notes
+    -----
+    Not in [1], whose rotor draws its hover power at any speed. Glauert's
+    momentum theory of a rotor in forward flight (J. G. Leishman, Principles
+    of Helicopter Aerodynamics, 2nd ed., 2006, sec. 2.14): the induced
+    velocity falls as the rotor meets fresh air (translational lift). v_i is
+    found by ``INFLOW_ITERATIONS`` Newton steps from v_h on
+    f(v) = v sqrt(V_x^2 + (V_z + v)^2) - v_h^2.
+    """
+    v_h = np.sqrt(thrust / (2 * density * np.pi * diameter ** 2 / 4))
+    v_x, v_z = airspeed * np.cos(pitch), airspeed * np.sin(pitch)
+    v = v_h
+    for _ in range(INFLOW_ITERATIONS):
+        root = np.sqrt(v_x ** 2 + (v_z + v) ** 2)
+        slope = root + v * (v_z + v) / root
+        v = v - (v * root - v_h ** 2) / slope
+    return thrust * (v_z + v - v_h)
+
+
 def torque_coefficient_from_power(power_coeff):
     """The torque coefficient of a power coefficient.
 

@@ -73,6 +73,19 @@ static double climb_power(double thrust, double climb_rate, double density, doub
     return climb_rate > 0 ? thrust * excess : 0.0;
 }
 
+/* propeller.forward_flight_power: Glauert's inflow by Newton from v_h, T (V sin theta + v_i - v_h) */
+static double forward_flight_power(double thrust, double airspeed, double pitch, double density, double diameter) {
+    double v_h = sqrt(thrust / (2 * density * PI * square(diameter) / 4));
+    double v_x = airspeed * cos(pitch), v_z = airspeed * sin(pitch), v = v_h, root, slope;
+    int k;
+    for (k = 0; k < INFLOW_ITERATIONS; k++) {
+        root = sqrt(square(v_x) + square(v_z + v));
+        slope = root + v * (v_z + v) / root;
+        v = v - (v * root - square(v_h)) / slope;
+    }
+    return thrust * (v_z + v - v_h);
+}
+
 /* propeller.tabulated: linear between the points in use, the ends held */
 static double tabulated(double x, int n, const double *xs, const double *ys) {
     int j = 0, k, top = n - 2 > 0 ? n - 2 : 0;
@@ -310,17 +323,23 @@ OperatingPoint throttle_point(const Propulsion *spec, const Derived *d, double d
     return point_at(spec, d, throttle_speed(spec, d, duty), duty, weight, &a, 0, 0.0, head_wind);
 }
 
-/* chain.trim_point: a climb keeps the thrust and adds Delta P / w to the torque (chain.trim_duty_cycle) */
+/* chain.trim_point: a climb (and, with forward_inflow, the forward flight) keeps the thrust and adds Delta P / w to
+ * the torque (chain.trim_duty_cycle) */
 OperatingPoint trim_point(const Propulsion *s, const Derived *d, double weight, double pitch, double climb_rate,
                           double head_wind) {
     Attitude a = attitude(pitch);
     double t = rotor_thrust(weight, s->rotor_count, &a);
     double speed = speed_for_thrust(t, d->thrust_coefficient, d->density, d->diameter4);
-    double ct, cm, climb_torque, m, ke = d->back_emf_constant, i_m, u_m, u_eo, duty;
+    double ct, cm, extra, climb_torque, m, ke = d->back_emf_constant, i_m, u_m, u_eo, duty;
     int saturated;
     if (d->speed_dependent) speed = settled_speed(s, d, trim_speed_at, t, speed);
     coefficients(s, d, speed, &ct, &cm);
-    climb_torque = climb_power(t, climb_rate, d->density, s->diameter) / speed;
+    extra = climb_power(t, climb_rate, d->density, s->diameter);
+    if (s->forward_inflow != 0)
+        extra = extra + s->inflow_factor * forward_flight_power(
+            t, forward_speed(weight, &a, d->density, s->frontal_area, s->drag_c1, s->drag_c2), pitch, d->density,
+            s->diameter);
+    climb_torque = extra / speed;
     m = torque(cm, d->density, speed, d->diameter5) + climb_torque; /* [1] (25), (39) */
     i_m = motor_current(m, ke, s->no_load_current); /* [1] eq. (26) */
     u_m = motor_voltage(speed, i_m, ke, s->motor_resistance);

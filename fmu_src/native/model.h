@@ -19,6 +19,7 @@ typedef struct {
     double altitude, temperature;                      /* h [m], T_t [degC] */
     double rotor_count, frontal_area, drag_c1, drag_c2; /* n_r [1], S [m2], C_1, C_2 [1] */
     double controller_current;                         /* I_control [A] */
+    double forward_inflow, inflow_factor;              /* momentum theory in forward flight: on (1) or off, k_f */
     double diameter, pitch, blade_count;               /* D_p [m], H_p [m], B_p [1] */
     double aspect_ratio, downwash_factor, area_correction, position_coefficient;
     double oswald_factor, zero_lift_drag, lift_slope, zero_lift_angle; /* [1], K_0 [1/rad], alpha_0 [rad] */
