@@ -66,8 +66,10 @@ ssp: $(SSP)
 
 # Build the FMUs (pythonfmu: FMI 2 CS; native: FMI 2 CS + ME, FMI 3 CS + ME), check their modelDescriptions,
 # run every published configuration through both FMI 2 ones, run the closed-loop example (plot in build/);
-# cross-validate the propeller calibration and
-# check that it reproduces the shipped one.
+# cross-validate the propeller calibration and check that it reproduces the shipped one; replay the CMU Matrice 100
+# recordings with the vehicle from its specifications and the calibrated one (parity plots in build/), refit the
+# calibrated one, check that it reproduces the shipped file, and cross-validate it.
+M100 := validation/data/cmu-m100
 validate: $(FMU) $(NATIVE) $(FMI3) $(SSP)
 	$(VENV)/bin/fmpy validate $(FMU)
 	$(VENV)/bin/fmpy validate $(NATIVE)
@@ -76,6 +78,12 @@ validate: $(FMU) $(NATIVE) $(FMI3) $(SSP)
 	$(PY) -m validation validate --fmu $(FMU) --out build
 	$(PY) -m validation validate --fmu $(NATIVE) --out build/native
 	$(PY) -m validation calibrate --out build
+	$(PY) -m validation flights $(M100) --vehicle matrice100 --fmu $(NATIVE) --plot build/flights_matrice100.png \
+	  --out build/flights_matrice100.csv
+	$(PY) -m validation flights $(M100) --vehicle matrice100_calibrated --fmu $(NATIVE) \
+	  --plot build/flights_matrice100_calibrated.png --out build/flights_matrice100_calibrated.csv
+	$(PY) -m validation fit-vehicle matrice100 --logs $(M100) --out build/matrice100_calibrated.toml \
+	  --check validation/vehicles/matrice100_calibrated.toml --cross-validate
 
 test: $(VENV)/.installed
 	$(call apt_if_root,gcc-mingw-w64-x86-64)

@@ -7,7 +7,8 @@ from pathlib import Path
 from . import commands
 from .commands import VERIFY_TOLERANCE
 from .design.catalogues import load_sweep
-from .fmu import DEFAULT_FMU, FmuError
+from .flightlog import LogError
+from .fmu import DEFAULT_FMU, DEFAULT_NATIVE, FmuError
 from .planning.mission_file import MissionFileError, load_mission
 from .units import unit_option
 from .vehicles import VehicleFileError, load_vehicle
@@ -74,7 +75,8 @@ def parser():
     mi.add_argument("--plot", action="store_true", help="write the mission's time series as PNG under OUTDIR/plots")
     mi.add_argument("--out", metavar="OUTDIR", default="build", help="folder for plots (default: %(default)s)")
     mi.add_argument("--check", action="store_true", help="exit with status 1 when the mission is infeasible")
-    mi.set_defaults(run=commands.mission, read=lambda a: load_mission(a.file))
+    mi.add_argument("--vehicle", help="fly the plan on this vehicle file (or shipped stem) instead of the file's")
+    mi.set_defaults(run=commands.mission, read=lambda a: load_mission(a.file, a.vehicle))
 
     sw = sub.add_parser("sweep", parents=[common],
                         help="evaluate every design of component catalogues at once (vectorised model)")
@@ -130,6 +132,40 @@ def parser():
     sy.add_argument("--plot", metavar="FILE", help="altitude, throttle, battery current and state of charge")
     sy.add_argument("--json", action="store_true", help="the summary as JSON")
     sy.set_defaults(run=commands.system, read=lambda a: None, needs_fmu=lambda a: False)
+
+    native = argparse.ArgumentParser(add_help=False)
+    native.add_argument("--fmu", default=str(DEFAULT_NATIVE), help="the FMU to drive (default: %(default)s)")
+    fl = sub.add_parser("flight-log", parents=[native],
+                        help="replay one flight log through the FMU: measured against predicted power and energy")
+    fl.add_argument("log", help="a recording in the CMU dataset's form or the plain CSV form (.csv or .csv.gz)")
+    fl.add_argument("--vehicle", required=True, help="a vehicle TOML file, or the stem of a shipped one")
+    fl.add_argument("--payload", type=positive("kg", unit_option("kg"), low=0.0), default=0.0, metavar="KG",
+                    help="payload carried [kg, or with a unit] (default: %(default)s)")
+    fl.add_argument("--json", action="store_true", help="print the comparison as JSON")
+    fl.add_argument("--plot", metavar="FILE", help="write the measured and predicted power against time")
+    fl.set_defaults(run=commands.flight_log, read=lambda a: load_vehicle(a.vehicle))
+
+    fs = sub.add_parser("flights", parents=[native],
+                        help="replay a campaign of recordings (the CMU dataset's layout) and report the energy error")
+    fs.add_argument("directory", help="parameters.csv and flights/<flight>.csv[.gz] (or the shipped flights.npz)")
+    fs.add_argument("--vehicle", required=True, help="a vehicle TOML file, or the stem of a shipped one")
+    fs.add_argument("--json", action="store_true", help='print {"flights": [...], "summary": {...}}')
+    fs.add_argument("--plot", metavar="FILE", help="write the parity plot: predicted against measured energy")
+    fs.add_argument("--out", metavar="FILE", help="write one row per recording to FILE.csv")
+    fs.set_defaults(run=commands.flights, read=lambda a: load_vehicle(a.vehicle))
+
+    fv = sub.add_parser("fit-vehicle", help="fit a vehicle's FMU parameters to its flight logs and write a vehicle file")
+    fv.add_argument("vehicle", help="the vehicle from its specifications: a TOML file or a shipped stem")
+    fv.add_argument("--logs", required=True, help="a campaign directory (as `flights` takes)")
+    fv.add_argument("--out", required=True, metavar="FILE", help="the vehicle file to write (.toml)")
+    fv.add_argument("--check", metavar="SHIPPED", help="exit 1 unless the fit reproduces this vehicle file's fitted "
+                                                       "parameters")
+    fv.add_argument("--forward-inflow", action="store_true",
+                    help="also fit vehicle.inflow_factor with vehicle.forward_inflow on (momentum theory in forward "
+                         "flight)")
+    fv.add_argument("--cross-validate", action="store_true",
+                    help="also fit on parts of the logs and predict the rest: by payload, by date")
+    fv.set_defaults(run=commands.fit_vehicle, read=lambda a: load_vehicle(a.vehicle), needs_fmu=lambda a: False)
 
     fa = sub.add_parser("fit-area", parents=[common],
                         help="fit vehicle.frontal_area S to a published maximum speed")
@@ -204,7 +240,7 @@ def main(argv=None):
         where = f"{exc.filename}: " if exc.filename else ""
         print(f"error: {where}{exc.strerror or exc}", file=sys.stderr)
         return 2
-    except (VehicleFileError, MissionFileError, FmuError, KeyError, ValueError) as exc:  # sweep, propeller errors too
+    except (VehicleFileError, MissionFileError, FmuError, LogError, KeyError, ValueError) as exc:  # sweep, propeller errors too
         print(f"error: {exc}".splitlines()[0] if isinstance(exc, KeyError) else f"error: {exc}", file=sys.stderr)
         return 2
 

@@ -319,3 +319,140 @@ def fit_area(args, vehicle):
     return 0
 
 
+
+
+def _percent(x):
+    return "-" if x is None or x != x else f"{100 * x:+.1f} %"
+
+
+def flight_log(args, vehicle):
+    from . import campaign
+    from .flightlog import read_log
+
+    log = read_log(args.log)
+    replayed = campaign.replay(log, vehicle, args.payload, args.fmu)
+    report = replayed.report()
+    if args.plot:
+        print(f"written: {campaign.power_plot(replayed, args.plot, f'{Path(args.log).name}: {vehicle.name}')}",
+              file=sys.stderr)
+    if args.json:
+        print(json.dumps({"log": str(args.log), "vehicle": vehicle.key, "payload_kg": args.payload, **report},
+                         indent=2))
+        return 0
+    print(f"{args.log}: {len(log.time)} rows over {report['duration_s']:.1f} s, motors on for "
+          f"{report['motors_on_s']:.1f} s; {vehicle.name} with {args.payload:g} kg, through {Path(args.fmu).name}")
+    print(f"  {'':32s}{'measured':>12s}{'predicted':>12s}{'error':>10s}")
+    for label, key, unit in (("mean current over the log", "mean_current_A", "A"),
+                             ("mean power, motors on", "mean_power_motors_on_W", "W"),
+                             ("charge", "charge_mAh", "mAh"), ("energy", "energy_Wh", "Wh")):
+        m, p = report[f"measured_{key}"], report[f"predicted_{key}"]
+        print(f"  {label + ' [' + unit + ']':32s}{m:12.4g}{p:12.4g}{_percent((p - m) / m if m else None):>10s}")
+    print(f"  power RMS error {report['power_rms_error_W']:.1f} W")
+    return 0
+
+
+def flights(args, vehicle):
+    import csv
+
+    from . import campaign
+
+    recordings = campaign.read_campaign(args.directory)
+    results = campaign.fly_campaign(recordings, vehicle, args.fmu)
+    rows = campaign.flight_rows(results)
+    summary = campaign.error_summary(rows)
+    if args.out:
+        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+        with open(args.out, "w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+            writer.writeheader()
+            writer.writerows(rows)
+        print(f"written: {args.out}", file=sys.stderr)
+    if args.plot:
+        print(f"written: {campaign.parity_plot(rows, args.plot, vehicle.name)}", file=sys.stderr)
+    if args.json:
+        print(json.dumps({"vehicle": vehicle.key, "fmu": str(args.fmu), "flights": rows, "summary": summary},
+                         indent=2))
+        return 0
+    print(f"{args.directory}: {len(rows)} recordings replayed through {Path(args.fmu).name} with {vehicle.name}")
+    print(summary_text(summary))
+    print()
+    print("mean energy error (predicted - measured) / measured, by payload and commanded speed (recordings):")
+    print(campaign.error_table(rows))
+    return 0
+
+
+def summary_text(summary):
+    """The energy errors of a campaign, one line per group."""
+    def line(label, s):
+        return (f"  {label:14s}{s['recordings']:4d} recordings: mean |energy error| {100 * s['mean_abs_energy_error']:.1f} %"
+                f" (mean {_percent(s['mean_energy_error'])}), worst {_percent(s['worst_energy_error'])} (flight "
+                f"{s['worst_flight']}); mean |charge error| {100 * s['mean_abs_charge_error']:.1f} %, power RMS "
+                f"{s['mean_power_rms_error_W']:.0f} W")
+    lines = [line("flying (R1, H)", summary["flying"])]
+    lines += [line(label, s) for label, s in summary["by_payload"].items()]
+    if summary["not_counted"]:
+        lines.append(f"  not counted: routes {', '.join(summary['not_counted'])} (on the ground: motors off or turning "
+                     f"without lifting, which the model does not describe)")
+    return "\n".join(lines)
+
+
+FIT_TOLERANCE = 1e-6  # relative: a fresh fit must reproduce the shipped calibrated vehicle's parameters to this
+
+
+def fit_vehicle(args, vehicle):
+    from . import campaign, logfit
+    from .vehicles import load_vehicle, vehicle_from_dict
+
+    import tomllib
+
+    recordings = campaign.read_campaign(args.logs)
+    extensions = logfit.EXTENSIONS + (("forward_inflow",) if args.forward_inflow else ())
+    fitted, fit = logfit.fit_vehicle(vehicle, recordings, extensions=extensions)
+    text = logfit.vehicle_toml(fitted, vehicle.path or Path(vehicle.key), fit)
+    fitted = vehicle_from_dict(tomllib.loads(text), args.out)  # what the written file reads back as
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(text)
+    print(f"written: {args.out}", file=sys.stderr)
+    print(f"{vehicle.name} fitted to {fit['rows']} rows of {args.logs} ({fit['motors_on_rows']} with the motors on, "
+          f"{fit['cruise_rows']} cruise rows); power RMS error {fit['power_rms_W']:.1f} W")
+    for name in fitted.fitted:
+        var = interface.BY_NAME[name]
+        before = vehicle.all_parameters()[name]
+        shown = "[1] eq. (6)" if name.startswith("propeller.") and before == 0 else \
+            (f"{before:g}" if name in vehicle.parameters else f"{before:g}, the FMU's default")
+        print(f"  {name:32s} {fitted.parameters[name]:10.6g}{var.unit_suffix:4s}  (specifications: {shown}; "
+              f"{fitted.fitted[name]})")
+    flying = [r for r in recordings if r.route in campaign.FLYING_ROUTES]
+    for label, v in (("specifications", vehicle), ("calibrated", fitted)):
+        errors = list(logfit.energy_errors(flying, v).values())
+        print(f"  energy error of the {label:14s} vehicle on the {len(errors)} recordings it is fitted to: mean "
+              f"|error| {100 * sum(map(abs, errors)) / len(errors):.1f} %, worst {_percent(max(errors, key=abs))}")
+    status = 0
+    if args.cross_validate:
+        cv = logfit.cross_validation(vehicle, recordings, extensions=extensions)
+        print(cross_validation_text(cv))
+        if not logfit.goal_met(cv):
+            print(f"the cross-validated error misses the goal (mean |energy error| <= {100 * logfit.GOAL_MEAN:g} %, "
+                  f"none above {100 * logfit.GOAL_WORST:g} %)")
+            status = 1
+    if args.check:
+        shipped = load_vehicle(args.check)
+        difference = logfit.fitted_difference(fitted, shipped)
+        same = difference <= FIT_TOLERANCE
+        print(f"the shipped calibrated vehicle ({Path(args.check).name}) is {'reproduced' if same else 'NOT reproduced'}"
+              f": largest relative difference of a fresh fit {difference:.2g}")
+        status = 0 if same else 1
+    return status
+
+
+def cross_validation_text(cv):
+    """One line per split of ``logfit.cross_validation``, and whether the goal is met."""
+    from . import logfit
+
+    lines = [f"  cross-validated {split} ({c['folds']} folds, each recording predicted by a fit without it): mean "
+             f"|energy error| {100 * c['mean_abs']:.1f} % (mean {_percent(c['mean'])}), worst {_percent(c['worst'])} "
+             f"(flight {c['worst_flight']})" for split, c in cv.items()]
+    lines.append(f"  goal (mean |energy error| <= {100 * logfit.GOAL_MEAN:g} %, none above "
+                 f"{100 * logfit.GOAL_WORST:g} %, on recordings not fitted to): "
+                 f"{'met' if logfit.goal_met(cv) else 'NOT met'}")
+    return "\n".join(lines)

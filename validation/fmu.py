@@ -197,6 +197,49 @@ class PropulsionFmu:
             records.append({"time": self.time, **self.get()})
         return records, False
 
+    def replay(self, time, inputs, outputs):
+        """Drive the FMU over a recorded time line: the inputs of each row, its outputs, then a step to the next row.
+
+        Parameters
+        ----------
+        time : array_like
+            The rows' times, rising. [s]
+        inputs : dict
+            FMU input name -> one value per row.
+        outputs : sequence of str
+            The outputs to record.
+
+        Returns
+        -------
+        dict
+            Output name -> array, one value per row: the operating point at that row's inputs (the FMU evaluates
+            on a get after a set), the flight state integrated up to it.
+
+        Notes
+        -----
+        The second stepping loop beside ``fly``: here the inputs change at every step, taken from a log, and each
+        type's inputs go in one FMI call per row (a flight log has thousands of rows).
+        """
+        import numpy as np
+
+        names = {kind: [n for n in inputs if self.variables[n].type == kind] for kind in ("Real", "Boolean")}
+        vrs = {kind: [self.variables[n].valueReference for n in group] for kind, group in names.items()}
+        columns = {kind: np.column_stack([np.asarray(inputs[n], dtype=float if kind == "Real" else bool)
+                                          for n in group]).tolist() if group else None
+                   for kind, group in names.items()}
+        setters = {"Real": self._fmu.setReal, "Boolean": self._fmu.setBoolean}
+        out_vrs = [self.variables[n].valueReference for n in outputs]
+        recorded = np.empty((len(time), len(outputs)))
+        time = np.asarray(time, dtype=float)
+        for k in range(len(time)):
+            for kind, rows in columns.items():
+                if rows is not None:
+                    self._call(f"set{kind}(row {k})", setters[kind], vrs[kind], rows[k])
+            recorded[k] = self._call(f"getReal(row {k})", self._fmu.getReal, out_vrs)
+            if k + 1 < len(time):
+                self.step(time[k + 1] - time[k])
+        return {n: recorded[:, j] for j, n in enumerate(outputs)}
+
     def save_state(self):
         """The FMU's state and the time (fmi2GetFMUstate); free it with free_state."""
         return self._call("getFMUstate", self._fmu.getFMUstate), self.time

@@ -174,10 +174,15 @@ def _segment(i, raw, problems):
                    until_reserve=until == "reserve", **values)
 
 
-def load_mission(path):
-    """Read and check a mission file; raises MissionFileError listing every problem."""
+def load_mission(path, vehicle=None):
+    """Read and check a mission file; raises MissionFileError listing every problem.
+
+    ``vehicle`` (a vehicle file or a shipped stem) flies the plan on another vehicle than the file names."""
     path = Path(path)
-    return mission_from_dict(read_toml(path, MissionFileError), path)
+    data = read_toml(path, MissionFileError)
+    if vehicle is not None:
+        data["vehicle"] = str(Path(vehicle).resolve()) if Path(vehicle).suffix == ".toml" else str(vehicle)
+    return mission_from_dict(data, path)
 
 
 def mission_from_dict(data, path=None):

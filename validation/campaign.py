@@ -1,0 +1,339 @@
+"""Recorded flights through the FMU: one log replayed, a whole campaign in the CMU dataset's layout, and its errors.
+
+A campaign directory holds ``parameters.csv`` (flight, speed, payload [g], altitude, date, local_time, route) and
+the recordings: ``flights/<flight>.csv`` or ``.csv.gz`` (the dataset's layout), or ``flights.npz`` (the columnar
+copy shipped in ``validation/data/cmu-m100``, ``dev/import_flights.py``).
+"""
+import csv
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from multicopter.interface import MAH
+
+from .flightlog import LogError, _check_time, fmu_inputs, from_dataset, read_dataset_csv, trapezoid, \
+    vehicle_weight
+from .fmu import PropulsionFmu
+
+SHIPPED = Path(__file__).resolve().parent / "data" / "cmu-m100"
+CAMPAIGN_COLUMNS = ("flight", "speed", "payload", "altitude", "date", "local_time", "route")
+# The routes that fly: their recordings make the energy error; the others (A1-A3) are on the ground, motors off or
+# turning without lifting the vehicle, which the model does not describe (reported, not counted).
+FLYING_ROUTES = ("R1", "H")
+OUTPUTS = ("battery_current", "esc_voltage", "battery_voltage")
+WH = 3600.0  # [J] per Wh
+
+
+@dataclass(frozen=True)
+class Recording:
+    """One recording of a campaign and its row of parameters.csv."""
+
+    flight: str
+    route: str
+    speed: float  # commanded cruise speed [m/s]
+    payload_g: float  # [g]
+    cruise_altitude: float  # [m] above the take-off point
+    date: str
+    log: object  # flightlog.FlightLog
+
+
+@dataclass(frozen=True)
+class Replay:
+    """Measured against predicted, row by row and integrated over a recording's time line."""
+
+    time: np.ndarray  # [s]
+    measured_power: np.ndarray  # [W], at the pack's terminals
+    predicted_power: np.ndarray  # [W], U_e I_b of the model, at the terminals too
+    measured_current: np.ndarray  # [A]
+    predicted_current: np.ndarray  # [A]
+    motors_on: np.ndarray  # bool
+
+    @property
+    def duration(self):
+        return float(self.time[-1] - self.time[0])
+
+    def energies(self):
+        """(measured, predicted) energy, the trapezoid integral of the power over the time line. [J]"""
+        return trapezoid(self.measured_power, self.time), trapezoid(self.predicted_power, self.time)
+
+    def charges(self):
+        """(measured, predicted) charge, the trapezoid integral of the current. [C]"""
+        return trapezoid(self.measured_current, self.time), trapezoid(self.predicted_current, self.time)
+
+    def power_rms_error(self):
+        """Root mean square of predicted less measured power, each row weighted by its share of the time. [W]"""
+        weights = np.gradient(self.time)
+        return float(np.sqrt(np.sum(weights * (self.predicted_power - self.measured_power) ** 2) / np.sum(weights)))
+
+    def report(self):
+        """Measured and predicted current, power, charge and energy, in the units a reader expects."""
+        (e_m, e_p), (q_m, q_p) = self.energies(), self.charges()
+        on = self.motors_on
+
+        def mean(x, where):
+            return float(np.mean(x[where])) if np.any(where) else float("nan")
+        return {"duration_s": self.duration, "motors_on_s": float(np.sum(np.gradient(self.time)[on])),
+                "measured_mean_current_A": float(q_m / self.duration), "predicted_mean_current_A": float(q_p / self.duration),
+                "measured_mean_power_motors_on_W": mean(self.measured_power, on),
+                "predicted_mean_power_motors_on_W": mean(self.predicted_power, on),
+                "measured_charge_mAh": q_m / MAH, "predicted_charge_mAh": q_p / MAH,
+                "measured_energy_Wh": e_m / WH, "predicted_energy_Wh": e_p / WH,
+                "energy_error": (e_p - e_m) / e_m if e_m > 0 else float("nan"),
+                "power_rms_error_W": self.power_rms_error()}
+
+
+OPENING = 1.0  # [s]: the start of a recording whose voltage gives the pack's state of charge
+
+
+def replay_parameters(vehicle, log):
+    """The vehicle's FMU parameters for one log, with what the log says of the flight's conditions.
+
+    The altitude above sea level where the log has it (the median of the rows with the motors on: the air
+    density); with the discharge curve, the state of charge at the start, from the voltage over the log's first
+    ``OPENING`` seconds (U + I R_b: the pack at rest) on the vehicle's curve.
+    """
+    parameters = vehicle.all_parameters()
+    on = log.motors_on()
+    if log.altitude is not None and np.any(on):
+        parameters["environment.altitude"] = float(np.median(log.altitude[on]))
+    if parameters["battery.discharge_curve"]:
+        parameters["battery.initial_state_of_charge"] = opening_state_of_charge(log, parameters)
+    return parameters
+
+
+def opening_voltage(log, resistance):
+    """The pack's voltage at rest at the start of a log: U + I R_b over its first OPENING seconds. [V]"""
+    first = log.time <= log.time[0] + OPENING
+    return float(np.mean(log.battery_voltage[first] + log.battery_current[first] * resistance))
+
+
+def opening_state_of_charge(log, parameters):
+    """The state of charge at the start of a log, on the curve of the FMU parameters (kept within the FMU's
+    (0, 1]). [1]"""
+    from multicopter.battery import fraction_drawn_at
+
+    cell = opening_voltage(log, parameters["battery.resistance"]) / parameters["battery.cell_count"]
+    drawn = fraction_drawn_at(cell, *(parameters[f"battery.cell_{k}"] for k in (
+        "full_voltage", "exponential_voltage", "exponential_charge", "nominal_voltage", "nominal_charge")))
+    return float(min(max(1.0 - drawn, 1e-6), 1.0))
+
+
+def replay(log, vehicle, payload=0.0, fmu=None, unzipdir=None):
+    """Replay one log through the FMU.
+
+    Parameters
+    ----------
+    log : flightlog.FlightLog
+        The recording.
+    vehicle : vehicles.Vehicle
+        The vehicle that flew it (its weight without the payload).
+    payload : float, optional
+        Payload carried. [kg]
+    fmu : path
+        The FMU.
+    unzipdir : path, optional
+        An extraction of ``fmu`` to reuse.
+
+    Returns
+    -------
+    Replay
+    """
+    weight = vehicle_weight(vehicle, payload)
+    inputs = fmu_inputs(log, weight, vehicle.parameters)
+    with PropulsionFmu(replay_parameters(vehicle, log), fmu=fmu, unzipdir=unzipdir) as f:
+        out = f.replay(log.time, inputs, OUTPUTS)
+    return Replay(time=log.time, measured_power=log.measured_power(),
+                  predicted_power=out["esc_voltage"] * out["battery_current"],
+                  measured_current=log.battery_current, predicted_current=out["battery_current"],
+                  motors_on=inputs["trim"])
+
+
+def read_campaign(directory, flights=None):
+    """Every recording of a campaign directory, in parameters.csv's order.
+
+    Parameters
+    ----------
+    directory : path
+        ``parameters.csv`` and ``flights/`` or ``flights.npz`` (module docstring).
+    flights : collection of str, optional
+        Only these flights.
+
+    Returns
+    -------
+    list of Recording
+    """
+    directory = Path(directory)
+    table = directory / "parameters.csv"
+    if not table.is_file():
+        raise LogError(f"{directory}: no parameters.csv: a campaign directory has parameters.csv and flights/")
+    with open(table, newline="") as f:
+        reader = csv.DictReader(f)
+        missing = [c for c in CAMPAIGN_COLUMNS if c not in (reader.fieldnames or ())]
+        if missing:
+            raise LogError(f"{table}: missing column{'s' if len(missing) > 1 else ''} {', '.join(missing)}")
+        rows = [r for r in reader if flights is None or r["flight"] in flights]
+    archive = directory / "flights.npz"
+    stored = np.load(archive) if archive.is_file() else None
+    recordings = []
+    try:
+        for k, row in enumerate(rows, start=1):
+            try:
+                speed, payload, altitude = float(row["speed"]), float(row["payload"]), float(row["altitude"])
+            except ValueError:
+                raise LogError(f"{table}: row {k}: speed, payload and altitude must be numbers") from None
+            recordings.append(Recording(row["flight"], row["route"], speed, payload, altitude, row["date"],
+                                        _campaign_log(directory, row["flight"], stored)))
+    finally:
+        if stored is not None:
+            stored.close()
+    return recordings
+
+
+def _campaign_log(directory, flight, stored):
+    """One flight's log from the columnar archive or the flights/ folder."""
+    if stored is not None:
+        from .flightlog import DATASET_COLUMNS
+
+        where = f"{directory / 'flights.npz'}[{flight}]"
+        try:
+            columns = {c: stored[f"{flight}/{c}"].astype(np.float64) for c in DATASET_COLUMNS}
+        except KeyError as exc:
+            raise LogError(f"{where}: no column {exc.args[0].split('/')[-1]}") from None
+        _check_time(where, columns["time"])
+        return from_dataset(columns, where)
+    for name in (f"{flight}.csv", f"{flight}.csv.gz"):
+        path = directory / "flights" / name
+        if path.is_file():
+            return from_dataset(read_dataset_csv(path), path)
+    raise LogError(f"{directory / 'flights'}: no {flight}.csv or {flight}.csv.gz for flight {flight} of "
+                   f"parameters.csv")
+
+
+def fly_campaign(recordings, vehicle, fmu):
+    """Replay every recording through one FMU (extracted once): (recording, Replay) pairs."""
+    from fmpy import extract
+    import shutil
+
+    unzipdir = extract(str(fmu))
+    try:
+        return [(r, replay(r.log, vehicle, r.payload_g / 1000, fmu, unzipdir)) for r in recordings]
+    finally:
+        shutil.rmtree(unzipdir, ignore_errors=True)
+
+
+def flight_rows(results):
+    """The JSON rows of ``flights``: one per recording."""
+    rows = []
+    for r, rep in results:
+        report = rep.report()
+        rows.append({"flight": r.flight, "route": r.route, "payload_g": r.payload_g, "speed_m_s": r.speed,
+                     "date": r.date, "duration_s": report["duration_s"],
+                     "measured_energy_Wh": report["measured_energy_Wh"],
+                     "predicted_energy_Wh": report["predicted_energy_Wh"],
+                     "energy_error": report["energy_error"],
+                     "measured_charge_mAh": report["measured_charge_mAh"],
+                     "predicted_charge_mAh": report["predicted_charge_mAh"],
+                     "power_rms_error_W": report["power_rms_error_W"]})
+    return rows
+
+
+def error_summary(rows):
+    """Mean |energy error|, mean signed error and the worst, over the flying recordings, all and by payload."""
+    flying = [r for r in rows if r["route"] in FLYING_ROUTES]
+
+    def stats(group):
+        errors = np.array([r["energy_error"] for r in group])
+        charge = np.array([(r["predicted_charge_mAh"] - r["measured_charge_mAh"]) / r["measured_charge_mAh"]
+                           for r in group])
+        worst = group[int(np.argmax(np.abs(errors)))] if group else None
+        return {"recordings": len(group), "mean_abs_energy_error": float(np.mean(np.abs(errors))) if group else None,
+                "mean_energy_error": float(np.mean(errors)) if group else None,
+                "worst_energy_error": float(errors[np.argmax(np.abs(errors))]) if group else None,
+                "worst_flight": worst["flight"] if worst else None,
+                "mean_abs_charge_error": float(np.mean(np.abs(charge))) if group else None,
+                "mean_power_rms_error_W": float(np.mean([r["power_rms_error_W"] for r in group])) if group else None}
+    by_payload = {f"{p:g} g": stats([r for r in flying if r["payload_g"] == p])
+                  for p in sorted({r["payload_g"] for r in flying})}
+    return {"flying": stats(flying), "by_payload": by_payload,
+            "not_counted": sorted({r["route"] for r in rows} - set(FLYING_ROUTES))}
+
+
+SPEEDS = (4.0, 6.0, 8.0, 10.0, 12.0)  # [m/s]: the campaign's commanded cruise speeds
+
+
+def mean_error_by_speed(rows):
+    """The mean signed energy error of the route flights at each commanded speed, and of the hovers ("H")."""
+    by = {s: [r["energy_error"] for r in rows if r["route"] == "R1" and r["speed_m_s"] == s] for s in SPEEDS}
+    by["H"] = [r["energy_error"] for r in rows if r["route"] == "H"]
+    return {k: float(np.mean(v)) if v else float("nan") for k, v in by.items()}
+
+
+def error_table(rows):
+    """Markdown: the mean signed energy error [%] (and the count) by payload and commanded speed, route R1; the
+    hovers (H) in their own row."""
+    route = [r for r in rows if r["route"] == "R1"]
+    speeds = sorted({r["speed_m_s"] for r in route})
+    payloads = sorted({r["payload_g"] for r in route})
+    lines = ["| payload | " + " | ".join(f"{s:g} m/s" for s in speeds) + " | all |",
+             "|---|" + "---|" * (len(speeds) + 1)]
+
+    def cell(group):
+        if not group:
+            return "-"
+        e = np.array([r["energy_error"] for r in group]) * 100
+        return f"{np.mean(e):+.1f} % ({len(group)})"
+    for p in payloads:
+        lines.append(f"| {p:g} g | " + " | ".join(cell([r for r in route if r["payload_g"] == p and r["speed_m_s"] == s])
+                                                  for s in speeds)
+                     + f" | {cell([r for r in route if r['payload_g'] == p])} |")
+    hovers = [r for r in rows if r["route"] == "H"]
+    if hovers:
+        lines.append(f"| hover (H), 0 g | " + " | ".join("" for _ in speeds) + f" | {cell(hovers)} |")
+    return "\n".join(lines) + "\n"
+
+
+def parity_plot(rows, path, title):
+    """Predicted against measured energy of every flying recording, coloured by payload."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    flying = [r for r in rows if r["route"] in FLYING_ROUTES]
+    fig, ax = plt.subplots(figsize=(5.5, 5))
+    for payload, colour in zip(sorted({r["payload_g"] for r in flying}), ("tab:blue", "tab:orange", "tab:green")):
+        group = [r for r in flying if r["payload_g"] == payload]
+        ax.scatter([r["measured_energy_Wh"] for r in group], [r["predicted_energy_Wh"] for r in group], s=14,
+                   color=colour, label=f"{payload:g} g ({len(group)})", zorder=3)
+    top = max(max(r["measured_energy_Wh"], r["predicted_energy_Wh"]) for r in flying) * 1.05
+    ax.plot([0, top], [0, top], "k-", lw=0.8, label="measured = predicted")
+    ax.fill_between([0, top], [0, 0.9 * top], [0, 1.1 * top], color="0.9", label="within 10 %", zorder=0)
+    ax.set(xlim=(0, top), ylim=(0, top), xlabel="measured energy [Wh]", ylabel="predicted energy [Wh]", title=title)
+    ax.legend(loc="upper left", fontsize=8)
+    fig.tight_layout()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def power_plot(replayed, path, title):
+    """Measured and predicted power of one recording against time."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    ax.plot(replayed.time, replayed.measured_power, lw=0.8, label="measured U I")
+    ax.plot(replayed.time, replayed.predicted_power, lw=1.0, label="predicted (FMU)")
+    ax.set(xlabel="time [s]", ylabel="battery power [W]", title=title)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+

@@ -1,0 +1,328 @@
+"""Fit a vehicle to its flight logs, and cross-validate the fit.
+
+The fitted FMU parameters, and why these (docs/flights.md, "Fitting a vehicle to its logs"):
+
+* ``vehicle.controller_current``: the current with the motors off, from the rows of the flying recordings
+  where they are (the dt-weighted mean, not below 0);
+* ``vehicle.frontal_area`` S of [1] eq. (37), from the cruise rows: the tilt and the anemometer's airspeed
+  (least squares in V^2, the drag parameters C_1, C_2 left at [1]'s), so that the airspeed the model flies at a
+  pitch is the vehicle's;
+* the pack: its discharge curve's voltages and its resistance, from its voltage under load (``fit_battery``),
+  with ``battery.discharge_curve`` on: the charge a flight draws follows its power over the voltage;
+* ``propeller.power_coefficient`` C_P, which sets the power at a thrust (the specs-only model's hover power is
+  20 % high): by least squares on the power of every row with the motors on, each row weighted by its time;
+* where asked (``extensions`` with "forward_inflow", ``fit-vehicle --forward-inflow``), ``vehicle.inflow_factor``
+  k_f with ``vehicle.forward_inflow`` on, with C_P: the power's change from hover to cruise. On the Matrice 100
+  it leaves the energy error and its cross-validation as they are (k_f = 0.32), so the calibrated vehicle goes
+  without it.
+
+The thrust coefficient stays [1] eq. (6)'s. The logs give the power at a known thrust, not the rotor speed, so
+C_T and C_P are told apart only by the motor's small speed-dependent losses: fitted too, C_T runs to its bound
+(0.33, C_P to 0.2), far from any propeller's.
+
+The propulsion is evaluated through the vectorised model (``model_replay``), which gives what the FMU gives over
+a log (tests/test_flight_logs.py).
+"""
+from dataclasses import replace
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from multicopter import airframe, atmosphere, chain, flight, interface
+
+from .campaign import FLYING_ROUTES, opening_voltage, replay_parameters
+from .flightlog import fmu_inputs, vehicle_weight
+
+FITTED = ("vehicle.controller_current", "vehicle.frontal_area", "propeller.power_coefficient", "vehicle.inflow_factor",
+          "battery.cell_full_voltage", "battery.cell_exponential_voltage", "battery.cell_nominal_voltage",
+          "battery.resistance")  # every parameter a fit may adjust, in the order the files list them
+# The cruise rows that fit the frontal area: a speed through the air well above the anemometer's noise, level.
+CRUISE_AIRSPEED = 3.0  # [m/s]
+CRUISE_CLIMB = 0.5  # [m/s]
+FIT_BOUNDS = {"propeller.power_coefficient": (1e-3, 0.2), "vehicle.inflow_factor": (0.0, 2.0)}
+
+
+def _rows(recordings, vehicle):
+    """The FMU inputs and parameters of every row of the recordings, concatenated."""
+    parts = []
+    for r in recordings:
+        weight = vehicle_weight(vehicle, r.payload_g / 1000)
+        inputs = fmu_inputs(r.log, weight, vehicle.parameters)
+        altitude = replay_parameters(vehicle, r.log)["environment.altitude"]
+        parts.append((r, inputs, np.full(len(r.log.time), altitude)))
+    inputs = {k: np.concatenate([p[1][k] for p in parts]) for k in parts[0][1]}
+    return parts, inputs, np.concatenate([p[2] for p in parts])
+
+
+def model_replay(recordings, vehicle, rows=None):
+    """Predicted terminal power and battery current over every row, by the vectorised model.
+
+    Parameters
+    ----------
+    recordings : list of campaign.Recording
+    vehicle : vehicles.Vehicle
+        The vehicle. Every row is independent of the others at a constant battery voltage; on the discharge curve
+        each flight is held at its opening voltage (``campaign.opening_voltage``), where the FMU follows the
+        charge. The terminal power U_e I_b = n_r U_eo I_m + I_control U_e ([1] eqs. (14)-(18), with the loaded
+        supply) depends on the voltage through the controller's term only: the energies agree with the FMU's
+        to I_control times the voltage's fall over a flight (under 0.1 %); the currents do not.
+    rows : optional
+        ``_rows(recordings, vehicle)``, to reuse.
+
+    Returns
+    -------
+    list of (Recording, predicted power [W], predicted current [A])
+    """
+    parameters = vehicle.all_parameters()
+    parts, inputs, altitude = rows or _rows(recordings, vehicle)
+    voltage = parameters["battery.voltage"]
+    if parameters["battery.discharge_curve"]:  # each flight at its opening voltage
+        voltage = np.concatenate([np.full(len(r.log.time), opening_voltage(r.log, parameters["battery.resistance"]))
+                                  for r, _, _ in parts])
+    spec = flight.propulsion({**parameters, "environment.altitude": altitude, "battery.voltage": voltage,
+                              "battery.discharge_curve": False})
+    on = inputs["trim"]
+    with np.errstate(all="ignore"):
+        trimmed = chain.trim_point(spec, inputs["weight"], inputs["pitch"], inputs["climb_rate"])
+        off = chain.throttle_point(spec, np.zeros(on.shape), inputs["weight"])
+    current = np.where(on, trimmed.battery_current, off.battery_current)
+    power = np.where(on, trimmed.esc_voltage * trimmed.battery_current, off.esc_voltage * off.battery_current)
+    out, start = [], 0
+    for r, _, _ in parts:
+        n = len(r.log.time)
+        out.append((r, power[start:start + n], current[start:start + n]))
+        start += n
+    return out
+
+
+# The extensions fitted by default: the pack's curve. The forward inflow, fitted too, leaves the energy error and
+# its cross-validation where they are (README, docs/flights.md "What the extensions remove"): left out.
+EXTENSIONS = ("discharge_curve",)
+
+
+def fit_vehicle(vehicle, recordings, start=None, extensions=EXTENSIONS):
+    """The vehicle fitted to the flying recordings (module docstring).
+
+    ``extensions`` names the extensions fitted and switched on: "discharge_curve" (the pack's curve and
+    resistance), "forward_inflow" (with ``vehicle.inflow_factor``); without them the paper's model alone is fitted:
+    C_P, I_control and S, the pack at its constant voltage (what each extension removes, README).
+
+    ``start`` (FMU parameter name -> value, e.g. a fit's ``values``) starts the least squares there instead of at
+    the specifications: the cross-validation's folds start from the whole fit.
+
+    Returns
+    -------
+    (vehicles.Vehicle, dict)
+        The fitted vehicle (its ``fitted`` says how each parameter was found) and the fit's figures.
+    """
+    flying = [r for r in recordings if r.route in FLYING_ROUTES]
+    if not flying:
+        raise ValueError("fit-vehicle: no flying recordings (routes " + ", ".join(FLYING_ROUTES) + ") to fit to")
+    parts, inputs, altitude = _rows(flying, vehicle)
+    dt = np.concatenate([np.gradient(r.log.time) for r in flying])
+    measured_current = np.concatenate([r.log.battery_current for r in flying])
+    measured_power = np.concatenate([r.log.measured_power() for r in flying])
+    on = inputs["trim"]
+    controller = max(0.0, float(np.sum(dt[~on] * measured_current[~on]) / np.sum(dt[~on]))) if np.any(~on) else 0.0
+
+    parameters = vehicle.all_parameters()
+    airspeed = np.concatenate([r.log.airspeed for r in flying])
+    cruise = on & (airspeed > CRUISE_AIRSPEED) & (np.abs(inputs["climb_rate"]) < CRUISE_CLIMB) & (inputs["pitch"] > 0)
+    density = atmosphere.air_density(altitude[cruise], parameters["environment.temperature"])
+    pitch = inputs["pitch"][cruise]
+    a = 2 * inputs["weight"][cruise] * np.tan(pitch) / (
+        density * airframe.drag_coefficient(pitch, parameters["vehicle.drag_c1"], parameters["vehicle.drag_c2"]))
+    area = float(np.sum(a * a) / np.sum(a * airspeed[cruise] ** 2))  # [1] eq. (37): V^2 = a / S
+
+    inflow = "forward_inflow" in extensions
+    battery, voltage_rms = fit_battery(vehicle, flying, start) if "discharge_curve" in extensions else \
+        ({}, float("nan"))
+    base = vehicle.with_parameters(**{"vehicle.controller_current": controller, "vehicle.frontal_area": area,
+                                      "vehicle.forward_inflow": inflow, **battery})
+    rows = (parts, inputs, altitude)
+    names = ("propeller.power_coefficient", "vehicle.inflow_factor")[:2 if inflow else 1]
+    weights = np.sqrt(dt[on])
+
+    def trial(x):
+        return base.with_parameters(**dict(zip(names, map(float, x))))
+
+    def residuals(x):
+        predicted = np.concatenate([p for _, p, _ in model_replay(flying, trial(x), rows)])
+        return weights * (predicted[on] - measured_power[on])
+
+    spec = flight.propulsion(parameters)
+    first = np.array([start[n] for n in names]) if start else \
+        np.array([2 * np.pi * float(spec.torque_coefficient), 1.0][:len(names)])  # C_P = 2 pi C_M
+    low, high = zip(*(FIT_BOUNDS[n] for n in names))
+    solution = least_squares(residuals, np.clip(first, low, high), bounds=(low, high), x_scale=[0.01, 0.1][:len(names)],
+                             xtol=1e-10, ftol=1e-10, gtol=1e-10)
+    fitted = trial(solution.x)
+    how = {
+        "vehicle.controller_current": f"the mean current with the motors off over {int(np.sum(~on))} rows of "
+                                      f"{len(flying)} flying recordings",
+        "vehicle.frontal_area": f"[1] eq. (37) fitted to the tilt and the anemometer airspeed of {int(np.sum(cruise))} "
+                                f"cruise rows (airspeed > {CRUISE_AIRSPEED:g} m/s, |climb| < {CRUISE_CLIMB:g} m/s)",
+        "propeller.power_coefficient": f"least squares on the power of {int(np.sum(on))} rows with the motors on "
+                                       f"(C_T of [1] eq. (6))",
+        "vehicle.inflow_factor": "with propeller.power_coefficient, vehicle.forward_inflow on",
+        "battery.cell_full_voltage": f"least squares on the voltage of {len(dt)} rows, with the discharge curve on "
+                                     f"(RMS error {voltage_rms:.3f} V)",
+        "battery.cell_exponential_voltage": "with battery.cell_full_voltage",
+        "battery.cell_nominal_voltage": "with battery.cell_full_voltage",
+        "battery.resistance": "with battery.cell_full_voltage",
+    }
+    how = {n: how[n] for n in FITTED if n in ("vehicle.controller_current", "vehicle.frontal_area", *names, *battery)}
+    fitted = replace(fitted, name=vehicle.name.replace("(specifications)", "").strip() + " (calibrated)",
+                     fitted=how)
+    return fitted, {"rows": int(len(dt)), "motors_on_rows": int(np.sum(on)), "cruise_rows": int(np.sum(cruise)),
+                    "power_rms_W": float(np.sqrt(np.mean(solution.fun ** 2) / np.mean(dt[on]))),
+                    "voltage_rms_V": voltage_rms,
+                    "values": {n: fitted.parameters[n] for n in how}}
+
+
+BATTERY_FITTED = ("battery.cell_full_voltage", "battery.cell_exponential_voltage", "battery.cell_nominal_voltage",
+                  "battery.resistance")
+BATTERY_BOUNDS = {"battery.cell_full_voltage": (3.8, 4.5), "battery.cell_exponential_voltage": (3.6, 4.4),
+                  "battery.cell_nominal_voltage": (3.0, 3.9), "battery.resistance": (0.0, 0.5)}
+
+
+def fit_battery(vehicle, recordings, start=None):
+    """The pack's discharge curve and resistance fitted to its voltage under load.
+
+    The curve's voltages V_full, V_exp, V_nom (``battery.cell_voltage``; its charges f_exp, f_nom kept) and R_b,
+    by least squares on the measured voltage of every row: U = n_s E(q) - I R_b, the charge drawn q from the
+    state of charge at the start (``campaign.opening_state_of_charge`` on the trial curve) and the measured
+    current's integral. Each row is weighted by its time.
+
+    Returns
+    -------
+    (dict, float)
+        The fitted FMU parameters (with ``battery.discharge_curve`` on), and the RMS voltage error. [V]
+    """
+    from scipy.integrate import cumulative_trapezoid
+
+    from multicopter.battery import cell_voltage
+    from multicopter.interface import MAH
+
+    from .campaign import opening_state_of_charge
+
+    parameters = vehicle.all_parameters()
+    capacity = parameters["battery.capacity"] * MAH
+    cells = parameters["battery.cell_count"]
+    drawn = [cumulative_trapezoid(r.log.battery_current, r.log.time, initial=0.0) / capacity for r in recordings]
+    weights = np.sqrt(np.concatenate([np.gradient(r.log.time) for r in recordings]))
+    measured = np.concatenate([r.log.battery_voltage for r in recordings])
+    current = np.concatenate([r.log.battery_current for r in recordings])
+
+    def trial(x):
+        return {**parameters, **dict(zip(BATTERY_FITTED, map(float, x))), "battery.discharge_curve": True}
+
+    def residuals(x):
+        p = trial(x)
+        x_drawn = np.concatenate([1 - opening_state_of_charge(r.log, p) + d for r, d in zip(recordings, drawn)])
+        e = cell_voltage(x_drawn, p["battery.cell_full_voltage"], p["battery.cell_exponential_voltage"],
+                         p["battery.cell_exponential_charge"], p["battery.cell_nominal_voltage"],
+                         p["battery.cell_nominal_charge"])
+        return weights * (cells * e - current * p["battery.resistance"] - measured)
+
+    low, high = zip(*(BATTERY_BOUNDS[n] for n in BATTERY_FITTED))
+    first = np.clip([(start or parameters)[n] for n in BATTERY_FITTED], low, high)
+    solution = least_squares(residuals, first, bounds=(low, high), x_scale=[0.05, 0.05, 0.05, 0.01], xtol=1e-10,
+                             ftol=1e-10, gtol=1e-10)
+    fitted = {n: trial(solution.x)[n] for n in BATTERY_FITTED}
+    rms = float(np.sqrt(np.sum(solution.fun ** 2) / np.sum(weights ** 2)))
+    return {**fitted, "battery.discharge_curve": True}, rms
+
+
+def energy_errors(recordings, vehicle):
+    """(predicted - measured) / measured energy of each recording, by the vectorised model: {flight: error}."""
+    errors = {}
+    for r, power, _ in model_replay(recordings, vehicle):
+        measured = np.trapezoid(r.log.measured_power(), r.log.time)
+        errors[r.flight] = float((np.trapezoid(power, r.log.time) - measured) / measured)
+    return errors
+
+
+# Issue 15's goal for the calibrated vehicle on recordings it was not fitted to.
+GOAL_MEAN = 0.03  # mean |energy error|
+GOAL_WORST = 0.10  # the largest |energy error|
+
+
+def goal_met(cv):
+    """True when every split of ``cross_validation`` meets the goal."""
+    return all(c["mean_abs"] <= GOAL_MEAN and abs(c["worst"]) <= GOAL_WORST for c in cv.values())
+
+
+SPLITS = {"by payload": lambda r: r.payload_g, "by date": lambda r: r.date}
+
+
+def cross_validation(vehicle, recordings, splits=tuple(SPLITS), extensions=EXTENSIONS):
+    """Held-out energy errors of the fit: every flying recording predicted by a fit that did not see it.
+
+    Two splits: by payload (fit on the other payload's recordings) and by date (leave one day out).
+
+    Returns
+    -------
+    dict
+        split -> {"errors": {flight: error}, "mean_abs", "worst", "worst_flight", "folds"}.
+    """
+    flying = [r for r in recordings if r.route in FLYING_ROUTES]
+    _, whole = fit_vehicle(vehicle, flying, extensions=extensions)
+    result = {}
+    for split in splits:
+        key = SPLITS[split]
+        errors = {}
+        groups = sorted({key(r) for r in flying})
+        for g in groups:
+            held = [r for r in flying if key(r) == g]
+            train = [r for r in flying if key(r) != g]
+            fitted, _ = fit_vehicle(vehicle, train, whole["values"], extensions)
+            errors.update(energy_errors(held, fitted))
+        values = np.array(list(errors.values()))
+        worst = int(np.argmax(np.abs(values)))
+        result[split] = {"errors": errors, "folds": len(groups), "mean_abs": float(np.mean(np.abs(values))),
+                         "mean": float(np.mean(values)), "worst": float(values[worst]),
+                         "worst_flight": list(errors)[worst]}
+    return result
+
+
+def vehicle_toml(vehicle, spec_path, fit):
+    """The calibrated vehicle file's text: the specs file's parameters and the fitted ones, with how."""
+    sections = {}
+    for name, value in vehicle.parameters.items():
+        section, key = name.split(".", 1)
+        sections.setdefault(section, {})[key] = value
+    lines = [f"# {vehicle.name}: generated by `python -m validation fit-vehicle {spec_path.stem} --logs DIR --out FILE`",
+             f"# from the specifications in {spec_path.name} and {fit['rows']} rows of recorded flight: do not edit.",
+             "# docs/flights.md, \"Fitting a vehicle to its logs\", says what is fitted and why.",
+             f'name = "{vehicle.name}"', f'source = "{vehicle.source}; fitted to the CMU Matrice 100 recordings"',
+             f"weight = {vehicle.weight!r}  # [N]", "", "[fitted]"]
+    lines += [f'"{k}" = "{v}"' for k, v in vehicle.fitted.items()]
+    for section in vehicle_sections(sections):
+        lines += ["", f"[{section}]"]
+        for key, value in sections[section].items():
+            var = interface.BY_NAME[f"{section}.{key}"]
+            text = str(value).lower() if isinstance(value, bool) else (str(value) if var.type == "Integer"
+                                                                      else repr(float(value)))
+            lines.append(f"{key} = {text}" + (f"  # [{var.unit}]" if var.unit not in ("", "1") else ""))
+    return "\n".join(lines) + "\n"
+
+
+def vehicle_sections(sections):
+    """The component tables in the FMU's order."""
+    order = list(dict.fromkeys(v.name.split(".")[0] for v in interface.PARAMETERS))
+    return [s for s in order if s in sections]
+
+
+def fitted_difference(fresh, shipped):
+    """The largest relative difference between a fresh fit's fitted parameters and a shipped file's (inf where
+    the shipped file has not fitted one of them, or has another)."""
+    if set(fresh.fitted) != set(shipped.fitted):
+        return float("inf")
+    worst = 0.0
+    for name in fresh.fitted:
+        a, b = fresh.parameters[name], shipped.parameters.get(name)
+        if b is None:
+            return float("inf")
+        worst = max(worst, abs(a - b) / max(abs(b), 1e-300))
+    return worst
