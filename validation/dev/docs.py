@@ -56,6 +56,101 @@ def hexacopter_block(fmu):
     return fenced(out.getvalue().rstrip())
 
 
+def m100_flights_block(results):
+    """The campaign's energy errors: {vehicle key: (recording, Replay) pairs} of campaign.fly_campaign."""
+    from .. import campaign
+    from ..commands import summary_text
+
+    text = []
+    for key, pairs in results.items():
+        rows = campaign.flight_rows(pairs)
+        text += [f"**{key}**", "", fenced(summary_text(campaign.error_summary(rows))),
+                 "Mean energy error (predicted - measured) / measured by payload and commanded speed (recordings):", "",
+                 campaign.error_table(rows)]
+    return "\n".join(text)
+
+
+def m100_fit_block(specs, fitted, fit):
+    """The calibrated vehicle's fitted parameters against the specifications, and the fit's own errors."""
+    from multicopter import interface
+
+    lines = ["| parameter | specifications | calibrated | fitted to |", "|---|---|---|---|"]
+    for name in fitted.fitted:
+        var = interface.BY_NAME[name]
+        before = specs.all_parameters()[name]
+        shown = "[1] eq. (6)" if name.startswith("propeller.") and before == 0 else \
+            f"{before:g}" + ("" if name in specs.parameters else " (the FMU's default)")
+        lines.append(f"| `{name}` [{var.unit or '1'}] | {shown} | {fitted.parameters[name]:.6g} | "
+                     f"{fitted.fitted[name]} |")
+    lines.append(f"| `vehicle.forward_inflow` | false | {str(fitted.parameters['vehicle.forward_inflow']).lower()} | "
+                 f"the extension {'on' if fitted.parameters['vehicle.forward_inflow'] else 'off: it removes no error here'} |")
+    lines.append(f"| `battery.discharge_curve` | false | {str(fitted.parameters['battery.discharge_curve']).lower()} "
+                 f"| the extension on |")
+    return "\n".join(lines) + f"\n\nPower RMS error of the fit: {fit['power_rms_W']:.1f} W over {fit['motors_on_rows']} " \
+        f"rows with the motors on; voltage RMS error {fit['voltage_rms_V']:.3f} V.\n"
+
+
+def m100_extensions_block(refits):
+    """What the extensions remove: the energy error by commanded speed, and the charge error, of the paper's model
+    refitted alone (no forward inflow, constant voltage), with the pack's curve, and with both (the calibrated
+    vehicle): {label: (recording, Replay) pairs}."""
+    from .. import campaign
+
+    lines = ["| model, refitted to the recordings | " + " | ".join(f"{s:g} m/s" for s in campaign.SPEEDS) +
+             " | hover (H) | mean abs. energy error | mean abs. charge error |",
+             "|---|" + "---|" * (len(campaign.SPEEDS) + 3)]
+    for label, pairs in refits.items():
+        rows = campaign.flight_rows(pairs)
+        by = campaign.mean_error_by_speed(rows)
+        summary = campaign.error_summary(rows)["flying"]
+        lines.append(f"| {label} | " + " | ".join(f"{100 * by[s]:+.1f} %" for s in campaign.SPEEDS) +
+                     f" | {100 * by['H']:+.1f} % | {100 * summary['mean_abs_energy_error']:.1f} % | "
+                     f"{100 * summary['mean_abs_charge_error']:.1f} % |")
+    return "\n".join(lines) + "\n"
+
+
+def m100_mission_block(native):
+    """The Matrice 100 delivery on the calibrated vehicle and on the specs-only one, as the commands print them."""
+    import contextlib
+    import io
+
+    from ..__main__ import main
+    from ..planning.mission_file import MISSIONS
+
+    mission = str((MISSIONS / "m100_delivery.toml").relative_to(MISSIONS.parent.parent))
+    text = []
+    for vehicle in ("matrice100_calibrated", "matrice100"):
+        out, err = io.StringIO(), io.StringIO()
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            main(["mission", mission, "--vehicle", vehicle, "--fmu", str(native)])
+        text.append(f"$ multicopter mission {mission} --vehicle {vehicle}\n" + (out.getvalue() + err.getvalue()).rstrip())
+    return fenced("\n\n".join(text))
+
+
+def m100_results(native):
+    """What the Matrice 100 blocks need: the campaign, the fits, the replays."""
+    from .. import campaign, logfit
+    from ..vehicles import load_vehicle
+
+    recordings = campaign.read_campaign(campaign.SHIPPED)
+    specs = load_vehicle("matrice100")
+    fitted, fit = logfit.fit_vehicle(specs, recordings)
+    replays = {key: campaign.fly_campaign(recordings, v, native) for key, v in (
+        ("matrice100", specs), ("matrice100_calibrated", load_vehicle("matrice100_calibrated")))}
+    refits = {}
+    for label, extensions in REFITS.items():
+        vehicle = logfit.fit_vehicle(specs, recordings, extensions=extensions)[0] if extensions != logfit.EXTENSIONS \
+            else load_vehicle("matrice100_calibrated")
+        refits[label] = campaign.fly_campaign(recordings, vehicle, native)
+    return recordings, specs, fitted, fit, replays, refits
+
+
+# The rows of the extensions' table: the model refitted with these extensions.
+REFITS = {"[1] alone (C_P, I_control, S fitted)": (),
+          "with the pack's discharge curve and resistance: the calibrated vehicle": ("discharge_curve",),
+          "and the forward inflow (k_f fitted too)": ("discharge_curve", "forward_inflow")}
+
+
 def render(fmu=DEFAULT_FMU, native=DEFAULT_NATIVE):
     """Every block that the FMUs and the code give (the interop block comes from ``validation.interop``)."""
     from multicopter import interface
@@ -84,7 +179,23 @@ def render(fmu=DEFAULT_FMU, native=DEFAULT_NATIVE):
         "inspection-budget": budget_block(run_mission(load_mission(MISSIONS / "inspection.toml"), fmu)),
         "calibration": calibration_block(propellers.calibrate()),
         "hover-until-reserve": hover_block(examples.hover_until_reserve(fmu)),
+        **m100_blocks(native),
     }
+
+
+def m100_blocks(native, cross_validate=True):
+    """The Matrice 100 blocks; the cross-validation (18 fits, minutes) where asked."""
+    from .. import logfit
+    from ..commands import cross_validation_text
+
+    recordings, specs, fitted, fit, replays, refits = m100_results(native)
+    blocks = {"m100-flights": m100_flights_block({k: replays[k] for k in ("matrice100", "matrice100_calibrated")}),
+              "m100-fit": m100_fit_block(specs, fitted, fit),
+              "m100-extensions": m100_extensions_block(refits),
+              "m100-mission": m100_mission_block(native)}
+    if cross_validate:
+        blocks["m100-cross-validation"] = fenced(cross_validation_text(logfit.cross_validation(specs, recordings)))
+    return blocks
 
 
 def main(argv=None):

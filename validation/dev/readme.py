@@ -21,7 +21,7 @@ def fenced(text):
 
 def blocks(text):
     """{name: content} of every generated block in ``text``."""
-    pattern = re.escape(BEGIN).replace(r"\{\}", "(?P<name>[a-z-]+)") + r"(?P<body>.*?)" + \
+    pattern = re.escape(BEGIN).replace(r"\{\}", "(?P<name>[a-z0-9-]+)") + r"(?P<body>.*?)" + \
         re.escape(END).replace(r"\{\}", "(?P=name)")
     return {m["name"]: m["body"] for m in re.finditer(pattern, text, re.S)}
 
