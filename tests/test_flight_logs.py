@@ -163,7 +163,7 @@ def test_flights_json_has_the_fields_of_the_issue(capsys, native_fmu, tmp_path):
 
 
 BAD_LOGS = [
-    ("time,battery_voltage,battery_current,tilt\n0,22,1,0\n", "missing column vertical_speed or altitude"),
+    ("time,battery_voltage,battery_current,tilt\n0,22,1,0\n1,22,1,0\n", "missing column vertical_speed or altitude"),
     ("time,battery_voltage,battery_current,tilt,altitude\n0,22,1,0,5\n1,22,1,0,5\n0.5,22,1,0,5\n",
      "row 3, column time: 0.5 s after 1.0 s at row 2"),
     ("time,battery_voltage,battery_current,tilt,altitude\n0,22,1,0,5\n1,nan,1,0,5\n",
@@ -172,7 +172,11 @@ BAD_LOGS = [
      "row 2 (line 3), column battery_voltage: '' is not a finite number"),
     ("", "empty file"),
     ("time,battery_voltage,battery_current,tilt,altitude\n", "no data rows"),
-    ("time,battery_voltage,battery_current,tilt,altitude\n0,22,1,0\n", "row 1 (line 2): 4 fields, the header has 5"),
+    ("time,battery_voltage,battery_current,tilt,altitude\n0,22,1,0,5\n", "one data row after the header"),
+    ("time,battery_voltage,battery_current,tilt,altitude\n0,22,1,0\n1,22,1,0,5\n",
+     "row 1 (line 2): 4 fields, the header has 5"),
+    ("time,battery_voltage,battery_current,tilt,vertical_speed,airborne\n0,22,1,0,0,1\n1,22,1,0,0,2\n",
+     "row 2, column airborne: 2.0: 0 or 1 is required"),
 ]
 
 

@@ -7,7 +7,8 @@ from pathlib import Path
 from . import commands
 from .commands import VERIFY_TOLERANCE
 from .design.catalogues import load_sweep
-from .flightlog import LogError
+from .campaign import read_campaign
+from .flightlog import LogError, read_log
 from .fmu import DEFAULT_FMU, DEFAULT_NATIVE, FmuError
 from .planning.mission_file import MissionFileError, load_mission
 from .units import unit_option
@@ -143,7 +144,7 @@ def parser():
                     help="payload carried [kg, or with a unit] (default: %(default)s)")
     fl.add_argument("--json", action="store_true", help="print the comparison as JSON")
     fl.add_argument("--plot", metavar="FILE", help="write the measured and predicted power against time")
-    fl.set_defaults(run=commands.flight_log, read=lambda a: load_vehicle(a.vehicle))
+    fl.set_defaults(run=commands.flight_log, read=lambda a: (load_vehicle(a.vehicle), read_log(a.log)))
 
     fs = sub.add_parser("flights", parents=[native],
                         help="replay a campaign of recordings (the CMU dataset's layout) and report the energy error")
@@ -152,7 +153,7 @@ def parser():
     fs.add_argument("--json", action="store_true", help='print {"flights": [...], "summary": {...}}')
     fs.add_argument("--plot", metavar="FILE", help="write the parity plot: predicted against measured energy")
     fs.add_argument("--out", metavar="FILE", help="write one row per recording to FILE.csv")
-    fs.set_defaults(run=commands.flights, read=lambda a: load_vehicle(a.vehicle))
+    fs.set_defaults(run=commands.flights, read=lambda a: (load_vehicle(a.vehicle), read_campaign(a.directory)))
 
     fv = sub.add_parser("fit-vehicle", help="fit a vehicle's FMU parameters to its flight logs and write a vehicle file")
     fv.add_argument("vehicle", help="the vehicle from its specifications: a TOML file or a shipped stem")
@@ -165,7 +166,8 @@ def parser():
                          "flight)")
     fv.add_argument("--cross-validate", action="store_true",
                     help="also fit on parts of the logs and predict the rest: by payload, by date")
-    fv.set_defaults(run=commands.fit_vehicle, read=lambda a: load_vehicle(a.vehicle), needs_fmu=lambda a: False)
+    fv.set_defaults(run=commands.fit_vehicle, read=lambda a: (load_vehicle(a.vehicle), read_campaign(a.logs)),
+                    needs_fmu=lambda a: False)
 
     fa = sub.add_parser("fit-area", parents=[common],
                         help="fit vehicle.frontal_area S to a published maximum speed")

@@ -5,14 +5,16 @@ the recordings: ``flights/<flight>.csv`` or ``.csv.gz`` (the dataset's layout), 
 copy shipped in ``validation/data/cmu-m100``, ``dev/import_flights.py``).
 """
 import csv
+import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from fmpy import extract
 
 from multicopter.interface import MAH
 
-from .flightlog import LogError, _check_time, fmu_inputs, from_dataset, read_dataset_csv, trapezoid, \
+from .flightlog import DATASET_COLUMNS, LogError, check_time, fmu_inputs, from_dataset, read_dataset_csv, \
     vehicle_weight
 from .fmu import PropulsionFmu
 
@@ -55,11 +57,13 @@ class Replay:
 
     def energies(self):
         """(measured, predicted) energy, the trapezoid integral of the power over the time line. [J]"""
-        return trapezoid(self.measured_power, self.time), trapezoid(self.predicted_power, self.time)
+        return (float(np.trapezoid(self.measured_power, self.time)),
+                float(np.trapezoid(self.predicted_power, self.time)))
 
     def charges(self):
         """(measured, predicted) charge, the trapezoid integral of the current. [C]"""
-        return trapezoid(self.measured_current, self.time), trapezoid(self.predicted_current, self.time)
+        return (float(np.trapezoid(self.measured_current, self.time)),
+                float(np.trapezoid(self.predicted_current, self.time)))
 
     def power_rms_error(self):
         """Root mean square of predicted less measured power, each row weighted by its share of the time. [W]"""
@@ -193,14 +197,12 @@ def read_campaign(directory, flights=None):
 def _campaign_log(directory, flight, stored):
     """One flight's log from the columnar archive or the flights/ folder."""
     if stored is not None:
-        from .flightlog import DATASET_COLUMNS
-
         where = f"{directory / 'flights.npz'}[{flight}]"
         try:
             columns = {c: stored[f"{flight}/{c}"].astype(np.float64) for c in DATASET_COLUMNS}
         except KeyError as exc:
             raise LogError(f"{where}: no column {exc.args[0].split('/')[-1]}") from None
-        _check_time(where, columns["time"])
+        check_time(where, columns["time"])
         return from_dataset(columns, where)
     for name in (f"{flight}.csv", f"{flight}.csv.gz"):
         path = directory / "flights" / name
@@ -212,9 +214,6 @@ def _campaign_log(directory, flight, stored):
 
 def fly_campaign(recordings, vehicle, fmu):
     """Replay every recording through one FMU (extracted once): (recording, Replay) pairs."""
-    from fmpy import extract
-    import shutil
-
     unzipdir = extract(str(fmu))
     try:
         return [(r, replay(r.log, vehicle, r.payload_g / 1000, fmu, unzipdir)) for r in recordings]
@@ -291,49 +290,3 @@ def error_table(rows):
     if hovers:
         lines.append(f"| hover (H), 0 g | " + " | ".join("" for _ in speeds) + f" | {cell(hovers)} |")
     return "\n".join(lines) + "\n"
-
-
-def parity_plot(rows, path, title):
-    """Predicted against measured energy of every flying recording, coloured by payload."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    flying = [r for r in rows if r["route"] in FLYING_ROUTES]
-    fig, ax = plt.subplots(figsize=(5.5, 5))
-    for payload, colour in zip(sorted({r["payload_g"] for r in flying}), ("tab:blue", "tab:orange", "tab:green")):
-        group = [r for r in flying if r["payload_g"] == payload]
-        ax.scatter([r["measured_energy_Wh"] for r in group], [r["predicted_energy_Wh"] for r in group], s=14,
-                   color=colour, label=f"{payload:g} g ({len(group)})", zorder=3)
-    top = max(max(r["measured_energy_Wh"], r["predicted_energy_Wh"]) for r in flying) * 1.05
-    ax.plot([0, top], [0, top], "k-", lw=0.8, label="measured = predicted")
-    ax.fill_between([0, top], [0, 0.9 * top], [0, 1.1 * top], color="0.9", label="within 10 %", zorder=0)
-    ax.set(xlim=(0, top), ylim=(0, top), xlabel="measured energy [Wh]", ylabel="predicted energy [Wh]", title=title)
-    ax.legend(loc="upper left", fontsize=8)
-    fig.tight_layout()
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
-
-
-def power_plot(replayed, path, title):
-    """Measured and predicted power of one recording against time."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(8, 3.5))
-    ax.plot(replayed.time, replayed.measured_power, lw=0.8, label="measured U I")
-    ax.plot(replayed.time, replayed.predicted_power, lw=1.0, label="predicted (FMU)")
-    ax.set(xlabel="time [s]", ylabel="battery power [W]", title=title)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
-
-

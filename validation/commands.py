@@ -325,15 +325,16 @@ def _percent(x):
     return "-" if x is None or x != x else f"{100 * x:+.1f} %"
 
 
-def flight_log(args, vehicle):
+def flight_log(args, read):
     from . import campaign
-    from .flightlog import read_log
 
-    log = read_log(args.log)
+    vehicle, log = read
     replayed = campaign.replay(log, vehicle, args.payload, args.fmu)
     report = replayed.report()
     if args.plot:
-        print(f"written: {campaign.power_plot(replayed, args.plot, f'{Path(args.log).name}: {vehicle.name}')}",
+        from .plots import power_plot
+
+        print(f"written: {power_plot(replayed, args.plot, f'{Path(args.log).name}: {vehicle.name}')}",
               file=sys.stderr)
     if args.json:
         print(json.dumps({"log": str(args.log), "vehicle": vehicle.key, "payload_kg": args.payload, **report},
@@ -351,12 +352,12 @@ def flight_log(args, vehicle):
     return 0
 
 
-def flights(args, vehicle):
+def flights(args, read):
     import csv
 
     from . import campaign
 
-    recordings = campaign.read_campaign(args.directory)
+    vehicle, recordings = read
     results = campaign.fly_campaign(recordings, vehicle, args.fmu)
     rows = campaign.flight_rows(results)
     summary = campaign.error_summary(rows)
@@ -368,7 +369,9 @@ def flights(args, vehicle):
             writer.writerows(rows)
         print(f"written: {args.out}", file=sys.stderr)
     if args.plot:
-        print(f"written: {campaign.parity_plot(rows, args.plot, vehicle.name)}", file=sys.stderr)
+        from .plots import parity_plot
+
+        print(f"written: {parity_plot(rows, args.plot, vehicle.name)}", file=sys.stderr)
     if args.json:
         print(json.dumps({"vehicle": vehicle.key, "fmu": str(args.fmu), "flights": rows, "summary": summary},
                          indent=2))
@@ -399,13 +402,13 @@ def summary_text(summary):
 FIT_TOLERANCE = 1e-6  # relative: a fresh fit must reproduce the shipped calibrated vehicle's parameters to this
 
 
-def fit_vehicle(args, vehicle):
+def fit_vehicle(args, read):
+    import tomllib
+
     from . import campaign, logfit
     from .vehicles import load_vehicle, vehicle_from_dict
 
-    import tomllib
-
-    recordings = campaign.read_campaign(args.logs)
+    vehicle, recordings = read
     extensions = logfit.EXTENSIONS + (("forward_inflow",) if args.forward_inflow else ())
     fitted, fit = logfit.fit_vehicle(vehicle, recordings, extensions=extensions)
     text = logfit.vehicle_toml(fitted, vehicle.path or Path(vehicle.key), fit)

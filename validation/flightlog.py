@@ -20,7 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from multicopter import airframe
+from multicopter import airframe, atmosphere
+from multicopter.interface import BY_NAME
 
 from .units import G
 
@@ -113,8 +114,9 @@ def read_columns(path, required=(), either=()):
         raise LogError(f"{path}: missing column{'s' if len(missing) > 1 else ''} {', '.join(missing)} "
                        f"(the header has: {', '.join(header)})")
     data = [r for r in rows[1:] if any(cell.strip() for cell in r)]
-    if not data:
-        raise LogError(f"{path}: no data rows after the header")
+    if len(data) < 2:
+        raise LogError(f"{path}: {'no data rows' if not data else 'one data row'} after the header: a replay needs "
+                       f"two at least")
     values = np.empty((len(data), len(header)))
     k = 0
     for row_number, row in enumerate(rows[1:], start=1):
@@ -135,11 +137,11 @@ def read_columns(path, required=(), either=()):
         k += 1
     columns = {name: values[:, j] for j, name in enumerate(header)}
     if "time" in columns:
-        _check_time(path, columns["time"])
+        check_time(path, columns["time"])
     return columns
 
 
-def _check_time(path, time):
+def check_time(path, time):
     """The time must rise from row to row: the FMU steps from one row to the next."""
     bad = np.flatnonzero(np.diff(time) <= 0)
     if bad.size:
@@ -247,20 +249,12 @@ def fmu_inputs(log, weight, vehicle_parameters=None):
 
 def pitch_from_airspeed(airspeed, weight, parameters):
     """The pitch at which [1] eq. (37) gives the airspeed (the vehicle's frontal area and drag parameters)."""
-    from multicopter import atmosphere
-    from multicopter.interface import BY_NAME
-
     def value(name):
         return parameters.get(name, BY_NAME[name].start)
 
     density = atmosphere.air_density(value("environment.altitude"), value("environment.temperature"))
     return airframe.pitch_for_speed(np.asarray(airspeed, float), weight, density, value("vehicle.frontal_area"),
                                     value("vehicle.drag_c1"), value("vehicle.drag_c2"))
-
-
-def trapezoid(values, time):
-    """The trapezoid integral over the rows."""
-    return float(np.trapezoid(values, time))
 
 
 def vehicle_weight(vehicle, payload):

@@ -26,11 +26,14 @@ a log (tests/test_flight_logs.py).
 from dataclasses import replace
 
 import numpy as np
+from scipy.integrate import cumulative_trapezoid
 from scipy.optimize import least_squares
 
 from multicopter import airframe, atmosphere, chain, flight, interface
+from multicopter.battery import cell_voltage
+from multicopter.interface import MAH
 
-from .campaign import FLYING_ROUTES, opening_voltage, replay_parameters
+from .campaign import FLYING_ROUTES, opening_state_of_charge, opening_voltage, replay_parameters
 from .flightlog import fmu_inputs, vehicle_weight
 
 FITTED = ("vehicle.controller_current", "vehicle.frontal_area", "propeller.power_coefficient", "vehicle.inflow_factor",
@@ -199,13 +202,6 @@ def fit_battery(vehicle, recordings, start=None):
     (dict, float)
         The fitted FMU parameters (with ``battery.discharge_curve`` on), and the RMS voltage error. [V]
     """
-    from scipy.integrate import cumulative_trapezoid
-
-    from multicopter.battery import cell_voltage
-    from multicopter.interface import MAH
-
-    from .campaign import opening_state_of_charge
-
     parameters = vehicle.all_parameters()
     capacity = parameters["battery.capacity"] * MAH
     cells = parameters["battery.cell_count"]

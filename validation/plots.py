@@ -8,6 +8,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .campaign import FLYING_ROUTES  # noqa: E402
 from .fmu import DEFAULT_FMU  # noqa: E402
 from .paper.problems import flight_sweep, throttle_sweep  # noqa: E402
 
@@ -84,3 +85,29 @@ def validation_plots(vehicles, results, out_dir, fmu=DEFAULT_FMU):
             p4 = None
         paths[key] = vehicle_curves(vehicle, Path(out_dir) / f"{key}_curves.png", fmu, p4, max_pitch)
     return paths
+
+
+def parity_plot(rows, path, title):
+    """Predicted against measured energy of every flying recording, coloured by payload."""
+    flying = [r for r in rows if r["route"] in FLYING_ROUTES]
+    fig, ax = plt.subplots(figsize=(5.5, 5))
+    for payload, colour in zip(sorted({r["payload_g"] for r in flying}), ("tab:blue", "tab:orange", "tab:green")):
+        group = [r for r in flying if r["payload_g"] == payload]
+        ax.scatter([r["measured_energy_Wh"] for r in group], [r["predicted_energy_Wh"] for r in group], s=14,
+                   color=colour, label=f"{payload:g} g ({len(group)})", zorder=3)
+    top = max(max(r["measured_energy_Wh"], r["predicted_energy_Wh"]) for r in flying) * 1.05
+    ax.plot([0, top], [0, top], "k-", lw=0.8, label="measured = predicted")
+    ax.fill_between([0, top], [0, 0.9 * top], [0, 1.1 * top], color="0.9", label="within 10 %", zorder=0)
+    ax.set(xlim=(0, top), ylim=(0, top), xlabel="measured energy [Wh]", ylabel="predicted energy [Wh]", title=title)
+    ax.legend(loc="upper left", fontsize=8)
+    return save(fig, path)
+
+
+def power_plot(replayed, path, title):
+    """Measured and predicted power of one recording against time."""
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    ax.plot(replayed.time, replayed.measured_power, lw=0.8, label="measured U I")
+    ax.plot(replayed.time, replayed.predicted_power, lw=1.0, label="predicted (FMU)")
+    ax.set(xlabel="time [s]", ylabel="battery power [W]", title=title)
+    ax.legend(fontsize=8)
+    return save(fig, path)
