@@ -214,7 +214,8 @@ def test_a_dataset_recording_replays_from_its_csv(tmp_path, recordings, capsys, 
     (_, shipped), = campaign.fly_campaign([r for r in recordings if r.flight == "8"],
                                           load_vehicle("matrice100_calibrated"), native_fmu)
     assert out["predicted_energy_Wh"] == pytest.approx(shipped.energies()[1] / 3600, rel=1e-12)
-    assert out["measured_energy_Wh"] == pytest.approx(21.927314377487757, rel=1e-12)  # trapezoid of the CSV in ../shared
+    # the trapezoid of battery_voltage x battery_current read from the dataset's own 8.csv.gz
+    assert out["measured_energy_Wh"] == pytest.approx(21.927314377487757, rel=1e-12)
     assert (tmp_path / "p.png").stat().st_size > 10000
 
 

@@ -242,7 +242,8 @@ def main(argv=None):
         where = f"{exc.filename}: " if exc.filename else ""
         print(f"error: {where}{exc.strerror or exc}", file=sys.stderr)
         return 2
-    except (VehicleFileError, MissionFileError, FmuError, LogError, KeyError, ValueError) as exc:  # sweep, propeller errors too
+    # sweep and propeller errors are ValueErrors too
+    except (VehicleFileError, MissionFileError, FmuError, LogError, KeyError, ValueError) as exc:
         print(f"error: {exc}".splitlines()[0] if isinstance(exc, KeyError) else f"error: {exc}", file=sys.stderr)
         return 2
 

@@ -78,7 +78,8 @@ class Replay:
         def mean(x, where):
             return float(np.mean(x[where])) if np.any(where) else float("nan")
         return {"duration_s": self.duration, "motors_on_s": float(np.sum(np.gradient(self.time)[on])),
-                "measured_mean_current_A": float(q_m / self.duration), "predicted_mean_current_A": float(q_p / self.duration),
+                "measured_mean_current_A": float(q_m / self.duration),
+                "predicted_mean_current_A": float(q_p / self.duration),
                 "measured_mean_power_motors_on_W": mean(self.measured_power, on),
                 "predicted_mean_power_motors_on_W": mean(self.predicted_power, on),
                 "measured_charge_mAh": q_m / MAH, "predicted_charge_mAh": q_p / MAH,
@@ -283,8 +284,8 @@ def error_table(rows):
         e = np.array([r["energy_error"] for r in group]) * 100
         return f"{np.mean(e):+.1f} % ({len(group)})"
     for p in payloads:
-        lines.append(f"| {p:g} g | " + " | ".join(cell([r for r in route if r["payload_g"] == p and r["speed_m_s"] == s])
-                                                  for s in speeds)
+        lines.append(f"| {p:g} g | " + " | ".join(
+            cell([r for r in route if r["payload_g"] == p and r["speed_m_s"] == s]) for s in speeds)
                      + f" | {cell([r for r in route if r['payload_g'] == p])} |")
     hovers = [r for r in rows if r["route"] == "H"]
     if hovers:

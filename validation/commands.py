@@ -387,7 +387,8 @@ def flights(args, read):
 def summary_text(summary):
     """The energy errors of a campaign, one line per group."""
     def line(label, s):
-        return (f"  {label:14s}{s['recordings']:4d} recordings: mean |energy error| {100 * s['mean_abs_energy_error']:.1f} %"
+        return (f"  {label:14s}{s['recordings']:4d} recordings: mean |energy error| "
+                f"{100 * s['mean_abs_energy_error']:.1f} %"
                 f" (mean {_percent(s['mean_energy_error'])}), worst {_percent(s['worst_energy_error'])} (flight "
                 f"{s['worst_flight']}); mean |charge error| {100 * s['mean_abs_charge_error']:.1f} %, power RMS "
                 f"{s['mean_power_rms_error_W']:.0f} W")
@@ -442,7 +443,8 @@ def fit_vehicle(args, read):
         shipped = load_vehicle(args.check)
         difference = logfit.fitted_difference(fitted, shipped)
         same = difference <= FIT_TOLERANCE
-        print(f"the shipped calibrated vehicle ({Path(args.check).name}) is {'reproduced' if same else 'NOT reproduced'}"
+        print(f"the shipped calibrated vehicle ({Path(args.check).name}) is "
+              f"{'reproduced' if same else 'NOT reproduced'}"
               f": largest relative difference of a fresh fit {difference:.2g}")
         status = 0 if same else 1
     return status

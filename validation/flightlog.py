@@ -6,7 +6,8 @@ Two forms are read (README, "Flight logs"):
   battery_current, position_x/y/z, orientation_x/y/z/w, velocity_x/y/z, angular_*, linear_acceleration_*``,
   ``.csv`` or ``.csv.gz``;
 * a plain CSV for logs from elsewhere: ``time`` [s], ``battery_voltage`` [V], ``battery_current`` [A], one of
-  ``vertical_speed`` [m/s, up] or ``altitude`` [m], one of ``tilt`` [deg] or ``airspeed`` [m/s], and optionally
+  ``vertical_speed`` [m/s, up] or ``altitude`` [m], one of ``tilt`` [deg; its magnitude, so a signed pitch angle
+  will do] or ``airspeed`` [m/s], and optionally
   ``airborne`` [0 or 1], ``ground_speed`` [m/s] (with ``airspeed``: the head wind), ``airspeed`` and ``altitude``.
 
 Every problem with a log is a :class:`LogError` naming the file, the row and the column.
@@ -146,7 +147,8 @@ def check_time(path, time):
     bad = np.flatnonzero(np.diff(time) <= 0)
     if bad.size:
         k = int(bad[0]) + 1
-        raise LogError(f"{path}: row {k + 1}, column time: {float(time[k])!r} s after {float(time[k - 1])!r} s at row {k}: the time "
+        raise LogError(f"{path}: row {k + 1}, column time: {float(time[k])!r} s after {float(time[k - 1])!r} s at "
+                       f"row {k}: the time "
                        f"must rise from row to row")
 
 
@@ -183,21 +185,18 @@ def from_dataset(columns, path):
 
 def from_plain(columns, path):
     """A FlightLog from the plain CSV form's columns (module docstring)."""
-    if "vertical_speed" in columns:
-        vertical = columns["vertical_speed"]
-    else:
-        if len(columns["time"]) < 2:
-            raise LogError(f"{path}: column altitude: one row gives no vertical speed (give vertical_speed)")
-        vertical = np.gradient(columns["altitude"], columns["time"])
+    vertical = columns["vertical_speed"] if "vertical_speed" in columns else \
+        np.gradient(columns["altitude"], columns["time"])  # read_columns: two rows at least
     airborne = columns.get("airborne")
     if airborne is not None:
         bad = np.flatnonzero((airborne != 0) & (airborne != 1))
         if bad.size:
-            raise LogError(f"{path}: row {int(bad[0]) + 1}, column airborne: {float(airborne[bad[0]])!r}: 0 or 1 is required")
+            raise LogError(f"{path}: row {int(bad[0]) + 1}, column airborne: {float(airborne[bad[0]])!r}: 0 or 1 is "
+                           f"required")
         airborne = airborne == 1
     return FlightLog(path=str(path), time=columns["time"], battery_voltage=columns["battery_voltage"],
                      battery_current=columns["battery_current"], vertical_speed=vertical,
-                     tilt=np.radians(columns["tilt"]) if "tilt" in columns else None,
+                     tilt=np.radians(np.abs(columns["tilt"])) if "tilt" in columns else None,
                      airspeed=columns.get("airspeed"), ground_speed=columns.get("ground_speed"),
                      altitude=columns.get("altitude"), airborne=airborne)
 

@@ -83,10 +83,12 @@ def m100_fit_block(specs, fitted, fit):
         lines.append(f"| `{name}` [{var.unit or '1'}] | {shown} | {fitted.parameters[name]:.6g} | "
                      f"{fitted.fitted[name]} |")
     lines.append(f"| `vehicle.forward_inflow` | false | {str(fitted.parameters['vehicle.forward_inflow']).lower()} | "
-                 f"the extension {'on' if fitted.parameters['vehicle.forward_inflow'] else 'off: it removes no error here'} |")
+                 f"the extension "
+                 f"{'on' if fitted.parameters['vehicle.forward_inflow'] else 'off: it removes no error here'} |")
     lines.append(f"| `battery.discharge_curve` | false | {str(fitted.parameters['battery.discharge_curve']).lower()} "
                  f"| the extension on |")
-    return "\n".join(lines) + f"\n\nPower RMS error of the fit: {fit['power_rms_W']:.1f} W over {fit['motors_on_rows']} " \
+    return "\n".join(lines) + f"\n\nPower RMS error of the fit: {fit['power_rms_W']:.1f} W over " \
+        f"{fit['motors_on_rows']} " \
         f"rows with the motors on; voltage RMS error {fit['voltage_rms_V']:.3f} V.\n"
 
 
@@ -123,7 +125,8 @@ def m100_mission_block(native):
         out, err = io.StringIO(), io.StringIO()
         with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
             main(["mission", mission, "--vehicle", vehicle, "--fmu", str(native)])
-        text.append(f"$ multicopter mission {mission} --vehicle {vehicle}\n" + (out.getvalue() + err.getvalue()).rstrip())
+        text.append(f"$ multicopter mission {mission} --vehicle {vehicle}\n"
+                    + (out.getvalue() + err.getvalue()).rstrip())
     return fenced("\n\n".join(text))
 
 
