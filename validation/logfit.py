@@ -164,7 +164,7 @@ def fit_vehicle(vehicle, recordings, start=None, extensions=EXTENSIONS):
         "vehicle.controller_current": f"the mean current with the motors off over {int(np.sum(~on))} rows of "
                                       f"{len(flying)} flying recordings",
         "vehicle.frontal_area": f"[1] eq. (37) fitted to the tilt and the anemometer airspeed of {int(np.sum(cruise))} "
-                                f"cruise rows (airspeed > {CRUISE_AIRSPEED:g} m/s, |climb| < {CRUISE_CLIMB:g} m/s)",
+                                f"cruise rows (airspeed above {CRUISE_AIRSPEED:g} m/s, climb under {CRUISE_CLIMB:g} m/s)",
         "propeller.power_coefficient": f"least squares on the power of {int(np.sum(on))} rows with the motors on "
                                        f"(C_T of [1] eq. (6))",
         "vehicle.inflow_factor": "with propeller.power_coefficient, vehicle.forward_inflow on",
