@@ -27,6 +27,12 @@ def recordings():
     return campaign.read_campaign(SHIPPED)
 
 
+@pytest.fixture(scope="module")
+def fresh_fit(recordings):
+    """The specifications-only vehicle fitted to the shipped recordings: (vehicle, fit)."""
+    return logfit.fit_vehicle(load_vehicle("matrice100"), recordings)
+
+
 def write_plain(path, time, current, voltage, **columns):
     header = ["time", "battery_voltage", "battery_current", *columns]
     rows = zip(time, voltage, current, *columns.values())
@@ -138,15 +144,16 @@ def test_the_calibrated_vehicle_meets_the_goal_on_the_shipped_recordings(recordi
     assert 0.10 < specs["mean_energy_error"] < 0.25
 
 
-def test_a_fresh_fit_reproduces_the_shipped_calibrated_vehicle(recordings):
-    fitted, _ = logfit.fit_vehicle(load_vehicle("matrice100"), recordings)
+def test_a_fresh_fit_reproduces_the_shipped_calibrated_vehicle(fresh_fit):
+    fitted, _ = fresh_fit
     assert logfit.fitted_difference(fitted, load_vehicle("matrice100_calibrated")) <= 1e-6
 
 
-def test_held_out_by_payload_the_calibrated_vehicle_meets_the_goal(recordings):
+def test_held_out_by_payload_the_calibrated_vehicle_meets_the_goal(recordings, fresh_fit):
     # each payload's recordings predicted by a fit to the other's (the 4 hovers are 0 g); make validate runs the
     # by-date split too
-    cv = logfit.cross_validation(load_vehicle("matrice100"), recordings, ("by payload",))["by payload"]
+    cv = logfit.cross_validation(load_vehicle("matrice100"), recordings, ("by payload",),
+                                 start=fresh_fit[1]["values"])["by payload"]
     assert len(cv["errors"]) == 125 and cv["folds"] == 2
     assert cv["mean_abs"] <= GOAL_MEAN and abs(cv["worst"]) <= GOAL_WORST, cv
 

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 from fmpy import extract
 
+from multicopter.battery import fraction_drawn_at
 from multicopter.interface import MAH
 
 from .flightlog import DATASET_COLUMNS, LogError, check_time, fmu_inputs, from_dataset, read_dataset_csv, \
@@ -116,8 +117,6 @@ def opening_voltage(log, resistance):
 def opening_state_of_charge(log, parameters):
     """The state of charge at the start of a log, on the curve of the FMU parameters (kept within the FMU's
     (0, 1]). [1]"""
-    from multicopter.battery import fraction_drawn_at
-
     cell = opening_voltage(log, parameters["battery.resistance"]) / parameters["battery.cell_count"]
     drawn = fraction_drawn_at(cell, *(parameters[f"battery.cell_{k}"] for k in (
         "full_voltage", "exponential_voltage", "exponential_charge", "nominal_voltage", "nominal_charge")))
@@ -243,16 +242,16 @@ def error_summary(rows):
     flying = [r for r in rows if r["route"] in FLYING_ROUTES]
 
     def stats(group):
+        if not group:
+            return {"recordings": 0}
         errors = np.array([r["energy_error"] for r in group])
         charge = np.array([(r["predicted_charge_mAh"] - r["measured_charge_mAh"]) / r["measured_charge_mAh"]
                            for r in group])
-        worst = group[int(np.argmax(np.abs(errors)))] if group else None
-        return {"recordings": len(group), "mean_abs_energy_error": float(np.mean(np.abs(errors))) if group else None,
-                "mean_energy_error": float(np.mean(errors)) if group else None,
-                "worst_energy_error": float(errors[np.argmax(np.abs(errors))]) if group else None,
-                "worst_flight": worst["flight"] if worst else None,
-                "mean_abs_charge_error": float(np.mean(np.abs(charge))) if group else None,
-                "mean_power_rms_error_W": float(np.mean([r["power_rms_error_W"] for r in group])) if group else None}
+        worst = int(np.argmax(np.abs(errors)))
+        return {"recordings": len(group), "mean_abs_energy_error": float(np.mean(np.abs(errors))),
+                "mean_energy_error": float(np.mean(errors)), "worst_energy_error": float(errors[worst]),
+                "worst_flight": group[worst]["flight"], "mean_abs_charge_error": float(np.mean(np.abs(charge))),
+                "mean_power_rms_error_W": float(np.mean([r["power_rms_error_W"] for r in group]))}
     by_payload = {f"{p:g} g": stats([r for r in flying if r["payload_g"] == p])
                   for p in sorted({r["payload_g"] for r in flying})}
     return {"flying": stats(flying), "by_payload": by_payload,

@@ -387,6 +387,8 @@ def flights(args, read):
 def summary_text(summary):
     """The energy errors of a campaign, one line per group."""
     def line(label, s):
+        if not s["recordings"]:
+            return f"  {label:14s}   0 recordings"
         return (f"  {label:14s}{s['recordings']:4d} recordings: mean |energy error| "
                 f"{100 * s['mean_abs_energy_error']:.1f} %"
                 f" (mean {_percent(s['mean_energy_error'])}), worst {_percent(s['worst_energy_error'])} (flight "
@@ -433,7 +435,7 @@ def fit_vehicle(args, read):
               f"|error| {100 * sum(map(abs, errors)) / len(errors):.1f} %, worst {_percent(max(errors, key=abs))}")
     status = 0
     if args.cross_validate:
-        cv = logfit.cross_validation(vehicle, recordings, extensions=extensions)
+        cv = logfit.cross_validation(vehicle, recordings, extensions=extensions, start=fit["values"])
         print(cross_validation_text(cv))
         if not logfit.goal_met(cv):
             print(f"the cross-validated error misses the goal (mean |energy error| <= {100 * logfit.GOAL_MEAN:g} %, "

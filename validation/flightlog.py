@@ -86,7 +86,7 @@ def _open_text(path):
         raise LogError(f"{path}: not a text CSV file: {exc}") from None
 
 
-def read_columns(path, required=(), either=()):
+def read_columns(path, required=(), either=(), text=None):
     """The numeric columns of a CSV file, by header name, as float64 arrays.
 
     Parameters
@@ -97,6 +97,8 @@ def read_columns(path, required=(), either=()):
         Columns that must be there.
     either : tuple of tuple of str
         Groups of which at least one column must be there.
+    text : str, optional
+        The file's text, already read.
 
     Raises
     ------
@@ -104,7 +106,7 @@ def read_columns(path, required=(), either=()):
         An empty file, a missing column, a row of the wrong length, a value that is not a finite number (a NaN
         row): naming the file, the row (counted from 1 after the header, with its line) and the column.
     """
-    text = _open_text(path)
+    text = _open_text(path) if text is None else text
     rows = list(csv.reader(io.StringIO(text)))
     if not rows or not any(cell.strip() for cell in rows[0]):
         raise LogError(f"{path}: empty file: a header row and data rows are required")
@@ -206,10 +208,10 @@ def read_log(path):
     path = Path(path)
     if not path.is_file():
         raise LogError(f"{path}: no such file" if not path.exists() else f"{path}: not a file")
-    header = _open_text(path).partition("\n")[0]
-    if "orientation_w" in header:
-        return from_dataset(read_dataset_csv(path), path)
-    return from_plain(read_columns(path, PLAIN_REQUIRED, PLAIN_EITHER), path)
+    text = _open_text(path)
+    if "orientation_w" in text.partition("\n")[0]:
+        return from_dataset(read_columns(path, DATASET_COLUMNS, text=text), path)
+    return from_plain(read_columns(path, PLAIN_REQUIRED, PLAIN_EITHER, text), path)
 
 
 def fmu_inputs(log, weight, vehicle_parameters=None):

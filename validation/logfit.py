@@ -252,10 +252,11 @@ def goal_met(cv):
 SPLITS = {"by payload": lambda r: r.payload_g, "by date": lambda r: r.date}
 
 
-def cross_validation(vehicle, recordings, splits=tuple(SPLITS), extensions=EXTENSIONS):
+def cross_validation(vehicle, recordings, splits=tuple(SPLITS), extensions=EXTENSIONS, start=None):
     """Held-out energy errors of the fit: every flying recording predicted by a fit that did not see it.
 
-    Two splits: by payload (fit on the other payload's recordings) and by date (leave one day out).
+    Two splits: by payload (fit on the other payload's recordings) and by date (leave one day out). Each fold's
+    fit starts from ``start``, the whole fit's ``values`` (fitted here when not given).
 
     Returns
     -------
@@ -263,7 +264,7 @@ def cross_validation(vehicle, recordings, splits=tuple(SPLITS), extensions=EXTEN
         split -> {"errors": {flight: error}, "mean_abs", "worst", "worst_flight", "folds"}.
     """
     flying = [r for r in recordings if r.route in FLYING_ROUTES]
-    _, whole = fit_vehicle(vehicle, flying, extensions=extensions)
+    start = start or fit_vehicle(vehicle, flying, extensions=extensions)[1]["values"]
     result = {}
     for split in splits:
         key = SPLITS[split]
@@ -272,7 +273,7 @@ def cross_validation(vehicle, recordings, splits=tuple(SPLITS), extensions=EXTEN
         for g in groups:
             held = [r for r in flying if key(r) == g]
             train = [r for r in flying if key(r) != g]
-            fitted, _ = fit_vehicle(vehicle, train, whole["values"], extensions)
+            fitted, _ = fit_vehicle(vehicle, train, start, extensions)
             errors.update(energy_errors(held, fitted))
         values = np.array(list(errors.values()))
         worst = int(np.argmax(np.abs(values)))

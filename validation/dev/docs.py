@@ -140,11 +140,9 @@ def m100_results(native):
     fitted, fit = logfit.fit_vehicle(specs, recordings)
     replays = {key: campaign.fly_campaign(recordings, v, native) for key, v in (
         ("matrice100", specs), ("matrice100_calibrated", load_vehicle("matrice100_calibrated")))}
-    refits = {}
-    for label, extensions in REFITS.items():
-        vehicle = logfit.fit_vehicle(specs, recordings, extensions=extensions)[0] if extensions != logfit.EXTENSIONS \
-            else load_vehicle("matrice100_calibrated")
-        refits[label] = campaign.fly_campaign(recordings, vehicle, native)
+    refits = {label: replays["matrice100_calibrated"] if extensions == logfit.EXTENSIONS else campaign.fly_campaign(
+        recordings, logfit.fit_vehicle(specs, recordings, extensions=extensions)[0], native)
+        for label, extensions in REFITS.items()}
     return recordings, specs, fitted, fit, replays, refits
 
 
@@ -197,7 +195,8 @@ def m100_blocks(native, cross_validate=True):
               "m100-extensions": m100_extensions_block(refits),
               "m100-mission": m100_mission_block(native)}
     if cross_validate:
-        blocks["m100-cross-validation"] = fenced(cross_validation_text(logfit.cross_validation(specs, recordings)))
+        blocks["m100-cross-validation"] = fenced(cross_validation_text(logfit.cross_validation(
+            specs, recordings, start=fit["values"])))
     return blocks
 
 
