@@ -10,7 +10,6 @@ from multicopter import problems as layer
 from validation.paper import problems
 from validation.design import calibration as calibration_report, propellers as P
 from validation.__main__ import main
-from validation.commands import CALIBRATION_TOLERANCE
 from validation.fmu import PropulsionFmu
 from validation.vehicles import VEHICLES, load_vehicle
 
@@ -94,10 +93,45 @@ def calibration():
 
 
 def test_a_fresh_clone_reproduces_the_shipped_calibration(calibration):
-    assert P.calibration_difference(calibration) <= CALIBRATION_TOLERANCE
+    problems, prediction, constant = P.calibration_check(calibration)
+    assert problems == [] and prediction <= 1 and constant <= 1
     shipped = P.read_calibration()
     assert {r.family for r in calibration} == set(shipped)
     assert all(r.propellers >= P.MIN_PROPELLERS for r in calibration)
+
+
+def _planted(tmp_path, family, constant, sigmas):
+    """The shipped calibration with one constant moved by ``sigmas`` of its standard error."""
+    text = P.CALIBRATION.read_text()
+    shipped = P.read_calibration()[family]
+    old = f"[{family}]\n"
+    head, tail = text.split(old)
+    line = f"{constant} = {shipped[constant]!r}\n"
+    moved = shipped[constant] + sigmas * shipped["standard_error"][constant]
+    path = tmp_path / "calibration.toml"
+    path.write_text(head + old + tail.replace(line, f"{constant} = {moved!r}\n", 1))
+    return path
+
+
+def test_the_reproduction_check_fails_on_a_constant_moved_by_its_error(calibration, tmp_path):
+    problems, _, constant = P.calibration_check(calibration, _planted(tmp_path, "apcsf", "area_correction", 1.5))
+    assert constant == pytest.approx(1.5, rel=1e-6)
+    assert any(p.startswith("apcsf.area_correction: fresh") for p in problems)
+    # a third of its error: the constant passes, but C_T, C_P at the data move far more than a refit may
+    problems, prediction, _ = P.calibration_check(calibration, _planted(tmp_path, "apcsf", "area_correction", 0.3))
+    assert prediction > 1e3 and problems == [p for p in problems if p.startswith("apcsf: log C_T, C_P at the data")]
+    assert len(problems) == 1
+
+
+def test_every_constant_reported_is_determined_by_its_data(calibration):
+    for r in calibration:
+        for k, v in r.constants.items():
+            error = r.fit.errors[k]
+            assert error != error or error < abs(v), (r.family, k)  # nan: held at its bound
+        # C_T, C_P of eq. (6) do not change along a curve of the downwash factor and the others: one is held
+        assert "downwash_factor" in r.fit.fixed or r.constants["downwash_factor"] == P.FITTED["downwash_factor"][1]
+    da4022 = next(r for r in calibration if r.family == "da4022")  # one pitch ratio (0.75) in all six propellers
+    assert {"downwash_factor", "oswald_factor"} <= set(da4022.fit.fixed)
 
 
 def test_calibrated_beats_generic_on_propellers_left_out(calibration):
@@ -116,7 +150,7 @@ def test_the_report_prints_its_own_numbers(calibration, tmp_path, capsys):
         assert f"mean |C_T error| {100 * mean_ct:.1f} %, |C_P error| {100 * mean_cp:.1f} %" in line
     rows = {r[0]: r for r in calibration_report.report_rows(calibration, P.BAND)}
     assert f"{100 * calibration[0].figures('calibrated', P.BAND)[0]:.1f}" == rows[calibration[0].family][8]
-    assert (tmp_path / "calibration.md").read_text().count("| apcsf |") == 2
+    assert (tmp_path / "calibration.md").read_text().count("| apcsf |") == 3  # two error tables, the constants
     from validation.dev import docs, readme
 
     stale = readme.stale({"calibration": docs.calibration_block(calibration)})

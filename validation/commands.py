@@ -226,9 +226,6 @@ def sweep(args, sweep):
     return 0
 
 
-CALIBRATION_TOLERANCE = 1e-6  # relative: a fresh fit must reproduce the shipped constants to this
-
-
 def calibrate(args, _):
     from .design import calibration, propellers as P
 
@@ -239,10 +236,13 @@ def calibrate(args, _):
     if args.write:
         print(f"written: {P.write_calibration(reports)}")
         return 0
-    difference = P.calibration_difference(reports)
-    print(f"the shipped calibration ({P.CALIBRATION.name}) is {'reproduced' if difference <= CALIBRATION_TOLERANCE else 'NOT reproduced'}: "
-          f"largest relative difference of a fresh fit {difference:.2g}")
-    return 0 if difference <= CALIBRATION_TOLERANCE else 1
+    problems, prediction, constant = P.calibration_check(reports)
+    print(f"the shipped calibration ({P.CALIBRATION.name}) is {'NOT ' if problems else ''}reproduced: C_T, C_P at the "
+          f"data within {prediction:.2g} of the refit tolerance (sqrt(ftol) |r|), every constant within "
+          f"{constant:.2g} of its standard error (docs/validation.md)")
+    for problem in problems:
+        print(f"  {problem}")
+    return 1 if problems else 0
 
 
 def propeller(args, _):

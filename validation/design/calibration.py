@@ -63,11 +63,31 @@ def calibration_plot(reports, path):
 
 
 
+def constant_rows(reports):
+    """One row per family: each constant of the whole family's fit with its standard error ("fixed": not
+    determined by the data, held at [1]'s value; "bound": held at its bound)."""
+    def cell(r, k):
+        if k in r.fit.fixed:
+            return f"{P.PAPER[k]:.4g} fixed"
+        error = r.fit.errors[k]
+        return f"{r.constants[k]:.4g} bound" if error != error else f"{r.constants[k]:.4g} +- {error:.2g}"
+    return [(r.family, *(cell(r, k) for k in P.FITTED)) for r in reports]
+
+
+CONSTANT_COLUMNS = ("family", *P.FITTED)
+
+
 def text(reports):
-    """The report for the terminal: the table in the speed band and over all points, then the pooled figures."""
+    """The report for the terminal: the table in the speed band and over all points, the pooled figures, then the
+    constants with their standard errors."""
     parts = [f"leave-one-out |error| [%], each propeller predicted by its family's fit without it, {label}:\n"
              + fixed_width(REPORT_COLUMNS, report_rows(reports, band)) + "\n" for band, label in _BANDS]
-    return "\n".join(parts) + "\n" + "\n".join(summary_lines(reports))
+    return ("\n".join(parts) + "\n" + "\n".join(summary_lines(reports)) + "\n\n"
+            + CONSTANTS_NOTE + ":\n" + fixed_width(CONSTANT_COLUMNS, constant_rows(reports)))
+
+
+CONSTANTS_NOTE = ("each family's constants +- their standard errors (from the Jacobian; fixed: the data do not "
+                  "determine it, [1]'s value kept; bound: held at its bound)")
 
 
 def write_report(reports, out):
@@ -81,6 +101,7 @@ def write_report(reports, out):
         f"Leave-one-out |error| [%], {label}:\n\n" + markdown(REPORT_COLUMNS, report_rows(reports, band))
         for band, label in _BANDS)
         + "\n\n" + "\n".join(f"- {line}" for line in summary_lines(reports))
+        + f"\n\nThe constants, {CONSTANTS_NOTE[12:]}:\n\n" + markdown(CONSTANT_COLUMNS, constant_rows(reports))
         + f"\n\n![predicted against measured](plots/{plot.name})\n")
     return md, plot
 

@@ -30,6 +30,8 @@ from scipy.optimize import least_squares
 from multicopter import interface, propeller
 from multicopter.interface import RPM
 
+from .. import fitting
+
 DATA = Path(__file__).resolve().parent.parent / "data"
 UIUC = DATA / "uiuc"
 CALIBRATION = DATA / "propeller_calibration.toml"
@@ -133,9 +135,8 @@ def predict(constants, diameter, pitch, blades, rpm):
                                           c["zero_lift_angle"])
     cp = 2 * np.pi * propeller.torque_coefficient(cd, blades, FIXED["aspect_ratio"], c["area_correction"],
                                                   FIXED["position_coefficient"])
-    # propeller.reynolds_ratio, in rpm as the calibration was fitted: the same ratio but for the last bit. The
-    # fit is that ill-conditioned (the constants trade off) that a bit here moves them by 1e-4, and the shipped
-    # calibration must be reproduced to CALIBRATION_TOLERANCE; the FMU's values differ from these by ~1e-16.
+    # propeller.reynolds_ratio, in rpm as the calibration was fitted: the same ratio but for the last bit (the
+    # FMU's values differ from these by ~1e-16).
     reynolds = (np.asarray(rpm, dtype=float) / RPM_REF) * (np.asarray(diameter, dtype=float) / DIAMETER_REF) ** 2
     return ct * reynolds ** c["reynolds_thrust"], cp * reynolds ** c["reynolds_power"]
 
@@ -179,19 +180,64 @@ def _stack(props):
     return d, h, b, *(np.concatenate([getattr(p, k) for p in props]) for k in ("rpm", "ct", "cp"))
 
 
+FTOL = 1e-12  # the least squares' tolerances (ftol, xtol, gtol): refit_tolerance follows from ftol
+# Which of the constants along a direction the data cannot see is held at [1]'s nominal value (PAPER): the one
+# earlier here. C_T and C_P of eq. (6) are unchanged along a curve of (downwash_factor, area_correction,
+# oswald_factor, zero_lift_drag): at every family's solution the column-scaled Jacobian has a singular value of
+# ~1e-11 of its largest (the central differences' noise), and holding any one of the first three at [1]'s value
+# leaves the cost as it is to its printed digits while holding zero_lift_angle or zero_lift_drag raises it. The
+# downwash factor goes first.
+FIX_ORDER = ("downwash_factor", "oswald_factor", "area_correction", "zero_lift_drag", "zero_lift_angle",
+             "reynolds_power", "reynolds_thrust")
+
+
+@dataclass(frozen=True)
+class Fit:
+    """A family's constants fitted to its propellers, with what the data say of them (``validation.fitting``)."""
+
+    constants: dict  # the fitted constants by name; one held at a bound is the bound
+    errors: dict  # their standard errors (nan for one held at a bound)
+    fixed: tuple  # the constants the data do not determine, held at [1]'s nominal value (PAPER) and not in constants
+    tolerance: float  # refit_tolerance: how far a refit's log C_T, log C_P at the data may move [1]
+
+
 def fit(props, names=tuple(FITTED)):
-    """The constants ``names`` fitted to ``props`` (least squares on log C_T and log C_P); the rest nominal."""
+    """The constants ``names`` fitted to ``props`` (least squares on log C_T and log C_P); the rest nominal.
+
+    A constant the data do not determine (``fitting.undetermined``: its standard error at least its size, or along
+    a direction the data cannot see, FIX_ORDER) is held at [1]'s nominal value and the rest fitted again, the least
+    determined first (ties by FIX_ORDER), until every constant left is determined. The Jacobian is by central
+    differences, so that the directions the data cannot see stand well apart (~1e-11) from the weakest they can
+    (~1e-2) and ``fitting.DEGENERATE`` between them.
+
+    Returns
+    -------
+    Fit
+    """
     d, h, b, rpm, ct, cp = _stack(props)
-    start = np.array([FITTED[n][0] for n in names])
-    bounds = (np.array([FITTED[n][1] for n in names]), np.array([FITTED[n][2] for n in names]))
+    free, fixed = list(names), []
 
     def residuals(x):
-        pct, pcp = predict(dict(zip(names, x)), d, h, b, rpm)
+        pct, pcp = predict(dict(zip(free, x)), d, h, b, rpm)
         with np.errstate(invalid="ignore", divide="ignore"):
             return np.concatenate([np.log(np.maximum(pct, 1e-6) / ct), np.log(np.maximum(pcp, 1e-6) / cp)])
 
-    result = least_squares(residuals, start, bounds=bounds, x_scale="jac", xtol=1e-12, ftol=1e-12, gtol=1e-12)
-    return {n: float(x) for n, x in zip(names, result.x)}
+    while True:
+        low, high = (np.array([FITTED[n][k] for n in free]) for k in (1, 2))
+        result = least_squares(residuals, np.array([FITTED[n][0] for n in free]), bounds=(low, high),
+                               x_scale="jac", xtol=FTOL, ftol=FTOL, gtol=FTOL, jac="3-point")
+        errors = fitting.standard_errors(result)
+        loose = np.flatnonzero(fitting.undetermined(result.x, errors))
+        if not len(loose):
+            break
+        with np.errstate(divide="ignore"):
+            ratio = errors / np.abs(result.x)
+        worst = max(loose, key=lambda i: (ratio[i], -FIX_ORDER.index(free[i])))
+        fixed.append(free.pop(worst))
+    # a constant held at a bound is the bound (the optimiser stops a hair inside it, wherever the arithmetic puts it)
+    x = np.where(result.active_mask < 0, low, np.where(result.active_mask > 0, high, result.x))
+    return Fit({n: float(v) for n, v in zip(free, x)}, {n: float(e) for n, e in zip(free, errors)},
+               tuple(sorted(fixed, key=tuple(FITTED).index)), fitting.refit_tolerance(result, FTOL))
 
 
 def predictions(constants, props):
@@ -209,8 +255,12 @@ class FamilyReport:
     name: str
     propellers: int
     points: int
-    constants: dict  # fitted on the whole family
+    fit: Fit  # on the whole family
     held_out: dict  # level -> predictions() of each propeller by a fit without it, joined
+
+    @property
+    def constants(self):
+        return self.fit.constants
 
     def figures(self, level, band=None):
         """(mean |C_T error|, worst, mean |C_P error|, worst) of a level, in the rpm band or over all points;
@@ -243,7 +293,8 @@ def calibrate(families=None, progress=None):
         held = {level: [] for level in LEVELS}
         for k, left_out in enumerate(props):
             rest = props[:k] + props[k + 1:]
-            fits = {"generic": {}, "paper_constants": fit(rest, tuple(FITTED)[:5]), "calibrated": fit(rest)}
+            fits = {"generic": {}, "paper_constants": fit(rest, tuple(FITTED)[:5]).constants,
+                    "calibrated": fit(rest).constants}
             for level, constants in fits.items():
                 held[level].append(predictions(constants, [left_out]))
         reports.append(FamilyReport(family, names.get(family, family), len(props), sum(len(p.rpm) for p in props),
@@ -262,14 +313,20 @@ def pooled(reports, level, band=None):
 
 
 def write_calibration(reports, path=CALIBRATION):
-    """The fitted constants per family, as the TOML file the harness reads."""
+    """The fitted constants per family, as the TOML file the harness reads, with their standard errors."""
     lines = ["# The paper's propeller model calibrated per family on the UIUC static database (validation/data/uiuc/).",
              "# Generated by `python -m validation calibrate --write`: do not edit. C_T and C_P are [1] eq. (6) with",
              "# these constants (the others fixed at " + ", ".join(f"{k} = {v:g}" for k, v in FIXED.items()) + "),",
-             f"# times (n D^2 / n_ref D_ref^2)^r with n_ref = {RPM_REF:g} rpm, D_ref = {DIAMETER_REF:g} m.", ""]
+             f"# times (n D^2 / n_ref D_ref^2)^r with n_ref = {RPM_REF:g} rpm, D_ref = {DIAMETER_REF:g} m.",
+             "# `fixed`: constants the family's data do not determine, held at [1]'s nominal value; [F.standard_error]:",
+             "# each fitted constant's, from the Jacobian (nan: held at its bound); `refit_tolerance`: how far a refit's",
+             "# log C_T, log C_P at the data may move (validation/fitting.py).", ""]
     for r in reports:
-        lines += [f"[{r.family}]", f'name = "{r.name}"', f"propellers = {r.propellers}", f"points = {r.points}"]
-        lines += [f"{k} = {v!r}" for k, v in r.constants.items()] + [""]
+        lines += [f"[{r.family}]", f'name = "{r.name}"', f"propellers = {r.propellers}", f"points = {r.points}",
+                  "fixed = [" + ", ".join(f'"{k}"' for k in r.fit.fixed) + "]",
+                  f"refit_tolerance = {r.fit.tolerance!r}"]
+        lines += [f"{k} = {v!r}" for k, v in r.constants.items()]
+        lines += ["", f"[{r.family}.standard_error]"] + [f"{k} = {v!r}" for k, v in r.fit.errors.items()] + [""]
     Path(path).write_text("\n".join(lines))
     return Path(path)
 
@@ -310,19 +367,49 @@ def _family_rpm_span(family):
     return float(rpm.min()), float(rpm.max())
 
 
-def calibration_difference(reports, path=CALIBRATION):
-    """The largest relative difference between a fresh fit and the shipped calibration (inf if a family
-    is missing from either)."""
+def calibration_check(reports, path=CALIBRATION):
+    """How a fresh calibration compares with the shipped one, held to what the data pin down.
+
+    A family is reproduced when the same constants are fixed, every fitted constant is within its shipped standard
+    error (a constant held at a bound: the same bound), and the log C_T and log C_P it predicts at every point of
+    the family's data are within the refit's tolerance of the shipped constants' (``fitting.refit_tolerance``).
+
+    Returns
+    -------
+    (list of str, float, float)
+        Every problem found (none: reproduced); the largest prediction difference as a fraction of its tolerance,
+        and the largest constant difference as a fraction of its standard error.
+    """
     shipped = read_calibration(path)
-    if {r.family for r in reports} != set(shipped):
-        return math.inf
-    worst = 0.0
+    problems = [f"family {f} is {'not in the shipped calibration' if f not in shipped else 'not fitted afresh'}"
+                for f in sorted({r.family for r in reports} ^ set(shipped))]
+    database, _ = load_database()
+    worst_prediction = worst_constant = 0.0
     for r in reports:
+        if r.family not in shipped:
+            continue
+        s = shipped[r.family]
+        if tuple(s.get("fixed", ())) != r.fit.fixed:
+            problems.append(f"{r.family}: fixed {list(r.fit.fixed)}, shipped {s.get('fixed', [])}")
+        if set(r.constants) != {k for k in s if k in FITTED}:
+            continue
         for k, v in r.constants.items():
-            s = shipped[r.family][k]
-            scale = max(abs(v), abs(s), 1e-6)  # a constant fitted to zero compares absolutely
-            worst = max(worst, abs(v - s) / scale)
-    return worst
+            error = s["standard_error"][k]
+            if math.isnan(error):
+                far = 0.0 if v == s[k] else math.inf
+            else:
+                far = abs(v - s[k]) / error
+            worst_constant = max(worst_constant, far)
+            if far > 1:
+                problems.append(f"{r.family}.{k}: fresh {v!r}, shipped {s[k]!r} +- {error:.3g}")
+        _, _, fresh_ct, _, fresh_cp = predictions(r.constants, database[r.family])
+        _, _, ship_ct, _, ship_cp = predictions({k: v for k, v in s.items() if k in FITTED}, database[r.family])
+        moved = float(np.max(np.abs(np.log(np.concatenate([fresh_ct / ship_ct, fresh_cp / ship_cp])))))
+        worst_prediction = max(worst_prediction, moved / r.fit.tolerance)
+        if moved > r.fit.tolerance:
+            problems.append(f"{r.family}: log C_T, C_P at the data moved by {moved:.3g}, more than the refit's "
+                            f"{r.fit.tolerance:.3g}")
+    return problems, worst_prediction, worst_constant
 
 
 def coefficients_at(values, rpm):
