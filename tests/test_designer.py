@@ -155,3 +155,13 @@ def test_the_fmu_driver_never_truncates_a_count(fmu):
 
     with pytest.raises(ValueError, match=r"vehicle.rotor_count = 6.9: a whole number is required"):
         PropulsionFmu({"vehicle.rotor_count": 6.9}, fmu)
+
+
+def test_fit_area_reports_the_error_its_one_figure_leaves(fmu, capsys):
+    assert main(["fit-area", "vehicle1", "10.2", "--fmu", str(fmu)]) == 0
+    text = capsys.readouterr().out
+    area, error = (float(x) for x in text.split("=")[1].split("#")[0].split("+-"))
+    # 10.2 is rounded to 0.1 m/s: uniform within +-0.05, a standard error 0.05/sqrt(3); S ~ V^-2 doubles it
+    assert error == pytest.approx(2 * 0.05 / 3 ** 0.5 / 10.2 * area, rel=2e-2)
+    assert main(["fit-area", "vehicle1", "10.20", "--fmu", str(fmu)]) == 0  # one digit more: ten times less
+    assert float(capsys.readouterr().out.split("+-")[1].split("#")[0]) == pytest.approx(error / 10, rel=2e-2)

@@ -144,9 +144,27 @@ def test_the_calibrated_vehicle_meets_the_goal_on_the_shipped_recordings(recordi
     assert 0.10 < specs["mean_energy_error"] < 0.25
 
 
-def test_a_fresh_fit_reproduces_the_shipped_calibrated_vehicle(fresh_fit):
-    fitted, _ = fresh_fit
-    assert logfit.fitted_difference(fitted, load_vehicle("matrice100_calibrated")) <= 1e-6
+def test_a_fresh_fit_reproduces_the_shipped_calibrated_vehicle(fresh_fit, recordings):
+    fitted, fit = fresh_fit
+    shipped = load_vehicle("matrice100_calibrated")
+    problems, energy, constant = logfit.fit_check(fitted, fit, shipped, recordings)
+    assert problems == [] and energy <= 1 and constant <= 1
+    assert set(shipped.standard_errors) == set(shipped.fitted)
+    for name, error in shipped.standard_errors.items():  # every fitted parameter determined by the logs
+        assert 0 < error < abs(shipped.parameters[name]) / 10, name
+
+
+def test_the_fit_check_fails_on_a_parameter_moved_by_its_error(fresh_fit, recordings):
+    fitted, fit = fresh_fit
+    shipped = load_vehicle("matrice100_calibrated")
+    name = "propeller.power_coefficient"
+    moved = shipped.with_parameters(**{name: shipped.parameters[name] + 1.5 * shipped.standard_errors[name]})
+    problems, energy, constant = logfit.fit_check(fitted, fit, moved, recordings)
+    assert constant == pytest.approx(1.5, rel=1e-3) and problems[0].startswith(f"{name}: fresh")
+    # C_P 1e-3 higher, the calibrated vehicle's own standard error far exceeded: every flight's energy moves
+    moved = shipped.with_parameters(**{name: shipped.parameters[name] * 1.001})
+    problems, energy, _ = logfit.fit_check(fitted, fit, moved, recordings)
+    assert energy > 1 and sum(p.startswith("flight ") for p in problems) == 125
 
 
 def test_held_out_by_payload_the_calibrated_vehicle_meets_the_goal(recordings, fresh_fit):

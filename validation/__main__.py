@@ -172,10 +172,26 @@ def parser():
     fa = sub.add_parser("fit-area", parents=[common],
                         help="fit vehicle.frontal_area S to a published maximum speed")
     fa.add_argument("vehicle", help="a vehicle TOML file, or the stem of a shipped one")
-    fa.add_argument("max_speed", type=positive("m/s", unit_option("m/s")),
-                    help="the published V_max [m/s, or with a unit]")
+    fa.add_argument("max_speed", type=published(positive("m/s", unit_option("m/s"))),
+                    help="the published V_max [m/s, or with a unit]; its last digit sets the fit's uncertainty")
     fa.set_defaults(run=commands.fit_area, read=lambda a: load_vehicle(a.vehicle))
     return p
+
+
+def published(parse):
+    """An argparse type: a published figure, as (value, relative standard error of its rounding). A figure given to
+    d decimals is uniform within half a unit of its last digit: a standard error of 0.5 10^-d / sqrt(3) of it."""
+    def figure(text):
+        value = parse(text)
+        number = text.strip().split()[0]
+        decimals = len(number.split(".")[1]) if "." in number else 0
+        try:
+            written = abs(float(number))
+        except ValueError:
+            written = abs(value)
+        return value, 0.5 * 10.0 ** -decimals / 3 ** 0.5 / written
+
+    return figure
 
 
 def count(low):

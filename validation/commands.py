@@ -314,8 +314,11 @@ def system(args, _):
 def fit_area(args, vehicle):
     from .paper.problems import fit_frontal_area
 
-    area = fit_frontal_area(vehicle, args.max_speed, args.fmu)
-    print(f"vehicle.frontal_area = {area:.6g}  # m2, fitted to V_max = {args.max_speed:g} m/s")
+    speed, relative = args.max_speed
+    area = fit_frontal_area(vehicle, speed, args.fmu)
+    # S ~ V_max^-2 ([1] eq. (37)): one figure fits S exactly, to twice the figure's relative rounding error
+    print(f"vehicle.frontal_area = {area:.6g} +- {2 * relative * area:.2g}  # m2, fitted to V_max = {speed:g} m/s "
+          f"(the error: V_max's rounding to its last digit, S ~ V_max^-2)")
     return 0
 
 
@@ -402,9 +405,6 @@ def summary_text(summary):
     return "\n".join(lines)
 
 
-FIT_TOLERANCE = 1e-6  # relative: a fresh fit must reproduce the shipped calibrated vehicle's parameters to this
-
-
 def fit_vehicle(args, read):
     import tomllib
 
@@ -426,8 +426,8 @@ def fit_vehicle(args, read):
         before = vehicle.all_parameters()[name]
         shown = "[1] eq. (6)" if name.startswith("propeller.") and before == 0 else \
             (f"{before:g}" if name in vehicle.parameters else f"{before:g}, the FMU's default")
-        print(f"  {name:32s} {fitted.parameters[name]:10.6g}{var.unit_suffix:4s}  (specifications: {shown}; "
-              f"{fitted.fitted[name]})")
+        print(f"  {name:32s} {fitted.parameters[name]:10.6g} +- {fit['standard_errors'][name]:<8.2g}{var.unit_suffix:4s}"
+              f"  (specifications: {shown}; {fitted.fitted[name]})")
     flying = [r for r in recordings if r.route in campaign.FLYING_ROUTES]
     for label, v in (("specifications", vehicle), ("calibrated", fitted)):
         errors = list(logfit.energy_errors(flying, v).values())
@@ -443,12 +443,13 @@ def fit_vehicle(args, read):
             status = 1
     if args.check:
         shipped = load_vehicle(args.check)
-        difference = logfit.fitted_difference(fitted, shipped)
-        same = difference <= FIT_TOLERANCE
-        print(f"the shipped calibrated vehicle ({Path(args.check).name}) is "
-              f"{'reproduced' if same else 'NOT reproduced'}"
-              f": largest relative difference of a fresh fit {difference:.2g}")
-        status = 0 if same else 1
+        problems, energy, constant = logfit.fit_check(fitted, fit, shipped, recordings)
+        print(f"the shipped calibrated vehicle ({Path(args.check).name}) is {'NOT ' if problems else ''}reproduced: "
+              f"each flight's predicted energy within {energy:.2g} of the fit's tolerance (sqrt(T ftol) |r|), every "
+              f"parameter within {constant:.2g} of its standard error (docs/validation.md)")
+        for problem in problems:
+            print(f"  {problem}")
+        status = 1 if problems else status
     return status
 
 

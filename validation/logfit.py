@@ -33,6 +33,7 @@ from multicopter import airframe, atmosphere, chain, flight, interface
 from multicopter.battery import cell_voltage
 from multicopter.interface import MAH
 
+from . import fitting
 from .campaign import FLYING_ROUTES, opening_state_of_charge, opening_voltage, replay_parameters
 from .flightlog import fmu_inputs, vehicle_weight
 
@@ -126,7 +127,7 @@ def fit_vehicle(vehicle, recordings, start=None, extensions=EXTENSIONS):
     measured_current = np.concatenate([r.log.battery_current for r in flying])
     measured_power = np.concatenate([r.log.measured_power() for r in flying])
     on = inputs["trim"]
-    controller = max(0.0, float(np.sum(dt[~on] * measured_current[~on]) / np.sum(dt[~on]))) if np.any(~on) else 0.0
+    controller, controller_error = _weighted_mean(measured_current[~on], dt[~on])
 
     parameters = vehicle.all_parameters()
     airspeed = np.concatenate([r.log.airspeed for r in flying])
@@ -135,11 +136,11 @@ def fit_vehicle(vehicle, recordings, start=None, extensions=EXTENSIONS):
     pitch = inputs["pitch"][cruise]
     a = 2 * inputs["weight"][cruise] * np.tan(pitch) / (
         density * airframe.drag_coefficient(pitch, parameters["vehicle.drag_c1"], parameters["vehicle.drag_c2"]))
-    area = float(np.sum(a * a) / np.sum(a * airspeed[cruise] ** 2))  # [1] eq. (37): V^2 = a / S
+    area, area_error = _area(a, airspeed[cruise] ** 2)
 
     inflow = "forward_inflow" in extensions
-    battery, voltage_rms = fit_battery(vehicle, flying, start) if "discharge_curve" in extensions else \
-        ({}, float("nan"))
+    battery, voltage_rms, battery_errors = fit_battery(vehicle, flying, start) if "discharge_curve" in extensions \
+        else ({}, float("nan"), {})
     base = vehicle.with_parameters(**{"vehicle.controller_current": controller, "vehicle.frontal_area": area,
                                       "vehicle.forward_inflow": inflow, **battery})
     rows = (parts, inputs, altitude)
@@ -158,7 +159,7 @@ def fit_vehicle(vehicle, recordings, start=None, extensions=EXTENSIONS):
         np.array([2 * np.pi * float(spec.torque_coefficient), 1.0][:len(names)])  # C_P = 2 pi C_M
     low, high = zip(*(FIT_BOUNDS[n] for n in names))
     solution = least_squares(residuals, np.clip(first, low, high), bounds=(low, high), x_scale=[0.01, 0.1][:len(names)],
-                             xtol=1e-10, ftol=1e-10, gtol=1e-10)
+                             xtol=FTOL, ftol=FTOL, gtol=FTOL)
     fitted = trial(solution.x)
     how = {
         "vehicle.controller_current": f"the mean current with the motors off over {int(np.sum(~on))} rows of "
@@ -175,12 +176,35 @@ def fit_vehicle(vehicle, recordings, start=None, extensions=EXTENSIONS):
         "battery.resistance": "with battery.cell_full_voltage",
     }
     how = {n: how[n] for n in FITTED if n in ("vehicle.controller_current", "vehicle.frontal_area", *names, *battery)}
+    errors = {"vehicle.controller_current": controller_error, "vehicle.frontal_area": area_error,
+              **dict(zip(names, map(float, fitting.standard_errors(solution)))), **battery_errors}
     fitted = replace(fitted, name=vehicle.name.replace("(specifications)", "").strip() + " (calibrated)",
                      fitted=how)
     return fitted, {"rows": int(len(dt)), "motors_on_rows": int(np.sum(on)), "cruise_rows": int(np.sum(cruise)),
                     "power_rms_W": float(np.sqrt(np.mean(solution.fun ** 2) / np.mean(dt[on]))),
                     "voltage_rms_V": voltage_rms,
-                    "values": {n: fitted.parameters[n] for n in how}}
+                    "values": {n: fitted.parameters[n] for n in how},
+                    "standard_errors": {n: errors[n] for n in how},
+                    "power_tolerance": fitting.refit_tolerance(solution, FTOL)}
+
+
+FTOL = 1e-10  # the least squares' tolerances (ftol, xtol, gtol): the refit's tolerance follows from ftol
+
+
+def _weighted_mean(x, weights):
+    """The weighted mean of ``x`` (not below 0; 0 without rows) and its standard error, (sum w^2 (x - m)^2)^1/2 / sum w."""
+    if not len(x):
+        return 0.0, float("nan")
+    mean = float(np.sum(weights * x) / np.sum(weights))
+    return max(0.0, mean), float(np.sqrt(np.sum((weights * (x - mean)) ** 2)) / np.sum(weights))
+
+
+def _area(a, v2):
+    """S of [1] eq. (37) by least squares in V^2 = a / S (in u = 1 / S: u = sum a V^2 / sum a^2), and its standard
+    error S^2 s / (sum a^2)^1/2, s^2 the residual variance."""
+    u = float(np.sum(a * v2) / np.sum(a * a))
+    s = np.sqrt(np.sum((v2 - a * u) ** 2) / max(len(a) - 1, 1))
+    return 1 / u, float(s / np.sqrt(np.sum(a * a)) / u ** 2)
 
 
 BATTERY_FITTED = ("battery.cell_full_voltage", "battery.cell_exponential_voltage", "battery.cell_nominal_voltage",
@@ -199,8 +223,9 @@ def fit_battery(vehicle, recordings, start=None):
 
     Returns
     -------
-    (dict, float)
-        The fitted FMU parameters (with ``battery.discharge_curve`` on), and the RMS voltage error. [V]
+    (dict, float, dict)
+        The fitted FMU parameters (with ``battery.discharge_curve`` on), the RMS voltage error [V], and the fitted
+        parameters' standard errors (``fitting.standard_errors``).
     """
     parameters = vehicle.all_parameters()
     capacity = parameters["battery.capacity"] * MAH
@@ -223,11 +248,12 @@ def fit_battery(vehicle, recordings, start=None):
 
     low, high = zip(*(BATTERY_BOUNDS[n] for n in BATTERY_FITTED))
     first = np.clip([(start or parameters)[n] for n in BATTERY_FITTED], low, high)
-    solution = least_squares(residuals, first, bounds=(low, high), x_scale=[0.05, 0.05, 0.05, 0.01], xtol=1e-10,
-                             ftol=1e-10, gtol=1e-10)
+    solution = least_squares(residuals, first, bounds=(low, high), x_scale=[0.05, 0.05, 0.05, 0.01], xtol=FTOL,
+                             ftol=FTOL, gtol=FTOL)
     fitted = {n: trial(solution.x)[n] for n in BATTERY_FITTED}
     rms = float(np.sqrt(np.sum(solution.fun ** 2) / np.sum(weights ** 2)))
-    return {**fitted, "battery.discharge_curve": True}, rms
+    errors = dict(zip(BATTERY_FITTED, map(float, fitting.standard_errors(solution))))
+    return {**fitted, "battery.discharge_curve": True}, rms, errors
 
 
 def energy_errors(recordings, vehicle):
@@ -296,6 +322,8 @@ def vehicle_toml(vehicle, spec_path, fit):
              f'name = "{vehicle.name}"', f'source = "{vehicle.source}; fitted to the CMU Matrice 100 recordings"',
              f"weight = {vehicle.weight!r}  # [N]", "", "[fitted]"]
     lines += [f'"{k}" = "{v}"' for k, v in vehicle.fitted.items()]
+    lines += ["", "# each fitted parameter's standard error (validation/fitting.py), what a refit is held to", "[standard_error]"]
+    lines += [f'"{k}" = {v!r}' for k, v in fit["standard_errors"].items()]
     for section in vehicle_sections(sections):
         lines += ["", f"[{section}]"]
         for key, value in sections[section].items():
@@ -312,15 +340,39 @@ def vehicle_sections(sections):
     return [s for s in order if s in sections]
 
 
-def fitted_difference(fresh, shipped):
-    """The largest relative difference between a fresh fit's fitted parameters and a shipped file's (inf where
-    the shipped file has not fitted one of them, or has another)."""
+def fit_check(fresh, fit, shipped, recordings):
+    """How a fresh fit compares with a shipped calibrated vehicle, held to what the logs pin down.
+
+    The shipped file is reproduced when the same parameters are fitted, each within its shipped standard error
+    (``[standard_error]``; one held at a bound: the same value), and the energy each flying recording is predicted to
+    draw moves by no more than the power fit's tolerance allows: the weighted power residuals of two converged fits
+    differ by at most ``fit["power_tolerance"]`` = sqrt(ftol) |r| (``fitting.refit_tolerance``), so a flight of
+    duration T_f, by Cauchy-Schwarz, by at most sqrt(T_f) times that in energy.
+
+    Returns
+    -------
+    (list of str, float, float)
+        Every problem found (none: reproduced), the largest energy difference as a fraction of its flight's
+        tolerance, and the largest parameter difference as a fraction of its standard error.
+    """
+    problems = []
     if set(fresh.fitted) != set(shipped.fitted):
-        return float("inf")
-    worst = 0.0
-    for name in fresh.fitted:
+        problems.append(f"fitted {sorted(fresh.fitted)}, shipped {sorted(shipped.fitted)}")
+    worst_constant = 0.0
+    for name in sorted(set(fresh.fitted) & set(shipped.fitted)):
         a, b = fresh.parameters[name], shipped.parameters.get(name)
-        if b is None:
-            return float("inf")
-        worst = max(worst, abs(a - b) / max(abs(b), 1e-300))
-    return worst
+        error = shipped.standard_errors.get(name, float("nan"))
+        far = abs(a - b) / error if error > 0 else (0.0 if a == b else float("inf"))
+        worst_constant = max(worst_constant, far)
+        if not far <= 1:
+            problems.append(f"{name}: fresh {a!r}, shipped {b!r} +- {error:.3g}")
+    flying = [r for r in recordings if r.route in FLYING_ROUTES]
+    worst_energy = 0.0
+    for (r, mine, _), (_, theirs, _) in zip(model_replay(flying, fresh), model_replay(flying, shipped)):
+        moved = abs(np.trapezoid(mine - theirs, r.log.time))
+        allowed = np.sqrt(r.log.time[-1] - r.log.time[0]) * fit["power_tolerance"]
+        worst_energy = max(worst_energy, moved / allowed)
+        if moved > allowed:
+            problems.append(f"flight {r.flight}: predicted energy moved by {moved:.3g} J, more than the fit's "
+                            f"{allowed:.3g} J")
+    return problems, worst_energy, worst_constant

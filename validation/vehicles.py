@@ -34,7 +34,7 @@ for _v in interface.PARAMETERS:
     _section, _key = _v.name.split(".", 1)
     KEYS.setdefault(_section, []).append(_key)
 SECTIONS = tuple(KEYS)
-TOP_LEVEL = ("name", "source", "weight", "fitted", "uncertainty")
+TOP_LEVEL = ("name", "source", "weight", "fitted", "standard_error", "uncertainty")
 # What a datasheet gives and no default can stand for.
 REQUIRED = ("vehicle.rotor_count", "propeller.diameter", "propeller.pitch", "propeller.blade_count", "motor.kv",
             "motor.no_load_current", "motor.no_load_voltage", "motor.resistance", "motor.max_current",
@@ -64,6 +64,7 @@ class Vehicle:
     parameters: dict
     source: str = ""
     fitted: dict = field(default_factory=dict)
+    standard_errors: dict = field(default_factory=dict)  # a fitted parameter's, by name (``standard_error``)
     path: Path = None
     uncertainty: dict = field(default_factory=dict)  # FMU parameter -> (low, high), for uncertainty bands
     propeller_source: str = ""  # where a speed-dependent propeller's coefficients come from, for reports
@@ -249,7 +250,8 @@ def vehicle_from_dict(data, path=None):
         raise VehicleFileError(f"{where}: " + "; ".join(problems))
     return Vehicle(name=str(data.get("name", Path(str(where)).stem)), weight=float(weight),
                    parameters=parameters, source=str(data.get("source", "")),
-                   fitted=dict(data.get("fitted", {})), path=Path(path) if path else None, uncertainty=uncertainty,
+                   fitted=dict(data.get("fitted", {})),
+                   standard_errors={k: float(v) for k, v in data.get("standard_error", {}).items()}, path=Path(path) if path else None, uncertainty=uncertainty,
                    propeller_source=source, defaults=defaults)
 
 
