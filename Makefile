@@ -10,7 +10,7 @@ SSP := validation/systems/altitude_hold.ssp
 SOURCES := $(wildcard fmu_src/*.py fmu_src/multicopter/*.py)
 NATIVE_SOURCES := $(wildcard fmu_src/native/*.c fmu_src/native/*.h fmu_src/multicopter/*.py) fmu_src/build_native.py fmu_src/build_fmu.py
 
-.PHONY: all validate test fuzz fmu native fmi3 ssp bench interop docs clean
+.PHONY: all validate test kernels fuzz fmu native fmi3 ssp bench interop docs clean
 
 # $(call apt,PACKAGE): a Debian package the target needs. Installed when missing where we may (as root,
 # as on CI); elsewhere the build stops with the line to run.
@@ -90,6 +90,15 @@ test: $(VENV)/.installed
 	$(call apt_if_root,valgrind)
 	$(call apt_if_root,wine64)
 	$(PY) -m pytest
+
+# The fits, their reproduction checks and the goldens (pytest -m kernels) as other CPUs compute them: OpenBLAS's
+# Prescott (SSE3) and Sandybridge (AVX) kernels in place of this CPU's, and numpy's loops with every dispatched
+# target (AVX2, AVX-512 ...) turned off, down to its baseline.
+NPY_DISPATCH = $(shell $(PY) -c "from numpy._core._multiarray_umath import __cpu_dispatch__; print(' '.join(__cpu_dispatch__))" 2>/dev/null)
+kernels: $(VENV)/.installed
+	OPENBLAS_CORETYPE=Prescott $(PY) -m pytest -q -m kernels -p no:cacheprovider
+	OPENBLAS_CORETYPE=Sandybridge $(PY) -m pytest -q -m kernels -p no:cacheprovider
+	NPY_DISABLE_CPU_FEATURES="$(NPY_DISPATCH)" $(PY) -m pytest -q -m kernels -p no:cacheprovider
 
 # The property tests with fresh random cases (make test draws a fixed set, the same on every run).
 fuzz: $(VENV)/.installed

@@ -1,11 +1,11 @@
-"""Long runs of the FMU whose every output is kept to the last bit (tests/data/golden.json).
+"""Long runs of the FMU whose every output is kept (tests/data/golden.json).
 
 The file was recorded from the FMU of commit 84be6f4, before the slave's
 model code moved into ``multicopter.flight``; ``test_golden.py`` checks that
-today's FMU reproduces every output recorded then, exactly (outputs added
-since, such as battery_voltage, are not in it). Each run is its records, by
-output name, and the messages logged. Regenerate it only for a deliberate
-change of behaviour: ``python tests/golden.py FMU``.
+today's FMU reproduces every output recorded then (outputs added since, such
+as battery_voltage, are not in it), to GOLDEN_TOLERANCE. Each run is its
+records, by output name, and the messages logged. Regenerate it only for a
+deliberate change of behaviour: ``python tests/golden.py FMU``.
 """
 import json
 import sys
@@ -14,6 +14,12 @@ from pathlib import Path
 from validation.fmu import FmuError, PropulsionFmu
 
 GOLDEN = Path(__file__).resolve().parent / "data" / "golden.json"
+# Relative, on every output. The file was written on one machine and is checked on others: numpy's loops for exp,
+# log, power and arctan, and the BLAS, differ in the last bit between CPUs (AVX-512, AVX2, SSE kernels), and the
+# chain's root finding carries such a bit through to ~1e-14 of an output over 400 steps. 1e-12 (~4500 ulp) is the
+# bar the native FMU, another implementation, meets against the same file; a run twice on one machine is the same to
+# the last bit (test_golden.py).
+GOLDEN_TOLERANCE = 1e-12
 HOVER = {"esc.loaded_supply": False, "weight": 14.7, "trim": True, "pitch": 0.0}
 
 

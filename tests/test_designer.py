@@ -157,6 +157,7 @@ def test_the_fmu_driver_never_truncates_a_count(fmu):
         PropulsionFmu({"vehicle.rotor_count": 6.9}, fmu)
 
 
+@pytest.mark.kernels
 def test_fit_area_reports_the_error_its_one_figure_leaves(fmu, capsys):
     assert main(["fit-area", "vehicle1", "10.2", "--fmu", str(fmu)]) == 0
     text = capsys.readouterr().out

@@ -63,3 +63,12 @@ def test_readme_needs_nothing_outside_the_repository():
         text = path.read_text()
         assert "shared/" not in text and "../../" not in text, path
         assert "../" not in text.replace("](../README.md)", ""), path
+
+
+def test_a_block_rendered_elsewhere_is_held_to_its_last_printed_digit():
+    shown = "hover 15.864 min, 4197.3 rpm, 17 A, 1.5e-05\n"
+    assert readme.same_block(shown, "hover 15.865 min, 4197.2 rpm, 18 A, 1.6e-05\n")  # one unit each
+    assert not readme.same_block(shown, "hover 15.866 min, 4197.3 rpm, 17 A, 1.5e-05\n")  # two units
+    assert not readme.same_block(shown, "hover 15.864 min, 4197.3 rpm, 17 A, 1.5e-04\n")
+    assert not readme.same_block(shown, "hover 15.864 s, 4197.3 rpm, 17 A, 1.5e-05\n")  # other words
+    assert not readme.same_block(None, shown)

@@ -144,6 +144,7 @@ def test_the_calibrated_vehicle_meets_the_goal_on_the_shipped_recordings(recordi
     assert 0.10 < specs["mean_energy_error"] < 0.25
 
 
+@pytest.mark.kernels
 def test_a_fresh_fit_reproduces_the_shipped_calibrated_vehicle(fresh_fit, recordings):
     fitted, fit = fresh_fit
     shipped = load_vehicle("matrice100_calibrated")
@@ -154,6 +155,7 @@ def test_a_fresh_fit_reproduces_the_shipped_calibrated_vehicle(fresh_fit, record
         assert 0 < error < abs(shipped.parameters[name]) / 10, name
 
 
+@pytest.mark.kernels
 def test_the_fit_check_fails_on_a_parameter_moved_by_its_error(fresh_fit, recordings):
     fitted, fit = fresh_fit
     shipped = load_vehicle("matrice100_calibrated")
@@ -167,6 +169,7 @@ def test_the_fit_check_fails_on_a_parameter_moved_by_its_error(fresh_fit, record
     assert energy > 1 and sum(p.startswith("flight ") for p in problems) == 125
 
 
+@pytest.mark.kernels
 def test_held_out_by_payload_the_calibrated_vehicle_meets_the_goal(recordings, fresh_fit):
     # each payload's recordings predicted by a fit to the other's (the 4 hovers are 0 g); make validate runs the
     # by-date split too

@@ -92,6 +92,7 @@ def calibration():
     return P.calibrate()
 
 
+@pytest.mark.kernels
 def test_a_fresh_clone_reproduces_the_shipped_calibration(calibration):
     problems, prediction, constant = P.calibration_check(calibration)
     assert problems == [] and prediction <= 1 and constant <= 1
@@ -113,6 +114,7 @@ def _planted(tmp_path, family, constant, sigmas):
     return path
 
 
+@pytest.mark.kernels
 def test_the_reproduction_check_fails_on_a_constant_moved_by_its_error(calibration, tmp_path):
     problems, _, constant = P.calibration_check(calibration, _planted(tmp_path, "apcsf", "area_correction", 1.5))
     assert constant == pytest.approx(1.5, rel=1e-6)
@@ -123,6 +125,7 @@ def test_the_reproduction_check_fails_on_a_constant_moved_by_its_error(calibrati
     assert len(problems) == 1
 
 
+@pytest.mark.kernels
 def test_every_constant_reported_is_determined_by_its_data(calibration):
     for r in calibration:
         for k, v in r.constants.items():
@@ -134,6 +137,7 @@ def test_every_constant_reported_is_determined_by_its_data(calibration):
     assert {"downwash_factor", "oswald_factor"} <= set(da4022.fit.fixed)
 
 
+@pytest.mark.kernels
 def test_calibrated_beats_generic_on_propellers_left_out(calibration):
     generic, calibrated = (P.pooled(calibration, level, P.BAND) for level in ("generic", "calibrated"))
     assert calibrated[0] < generic[0] / 3 and calibrated[2] < generic[2] / 3  # mean |C_T|, |C_P| errors
