@@ -264,3 +264,28 @@ def test_the_delivery_is_feasible_on_the_calibrated_vehicle_only(native_fmu):
     assert result.feasible
     with pytest.raises(MissionFileError, match="cannot lift weight = 40.964 N"):  # 3.68 kg + 0.5 kg at 9.8 m/s2
         run_mission(load_mission(MISSIONS / "m100_delivery.toml", "matrice100"), native_fmu)
+
+
+def test_a_campaign_with_altitude_sequences_counts_every_cruise_route(tmp_path):
+    # the published parameters table writes a route that changes altitude as a sequence (R7: 25-50-100-25)
+    (tmp_path / "flights.npz").symlink_to(SHIPPED / "flights.npz")
+    lines = (SHIPPED / "parameters.csv").read_text().splitlines()
+    header, rows = lines[0], [r.split(",") for r in lines[1:]]
+    picked = [r for r in rows if r[6] == "R1"][:3] + [r for r in rows if r[6] == "A1"][:1]
+    picked[1][3], picked[1][6] = "25-50-100-25", "R7"
+    picked[2][6] = "R2"
+    (tmp_path / "parameters.csv").write_text(header + "\n" + "\n".join(",".join(r) for r in picked) + "\n")
+    recordings = campaign.read_campaign(tmp_path)
+    assert [r.cruise_altitude for r in recordings][:2] == [float(picked[0][3]), "25-50-100-25"]
+    rows = [{"flight": r.flight, "route": r.route, "payload_g": r.payload_g, "speed_m_s": r.speed,
+             "altitude_m": r.cruise_altitude, "energy_error": 0.01 * k, "predicted_charge_mAh": 1.0,
+             "measured_charge_mAh": 1.0, "power_rms_error_W": 1.0} for k, r in enumerate(recordings)]
+    summary = campaign.error_summary(rows)
+    assert summary["flying"]["recordings"] == 3 and summary["not_counted"] == ["A1"]
+    from validation.commands import summary_text
+
+    text = summary_text(summary)
+    assert "flying (R1-R7, H)   3 recordings" in text and "not counted: route A1 (on the ground" in text
+    (tmp_path / "parameters.csv").write_text(header + "\n" + ",".join(picked[0][:3] + ["high"] + picked[0][4:]) + "\n")
+    with pytest.raises(LogError, match=r"row 1: altitude 'high' must be a number \[m\] or a sequence"):
+        campaign.read_campaign(tmp_path)

@@ -21,9 +21,13 @@ from .fmu import PropulsionFmu
 
 SHIPPED = Path(__file__).resolve().parent / "data" / "cmu-m100"
 CAMPAIGN_COLUMNS = ("flight", "speed", "payload", "altitude", "date", "local_time", "route")
-# The routes that fly: their recordings make the energy error; the others (A1-A3) are on the ground, motors off or
-# turning without lifting the vehicle, which the model does not describe (reported, not counted).
-FLYING_ROUTES = ("R1", "H")
+# The routes that fly: the dataset's delivery routes R1-R7 (R2-R7 change altitude on the way: parameters.csv writes
+# their altitude as a sequence, e.g. 25-50-100-25) and the hovers H; their recordings make the energy error. The
+# ground tests A1-A3 (motors off or turning without lifting the vehicle, which the model does not describe) are
+# reported, not counted (GROUND_REASON).
+CRUISE_ROUTES = tuple(f"R{k}" for k in range(1, 8))
+FLYING_ROUTES = CRUISE_ROUTES + ("H",)
+GROUND_REASON = "on the ground: motors off or turning without lifting, which the model does not describe"
 OUTPUTS = ("battery_current", "esc_voltage", "battery_voltage")
 WH = 3600.0  # [J] per Wh
 
@@ -36,7 +40,7 @@ class Recording:
     route: str
     speed: float  # commanded cruise speed [m/s]
     payload_g: float  # [g]
-    cruise_altitude: float  # [m] above the take-off point
+    cruise_altitude: object  # [m] above the take-off point: a number, or a route's sequence as text ("25-50-100-25")
     date: str
     log: object  # flightlog.FlightLog
 
@@ -183,15 +187,34 @@ def read_campaign(directory, flights=None):
     try:
         for k, row in enumerate(rows, start=1):
             try:
-                speed, payload, altitude = float(row["speed"]), float(row["payload"]), float(row["altitude"])
+                speed, payload = float(row["speed"]), float(row["payload"])
             except ValueError:
-                raise LogError(f"{table}: row {k}: speed, payload and altitude must be numbers") from None
+                raise LogError(f"{table}: row {k}: speed and payload must be numbers (found {row['speed']!r}, "
+                               f"{row['payload']!r})") from None
+            altitude = cruise_altitude(row["altitude"], f"{table}: row {k}")
             recordings.append(Recording(row["flight"], row["route"], speed, payload, altitude, row["date"],
                                         _campaign_log(directory, row["flight"], stored)))
     finally:
         if stored is not None:
             stored.close()
     return recordings
+
+
+def cruise_altitude(text, where):
+    """A route's altitude from parameters.csv: a number [m], or a sequence of numbers joined by '-' kept as text (the
+    replay takes the altitude from the log)."""
+    text = text.strip()
+    try:
+        return float(text)
+    except ValueError:
+        pass
+    parts = text.split("-")
+    try:
+        [float(x) for x in parts]
+    except ValueError:
+        raise LogError(f"{where}: altitude {text!r} must be a number [m] or a sequence of them such as "
+                       f"25-50-100-25") from None
+    return text
 
 
 def _campaign_log(directory, flight, stored):
@@ -227,7 +250,7 @@ def flight_rows(results):
     for r, rep in results:
         report = rep.report()
         rows.append({"flight": r.flight, "route": r.route, "payload_g": r.payload_g, "speed_m_s": r.speed,
-                     "date": r.date, "duration_s": report["duration_s"],
+                     "altitude_m": r.cruise_altitude, "date": r.date, "duration_s": report["duration_s"],
                      "measured_energy_Wh": report["measured_energy_Wh"],
                      "predicted_energy_Wh": report["predicted_energy_Wh"],
                      "energy_error": report["energy_error"],
@@ -254,24 +277,26 @@ def error_summary(rows):
                 "mean_power_rms_error_W": float(np.mean([r["power_rms_error_W"] for r in group]))}
     by_payload = {f"{p:g} g": stats([r for r in flying if r["payload_g"] == p])
                   for p in sorted({r["payload_g"] for r in flying})}
-    return {"flying": stats(flying), "by_payload": by_payload,
-            "not_counted": sorted({r["route"] for r in rows} - set(FLYING_ROUTES))}
+    not_counted = sorted({r["route"] for r in rows} - set(FLYING_ROUTES))
+    return {"flying": stats(flying), "by_payload": by_payload, "not_counted": not_counted,
+            "not_counted_why": {route: GROUND_REASON if route in ("A1", "A2", "A3") else "not a route of the dataset"
+                                for route in not_counted}}
 
 
 SPEEDS = (4.0, 6.0, 8.0, 10.0, 12.0)  # [m/s]: the campaign's commanded cruise speeds
 
 
 def mean_error_by_speed(rows):
-    """The mean signed energy error of the route flights at each commanded speed, and of the hovers ("H")."""
-    by = {s: [r["energy_error"] for r in rows if r["route"] == "R1" and r["speed_m_s"] == s] for s in SPEEDS}
+    """The mean signed energy error of the route flights (R1-R7) at each commanded speed, and of the hovers ("H")."""
+    by = {s: [r["energy_error"] for r in rows if r["route"] in CRUISE_ROUTES and r["speed_m_s"] == s] for s in SPEEDS}
     by["H"] = [r["energy_error"] for r in rows if r["route"] == "H"]
     return {k: float(np.mean(v)) if v else float("nan") for k, v in by.items()}
 
 
 def error_table(rows):
-    """Markdown: the mean signed energy error [%] (and the count) by payload and commanded speed, route R1; the
+    """Markdown: the mean signed energy error [%] (and the count) by payload and commanded speed, routes R1-R7; the
     hovers (H) in their own row."""
-    route = [r for r in rows if r["route"] == "R1"]
+    route = [r for r in rows if r["route"] in CRUISE_ROUTES]
     speeds = sorted({r["speed_m_s"] for r in route})
     payloads = sorted({r["payload_g"] for r in route})
     lines = ["| payload | " + " | ".join(f"{s:g} m/s" for s in speeds) + " | all |",

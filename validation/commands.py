@@ -397,11 +397,13 @@ def summary_text(summary):
                 f" (mean {_percent(s['mean_energy_error'])}), worst {_percent(s['worst_energy_error'])} (flight "
                 f"{s['worst_flight']}); mean |charge error| {100 * s['mean_abs_charge_error']:.1f} %, power RMS "
                 f"{s['mean_power_rms_error_W']:.0f} W")
-    lines = [line("flying (R1, H)", summary["flying"])]
+    lines = [line("flying (R1-R7, H)", summary["flying"])]
     lines += [line(label, s) for label, s in summary["by_payload"].items()]
-    if summary["not_counted"]:
-        lines.append(f"  not counted: routes {', '.join(summary['not_counted'])} (on the ground: motors off or turning "
-                     f"without lifting, which the model does not describe)")
+    why = {}
+    for route, reason in summary["not_counted_why"].items():
+        why.setdefault(reason, []).append(route)
+    lines += [f"  not counted: route{'s' if len(routes) > 1 else ''} {', '.join(routes)} ({reason})"
+              for reason, routes in why.items()]
     return "\n".join(lines)
 
 
