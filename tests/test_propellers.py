@@ -191,21 +191,49 @@ def test_problems_with_a_propeller_family(fmu, capsys):
 
 
 def test_a_host_given_the_vehicles_parameters_reproduces_problems(fmu, tmp_path, capsys):
-    """`parameters VEHICLE --json` (and --ssv) hands the measured vehicle to a plain fmpy run: no harness in between,
-    the hover current of Problem 1 to 1e-9."""
+    """`parameters VEHICLE --problem hover --json` (and --ssv) hands the measured vehicle, and what Problem 1 flies, to
+    a plain fmpy run: no harness in between, the hover current of Problem 1 to 1e-9."""
     from fmpy import simulate_fmu
     from fmpy.ssp.ssd import read_ssv
 
-    assert main(["parameters", str(MEASURED), "--json", "--ssv", str(tmp_path / "v.ssv")]) == 0
-    values = json.loads(capsys.readouterr().out)
+    assert main(["parameters", str(MEASURED), "--problem", "hover", "--json", "--ssv", str(tmp_path / "v.ssv")]) == 0
+    captured = capsys.readouterr()
+    assert "note: Problem hover's settings and inputs: esc.loaded_supply = false, trim = true" in captured.err
+    values = json.loads(captured.out)
     assert values["propeller.table_points"] == 16 and values["propeller.table[16].speed"] == 6617.0
     expected = problems.hover(load_vehicle(MEASURED), fmu)["hover_battery_current"]
     ssv = {p.name: (float(p.value) if p.type == "Real" else int(p.value) if p.type == "Integer" else
                     p.value == "true") for p in read_ssv(str(tmp_path / "v.ssv")).parameters}  # validated on reading
     assert ssv == values
     for start in (values, ssv):
-        result = simulate_fmu(str(fmu), start_values={**start, **layer.HOVER, "trim": True}, stop_time=1.0,
-                              output_interval=1.0, output=["battery_current"])
+        result = simulate_fmu(str(fmu), start_values=start, stop_time=1.0, output_interval=1.0,
+                              output=["battery_current"])
         assert result["battery_current"][0] == pytest.approx(expected, rel=1e-9)
     # the measured propeller's current, not eq. (6)'s: Table II's hover battery current is 15.2 A
     assert abs(expected - 15.2) > 1.0
+
+
+@pytest.mark.parametrize("problem", layer.FLOWN)
+def test_parameters_of_a_problem_fly_what_problems_reports(fmu, problem, capsys):
+    from fmpy import simulate_fmu
+
+    assert main(["parameters", "table2", "--problem", problem, "--fmu", str(fmu)]) == 0
+    values = json.loads(capsys.readouterr().out)
+    out = simulate_fmu(str(fmu), start_values=values, stop_time=1.0, output_interval=1.0)[0]
+    vehicle = load_vehicle("table2")
+    answer = problems.all_problems(vehicle, fmu)
+    got, want = {"hover": (out["battery_current"], answer["hover_battery_current"]),
+                 "full_throttle": (out["battery_current"], answer["full_throttle_battery_current"]),
+                 "max_load": ((out["total_thrust"] - vehicle.weight) / layer.G, answer["max_load"]),  # [1] eq. (35)
+                 "max_speed": (out["forward_speed"], answer["max_speed"]),
+                 "max_range": (out["ground_speed"] * 60 * out["remaining_endurance"], answer["max_distance"]),
+                 }[problem]  # Z = V T, [1] eq. (41)
+    assert got == pytest.approx(want, rel=1e-9)
+
+
+def test_parameters_without_a_problem_say_which_settings_they_carry(capsys):
+    assert main(["parameters", "table2"]) == 0
+    captured = capsys.readouterr()
+    assert json.loads(captured.out)["esc.loaded_supply"] is True
+    assert "the FMU's own settings (esc.loaded_supply = true, vehicle.controller_current = 1)" in captured.err
+    assert "--problem hover|full_throttle|max_load|max_speed|max_range" in captured.err

@@ -10,6 +10,7 @@ from .design.catalogues import load_sweep
 from .campaign import read_campaign
 from .flightlog import LogError, read_log
 from .fmu import DEFAULT_FMU, DEFAULT_NATIVE, FmuError
+from multicopter.problems import FLOWN
 from .planning.mission_file import MissionFileError, load_mission
 from .units import unit_option
 from .vehicles import VehicleFileError, load_vehicle
@@ -114,14 +115,19 @@ def parser():
     pp.add_argument("--out", metavar="OUTDIR", default="build")
     pp.set_defaults(run=commands.propeller, read=lambda a: None, needs_fmu=lambda a: False)
 
-    pa = sub.add_parser("parameters", help="the FMU parameter values a vehicle file stands for (JSON, or an SSP "
+    pa = sub.add_parser("parameters", parents=[common], help="the FMU parameter values a vehicle file stands for (JSON, or an SSP "
                                            "parameter set) for any FMI host")
     pa.add_argument("vehicle", help="a vehicle TOML file, or the stem of a shipped one")
     pa.add_argument("--json", action="store_true",
                     help="print every FMU parameter by name in the FMU's units, and the weight input (the default)")
     pa.add_argument("--ssv", metavar="FILE", help="write them as an SSP 1.0 parameter set (.ssv)")
     pa.add_argument("--propeller-family", metavar="F", help="with the model calibrated for the propeller's family")
-    pa.set_defaults(run=commands.parameters, read=lambda a: load_vehicle(a.vehicle), needs_fmu=lambda a: False)
+    pa.add_argument("--problem", choices=FLOWN, help="the parameter settings and inputs this problem flies (without "
+                                                     "it: the FMU's own settings, which no problem flies as they are)")
+    pa.add_argument("--head-wind", type=unit_option("m/s"), default=0.0, metavar="W",
+                    help="with --problem max_range: the head wind [m/s, or with a unit]")
+    pa.set_defaults(run=commands.parameters, read=lambda a: load_vehicle(a.vehicle),
+                    needs_fmu=lambda a: a.problem in ("max_speed", "max_range"))
 
     sy = sub.add_parser("system", help="run an SSP package of FMUs (validation/systems/altitude_hold.ssp: the "
                                        "propulsion FMU in a closed altitude loop) with a fixed-step master over fmpy")

@@ -4,6 +4,7 @@
 it has read; each returns the exit status.
 """
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -280,14 +281,41 @@ def propeller(args, _):
 def parameters(args, vehicle):
     from .vehicles import write_ssv
 
+    layer = problems_layer
     if args.propeller_family:
         vehicle = vehicle.with_propeller_family(args.propeller_family)
-    values = {**vehicle.all_parameters(), "weight": vehicle.weight}
+    settings, inputs = {}, {"weight": vehicle.weight}
+    if args.problem:
+        settings, inputs = layer.flown(args.problem, vehicle.weight, _problem_pitch(args, vehicle), args.head_wind)
+        note = f"Problem {args.problem}'s settings and inputs: " + ", ".join(
+            f"{k} = {_shown(v)}" for k, v in {**settings, **inputs}.items())
+    else:
+        own = {k: interface.BY_NAME[k].start for k in {**layer.HOVER, **layer.THRUST}}
+        note = ("the FMU's own settings (" + ", ".join(f"{k} = {_shown(v)}" for k, v in own.items())
+                + "), which no problem flies as they are: --problem " + "|".join(layer.FLOWN)
+                + " gives the set each one flies")
+    values = {**vehicle.all_parameters(), **settings, **inputs}
+    print(f"note: {note}", file=sys.stderr)
     if args.ssv:
-        print(f"written: {write_ssv(vehicle, args.ssv)}", file=sys.stderr)
+        print(f"written: {write_ssv(vehicle, args.ssv, {**settings, **inputs})}", file=sys.stderr)
     if args.json or not args.ssv:
         print(json.dumps(values, indent=2))
     return 0
+
+
+def _problem_pitch(args, vehicle):
+    """Problem 4's pitch through the FMU: theta_max for max_speed, the best pitch for max_range [rad]; 0 else."""
+    from .paper.problems import forward_flight, max_load_and_pitch
+
+    if args.problem == "max_speed":
+        return max_load_and_pitch(vehicle, args.fmu)["max_pitch_rad"]
+    if args.problem == "max_range":
+        return math.radians(forward_flight(vehicle, args.fmu, head_wind=args.head_wind)["max_distance_pitch"])
+    return 0.0
+
+
+def _shown(value):
+    return str(value).lower() if isinstance(value, bool) else f"{value:g}"
 
 
 def system(args, _):

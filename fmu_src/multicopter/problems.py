@@ -59,6 +59,40 @@ def inputs(weight, trim, throttle=0.0, pitch=0.0, head_wind=0.0):
             "head_wind": head_wind}
 
 
+FLOWN = ("hover", "full_throttle", "max_load", "max_speed", "max_range")  # what ``flown`` can say
+
+
+def flown(problem, weight, pitch=0.0, head_wind=0.0):
+    """What a problem flies: the parameter settings and the FMU inputs, for a host to fly it too.
+
+    Parameters
+    ----------
+    problem : str
+        One of FLOWN: Problem 1's hover, Problem 2's full throttle, Problem 3's maximum load (sigma = 0.8), or
+        Problem 4's flight at the pitch of the maximum speed or of the maximum range.
+    weight : float or array_like
+        Total weight G. [N]
+    pitch : float or array_like, optional
+        Problem 4's pitch (theta_max for max_speed, the best pitch for max_range). [rad]
+    head_wind : float or array_like, optional
+        Problem 4's head wind. [m/s]
+
+    Returns
+    -------
+    (dict, dict)
+        The settings (FMU parameters the problem replaces) and the inputs.
+    """
+    if problem == "hover":
+        return HOVER, inputs(weight, True)
+    if problem == "full_throttle":
+        return THRUST, inputs(weight, False, throttle=1.0)
+    if problem == "max_load":
+        return THRUST, inputs(weight, False, throttle=MAX_LOAD_DUTY_CYCLE)
+    if problem in ("max_speed", "max_range"):
+        return HOVER, inputs(weight, True, pitch=pitch, head_wind=head_wind)
+    raise ValueError(f"problem {problem!r}: allowed {', '.join(FLOWN)}")
+
+
 class Model:
     """The vectorised back end: the flight model on FMU parameter values that may be arrays.
 
@@ -153,12 +187,12 @@ def hover(backend, weight):
         hover_throttle_saturated, and hover_propeller_extrapolated where the
         coefficients depend on the speed.
     """
-    at = inputs(weight, True)
-    out = backend.start(HOVER, at)
+    settings, at = flown("hover", weight)
+    out = backend.start(settings, at)
     endurance = out["remaining_endurance"]
     curve = np.asarray(backend.parameter("battery.discharge_curve"), bool)
     if np.any(curve):
-        endurance = np.where(curve, backend.hover_to_reserve(HOVER, at, HOVER_STEP), endurance)
+        endurance = np.where(curve, backend.hover_to_reserve(settings, at, HOVER_STEP), endurance)
     power = out["battery_voltage"] * out["battery_current"]  # [W]
     rotors = np.asarray(backend.parameter("vehicle.rotor_count"))
     no_load, resistance = backend.parameter("motor.no_load_current"), backend.parameter("motor.resistance")
@@ -186,7 +220,7 @@ def full_throttle(backend, weight):
         ..._motor_speed [rpm], ..._efficiency [%], ..._motor_current [A], the three
         ..._overcurrent flags, and ..._propeller_extrapolated where it applies.
     """
-    out = backend.start(THRUST, inputs(weight, False, throttle=1.0))
+    out = backend.start(*flown("full_throttle", weight))
     return {"full_throttle_esc_current": out["esc_current"], "full_throttle_esc_voltage": out["esc_voltage"],
             "full_throttle_battery_current": out["battery_current"],
             "full_throttle_motor_speed": out["motor_speed"], "full_throttle_efficiency": 100 * out["efficiency"],
@@ -203,7 +237,7 @@ def max_load_and_pitch(backend, weight):
         max_load [kg], max_pitch [deg] (nan where the thrust cannot hold the weight), max_pitch_rad
         [rad], and max_load_propeller_extrapolated where it applies.
     """
-    out = backend.start(THRUST, inputs(weight, False, throttle=MAX_LOAD_DUTY_CYCLE))
+    out = backend.start(*flown("max_load", weight))
     thrust = out["total_thrust"]
     with np.errstate(invalid="ignore"):
         pitch = airframe.maximum_pitch(thrust, weight)  # [1] eq. (36)
@@ -220,7 +254,7 @@ def _number(x):
 def flight_curve(backend, weight, pitch, head_wind=0.0):
     """V(theta) [m/s] and Z(theta) [m] (over the ground in a head wind [m/s]) at pitches [rad], Problem 4's
     settings ([1] eqs. (37)-(41))."""
-    out = backend.start(HOVER, inputs(weight, True, pitch=pitch, head_wind=head_wind))
+    out = backend.start(*flown("max_speed", weight, pitch, head_wind))
     return out["forward_speed"], airframe.flight_distance(out["ground_speed"],
                                                           interface.MINUTE * out["remaining_endurance"])
 
