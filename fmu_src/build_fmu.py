@@ -144,4 +144,8 @@ def build(dest=DEFAULT_DEST):
 
 
 if __name__ == "__main__":
-    print(build(*sys.argv[1:2]))
+    import argparse
+
+    cli = argparse.ArgumentParser(description="Build the pythonfmu FMU (FMI 2.0 Co-Simulation).")
+    cli.add_argument("dest", nargs="?", default=str(DEFAULT_DEST), help="the FMU to write (default: %(default)s)")
+    print(build(cli.parse_args().dest))

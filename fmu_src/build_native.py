@@ -365,12 +365,16 @@ def build(dest=None, cc=None, fmi_version=2):
 
 
 def main(argv):
-    fmi_version = 2
-    if "--fmi3" in argv:
-        argv = [a for a in argv if a != "--fmi3"]
-        fmi_version = 3
+    import argparse
+
+    cli = argparse.ArgumentParser(description="Build the native FMU: FMI 2.0 (Co-Simulation and Model Exchange) or, "
+                                              "with --fmi3, FMI 3.0; linux64, win64 where the cross-compiler is, and "
+                                              "the sources.")
+    cli.add_argument("dest", nargs="?", help=f"the FMU to write (default: {DEFAULT_DEST}, or {DEFAULT_DEST3})")
+    cli.add_argument("--fmi3", action="store_true", help="build the FMI 3.0 FMU")
+    args = cli.parse_args(argv)
     try:
-        path, left_out = build(*argv[:1], fmi_version=fmi_version)
+        path, left_out = build(args.dest, fmi_version=3 if args.fmi3 else 2)
     except subprocess.CalledProcessError as exc:
         print(f"build_native: {' '.join(exc.cmd)} failed:\n{exc.stdout}{exc.stderr}", file=sys.stderr)
         return 1

@@ -175,7 +175,13 @@ if __name__ == "__main__":
     sys.path.insert(0, str(ROOT))
     from validation.system import write_package  # noqa: E402
 
-    arguments = sys.argv[1:]
-    if not arguments:
-        sys.exit(__doc__.split("Usage: ")[1])
-    print(write_package(Path(arguments[0]), Path(arguments[1]) if len(arguments) > 1 else DEFAULT_DEST))
+    import argparse
+
+    cli = argparse.ArgumentParser(description="Build the closed-loop SSP package: the propulsion FMU given, the "
+                                              "vertical-dynamics and altitude-controller FMUs built here.")
+    cli.add_argument("propulsion", help="the propulsion FMU (FMI 2.0, e.g. build/native/MulticopterPropulsion.fmu)")
+    cli.add_argument("dest", nargs="?", default=str(DEFAULT_DEST), help="the package to write (default: %(default)s)")
+    args = cli.parse_args()
+    if not Path(args.propulsion).is_file():
+        cli.error(f"propulsion: no file {args.propulsion} (make native builds build/native/MulticopterPropulsion.fmu)")
+    print(write_package(Path(args.propulsion), Path(args.dest)))

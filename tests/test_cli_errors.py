@@ -75,3 +75,24 @@ def test_a_closed_pipe_is_one_line_and_status_2(fmu):
         os.close(write)
     assert done.returncode == 2
     assert done.stderr.strip().splitlines() == ["error: the output was closed before the command finished"]
+
+
+def test_a_command_given_what_is_not_an_fmi2_fmu_says_so_in_one_line(fmi3_fmu, capsys):
+    for fmu, says in ((fmi3_fmu, "an FMI 3.0 FMU: this command drives an FMI 2.0 Co-Simulation FMU"),
+                      (VEHICLES / "table2.toml", "not an FMU (an FMU is a zip archive")):
+        assert main(["problems", "table2", "--fmu", str(fmu)]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith(f"error: --fmu {fmu}: {says}") and err.count("\n") == 1, err
+    assert main(["system", str(VEHICLES / "table2.toml")]) == 2
+    err = capsys.readouterr().err
+    assert "table2.toml: not an SSP package (a zip archive holding SystemStructure.ssd" in err and err.count("\n") == 1
+
+
+@pytest.mark.parametrize("builder", ["build_fmu", "build_native", "build_system"])
+def test_the_builders_answer_help(builder):
+    from validation.fmu import ROOT
+
+    done = subprocess.run([sys.executable, str(ROOT / "fmu_src" / f"{builder}.py"), "--help"], capture_output=True,
+                          text=True, cwd=ROOT, timeout=60)
+    assert done.returncode == 0 and done.stdout.startswith(f"usage: {builder}.py") and not done.stderr
+    assert not (ROOT / "--help").exists()

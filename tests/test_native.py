@@ -255,3 +255,14 @@ def test_the_win64_dll_runs_under_wine_as_the_linux64_library_does(native_fmu, t
     for got, want in zip(rows, expected):
         assert got == pytest.approx(want, rel=NATIVE_TOLERANCE, abs=0)
     assert list(carried.values()) == pytest.approx(rows[-1][1:], rel=NATIVE_TOLERANCE, abs=0)
+
+
+@pytest.mark.parametrize("which", ["native_fmu", "fmi3_fmu"])
+def test_errors_reach_the_hosts_logger_with_debug_logging_off(which, request):
+    from fmpy import simulate_fmu
+
+    messages = []
+    with pytest.raises(Exception, match="status 3"):  # fmpy's default: debug_logging=False
+        simulate_fmu(str(request.getfixturevalue(which)), start_values={"propeller.diameter": -1.0}, stop_time=1.0,
+                     logger=lambda *args: messages.append(args[-1].decode()))
+    assert messages == ["propeller.diameter = -1.0 m is out of range: allowed [0.01, 10] m"]

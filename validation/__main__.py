@@ -9,7 +9,7 @@ from .commands import VERIFY_TOLERANCE
 from .design.catalogues import load_sweep
 from .campaign import read_campaign
 from .flightlog import LogError, read_log
-from .fmu import DEFAULT_FMU, DEFAULT_NATIVE, FmuError
+from .fmu import DEFAULT_FMU, DEFAULT_NATIVE, FmuError, check_fmu2
 from multicopter.problems import FLOWN
 from .planning.mission_file import MissionFileError, load_mission
 from .units import unit_option
@@ -249,9 +249,11 @@ def main(argv=None):
     args = parser().parse_args(argv)
     try:
         subject = args.read(args)  # a bad vehicle or mission file is refused before any FMU is looked at
-        if getattr(args, "needs_fmu", lambda a: True)(args) and not Path(args.fmu).is_file():
-            print(f"error: no FMU at {args.fmu}: build it with `make fmu` (or give --fmu)", file=sys.stderr)
-            return 2
+        if getattr(args, "needs_fmu", lambda a: True)(args):
+            if not Path(args.fmu).is_file():
+                print(f"error: no FMU at {args.fmu}: build it with `make fmu` (or give --fmu)", file=sys.stderr)
+                return 2
+            check_fmu2(args.fmu)
         status = args.run(args, subject)
         sys.stdout.flush()  # a closed pipe shows here, not at the interpreter's exit
         return status

@@ -47,6 +47,25 @@ class FmuError(RuntimeError):
         self.status = status
 
 
+def check_fmu2(path):
+    """FmuError unless ``path`` is an FMI 2.0 FMU with Co-Simulation (what PropulsionFmu drives), naming what it is."""
+    import zipfile
+
+    path = Path(path)
+    if not zipfile.is_zipfile(path):
+        raise FmuError(f"--fmu {path}: not an FMU (an FMU is a zip archive; `make fmu` builds "
+                       f"build/MulticopterPropulsion.fmu, `make native` build/native/MulticopterPropulsion.fmu)")
+    try:
+        md = read_model_description(str(path), validate=False)
+    except Exception as exc:  # a zip without a readable modelDescription.xml
+        raise FmuError(f"--fmu {path}: not an FMU: {exc}") from None
+    if md.fmiVersion != "2.0" or md.coSimulation is None:
+        what = f"an FMI {md.fmiVersion} FMU" + ("" if md.coSimulation else " without Co-Simulation")
+        raise FmuError(f"--fmu {path}: {what}: this command drives an FMI 2.0 Co-Simulation FMU, "
+                       f"build/MulticopterPropulsion.fmu or build/native/MulticopterPropulsion.fmu (FMI 3.0 hosts "
+                       f"take build/fmi3/, docs/hosts.md)")
+
+
 class PropulsionFmu:
     """One instance of the propulsion FMU, parameters applied and initialized.
 

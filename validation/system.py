@@ -205,7 +205,13 @@ def simulate(package, stop_time=None, step=STEP):
     package = Path(package)
     if not package.is_file():
         raise PackageError(f"{package}: no such file (make validate builds validation/systems/altitude_hold.ssp)")
-    ssd = read_ssd(str(package))
+    if not zipfile.is_zipfile(package):
+        raise PackageError(f"{package}: not an SSP package (a zip archive holding SystemStructure.ssd, e.g. "
+                           f"validation/systems/altitude_hold.ssp from make ssp)")
+    try:
+        ssd = read_ssd(str(package))
+    except Exception as exc:  # a zip without a valid SystemStructure.ssd
+        raise PackageError(f"{package}: not an SSP package: {exc}") from None
     system = ssd.system
     stop_time = STOP_TIME if stop_time is None else stop_time
     if not stop_time > 0:

@@ -15,13 +15,19 @@ void start_values(Model *m) {
     m->mode = INSTANTIATED;
 }
 
+/* Errors reach the host's logger with debug logging off, as the Reference FMUs' do: a host that sees a call fail
+ * gets its reason. Naming the category in fmi2SetDebugLogging / fmi3SetDebugLogging still turns it off. */
+static int always_logged(int category) {
+    return category == LOG_ERROR || category == LOG_FATAL;
+}
+
 void init_instance(Model *m, const char *instance_name, int model_exchange, int logging, Emit emit) {
     int i;
     memset(m, 0, sizeof *m);
     strncpy(m->instance_name, instance_name ? instance_name : "", sizeof m->instance_name - 1);
     m->model_exchange = model_exchange;
     m->emit = emit;
-    for (i = 0; i < N_CATEGORIES; i++) m->logging[i] = logging != 0;
+    for (i = 0; i < N_CATEGORIES; i++) m->logging[i] = logging != 0 || always_logged(i);
     start_values(m);
 }
 
@@ -77,7 +83,7 @@ Status set_debug_logging(Model *m, const char *call, int on, size_t n, const cha
     size_t i;
     int k;
     if (n == 0) {
-        for (k = 0; k < N_CATEGORIES; k++) m->logging[k] = on != 0;
+        for (k = 0; k < N_CATEGORIES; k++) m->logging[k] = on != 0 || always_logged(k);
         return STATUS_OK;
     }
     for (i = 0; i < n; i++) {
