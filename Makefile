@@ -118,9 +118,10 @@ $(FMI_SIM):
 	$(call apt,libclang-dev)
 	cargo install fmi-sim --version $(FMI_SIM_VERSION) --root $(TOOLS) --quiet
 
-# The FMU in fmi-sim (no Python in the host) against fmpy, output by output.
-interop: $(FMU) $(NATIVE) $(FMI3) $(FMI_SIM)
-	FMI_SIM=$(FMI_SIM) $(PY) -m validation.dev.interop --fmu $(FMU) --native $(NATIVE) --fmi3 $(FMI3)
+# The FMU in fmi-sim (no Python in the host) against fmpy, output by output; the closed-loop SSP package in
+# OMSimulator ($OMSIMULATOR or on PATH: skipped, saying so, without it) against `validation system`.
+interop: $(FMU) $(NATIVE) $(FMI3) $(SSP) $(FMI_SIM)
+	FMI_SIM=$(FMI_SIM) $(PY) -m validation.dev.interop --fmu $(FMU) --native $(NATIVE) --fmi3 $(FMI3) --ssp $(SSP)
 
 # Render every generated block of README.md from the code (make test fails when one is stale).
 docs: $(FMU) $(NATIVE) $(FMI3) $(FMI_SIM)

@@ -38,6 +38,9 @@ def test_the_package_is_an_ssp_with_the_three_fmus_and_the_vehicles_parameter_se
     expected = read_ssv(str(write_ssv(load_vehicle("table2"), tmp_path / "table2.ssv")))
     assert [(p.name, p.value) for p in bound.parameters] == [(p.name, p.value) for p in expected.parameters]
     with zipfile.ZipFile(package) as z:
+        # OMSimulator's own annotation, which it needs to add the system: a fixed-step master at the package's step
+        ssd_text = z.read("SystemStructure.ssd").decode()
+        assert f'<oms:FixedStepMaster description="oms-ma" stepSize="{system.STEP!r}" />' in ssd_text
         for name in ("VerticalDynamics.fmu", "AltitudeController.fmu"):
             (tmp_path / name).write_bytes(z.read(f"resources/{name}"))
             assert fmpy.validation.validate_fmu(str(tmp_path / name)) == [], name

@@ -31,6 +31,7 @@ from .fmu import STATUS
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
 SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
+OMS = "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"  # OMSimulator's annotations
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "validation" / "systems" / "altitude_hold.ssp"
 VEHICLE = "table2"  # the paper's vehicle (Tables II-V)
@@ -84,6 +85,7 @@ def _ssd(fmus, vehicle, hover_throttle):
     ET.register_namespace("ssd", SSD)
     ET.register_namespace("ssc", SSC)
     ET.register_namespace("ssv", SSV)
+    ET.register_namespace("oms", OMS)
     root = ET.Element(f"{{{SSD}}}SystemStructureDescription", version="1.0", name="altitude_hold")
     system = ET.SubElement(root, f"{{{SSD}}}System", name="altitude_hold",
                            description=f"{vehicle.key}: take off, climb to the controller's target altitude, hold "
@@ -119,6 +121,12 @@ def _ssd(fmus, vehicle, hover_throttle):
     for a, b, c, d in CONNECTIONS:
         ET.SubElement(connections, f"{{{SSD}}}Connection", startElement=a, startConnector=b, endElement=c,
                       endConnector=d)
+    # OMSimulator reads a system's kind (here: weakly coupled, its fixed-step master at STEP) only from its own
+    # vendor annotation, which SSP 1.0 allows and other tools ignore; without it OMSimulator 3.0 cannot add the system
+    annotation = ET.SubElement(ET.SubElement(system, f"{{{SSD}}}Annotations"), f"{{{SSC}}}Annotation",
+                               type="org.openmodelica")
+    information = ET.SubElement(ET.SubElement(annotation, f"{{{OMS}}}Annotations"), f"{{{OMS}}}SimulationInformation")
+    ET.SubElement(information, f"{{{OMS}}}FixedStepMaster", description="oms-ma", stepSize=repr(STEP))
     ET.SubElement(root, f"{{{SSD}}}DefaultExperiment", startTime="0.0", stopTime=repr(STOP_TIME))
     ET.indent(root)
     return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8") + b"\n"

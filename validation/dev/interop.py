@@ -12,7 +12,12 @@ fmpy only. Its FMI 3 reader, fmi-schema 0.8.0, refuses the standard's ``unit``
 attribute and spells BaseUnit's A and K as a and k: it is given a copy of the FMI 3
 FMU without its units, which no simulation uses.)
 
-Usage: python -m validation.dev.interop [--fmu FMU] [--native FMU] [--fmi3 FMU] [--fmi-sim PATH]
+The closed-loop SSP package (``validation/systems/altitude_hold.ssp``) runs in OMSimulator as well (found as
+$OMSIMULATOR or on PATH; skipped, saying so, without it): its altitude and charge drawn against ``validation
+system``'s, to OMS_TOLERANCE.
+
+Usage: python -m validation.dev.interop [--fmu FMU] [--native FMU] [--fmi3 FMU] [--fmi-sim PATH] [--ssp PACKAGE]
+       [--omsimulator PATH]
 """
 import argparse
 import csv
@@ -151,13 +156,14 @@ HANDED_TOLERANCE = 1e-9  # relative: the host's hover current against the harnes
 def handed_over(fmu, executable, launcher):
     """A vehicle handed to fmi-sim as `python -m validation parameters VEHICLE --json` prints it, with Problem 1's
     setting: its battery current at t = 0 against `problems`' hover current; (report line, True when equal)."""
-    from multicopter.problems import HOVER
+    from multicopter.problems import flown
 
     from ..paper.problems import hover
     from ..vehicles import VEHICLES, load_vehicle
 
     vehicle = load_vehicle(VEHICLES / f"{HANDED}.toml")
-    values = {**vehicle.all_parameters(), "weight": vehicle.weight, **HOVER, "trim": True}
+    settings, inputs = flown("hover", vehicle.weight)
+    values = {**vehicle.all_parameters(), **settings, **inputs}
     with tempfile.TemporaryDirectory(prefix="interop_") as tmp:
         out = Path(tmp) / "handed.csv"
         done = fmi_sim(executable, fmu, out, 0.0, INTERVAL, launcher, values)
@@ -170,6 +176,53 @@ def handed_over(fmu, executable, launcher):
     return (f"{HANDED} handed over as its {len(values)} start values: battery current {theirs:.12g} A in fmi-sim, "
             f"problems' hover current {ours:.12g} A: relative difference {difference:.3g} -> "
             f"{'match' if ok else 'MISMATCH'}"), ok
+
+
+# OMSimulator's fixed-step master is its own: it finds a loop through the three FMUs (it reads no output dependencies)
+# and solves each communication point's exchange its own way, where `validation system` hands each output on in the
+# order the FMUs' dependencies allow; both step every FMU at the package's 0.01 s. Seen on the shipped package: the
+# altitude 6.7 mm apart at most (while the climb starts), the charge drawn over 70 s 1.3e-4 of itself. Held to three
+# times that.
+OMS_TOLERANCE = {"altitude": 0.02, "charge_drawn": 4e-4}  # [m] absolute; relative
+
+
+def omsimulator(package, executable):
+    """The SSP package in OMSimulator against `validation system`: (report line, True when within OMS_TOLERANCE)."""
+    import numpy as np
+
+    from ..system import simulate
+
+    if not executable or not Path(executable).is_file():
+        return ("OMSimulator: skipped, not found (set OMSIMULATOR or put OMSimulator on PATH; "
+                "docs/development.md)"), True
+    with tempfile.TemporaryDirectory(prefix="interop_oms_") as tmp:
+        out = Path(tmp) / "oms.csv"
+        ours, _ = simulate(package)
+        done = subprocess.run([str(executable), f"--resultFile={out}", f"--stopTime={float(ours['time'][-1])!r}",
+                               f"--tempDir={tmp}", str(Path(package).resolve())], capture_output=True, text=True,
+                              timeout=600, cwd=tmp)
+        if done.returncode != 0 or not out.is_file():
+            return f"OMSimulator failed on {package} ({done.returncode}):\n{(done.stdout + done.stderr)[-3000:]}", False
+        theirs = read_csv(out)
+    prefix = f"{column_prefix(package)}."
+    time = np.array(theirs["time"])
+    altitude = np.interp(ours["time"], time, theirs[f"{prefix}vertical.altitude"])
+    charge = np.interp(ours["time"], time, theirs[f"{prefix}propulsion.charge_drawn"])
+    apart = float(np.max(np.abs(altitude - ours["vertical.altitude"])))
+    drawn = abs(charge[-1] - ours["propulsion.charge_drawn"][-1]) / ours["propulsion.charge_drawn"][-1]
+    ok = bool(apart <= OMS_TOLERANCE["altitude"] and drawn <= OMS_TOLERANCE["charge_drawn"])
+    return (f"{Path(package).name} in OMSimulator against `validation system`: altitude at most {apart:.3g} m apart "
+            f"(allowed {OMS_TOLERANCE['altitude']:g} m), charge drawn {charge[-1] / 3.6:.1f} mAh against "
+            f"{ours['propulsion.charge_drawn'][-1] / 3.6:.1f} mAh: {drawn:.2g} of itself (allowed "
+            f"{OMS_TOLERANCE['charge_drawn']:g}) -> {'match' if ok else 'MISMATCH'}"), ok
+
+
+def column_prefix(package):
+    """OMSimulator's prefix of a package's columns: the model and its root system, both named for the system."""
+    from fmpy.ssp.ssd import read_ssd
+
+    name = read_ssd(str(package)).system.name
+    return f"{name}.{name}"
 
 
 def every(fmu, native, fmi3, executable):
@@ -193,13 +246,19 @@ def main(argv=None):
     parser.add_argument("--fmi3", default=str(DEFAULT_FMI3), help="the FMI 3 FMU (default: %(default)s)")
     parser.add_argument("--fmi-sim", default=os.environ.get("FMI_SIM") or shutil.which("fmi-sim") or "fmi-sim",
                         help="the fmi-sim executable (default: $FMI_SIM, else fmi-sim on PATH)")
+    parser.add_argument("--ssp", default=str(ROOT / "validation" / "systems" / "altitude_hold.ssp"),
+                        help="the SSP package to run in OMSimulator (default: %(default)s)")
+    parser.add_argument("--omsimulator", default=os.environ.get("OMSIMULATOR") or shutil.which("OMSimulator"),
+                        help="the OMSimulator executable (default: $OMSIMULATOR, else OMSimulator on PATH)")
     args = parser.parse_args(argv)
     text, ok = every(args.fmu, args.native, args.fmi3, args.fmi_sim)
     print(text)
+    system_text, system_ok = omsimulator(args.ssp, args.omsimulator)  # not in the README's block: it may be skipped
+    print("\n" + system_text)
     shown = stale({"interop": fenced(text)})
     if shown:
         print(shown, file=sys.stderr)
-    return 0 if ok and not shown else 1
+    return 0 if ok and system_ok and not shown else 1
 
 
 if __name__ == "__main__":
