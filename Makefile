@@ -10,7 +10,7 @@ SSP := validation/systems/altitude_hold.ssp
 SOURCES := $(wildcard fmu_src/*.py fmu_src/multicopter/*.py)
 NATIVE_SOURCES := $(wildcard fmu_src/native/*.c fmu_src/native/*.h fmu_src/multicopter/*.py) fmu_src/build_native.py fmu_src/build_fmu.py
 
-.PHONY: all validate test kernels fuzz fmu native fmi3 ssp bench interop docs clean
+.PHONY: all validate test test-oldest kernels lock fuzz fmu native fmi3 ssp bench interop docs clean
 
 # $(call apt,PACKAGE): a Debian package the target needs. Installed when missing where we may (as root,
 # as on CI); elsewhere the build stops with the line to run.
@@ -32,11 +32,39 @@ endef
 
 all: validate
 
-$(VENV)/.installed: pyproject.toml
+# Every dependency at the version, and with the hashes, of requirements.lock (the stack this commit was tested with);
+# the project itself from this checkout, built by the setuptools of the lock.
+LOCK := requirements.lock
+OLDEST := requirements-oldest.lock
+$(VENV)/.installed: pyproject.toml $(LOCK)
 	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e ".[test]"
+	$(PY) -m pip install --quiet --require-hashes --no-deps -r $(LOCK)
+	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
 	touch $@
+
+# Renew the locks from pyproject.toml's ranges (and tools/lock.in): the newest versions in requirements.lock, the
+# lowest each range allows in requirements-oldest.lock; one set of versions for every Python from 3.11 on. Then run
+# `make test` and `make test-oldest`: pyproject's ranges are the ones the suite has passed with.
+UV_VERSION := 0.13.15
+LOCK_TOOLS := build/lock-tools
+UV_COMPILE = $(LOCK_TOOLS)/bin/uv pip compile pyproject.toml tools/lock.in --extra test --universal \
+  --fork-strategy fewest --python-version 3.11 --generate-hashes --quiet
+lock:
+	$(PYTHON) -m venv $(LOCK_TOOLS)
+	$(LOCK_TOOLS)/bin/pip install --quiet uv==$(UV_VERSION)
+	$(UV_COMPILE) --upgrade -o $(LOCK)
+	$(UV_COMPILE) --upgrade --resolution lowest-direct -o $(OLDEST)
+
+# The suite with the lowest version of every dependency that pyproject.toml allows, in a venv of its own.
+OLD_VENV := .venv-oldest
+$(OLD_VENV)/.installed: pyproject.toml $(OLDEST)
+	$(PYTHON) -m venv $(OLD_VENV)
+	$(OLD_VENV)/bin/python -m pip install --quiet --require-hashes --no-deps -r $(OLDEST)
+	$(OLD_VENV)/bin/python -m pip install --quiet --no-deps --no-build-isolation -e .
+	touch $@
+
+test-oldest: $(OLD_VENV)/.installed
+	$(OLD_VENV)/bin/python -m pytest -p no:cacheprovider
 
 $(FMU): $(VENV)/.installed $(SOURCES)
 	$(PY) fmu_src/build_fmu.py $@
@@ -128,4 +156,4 @@ docs: $(FMU) $(NATIVE) $(FMI3) $(FMI_SIM)
 	$(PY) -m validation.dev.docs --fmu $(FMU) --native $(NATIVE) --fmi3 $(FMI3) --fmi-sim $(FMI_SIM)
 
 clean:
-	rm -rf build $(VENV) $(SSP)
+	rm -rf build $(VENV) $(OLD_VENV) $(SSP)
