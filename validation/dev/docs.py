@@ -74,14 +74,14 @@ def m100_fit_block(specs, fitted, fit):
     """The calibrated vehicle's fitted parameters against the specifications, and the fit's own errors."""
     from multicopter import interface
 
-    lines = ["| parameter | specifications | calibrated | fitted to |", "|---|---|---|---|"]
+    lines = ["| parameter | specifications | calibrated (+- standard error) | fitted to |", "|---|---|---|---|"]
     for name in fitted.fitted:
         var = interface.BY_NAME[name]
         before = specs.all_parameters()[name]
         shown = "[1] eq. (6)" if name.startswith("propeller.") and before == 0 else \
             f"{before:g}" + ("" if name in specs.parameters else " (the FMU's default)")
-        lines.append(f"| `{name}` [{var.unit or '1'}] | {shown} | {fitted.parameters[name]:.6g} | "
-                     f"{fitted.fitted[name]} |")
+        lines.append(f"| `{name}` [{var.unit or '1'}] | {shown} | {fitted.parameters[name]:.6g} +- "
+                     f"{fit['standard_errors'][name]:.2g} | {fitted.fitted[name]} |")
     lines.append(f"| `vehicle.forward_inflow` | false | {str(fitted.parameters['vehicle.forward_inflow']).lower()} | "
                  f"the extension "
                  f"{'on' if fitted.parameters['vehicle.forward_inflow'] else 'off: it removes no error here'} |")
