@@ -419,8 +419,8 @@ def summary_text(summary):
     """The energy errors of a campaign, one line per group."""
     def line(label, s):
         if not s["recordings"]:
-            return f"  {label:14s}   0 recordings"
-        return (f"  {label:14s}{s['recordings']:4d} recordings: mean |energy error| "
+            return f"  {label:17s}   0 recordings"
+        return (f"  {label:17s}{s['recordings']:4d} recordings: mean |energy error| "
                 f"{100 * s['mean_abs_energy_error']:.1f} %"
                 f" (mean {_percent(s['mean_energy_error'])}), worst {_percent(s['worst_energy_error'])} (flight "
                 f"{s['worst_flight']}); mean |charge error| {100 * s['mean_abs_charge_error']:.1f} %, power RMS "
