@@ -26,6 +26,16 @@ import build_native  # noqa: E402
 KINDS = ("pythonfmu", "native")
 
 
+@pytest.fixture(autouse=True)
+def _logger_proxy_reclaimed():
+    """After each test, fmpy's one logger proxy hands messages to validation.fmu's logger again: a test that gave
+    fmpy.simulate_fmu a logger leaves the proxy pointing at it after it is freed (validation/fmu.py)."""
+    yield
+    from validation.fmu import claim_logger_proxy
+
+    claim_logger_proxy()
+
+
 @pytest.fixture(scope="session")
 def python_fmu(tmp_path_factory):
     """Path of the pythonfmu FMU built from this checkout's sources."""

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 from fmpy import read_model_description
 
-from validation.fmu import PropulsionFmu
+from validation.fmu import FmuError, PropulsionFmu
 
 ROOT = Path(__file__).resolve().parent.parent
 HOVER = {"esc.loaded_supply": False, "weight": 14.7, "trim": True}
@@ -100,3 +100,17 @@ def test_two_different_fmus_in_one_process_run_their_own_code(fmu, tmp_path):
     # at full throttle the thinner air of the variant gives less thrust; the first FMU is unchanged
     assert thrust[0] == thrust[2]
     assert thrust[1] < thrust[0] * 0.9
+
+
+def test_each_instance_gets_its_own_messages_after_fmpy_gave_the_proxy_a_logger(native_fmu):
+    # fmpy's logger proxy keeps one logger per process; simulate_fmu leaves it pointing at its own, freed on return
+    from fmpy import simulate_fmu
+
+    simulate_fmu(str(native_fmu), stop_time=1.0, logger=lambda *args: None, debug_logging=True)
+    with PropulsionFmu({"trim": False}, native_fmu, instance_name="a") as a:
+        with pytest.raises(FmuError) as refused:
+            PropulsionFmu({"propeller.diameter": -1.0}, native_fmu, instance_name="b")
+        a.set(throttle=1.5)
+        a.step(1.0)
+    assert refused.value.messages == ["[ERROR] propeller.diameter = -1.0 m is out of range: allowed [0.01, 10] m"]
+    assert a.messages and all("throttle" in m for m in a.messages), a.messages

@@ -3,6 +3,7 @@
 ``PropulsionFmu.fly`` is the one loop that flies the FMU over time (missions, Problem 1 with the discharge
 curve); ``make bench`` keeps its own bare loop, which is what it measures.
 """
+import itertools
 import os
 import shutil
 import sys
@@ -36,6 +37,52 @@ def leave(status):
     sys.stdout.flush()
     sys.stderr.flush()
     os._exit(status)
+
+
+# fmpy's logger proxy (fmpy.logging.addLoggerProxy, which formats an FMI 2 message's variadic arguments) keeps one
+# logger for the whole process, the last one it was given: every instance's messages go there, and a logger freed
+# since (one that fmpy.simulate_fmu made for its run) crashes the process at the next message. So one logger lives
+# as long as the process and hands each message on by its componentEnvironment, a number per instance; a message of
+# an instance it does not know (fmpy's default callbacks) is printed, as fmpy's own logger does.
+_LOGS = {}  # componentEnvironment -> log(status, text) of a live instance
+_ENVIRONMENTS = itertools.count(1)
+
+
+def _dispatch(environment, instance, status, category, message):
+    text = message.decode(errors="replace") if isinstance(message, bytes) else str(message)
+    log = _LOGS.get(environment)
+    if log is None:
+        print(f"[{STATUS[status] if 0 <= status < len(STATUS) else status}] {text}")
+    else:
+        log(status, text)
+
+
+_DISPATCH = fmi2CallbackLoggerTYPE(_dispatch)
+
+
+def claim_logger_proxy():
+    """Make fmpy's logger proxy hand every FMI 2 message to ``_dispatch`` again (after fmpy.simulate_fmu gave it a
+    logger of its own, freed when it returned)."""
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = _DISPATCH
+    addLoggerProxy(byref(callbacks))  # it takes the logger of a struct whose logger is not its own proxy yet
+
+
+def fmi2_callbacks(log):
+    """The FMI 2 callbacks of one instance, whose messages reach ``log(status, text)``; ``release_callbacks`` when
+    the instance is freed. Keep the result as long as the instance lives: ctypes must not free it."""
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = _DISPATCH
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    callbacks.componentEnvironment = next(_ENVIRONMENTS)
+    _LOGS[callbacks.componentEnvironment] = log
+    addLoggerProxy(byref(callbacks))
+    return callbacks
+
+
+def release_callbacks(callbacks):
+    _LOGS.pop(callbacks.componentEnvironment, None)
 
 
 class FmuError(RuntimeError):
@@ -95,12 +142,7 @@ class PropulsionFmu:
         self._fmu = FMU2Slave(guid=self.model_description.guid, unzipDirectory=self._unzipdir,
                               modelIdentifier=self.model_description.coSimulation.modelIdentifier,
                               instanceName=instance_name)
-        # kept on self: ctypes must not free the callbacks while the FMU lives
-        self._callbacks = fmi2CallbackFunctions()
-        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
-        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(byref(self._callbacks))
+        self._callbacks = fmi2_callbacks(self._log)  # kept on self while the FMU lives
         self._fmu.instantiate(loggingOn=True, callbacks=self._callbacks)
         self.time = 0.0
         try:
@@ -120,8 +162,7 @@ class PropulsionFmu:
                          "Boolean": self._fmu.getBoolean}
         self._get_plans = {}
 
-    def _log(self, env, instance, status, category, message):
-        text = message.decode() if isinstance(message, bytes) else str(message)
+    def _log(self, status, text):
         self.messages.append(f"[{STATUS[status] if 0 <= status < len(STATUS) else status}] {text}")
 
     def _call(self, name, function, *args, **kwargs):
@@ -289,6 +330,7 @@ class PropulsionFmu:
                 pass
             self._fmu.freeInstance()
             self._fmu = None
+            release_callbacks(self._callbacks)
         if self._own_unzipdir:
             shutil.rmtree(self._unzipdir, ignore_errors=True)
 

@@ -16,17 +16,12 @@ import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
-from ctypes import byref
-
 import numpy as np
 from fmpy import extract, read_model_description
-from fmpy.fmi1 import calloc, free
-from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
-from fmpy.logging import addLoggerProxy
+from fmpy.fmi2 import FMU2Slave
 from fmpy.ssp.ssd import read_ssd
 
-from .fmu import STATUS
+from .fmu import STATUS, fmi2_callbacks, release_callbacks
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
@@ -144,17 +139,11 @@ class _Component:
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
                              modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=self.name)
         self.messages = messages
-        # kept on self: ctypes must not free the callbacks while the FMU lives
-        self._callbacks = fmi2CallbackFunctions()
-        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
-        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(byref(self._callbacks))
+        self._callbacks = fmi2_callbacks(self._log)  # kept on self while the FMU lives
         self.fmu.instantiate(loggingOn=True, callbacks=self._callbacks)
         self.fmu.setupExperiment(startTime=0.0)
 
-    def _log(self, env, instance, status, category, message):
-        text = message.decode() if isinstance(message, bytes) else str(message)
+    def _log(self, status, text):
         self.messages.append(f"{self.name} [{STATUS[status] if 0 <= status < len(STATUS) else status}] {text}")
 
     def set(self, name, value):
@@ -187,6 +176,7 @@ class _Component:
     def close(self):
         self.fmu.terminate()
         self.fmu.freeInstance()
+        release_callbacks(self._callbacks)
         shutil.rmtree(self.unzipdir, ignore_errors=True)
 
 
