@@ -7,8 +7,9 @@ FMU := build/MulticopterPropulsion.fmu
 NATIVE := build/native/MulticopterPropulsion.fmu
 FMI3 := build/fmi3/MulticopterPropulsion.fmu
 SSP := validation/systems/altitude_hold.ssp
-SOURCES := $(wildcard fmu_src/*.py fmu_src/multicopter/*.py)
-NATIVE_SOURCES := $(wildcard fmu_src/native/*.c fmu_src/native/*.h fmu_src/multicopter/*.py) fmu_src/build_native.py fmu_src/build_fmu.py
+BUILDERS := $(wildcard fmu_src/fmu_build/*.py)
+SOURCES := $(wildcard fmu_src/*.py fmu_src/multicopter/*.py) $(BUILDERS)
+NATIVE_SOURCES := $(wildcard fmu_src/native/*.c fmu_src/native/*.h fmu_src/multicopter/*.py) $(BUILDERS)
 
 .PHONY: all validate test test-oldest kernels lock fuzz fmu native fmi3 ssp bench interop docs clean
 
@@ -67,28 +68,28 @@ test-oldest: $(OLD_VENV)/.installed
 	$(OLD_VENV)/bin/python -m pytest -p no:cacheprovider
 
 $(FMU): $(VENV)/.installed $(SOURCES)
-	$(PY) fmu_src/build_fmu.py $@
+	$(PY) -m fmu_build.slave $@
 
 fmu: $(FMU)
 
 # The native FMU: linux64, win64 where the cross-compiler is (installed as root), and the sources.
 $(NATIVE): $(VENV)/.installed $(NATIVE_SOURCES)
 	$(call apt_if_root,gcc-mingw-w64-x86-64)
-	$(PY) fmu_src/build_native.py $@
+	$(PY) -m fmu_build.native $@
 
 native: $(NATIVE)
 
 # The same model as an FMI 3.0 FMU (Co-Simulation and Model Exchange): fmi3.c in place of fmi2.c.
 $(FMI3): $(VENV)/.installed $(NATIVE_SOURCES)
 	$(call apt_if_root,gcc-mingw-w64-x86-64)
-	$(PY) fmu_src/build_native.py $@ --fmi3
+	$(PY) -m fmu_build.native $@ --fmi3
 
 fmi3: $(FMI3)
 
 # The closed-loop example: the native FMU, a vertical-dynamics and an altitude-controller FMU (C sources in
 # fmu_src/system) in an SSP 1.0 package.
-$(SSP): $(NATIVE) $(wildcard fmu_src/system/*) fmu_src/build_system.py validation/system.py
-	$(PY) fmu_src/build_system.py $(NATIVE) $@
+$(SSP): $(NATIVE) $(wildcard fmu_src/system/*) fmu_src/fmu_build/system.py validation/system.py
+	$(PY) -m validation.system $(NATIVE) $@
 
 ssp: $(SSP)
 

@@ -4,7 +4,6 @@
 ``python_fmu`` and ``native_fmu`` are for what only one of them does.
 """
 import os
-import sys
 from pathlib import Path
 
 import pytest
@@ -16,12 +15,10 @@ settings.register_profile("fixed", derandomize=True, database=None, max_examples
 settings.register_profile("fuzz", derandomize=False, database=None, max_examples=400)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "fixed"))
 
+from fmu_build import native, slave
+
 ROOT = Path(__file__).resolve().parent.parent
 README = (ROOT / "README.md").read_text()
-sys.path.insert(0, str(ROOT / "fmu_src"))
-
-import build_fmu  # noqa: E402
-import build_native  # noqa: E402
 
 KINDS = ("pythonfmu", "native")
 
@@ -39,20 +36,20 @@ def _logger_proxy_reclaimed():
 @pytest.fixture(scope="session")
 def python_fmu(tmp_path_factory):
     """Path of the pythonfmu FMU built from this checkout's sources."""
-    return build_fmu.build(tmp_path_factory.mktemp("fmu") / "MulticopterPropulsion.fmu")
+    return slave.build(tmp_path_factory.mktemp("fmu") / "MulticopterPropulsion.fmu")
 
 
 @pytest.fixture(scope="session")
 def native_fmu(tmp_path_factory):
     """Path of the native FMU built from this checkout's sources."""
-    path, _ = build_native.build(tmp_path_factory.mktemp("native") / "MulticopterPropulsion.fmu")
+    path, _ = native.build(tmp_path_factory.mktemp("native") / "MulticopterPropulsion.fmu")
     return path
 
 
 @pytest.fixture(scope="session")
 def fmi3_fmu(tmp_path_factory):
     """Path of the FMI 3.0 native FMU built from this checkout's sources."""
-    path, _ = build_native.build(tmp_path_factory.mktemp("fmi3") / "MulticopterPropulsion.fmu", fmi_version=3)
+    path, _ = native.build(tmp_path_factory.mktemp("fmi3") / "MulticopterPropulsion.fmu", fmi_version=3)
     return path
 
 

@@ -88,11 +88,9 @@ def test_a_command_given_what_is_not_an_fmi2_fmu_says_so_in_one_line(fmi3_fmu, c
     assert "table2.toml: not an SSP package (a zip archive holding SystemStructure.ssd" in err and err.count("\n") == 1
 
 
-@pytest.mark.parametrize("builder", ["build_fmu", "build_native", "build_system"])
-def test_the_builders_answer_help(builder):
-    from validation.fmu import ROOT
-
-    done = subprocess.run([sys.executable, str(ROOT / "fmu_src" / f"{builder}.py"), "--help"], capture_output=True,
-                          text=True, cwd=ROOT, timeout=60)
-    assert done.returncode == 0 and done.stdout.startswith(f"usage: {builder}.py") and not done.stderr
-    assert not (ROOT / "--help").exists()
+@pytest.mark.parametrize("builder", ["fmu_build.slave", "fmu_build.native", "fmu_build.system", "validation.system"])
+def test_the_builders_answer_help(builder, tmp_path):
+    done = subprocess.run([sys.executable, "-m", builder, "--help"], capture_output=True, text=True, cwd=tmp_path,
+                          timeout=60)
+    assert done.returncode == 0 and done.stdout.startswith("usage: ") and not done.stderr, done.stderr
+    assert list(tmp_path.iterdir()) == []  # nothing built, nothing named --help

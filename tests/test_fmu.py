@@ -39,11 +39,10 @@ def test_model_description_declares_initial_unknowns_and_content_guid(fmu):
 
 
 def test_build_is_reproducible(python_fmu, native_fmu, tmp_path):
-    import build_fmu
-    import build_native
+    from fmu_build import native, slave
 
-    assert build_fmu.build(tmp_path / "again.fmu").read_bytes() == python_fmu.read_bytes()
-    assert build_native.build(tmp_path / "native.fmu")[0].read_bytes() == native_fmu.read_bytes()
+    assert slave.build(tmp_path / "again.fmu").read_bytes() == python_fmu.read_bytes()
+    assert native.build(tmp_path / "native.fmu")[0].read_bytes() == native_fmu.read_bytes()
 
 
 def test_both_fmus_declare_the_same_variables(python_fmu, native_fmu):
@@ -61,9 +60,9 @@ def test_both_fmus_declare_the_same_variables(python_fmu, native_fmu):
 
 def test_bundled_modules_are_versioned(python_fmu):
     names = zipfile.ZipFile(python_fmu).namelist()
-    import build_fmu
+    from fmu_build import slave
 
-    tag = build_fmu.source_tag()
+    tag = slave.source_tag()
     assert f"resources/multicopter_{tag}/chain.py" in names
     assert f"resources/MulticopterPropulsion_{tag}.py" in names
     assert not any(n.startswith("resources/multicopter/") for n in names)

@@ -84,8 +84,8 @@ def _variant_fmu(tmp_path, density):
     assert "STANDARD_DENSITY = 1.293" in text
     atmosphere.write_text(text.replace("STANDARD_DENSITY = 1.293", f"STANDARD_DENSITY = {density!r}"))
     dest = tmp_path / "variant.fmu"
-    subprocess.run([sys.executable, str(src / "fmu_src" / "build_fmu.py"), str(dest)], check=True,
-                   capture_output=True)
+    subprocess.run([sys.executable, "-m", "fmu_build.slave", str(dest)], check=True, capture_output=True,
+                   cwd=src / "fmu_src")  # the copy's builder and model, first on the path
     return dest
 
 

@@ -21,7 +21,12 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 from fmpy.ssp.ssd import read_ssd
 
+from fmu_build import system as small_fmus
+from fmu_build.slave import archive
+from multicopter import problems
+
 from .fmu import STATUS, fmi2_callbacks, release_callbacks
+from .vehicles import load_vehicle, write_ssv
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
@@ -48,30 +53,27 @@ class PackageError(ValueError):
 
 
 def write_package(propulsion_fmu, dest=PACKAGE, vehicle_name=VEHICLE):
-    """Write the altitude-hold SSP package at ``dest``, with ``propulsion_fmu`` and the two small FMUs built now."""
-    import sys
+    """Write the altitude-hold SSP package at ``dest``, with ``propulsion_fmu`` and the two small FMUs built now.
 
-    sys.path.insert(0, str(ROOT / "fmu_src"))
-    import build_fmu
-    import build_system
-    from multicopter import problems
-
-    from .vehicles import load_vehicle, write_ssv
-
+    ``SystemStructure.ssd`` holds the three components and their connections; ``resources/`` the three FMUs and the
+    propulsion's parameter set ``resources/propulsion.ssv`` (``python -m validation parameters table2 --ssv``: the
+    paper's vehicle); the SSD the other two components' parameters (the vehicle's weight, the controller's hover
+    throttle: Problem 1's duty cycle for the vehicle, from the model).
+    """
     vehicle = load_vehicle(vehicle_name)
     hover = problems.hover(problems.Model(vehicle.all_parameters()), vehicle.weight)
     hover_throttle = float(hover["hover_duty_cycle"]) / 100
     with tempfile.TemporaryDirectory(prefix="mcssp_") as tmp:
         work = Path(tmp)
-        fmus = {"propulsion": Path(propulsion_fmu), "vertical": build_system.build_fmu_of("VerticalDynamics", work),
-                "controller": build_system.build_fmu_of("AltitudeController", work)}
+        fmus = {"propulsion": Path(propulsion_fmu), "vertical": small_fmus.build_fmu_of("VerticalDynamics", work),
+                "controller": small_fmus.build_fmu_of("AltitudeController", work)}
         ssv = write_ssv(vehicle, work / "propulsion.ssv")
         ssd = _ssd(fmus, vehicle, hover_throttle)
         entries = {"SystemStructure.ssd": ssd, "resources/propulsion.ssv": ssv.read_bytes()}
         entries.update({f"resources/{path.name}": path.read_bytes() for path in fmus.values()})
     dest = Path(dest)
     dest.parent.mkdir(parents=True, exist_ok=True)
-    dest.write_bytes(build_fmu.archive(entries))
+    dest.write_bytes(archive(entries))
     return dest
 
 
@@ -302,3 +304,17 @@ def plot(result, path):
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+if __name__ == "__main__":
+    import argparse
+
+    cli = argparse.ArgumentParser(prog="python -m validation.system",
+                                  description="Write the closed-loop SSP package: the propulsion FMU given, the "
+                                              "vertical-dynamics and altitude-controller FMUs built now.")
+    cli.add_argument("propulsion", help="the propulsion FMU (FMI 2.0, e.g. build/native/MulticopterPropulsion.fmu)")
+    cli.add_argument("dest", nargs="?", default=str(PACKAGE), help="the package to write (default: %(default)s)")
+    args = cli.parse_args()
+    if not Path(args.propulsion).is_file():
+        cli.error(f"propulsion: no file {args.propulsion} (make native builds build/native/MulticopterPropulsion.fmu)")
+    print(write_package(Path(args.propulsion), Path(args.dest)))

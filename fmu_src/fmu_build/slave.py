@@ -11,7 +11,7 @@ new GUID and timestamp on every build. This script
 * derives the GUID from the modelDescription's content and writes the archive
   with fixed timestamps, so the same source gives a byte-identical FMU.
 
-Usage: python fmu_src/build_fmu.py [DEST.fmu]
+Usage: python -m fmu_build.slave [DEST.fmu]
 """
 import hashlib
 import io
@@ -23,15 +23,16 @@ import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
-HERE = Path(__file__).resolve().parent
-PACKAGE = HERE / "multicopter"
-SLAVE = HERE / "MulticopterPropulsion.py"
-DEFAULT_DEST = HERE.parent / "build" / "MulticopterPropulsion.fmu"
+from multicopter import __version__, interface
+
+from . import ROOT, SOURCES
+
+PACKAGE = SOURCES / "multicopter"
+SLAVE = SOURCES / "MulticopterPropulsion.py"
+DEFAULT_DEST = ROOT / "build" / "MulticopterPropulsion.fmu"
 BASE_UNITS = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
 ZIP_DATE = (1980, 1, 1, 0, 0, 0)
 
-sys.path.insert(0, str(HERE))
-from multicopter import __version__, interface  # noqa: E402
 
 
 def source_files():
@@ -43,7 +44,7 @@ def source_tag():
     """Version and a short content hash of the sources: the bundled module names."""
     digest = hashlib.sha256()
     for path in source_files():
-        digest.update(path.relative_to(HERE).as_posix().encode() + b"\0" + path.read_bytes())
+        digest.update(path.relative_to(SOURCES).as_posix().encode() + b"\0" + path.read_bytes())
     return f"{__version__.replace('.', '_')}_{digest.hexdigest()[:10]}"
 
 

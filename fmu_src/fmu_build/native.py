@@ -1,7 +1,7 @@
 """Build build/native/MulticopterPropulsion.fmu: the propulsion chain in C, no Python at run time.
 
 From ``multicopter/interface.py``, the one table of variables, this script
-generates the modelDescription (through ``build_fmu.complete_model_description``,
+generates the modelDescription (through ``slave.complete_model_description``,
 so that both FMUs declare their variables alike) and ``variables.h``, the C
 variable table; it then compiles ``native/model.c`` and ``native/fmi2.c``
 
@@ -17,7 +17,7 @@ With ``--fmi3`` it builds the FMI 3.0 FMU (default ``build/fmi3/``) from the
 same sources and variable table: ``fmi3.c`` in place of ``fmi2.c``, FMI 3's
 platform folders, ``sources/buildDescription.xml``.
 
-Usage: python fmu_src/build_native.py [DEST.fmu] [--fmi3]
+Usage: python -m fmu_build.native [DEST.fmu] [--fmi3]
 """
 import hashlib
 import os
@@ -28,13 +28,16 @@ import tempfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
-HERE = Path(__file__).resolve().parent
-NATIVE = HERE / "native"
+from multicopter import __version__, interface, messages
+
+from . import ROOT, SOURCES, slave
+
+NATIVE = SOURCES / "native"
 SOURCES = ("model.h", "model.c", "instance.h", "policy.c", "glue.c", "fmi2.c", "fmi3.c")  # the rest generated
 GENERATED = ("variables.h", "variables.c", "sizes.h", "messages.h")
 COMMON = ("model.c", "variables.c", "policy.c", "glue.c")
 COMPILED = {2: COMMON + ("fmi2.c",), 3: COMMON + ("fmi3.c",)}  # by FMI version
-DEFAULT_DEST3 = HERE.parent / "build" / "fmi3" / "MulticopterPropulsion.fmu"
+DEFAULT_DEST3 = ROOT / "build" / "fmi3" / "MulticopterPropulsion.fmu"
 PLATFORMS = {2: ("linux64", "win64"), 3: ("x86_64-linux", "x86_64-windows")}  # binaries/ folders
 # FMI 3's variables after the FMI 2 table (fmi3.c: TIME_VR, INDICATOR_VR): time, then the event indicators
 FMI3_EXTRA = (("time", "independent", "s", "Simulation time"),
@@ -46,7 +49,7 @@ FMI3_EXTRA = (("time", "independent", "s", "Simulation time"),
 # variable that is its derivative; and its event indicators (policy.c's event_indicators).
 STATES = (("charge_drawn", "battery_current"), ("distance", "ground_speed"))
 EVENT_INDICATORS = 2
-DEFAULT_DEST = HERE.parent / "build" / "native" / "MulticopterPropulsion.fmu"
+DEFAULT_DEST = ROOT / "build" / "native" / "MulticopterPropulsion.fmu"
 IDENTIFIER = "MulticopterPropulsion"
 MINGW = "x86_64-w64-mingw32-gcc"
 WARNINGS = ["-std=c99", "-Wall", "-Wextra", "-pedantic"]
@@ -54,9 +57,6 @@ WARNINGS = ["-std=c99", "-Wall", "-Wextra", "-pedantic"]
 # -fno-math-errno only lets sqrt be one instruction: no result changes.
 FLAGS = WARNINGS + ["-Werror", "-O2", "-ffp-contract=off", "-fno-fast-math", "-fno-math-errno"]
 
-sys.path.insert(0, str(HERE))
-import build_fmu  # noqa: E402
-from multicopter import __version__, interface, messages  # noqa: E402
 
 LOG_CATEGORIES = (("logStatusWarning", "Log messages with fmi2Warning status."),
                   ("logStatusDiscard", "Log messages with fmi2Discard status."),
@@ -83,7 +83,7 @@ def _start(v):
 def raw_model_description():
     """The modelDescription before completion: what pythonfmu writes, for the native FMU."""
     root = ET.Element("fmiModelDescription", fmiVersion="2.0", modelName=IDENTIFIER, guid="",
-                      generationTool="multicopter-fmu build_native.py", variableNamingConvention="structured",
+                      generationTool="multicopter-fmu fmu_build.native", variableNamingConvention="structured",
                       description=DESCRIPTION, author="multicopter-fmu contributors", version=__version__,
                       numberOfEventIndicators=str(EVENT_INDICATORS))
     me = ET.SubElement(root, "ModelExchange", modelIdentifier=IDENTIFIER, needsExecutionTool="false",
@@ -136,12 +136,12 @@ def fmi3_model_description(token):
     descriptions), with time and the event indicators after them."""
     root = ET.Element("fmiModelDescription", fmiVersion="3.0", modelName=IDENTIFIER, instantiationToken=token,
                       description=DESCRIPTION, author="multicopter-fmu contributors", version=__version__,
-                      generationTool="multicopter-fmu build_native.py", variableNamingConvention="structured")
+                      generationTool="multicopter-fmu fmu_build.native", variableNamingConvention="structured")
     ET.SubElement(root, "ModelExchange", modelIdentifier=IDENTIFIER, needsCompletedIntegratorStep="false",
                   canGetAndSetFMUState="true", canSerializeFMUState="true")
     ET.SubElement(root, "CoSimulation", modelIdentifier=IDENTIFIER, canHandleVariableCommunicationStepSize="true",
                   canGetAndSetFMUState="true", canSerializeFMUState="true", hasEventMode="false")
-    units = build_fmu._unit_definitions()
+    units = slave._unit_definitions()
     unit = ET.SubElement(units, "Unit", name="s")
     ET.SubElement(unit, "BaseUnit", s="1")
     root.append(units)
@@ -224,7 +224,7 @@ def variables_files(guid):
                                          for v in interface.VARIABLES).encode()).hexdigest()[:16]
 
     point_fields = list(chain.OperatingPoint.__dataclass_fields__)
-    head = ["/* Generated by fmu_src/build_native.py from fmu_src/multicopter/interface.py: do not edit. */",
+    head = ["/* Generated by fmu_src/fmu_build/native.py from fmu_src/multicopter/interface.py: do not edit. */",
             "#ifndef MULTICOPTER_VARIABLES_H", "#define MULTICOPTER_VARIABLES_H", "",
             "#include <stddef.h>", "", '#include "model.h"', "",
             "typedef enum { TYPE_REAL, TYPE_INTEGER, TYPE_BOOLEAN, TYPE_STRING } VariableType;",
@@ -263,7 +263,7 @@ def variables_files(guid):
              "extern const Variable VARIABLES[N_VARIABLES];", "",
              "/* flight.propulsion: the vehicle of the parameter values, in SI units */",
              "void propulsion_from_values(const double *values, Propulsion *spec);", "", "#endif", ""]
-    body = ["/* Generated by fmu_src/build_native.py from fmu_src/multicopter/interface.py: do not edit. */",
+    body = ["/* Generated by fmu_src/fmu_build/native.py from fmu_src/multicopter/interface.py: do not edit. */",
             "#include <stdint.h>", "", '#include "variables.h"', "",
             "const Variable VARIABLES[N_VARIABLES] = {"]
     for v in interface.VARIABLES:
@@ -299,7 +299,7 @@ def sizes_header():
 
     low, high = propeller.REYNOLDS_RATIO_LIMITS
     return "\n".join([
-        "/* Generated by fmu_src/build_native.py from fmu_src/multicopter: do not edit. */",
+        "/* Generated by fmu_src/fmu_build/native.py from fmu_src/multicopter: do not edit. */",
         "#ifndef MULTICOPTER_SIZES_H", "#define MULTICOPTER_SIZES_H", "",
         f"#define TABLE_POINTS {interface.TABLE_POINTS} /* interface.TABLE_POINTS */",
         f"#define SPEED_TOLERANCE {_c_double(chain.SPEED_TOLERANCE)} /* chain.SPEED_TOLERANCE */",
@@ -313,7 +313,7 @@ def sizes_header():
 
 def stage(directory):
     """The source FMU's files (hand-written and generated) in ``directory``; the completed modelDescription."""
-    md = build_fmu.complete_model_description(raw_model_description())
+    md = slave.complete_model_description(raw_model_description())
     guid = ET.fromstring(md).get("guid")
     for name in SOURCES:
         shutil.copy(NATIVE / name, directory / name)
@@ -360,7 +360,7 @@ def build(dest=None, cc=None, fmi_version=2):
         else:
             left_out.append(f"binaries/{windows} (no {MINGW}: apt-get install gcc-mingw-w64-x86-64, then build again)")
     dest.parent.mkdir(parents=True, exist_ok=True)
-    dest.write_bytes(build_fmu.archive(entries))
+    dest.write_bytes(slave.archive(entries))
     return dest, left_out
 
 
@@ -376,7 +376,7 @@ def main(argv):
     try:
         path, left_out = build(args.dest, fmi_version=3 if args.fmi3 else 2)
     except subprocess.CalledProcessError as exc:
-        print(f"build_native: {' '.join(exc.cmd)} failed:\n{exc.stdout}{exc.stderr}", file=sys.stderr)
+        print(f"fmu_build.native: {' '.join(exc.cmd)} failed:\n{exc.stdout}{exc.stderr}", file=sys.stderr)
         return 1
     print(path, hashlib.sha256(path.read_bytes()).hexdigest()[:12])
     for item in left_out:
