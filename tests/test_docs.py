@@ -5,7 +5,7 @@ import pytest
 from fmpy import read_model_description
 
 from validation.dev import readme
-from validation.paper import examples
+from validation.dev import examples
 
 from conftest import README
 

@@ -11,7 +11,7 @@ from scipy.integrate import solve_ivp
 
 from multicopter import airframe, battery, chain, flight, interface, propeller
 from multicopter import problems as layer
-from validation.paper import examples
+from validation.dev import examples
 from validation.paper import problems
 from validation.__main__ import main
 from validation.fmu import PropulsionFmu

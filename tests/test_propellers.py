@@ -8,6 +8,7 @@ import pytest
 from multicopter import chain
 from multicopter import problems as layer
 from validation.paper import problems
+from validation import propeller_data as D
 from validation.design import calibration as calibration_report, propellers as P
 from validation.__main__ import main
 from validation.fmu import PropulsionFmu
@@ -36,27 +37,27 @@ def test_zero_coefficients_are_the_papers_model(fmu):
 
 def at(data, rpm):
     """(C_T, C_P, extrapolated) of measured data at one speed, as the FMU's table evaluates it."""
-    ct, cp, out = P.coefficients_at(P.table_parameters(data), [rpm])
+    ct, cp, out = D.coefficients_at(D.table_parameters(data), [rpm])
     return float(ct[0]), float(cp[0]), bool(out[0])
 
 
 def test_static_data_is_read_and_interpolated(tmp_path):
-    data = P.read_static(MEASURED.parent / "mas_10x5_static.txt")  # UIUC format
+    data = D.read_static(MEASURED.parent / "mas_10x5_static.txt")  # UIUC format
     assert data.rpm[0] == 2389 and at(data, 2389) == pytest.approx((0.0789, 0.0464, False), rel=1e-14)
     mid = (data.rpm[0] + data.rpm[1]) / 2
     assert at(data, mid)[0] == pytest.approx((data.ct[0] + data.ct[1]) / 2, rel=1e-12)
     assert at(data, 100.0) == (data.ct[0], data.cp[0], True) and at(data, 1e5)[2]  # held at the ends, flagged
-    assert np.allclose(P.coefficients_at(P.table_parameters(data), data.rpm)[0], data.ct, rtol=1e-14)
+    assert np.allclose(D.coefficients_at(D.table_parameters(data), data.rpm)[0], data.ct, rtol=1e-14)
     (tmp_path / "p.csv").write_text("rpm,ct,cp\n3000,0.1,0.05\n5000,0.12,0.055\n")
-    assert at(P.read_static(tmp_path / "p.csv"), 4000)[:2] == pytest.approx((0.11, 0.0525), rel=1e-12)
+    assert at(D.read_static(tmp_path / "p.csv"), 4000)[:2] == pytest.approx((0.11, 0.0525), rel=1e-12)
     (tmp_path / "bad.txt").write_text("RPM CT CP\n3000 0.1\n")
-    with pytest.raises(P.PropellerDataError, match=r"bad.txt: line 2: '3000 0.1': three numbers"):
-        P.read_static(tmp_path / "bad.txt")
+    with pytest.raises(D.PropellerDataError, match=r"bad.txt: line 2: '3000 0.1': three numbers"):
+        D.read_static(tmp_path / "bad.txt")
 
 
 def test_the_fmu_settles_at_the_measured_coefficients_of_its_own_speed(fmu):
     vehicle = load_vehicle(MEASURED)
-    data = P.read_static(MEASURED.parent / "mas_10x5_static.txt")
+    data = D.read_static(MEASURED.parent / "mas_10x5_static.txt")
     hover = problems.hover(vehicle, fmu)
     ct, cp, outside = at(data, hover["hover_motor_speed"])
     n, rho, d = hover["hover_motor_speed"] / 60, chain.Propulsion().density, 0.254
@@ -76,7 +77,7 @@ def test_a_calibrated_family_is_the_fmus_model(fmu):
     vehicle = load_vehicle("table2").with_propeller_family("apcsf")
     with PropulsionFmu(vehicle.start_values(layer.HOVER, trim=True), fmu) as p:
         out = p.get()
-    ct, _ = P.predict(P.family_constants("apcsf"), 0.254, 0.1143, 2, out["motor_speed"])
+    ct, _ = D.predict(D.family_constants("apcsf"), 0.254, 0.1143, 2, out["motor_speed"])
     n, rho = out["motor_speed"] / 60, chain.Propulsion().density
     assert out["thrust"] == pytest.approx(ct * rho * n ** 2 * 0.254 ** 4, rel=1e-12)
 
@@ -96,15 +97,15 @@ def calibration():
 def test_a_fresh_clone_reproduces_the_shipped_calibration(calibration):
     problems, prediction, constant = P.calibration_check(calibration)
     assert problems == [] and prediction <= 1 and constant <= 1
-    shipped = P.read_calibration()
+    shipped = D.read_calibration()
     assert {r.family for r in calibration} == set(shipped)
     assert all(r.propellers >= P.MIN_PROPELLERS for r in calibration)
 
 
 def _planted(tmp_path, family, constant, sigmas):
     """The shipped calibration with one constant moved by ``sigmas`` of its standard error."""
-    text = P.CALIBRATION.read_text()
-    shipped = P.read_calibration()[family]
+    text = D.CALIBRATION.read_text()
+    shipped = D.read_calibration()[family]
     old = f"[{family}]\n"
     head, tail = text.split(old)
     line = f"{constant} = {shipped[constant]!r}\n"
@@ -132,7 +133,7 @@ def test_every_constant_reported_is_determined_by_its_data(calibration):
             error = r.fit.errors[k]
             assert error != error or error < abs(v), (r.family, k)  # nan: held at its bound
         # C_T, C_P of eq. (6) do not change along a curve of the downwash factor and the others: one is held
-        assert "downwash_factor" in r.fit.fixed or r.constants["downwash_factor"] == P.FITTED["downwash_factor"][1]
+        assert "downwash_factor" in r.fit.fixed or r.constants["downwash_factor"] == D.FITTED["downwash_factor"][1]
     da4022 = next(r for r in calibration if r.family == "da4022")  # one pitch ratio (0.75) in all six propellers
     assert {"downwash_factor", "oswald_factor"} <= set(da4022.fit.fixed)
 
@@ -166,7 +167,7 @@ def test_cli_propeller(tmp_path, capsys):
     assert main(["propeller", "--family", "apcsf", "--diameter", "10", "--pitch", "4.7", "--rpm", "3000", "6000",
                  "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    expected = P.predict(P.family_constants("apcsf"), 10 * P.INCH, 4.7 * P.INCH, 2, np.array([3000.0, 6000.0]))
+    expected = D.predict(D.family_constants("apcsf"), 10 * D.INCH, 4.7 * D.INCH, 2, np.array([3000.0, 6000.0]))
     assert [r["rpm"] for r in out] == [3000.0, 6000.0]
     assert [r["propeller.thrust_coefficient"] for r in out] == pytest.approx(list(expected[0]), rel=1e-14)
     assert out[1]["propeller.thrust_coefficient"] > out[0]["propeller.thrust_coefficient"]  # Reynolds: C_T rises

@@ -247,20 +247,20 @@ def calibrate(args, _):
 
 
 def propeller(args, _):
-    from .design import propellers as P
+    from . import propeller_data as D
 
     if (args.data is None) == (args.family is None):
         raise ValueError("give --family F --diameter D --pitch H, or --data FILE")
     if args.data:
-        values = P.table_parameters(P.read_static(args.data))
+        values = D.table_parameters(D.read_static(args.data))
         label = f"measured {args.data}"
     else:
         if args.diameter is None or args.pitch is None:
             raise ValueError("--family needs --diameter and --pitch [in]")
-        values = {**P.family_parameters(args.family), "propeller.diameter": args.diameter * P.INCH,
-                  "propeller.pitch": args.pitch * P.INCH, "propeller.blade_count": args.blades}
+        values = {**D.family_parameters(args.family), "propeller.diameter": args.diameter * D.INCH,
+                  "propeller.pitch": args.pitch * D.INCH, "propeller.blade_count": args.blades}
         label = f"family {args.family}, {args.diameter:g} x {args.pitch:g} in, {args.blades} blades"
-    rows = [(n, float(ct), float(cp), bool(out)) for n, ct, cp, out in zip(args.rpm, *P.coefficients_at(values, args.rpm))]
+    rows = [(n, float(ct), float(cp), bool(out)) for n, ct, cp, out in zip(args.rpm, *D.coefficients_at(values, args.rpm))]
     if args.json:
         print(json.dumps([{"rpm": n, "propeller.thrust_coefficient": ct, "propeller.power_coefficient": cp}
                           for n, ct, cp, _ in rows], indent=2))

@@ -21,10 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from multicopter import airframe, atmosphere
-from multicopter.interface import BY_NAME
-
-from .units import G
+from multicopter import airframe, atmosphere, interface
+from multicopter.interface import BY_NAME, G
 
 DATASET_COLUMNS = ("time", "wind_speed", "wind_angle", "battery_voltage", "battery_current", "position_z",
                    "orientation_x", "orientation_y", "orientation_z", "orientation_w", "velocity_x", "velocity_y",
@@ -36,8 +34,8 @@ PLAIN_OPTIONAL = ("airborne", "ground_speed")
 # on the ground just after a touchdown, and about 20 A in a hover: the motors are taken as flying the vehicle where
 # the measured current exceeds this (README, "Flight logs": the one thing the replay takes from the measured current).
 MOTORS_ON_CURRENT = 5.0  # [A]
-PITCH_RANGE = (0.0, 1.5)  # [rad]: the FMU's pitch input
-CLIMB_RANGE = (-50.0, 50.0)  # [m/s]: the FMU's climb_rate input
+PITCH_RANGE = (0.0, interface.PITCH_MAX)  # [rad]: the FMU's pitch input
+CLIMB_RANGE = (-interface.CLIMB_RATE_MAX, interface.CLIMB_RATE_MAX)  # [m/s]: the FMU's climb_rate input
 
 
 class LogError(ValueError):

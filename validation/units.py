@@ -4,12 +4,13 @@ import re
 
 import pint
 
+from multicopter.interface import G
+
 REGISTRY = pint.UnitRegistry()
 REGISTRY.define("Ohm = ohm")  # as datasheets (and the FMU) write it: "20 mOhm"
 # The FMU's unit names (interface.py) where pint spells them otherwise.
 PINT_NAMES = {"m2": "m**2", "Ohm": "ohm", "1/h": "1/hour", "N.m": "N*m", "min": "minute", "mAh": "mA*h", "1": "",
               "": ""}
-G = 9.8  # [m/s2]: a mass given for a weight, as the paper's g (its kg of maximum load)
 NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 
 

@@ -25,6 +25,7 @@ from pathlib import Path
 
 from multicopter import interface
 
+from .propeller_data import PropellerDataError, family_parameters, read_static, table_parameters
 from .units import in_unit
 
 VEHICLES = Path(__file__).resolve().parent / "vehicles"
@@ -82,8 +83,6 @@ class Vehicle:
     def with_propeller_family(self, family):
         """A copy whose propeller takes the model calibrated for its family (propellers.py): FMU parameters
         (a measured table the file has is replaced)."""
-        from .design.propellers import family_parameters
-
         table = {v.name: v.start for v in interface.PARAMETERS if v.index is not None}
         return replace(self, parameters={**self.parameters, **table, **family_parameters(family)},
                        propeller_source=f"calibrated family {family}")
@@ -190,8 +189,6 @@ def load_vehicle(name_or_path):
 def _propeller_data(table, path, problems):
     """[propeller] data = "FILE": the FMU's table parameters of the measured static data it names (relative to
     the vehicle file), and its name; ({}, "") without one."""
-    from .design.propellers import PropellerDataError, read_static, table_parameters
-
     name = table.pop("data", None) if isinstance(table, dict) else None
     if name is None:
         return {}, ""

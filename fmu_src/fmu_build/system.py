@@ -16,6 +16,8 @@ import uuid
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
+from multicopter import interface
+
 from . import ROOT, SOURCES, native, slave
 
 SYSTEM = SOURCES / "system"
@@ -26,7 +28,7 @@ MODELS = {
     "VerticalDynamics": ("vertical.c", "Vertical dynamics of a multicopter: m dv/dt = thrust - weight - drag v|v|, "
                          "on the ground until the thrust lifts it", [
         ("weight", "Real", "parameter", 14.7, 1e-3, 1e6, "N", "Weight of the vehicle with its payload, G = m g"),
-        ("gravity", "Real", "parameter", 9.8, 1.0, 30.0, "m/s2", "Gravitational acceleration g"),
+        ("gravity", "Real", "parameter", interface.G, 1.0, 30.0, "m/s2", "Gravitational acceleration g"),
         ("drag", "Real", "parameter", 0.05, 0.0, 1e3, "N.s2/m2", "Vertical drag coefficient (drag = drag v|v|)"),
         ("thrust", "Real", "input", 0.0, 0.0, 1e6, "N", "Total thrust of the rotors, up"),
         ("altitude", "Real", "output", 0.0, 0.0, INF, "m", "Height above the ground z"),

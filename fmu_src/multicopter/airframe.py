@@ -1,6 +1,8 @@
 """Airframe in steady level flight: thrust, drag, forward speed and distance ([1] eqs. (35)-(37), (41), App. C)."""
 import numpy as np
 
+from .interface import PITCH_MAX
+
 
 def rotor_thrust(weight, rotor_count, pitch):
     """Thrust of one rotor that holds level flight at a pitch.
@@ -69,7 +71,7 @@ def forward_speed(weight, pitch, density, frontal_area, c1, c2):
     return np.sqrt(2 * weight * np.tan(pitch) / (density * frontal_area * cd))  # [1] eq. (37)
 
 
-def pitch_for_speed(speed, weight, density, frontal_area, c1, c2, high=1.5):
+def pitch_for_speed(speed, weight, density, frontal_area, c1, c2, high=PITCH_MAX):
     """The pitch of steady level flight at a forward speed: [1] eq. (37) solved for theta.
 
     Parameters

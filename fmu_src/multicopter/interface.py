@@ -19,6 +19,9 @@ RPM = 2 * math.pi / 60  # [rad/s] per rpm
 MAH = 3.6  # [C] per mAh
 PER_HOUR = 1 / 3600  # [1/s] per 1/h
 MINUTE = 60.0  # [s] per min
+G = 9.8  # [m/s2]: the paper's g: a mass given for a weight, and its kg of maximum load (reproduces Table IV)
+PITCH_MAX = 1.5  # [rad]: the pitch input is clamped to [0, PITCH_MAX], short of pi/2
+CLIMB_RATE_MAX = 50.0  # [m/s]: climb_rate is allowed in [-CLIMB_RATE_MAX, CLIMB_RATE_MAX]
 
 
 @dataclass(frozen=True)
@@ -251,7 +254,7 @@ INPUTS = (
              "Commanded duty cycle sigma, used when trim = false; clamped to [0, 1]", "1", 0.5, 0.0, 1.0,
              clamped=True),
     Variable("pitch", "Real", "input",
-             "Pitch angle theta of steady level flight; clamped to [0, 1.5]", "rad", 0.0, 0.0, 1.5,
+             f"Pitch angle theta of steady level flight; clamped to [0, {PITCH_MAX:g}]", "rad", 0.0, 0.0, PITCH_MAX,
              clamped=True),
     Variable("weight", "Real", "input", "Total weight G of the vehicle with its payload", "N", 14.7, 0.0,
              1e6, low_open=True),
@@ -260,7 +263,7 @@ INPUTS = (
              "([1] Problems 1, 4); false: throttle drives the chain ([1] Problems 2, 3)", "", True),
     Variable("climb_rate", "Real", "input",
              "Vertical speed v_c, up positive, flown in trim mode (momentum theory; descent at hover power)",
-             "m/s", 0.0, -50.0, 50.0),
+             "m/s", 0.0, -CLIMB_RATE_MAX, CLIMB_RATE_MAX),
     Variable("head_wind", "Real", "input",
              "Wind against the direction of flight w (negative: a tail wind); ground_speed = forward_speed - w",
              "m/s", 0.0, -100.0, 100.0),

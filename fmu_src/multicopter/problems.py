@@ -26,11 +26,11 @@ import math
 import numpy as np
 
 from . import airframe, battery, flight, interface, motor
+from .interface import G
 
 HOVER = {"esc.loaded_supply": False}
 THRUST = {"esc.loaded_supply": True, "vehicle.controller_current": 0.0}
 MAX_LOAD_DUTY_CYCLE = 0.8  # [1] Section IV-C
-G = 9.8  # [m/s2]: the paper's kg of maximum load (reproduces Table IV)
 PARTS = ("motor", "esc", "battery")  # what has a current rating, in the order reports give them
 HOVER_STEP = 1.0  # [s]: with the discharge curve, Problem 1's hover is flown to the reserve at this step
 PITCH_GRID = 41  # pitches of Problem 4's first sweep over [0, theta_max]

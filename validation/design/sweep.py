@@ -21,14 +21,13 @@ from .results import Writer, to_table
 
 CHUNK = 1 << 17  # designs per chunk: what is evaluated, and written, at once
 # The result's columns after the design's own, with their units (problems' names); flags are booleans.
-QUANTITIES = {"hover_endurance": "min", "hover_duty_cycle": "%", "hover_esc_current": "A", "hover_esc_voltage": "V",
-              "hover_battery_current": "A", "hover_motor_speed": "rpm", "hover_motor_current": "A",
-              "full_throttle_esc_current": "A", "full_throttle_esc_voltage": "V",
-              "full_throttle_battery_current": "A", "full_throttle_motor_speed": "rpm",
-              "full_throttle_efficiency": "%", "full_throttle_motor_current": "A", "max_load": "kg", "max_pitch": "deg",
-              "hover_power": "W", "hover_shaft_power": "W", "hover_specific_thrust": "g/W",
-              "full_throttle_thrust_to_weight": "1", "motor_best_efficiency_current": "A", "motor_best_efficiency": "1"}
-PROBLEM4 = {"max_speed": "m/s", "max_distance": "m"}
+QUANTITIES = {k: problems.UNITS[k] for k in (
+    "hover_endurance", "hover_duty_cycle", "hover_esc_current", "hover_esc_voltage", "hover_battery_current",
+    "hover_motor_speed", "hover_motor_current", "full_throttle_esc_current", "full_throttle_esc_voltage",
+    "full_throttle_battery_current", "full_throttle_motor_speed", "full_throttle_efficiency",
+    "full_throttle_motor_current", "max_load", "max_pitch", "hover_power", "hover_shaft_power", "hover_specific_thrust",
+    "full_throttle_thrust_to_weight", "motor_best_efficiency_current", "motor_best_efficiency")}
+PROBLEM4 = {k: problems.UNITS[k] for k in ("max_speed", "max_distance")}
 FLAGS = ("hover_throttle_saturated", "hover_motor_overcurrent", "hover_esc_overcurrent", "hover_battery_overcurrent",
          "full_throttle_motor_overcurrent", "full_throttle_esc_overcurrent", "full_throttle_battery_overcurrent")
 

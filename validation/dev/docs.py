@@ -159,7 +159,7 @@ def render(fmu=DEFAULT_FMU, native=DEFAULT_NATIVE):
 
     from . import bad_inputs
 
-    from ..paper import examples
+    from . import examples
 
     from ..design import propellers
 

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.optimize import brentq
 
-from multicopter.interface import BY_NAME, MAH
+from multicopter.interface import BY_NAME, MAH, PITCH_MAX
 
 from ..fmu import DEFAULT_FMU, PropulsionFmu
 from .mission_file import Mission, MissionFileError
@@ -74,7 +74,7 @@ def _cruise_pitch(mission, segment, weight, env, fmu):
     theta_max = max_load_and_pitch(vehicle, fmu)["max_pitch_rad"]
     if not math.isfinite(theta_max):
         raise MissionFileError(f"segment {segment.name!r}: the vehicle cannot lift weight = {weight:g} N")
-    theta_max = min(theta_max, 1.5)
+    theta_max = min(theta_max, PITCH_MAX)
     with PropulsionFmu(_start_values(mission, env, weight=weight, trim=True), fmu) as p:
         def speed(pitch):
             p.set(pitch=pitch)

@@ -29,6 +29,8 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from multicopter.interface import PITCH_MAX
+
 from ..units import in_unit
 from ..vehicles import VehicleFileError, battery_problems, load_vehicle, parameter_value, read_toml, vehicle_path
 
@@ -162,8 +164,8 @@ def _segment(i, raw, problems):
             problems.append(f"{where}: a hover has no speed, pitch or distance")
         if action == "cruise" and ("speed" in raw) == ("pitch" in raw):
             problems.append(f"{where}: a cruise needs exactly one of speed [m/s] or pitch [rad]")
-        if action == "cruise" and values.get("pitch", 0.0) >= 1.5:
-            problems.append(f"{where}: pitch = {values['pitch']!r}: allowed [0, 1.5) rad")
+        if action == "cruise" and values.get("pitch", 0.0) >= PITCH_MAX:
+            problems.append(f"{where}: pitch = {values['pitch']!r}: allowed [0, {PITCH_MAX:g}) rad")
         if action == "cruise" and "distance" in raw and values.get("pitch", 1.0) == 0.0:
             problems.append(f"{where}: a cruise at pitch 0 never covers a distance")
         if action == "cruise" and "distance" in raw and "speed" in values and \

@@ -1,0 +1,213 @@
+"""Propeller data: a propeller's own static data, the UIUC database, and the paper's model calibrated per family.
+
+The paper's propeller model (eq. (6)) makes C_T depend on the pitch ratio and blade count alone. Here
+
+* ``read_static`` reads a propeller's own static data (the UIUC format, a
+  header line ``RPM CT CP`` and rows, or a CSV with ``rpm``, ``ct``, ``cp``),
+  and ``table_parameters`` turns it into the FMU's measured table
+  (``propeller.table[k].*``), which both FMUs interpolate at their speed;
+* ``predict`` is the paper's model with a family's constants, times a Reynolds
+  factor (n D^2 / n_ref D_ref^2)^r for C_T and for C_P (C_T rises with the
+  speed, and with the size): the model's own functions (``multicopter.propeller``),
+  which ``family_parameters`` hands to the FMU;
+* ``load_database`` reads the UIUC database shipped in ``validation/data/uiuc/``,
+  ``read_calibration`` the calibration ``design/propellers.py`` fits on it.
+
+Coefficients are the UIUC database's: T = C_T rho n^2 D^4, P = C_P rho n^3 D^5
+(n in rev/s).
+"""
+import csv
+import tomllib
+from collections import Counter, defaultdict
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from multicopter import flight, interface, propeller
+from multicopter.interface import RPM
+
+DATA = Path(__file__).resolve().parent / "data"
+UIUC = DATA / "uiuc"
+CALIBRATION = DATA / "propeller_calibration.toml"
+INCH = 0.0254  # [m]
+RPM_REF, DIAMETER_REF = 4000.0, 10 * INCH  # the Reynolds factor is 1 at 4000 rpm on a 10 in propeller
+FIXED = {"aspect_ratio": 5.0, "position_coefficient": 0.5, "lift_slope": 6.11}  # [1] eq. (8), not fitted
+# The fitted constants: the paper's (eq. (8)) where they are identifiable, then the Reynolds exponents;
+# start values are the paper's nominal ones, bounds physical rather than eq. (8)'s narrow ranges.
+FITTED = {"downwash_factor": (0.85, 0.3, 1.5), "area_correction": (0.75, 0.1, 2.0),
+          "zero_lift_angle": (0.0, -0.35, 0.2), "zero_lift_drag": (0.015, 0.0, 0.2),
+          "oswald_factor": (0.83, 0.1, 2.0), "reynolds_thrust": (0.0, -1.0, 1.0), "reynolds_power": (0.0, -1.0, 1.0)}
+# Tried and left out: separate exponents of the diameter beside the Reynolds factor; in leave-one-out they
+# fitted the small families' noise (mean C_P error up from 10.7 % to 11.7 %).
+PAPER = {k: v[0] for k, v in FITTED.items()}  # the generic model: [1]'s nominal constants, no Reynolds factor
+
+
+class PropellerDataError(ValueError):
+    """A propeller data file or family that cannot be used; the message names it."""
+
+
+@dataclass(frozen=True)
+class StaticData:
+    """Static C_T and C_P of one propeller against its speed, sorted by rpm."""
+
+    rpm: np.ndarray
+    ct: np.ndarray
+    cp: np.ndarray
+    path: Path = None
+
+
+def read_static(path):
+    """A propeller's static data: the UIUC format (header ``RPM CT CP``, whitespace) or a CSV (rpm, ct, cp)."""
+    path = Path(path)
+    try:
+        lines = [line for line in path.read_text().splitlines() if line.strip() and not line.startswith("#")]
+    except OSError as exc:
+        raise PropellerDataError(f"{path}: {exc}") from None
+    if not lines:
+        raise PropellerDataError(f"{path}: no data")
+    comma = "," in lines[0]
+    header = [h.strip().lower() for h in (lines[0].split(",") if comma else lines[0].split())]
+    if not {"rpm", "ct", "cp"} <= set(header):
+        raise PropellerDataError(f"{path}: the first line must name the columns RPM, CT and CP (found "
+                                 f"{lines[0].strip()!r})")
+    rows = []
+    for number, line in enumerate(lines[1:], 2):
+        cells = dict(zip(header, line.split(",") if comma else line.split()))
+        try:
+            rows.append((float(cells["rpm"]), float(cells["ct"]), float(cells["cp"])))
+        except (KeyError, ValueError):
+            raise PropellerDataError(f"{path}: line {number}: {line.strip()!r}: three numbers are required") from None
+    data = np.array(sorted(rows))
+    if len(data) < 2 or not np.all(np.diff(data[:, 0]) > 0) or not np.all(data[:, 1:] > 0):
+        raise PropellerDataError(f"{path}: at least two points at distinct speeds, with C_T, C_P > 0, are required")
+    if len(data) > interface.TABLE_POINTS:
+        raise PropellerDataError(f"{path}: {len(data)} points: the FMU's table takes at most {interface.TABLE_POINTS} "
+                                 f"(propeller.table_points); keep every other point, or the band the vehicle flies in")
+    return StaticData(data[:, 0], data[:, 1], data[:, 2], path)
+
+
+def table_parameters(data):
+    """The FMU parameters of a measured table: propeller.table_points and propeller.table[k].speed [rpm],
+    .thrust_coefficient, .power_coefficient for k = 1 .. points (the rest 0)."""
+    values = {"propeller.table_points": len(data.rpm)}
+    for k in range(1, interface.TABLE_POINTS + 1):
+        row = (data.rpm[k - 1], data.ct[k - 1], data.cp[k - 1]) if k <= len(data.rpm) else (0.0, 0.0, 0.0)
+        values.update({f"propeller.table[{k}].{name}": float(x)
+                       for name, x in zip(("speed", "thrust_coefficient", "power_coefficient"), row)})
+    return values
+
+
+def predict(constants, diameter, pitch, blades, rpm):
+    """C_T and C_P of the paper's model with ``constants``, times the Reynolds factor.
+
+    Parameters
+    ----------
+    constants : dict
+        The FITTED constants by name (missing ones: the paper's nominal values).
+    diameter, pitch : float or array_like
+        D_p, H_p. [m]
+    blades : float or array_like
+        B_p. [1]
+    rpm : float or array_like
+        Speed. [rpm]
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        C_T ([1] eq. (6)) and C_P = 2 pi C_M ([1] eq. (6)), each times
+        (n D^2 / (n_ref D_ref^2))^r, r the family's Reynolds exponent. [1]
+    """
+    c = {**PAPER, **constants}
+    ct = propeller.thrust_coefficient(diameter, pitch, blades, FIXED["aspect_ratio"], c["downwash_factor"],
+                                      c["area_correction"], FIXED["position_coefficient"], FIXED["lift_slope"],
+                                      c["zero_lift_angle"])
+    cd = propeller.blade_drag_coefficient(diameter, pitch, FIXED["aspect_ratio"], c["downwash_factor"],
+                                          c["oswald_factor"], c["zero_lift_drag"], FIXED["lift_slope"],
+                                          c["zero_lift_angle"])
+    cp = 2 * np.pi * propeller.torque_coefficient(cd, blades, FIXED["aspect_ratio"], c["area_correction"],
+                                                  FIXED["position_coefficient"])
+    # propeller.reynolds_ratio, in rpm as the calibration was fitted: the same ratio but for the last bit (the
+    # FMU's values differ from these by ~1e-16).
+    reynolds = (np.asarray(rpm, dtype=float) / RPM_REF) * (np.asarray(diameter, dtype=float) / DIAMETER_REF) ** 2
+    return ct * reynolds ** c["reynolds_thrust"], cp * reynolds ** c["reynolds_power"]
+
+
+@dataclass(frozen=True)
+class Propeller:
+    """One propeller of the database, all its runs together (the points are kept as measured)."""
+
+    family: str
+    diameter_in: float
+    pitch_in: float
+    blades: int
+    rpm: np.ndarray
+    ct: np.ndarray
+    cp: np.ndarray
+
+
+def load_database(folder=UIUC):
+    """The shipped UIUC static data: {family: [Propeller]}, and {family: readable name}."""
+    points = defaultdict(list)
+    with open(folder / "static.csv", newline="") as f:
+        for r in csv.DictReader(f):
+            key = (r["family"], float(r["diameter_in"]), float(r["pitch_in"]), int(r["blades"]))
+            points[key].append((float(r["rpm"]), float(r["ct"]), float(r["cp"])))
+    families = defaultdict(list)
+    for (family, d, h, b), rows in sorted(points.items()):
+        a = np.array(rows)
+        families[family].append(Propeller(family, d, h, b, a[:, 0], a[:, 1], a[:, 2]))
+    names = defaultdict(Counter)
+    with open(folder / "props.csv", newline="") as f:
+        for r in csv.DictReader(f):
+            names[r["family"]][r["manufacturer_series"].replace(" > ", " ").replace("_", " ")] += 1
+    return dict(families), {k: v.most_common(1)[0][0] for k, v in names.items()}
+
+
+
+def read_calibration(path=CALIBRATION):
+    """{family: {"name", constants...}} of the shipped calibration."""
+    return tomllib.loads(Path(path).read_text())
+
+
+def family_constants(family, path=CALIBRATION):
+    """The calibrated constants of a family; PropellerDataError listing the known ones otherwise."""
+    known = read_calibration(path)
+    if family not in known:
+        listed = ", ".join(f"{k} ({v['name']})" for k, v in sorted(known.items()))
+        raise PropellerDataError(f"propeller family {family!r} is not calibrated: known families are {listed}")
+    return {k: v for k, v in known[family].items() if k in FITTED}
+
+
+def family_parameters(family, path=CALIBRATION):
+    """The FMU parameters of a calibrated family: [1] eq. (6) with its constants, the Reynolds factor, and the
+    speeds of its data (beyond them the FMU flags ``propeller_extrapolated``)."""
+    constants = family_constants(family, path)
+    low, high = _family_rpm_span(family)
+    values = {f"propeller.{k}": v for k, v in FIXED.items()}
+    values.update({f"propeller.{k}": v for k, v in constants.items() if not k.startswith("reynolds_")})
+    values.update({"propeller.reynolds_thrust_exponent": constants["reynolds_thrust"],
+                   "propeller.reynolds_power_exponent": constants["reynolds_power"],
+                   "propeller.reynolds_reference_speed": RPM_REF, "propeller.reynolds_reference_diameter": DIAMETER_REF,
+                   "propeller.data_speed_min": low, "propeller.data_speed_max": high,
+                   "propeller.thrust_coefficient": 0.0, "propeller.power_coefficient": 0.0,
+                   "propeller.table_points": 0})
+    return values
+
+
+def _family_rpm_span(family):
+    database, _ = load_database()
+    rpm = np.concatenate([p.rpm for p in database[family]])
+    return float(rpm.min()), float(rpm.max())
+
+
+
+def coefficients_at(values, rpm):
+    """C_T, C_P and whether extrapolated, at speeds [rpm], as the FMU evaluates them for these FMU parameter
+    values (a table from ``table_parameters``, or ``family_parameters`` with the geometry)."""
+    spec = flight.propulsion({v.name: v.start for v in interface.PARAMETERS} | values)
+    speed = np.asarray(rpm, dtype=float) * RPM
+    ct, cm = spec.coefficients(speed)
+    return (np.broadcast_to(ct, speed.shape), np.broadcast_to(2 * np.pi * cm, speed.shape),
+            np.broadcast_to(spec.extrapolated(speed), speed.shape))
+
