@@ -1,6 +1,6 @@
-"""Validation harness: drives build/MulticopterPropulsion.fmu with fmpy.
-
-The paper's four problems for any vehicle file (:mod:`.problems`), the
-comparison with the published tables (:mod:`.report`), and a command line
-(``python -m validation``).
+"""The harness around the FMUs: it drives them with fmpy (:mod:`.fmu`) through the paper's four problems for any
+vehicle file (:mod:`.paper.problems`) and compares them with the published tables (:mod:`.paper.report`); it plans
+missions (:mod:`.planning`), sweeps designs (:mod:`.design`), replays and fits flights (:mod:`.campaign`,
+:mod:`.logfit`), runs systems of FMUs (:mod:`.system`), and is the command line ``multicopter`` (``python -m
+validation``). docs/development.md lists its layers.
 """

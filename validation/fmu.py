@@ -1,6 +1,6 @@
 """A thin fmpy driver for the propulsion FMU: set parameters and inputs by name, read outputs, fly.
 
-``PropulsionFmu.fly`` is the one loop that flies the FMU over time (missions, Problem 1 with the discharge
+``PropulsionFmu.fly`` flies the FMU over time at inputs that change between steps (missions, Problem 1 with the discharge
 curve); ``make bench`` keeps its own bare loop, which is what it measures.
 """
 import itertools
@@ -277,8 +277,8 @@ class PropulsionFmu:
 
         Notes
         -----
-        The second stepping loop beside ``fly``: here the inputs change at every step, taken from a log, and each
-        type's inputs go in one FMI call per row (a flight log has thousands of rows).
+        Beside ``fly``, which steps at inputs a caller changes now and then: here the inputs change at every step,
+        taken from a log, and each type's inputs go in one FMI call per row (a flight log has thousands of rows).
         """
         import numpy as np
 

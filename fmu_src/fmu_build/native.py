@@ -3,7 +3,8 @@
 From ``multicopter/interface.py``, the one table of variables, this script
 generates the modelDescription (through ``slave.complete_model_description``,
 so that both FMUs declare their variables alike) and ``variables.h``, the C
-variable table; it then compiles ``native/model.c`` and ``native/fmi2.c``
+variable table; it then compiles ``native/``'s model and glue (``COMPILED``: ``model.c``, ``policy.c``, ``glue.c``,
+the generated ``variables.c``, and ``fmi2.c`` or ``fmi3.c``)
 
 * for linux64 with the C compiler ``$CC`` (default ``cc``);
 * for win64 with ``x86_64-w64-mingw32-gcc`` where it is installed, linked

@@ -2,6 +2,7 @@
 import numpy as np
 
 from .interface import PITCH_MAX
+from .roots import bisect
 
 
 def rotor_thrust(weight, rotor_count, pitch):
@@ -95,12 +96,9 @@ def pitch_for_speed(speed, weight, density, frontal_area, c1, c2, high=PITCH_MAX
     until C_D's growth overtakes tan theta near pi/2.
     """
     speed = np.asarray(speed, dtype=float)
-    low_end, high_end = np.zeros(speed.shape), np.full(speed.shape, float(high))
-    for _ in range(60):
-        middle = (low_end + high_end) / 2
-        below = forward_speed(weight, middle, density, frontal_area, c1, c2) < speed
-        low_end, high_end = np.where(below, middle, low_end), np.where(below, high_end, middle)
-    return np.where(speed > 0, (low_end + high_end) / 2, 0.0)
+    low, high = bisect(lambda pitch: forward_speed(weight, pitch, density, frontal_area, c1, c2) < speed,
+                       np.zeros(speed.shape), np.full(speed.shape, float(high)))
+    return np.where(speed > 0, (low + high) / 2, 0.0)
 
 
 def maximum_load(total_thrust, weight):

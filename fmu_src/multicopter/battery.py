@@ -8,6 +8,8 @@ References
 """
 import numpy as np
 
+from .roots import bisect
+
 
 def battery_current(esc_curr, rotor_count, controller_current):
     """Battery current I_b.
@@ -141,10 +143,7 @@ def fraction_drawn_at(cell_voltage_, full_voltage, exponential_voltage, exponent
     it does for any curve whose points fall: V_full > V_exp > V_nom).
     """
     target = np.asarray(cell_voltage_, dtype=float)
-    low, high = np.zeros(target.shape), np.ones(target.shape)
-    for _ in range(60):
-        middle = (low + high) / 2
-        above = cell_voltage(middle, full_voltage, exponential_voltage, exponential_charge, nominal_voltage,
-                             nominal_charge) > target
-        low, high = np.where(above, middle, low), np.where(above, high, middle)
+    low, _ = bisect(lambda drawn: cell_voltage(drawn, full_voltage, exponential_voltage, exponential_charge,
+                                               nominal_voltage, nominal_charge) > target,
+                    np.zeros(target.shape), np.ones(target.shape))
     return np.where(target >= full_voltage, 0.0, low)

@@ -59,7 +59,7 @@ class Propulsion:
         and C_P [1], ``interface.TABLE_POINTS`` each (the last axis); where
         it is in use it replaces the given coefficients and eq. (6).
     reynolds_thrust, reynolds_power : Exponents r_T, r_P of the Reynolds
-        factor on C_T and C_P (``propeller.reynolds_factor``). [1]
+        factor on C_T and C_P (``propeller.reynolds_ratio``). [1]
     reynolds_speed, reynolds_diameter : Its reference speed [rad/s] and
         diameter [m].
     data_speed_min, data_speed_max : Speeds [rad/s] of the data a calibrated

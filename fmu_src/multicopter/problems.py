@@ -12,7 +12,7 @@ values (names and units of ``interface.py``):
 
 and ``parameter(name)`` gives a parameter's value. :class:`Model` is the
 vectorised model (many vehicles at once, for sweeps and uncertainty bands);
-``validation.problems.FmuBackend`` drives either FMU through fmpy. Both run
+``validation.paper.problems.FmuBackend`` drives either FMU through fmpy. Both run
 the code of :mod:`.flight`, so the functions below give the same numbers
 through either, and a back end that could not do what a vehicle asks would
 say so rather than approximate it.
@@ -27,6 +27,7 @@ import numpy as np
 
 from . import airframe, battery, flight, interface, motor
 from .interface import G
+from .roots import bisect
 
 HOVER = {"esc.loaded_supply": False}
 THRUST = {"esc.loaded_supply": True, "vehicle.controller_current": 0.0}
@@ -317,6 +318,38 @@ def forward_flight(backend, weight, max_pitch, head_wind=0.0):
             "max_distance_no_headway": _flag(flies & ~headway)}
 
 
+def pitch_for_speed(backend, weight, speed, max_pitch, head_wind=0.0):
+    """The pitch of steady level flight at an airspeed, through a back end: [1] eq. (37) as the back end flies it.
+
+    Parameters
+    ----------
+    backend, weight, max_pitch, head_wind :
+        As ``cruise``.
+    speed : float or array_like
+        Airspeed, >= 0. [m/s]
+
+    Returns
+    -------
+    (ndarray, ndarray, ndarray)
+        The pitch [rad] (0 where unreachable), whether the speed is reachable (at most V(theta_max), theta_max
+        finite), and V(theta_max) [m/s].
+
+    Notes
+    -----
+    V rises with the pitch, so the pitch is found by bisection over [0, theta_max], CRUISE_ITERATIONS halvings
+    (``roots.bisect``), every vehicle at once.
+    """
+    theta_max = np.asarray(max_pitch, dtype=float)
+    target = np.asarray(speed, dtype=float)
+    top = np.where(np.isfinite(theta_max), theta_max, 0.0)
+    speed_top, _ = flight_curve(backend, weight, top, head_wind)
+    reachable = np.isfinite(theta_max) & (target <= speed_top)
+    shape = np.broadcast_shapes(top.shape, target.shape)
+    lo, hi = bisect(lambda pitch: flight_curve(backend, weight, pitch, head_wind)[0] < target, np.zeros(shape),
+                    np.broadcast_to(top, shape), CRUISE_ITERATIONS)
+    return np.where(reachable, (lo + hi) / 2, 0.0), reachable, speed_top
+
+
 def cruise(backend, weight, speed, max_pitch, head_wind=0.0):
     """Flight time and range at an airspeed the user picks (eCalc's "at speed" figures), in a head wind.
 
@@ -346,22 +379,10 @@ def cruise(backend, weight, speed, max_pitch, head_wind=0.0):
 
     Notes
     -----
-    V rises with the pitch, so the pitch is found by bisection over
-    [0, theta_max], CRUISE_ITERATIONS halvings, every vehicle at once.
+    The pitch is ``pitch_for_speed``'s.
     """
-    theta_max = np.asarray(max_pitch, dtype=float)
     target = np.asarray(speed, dtype=float)
-    top = np.where(np.isfinite(theta_max), theta_max, 0.0)
-    speed_top, _ = flight_curve(backend, weight, top, head_wind)
-    reachable = np.isfinite(theta_max) & (target <= speed_top)
-    shape = np.broadcast_shapes(top.shape, target.shape)
-    lo, hi = np.zeros(shape), np.broadcast_to(top, shape)
-    for _ in range(CRUISE_ITERATIONS):
-        mid = (lo + hi) / 2
-        v, _ = flight_curve(backend, weight, mid, head_wind)
-        below = v < target
-        lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
-    pitch = np.where(reachable, (lo + hi) / 2, 0.0)
+    pitch, reachable, _ = pitch_for_speed(backend, weight, target, max_pitch, head_wind)
     out = backend.start(HOVER, inputs(weight, True, pitch=pitch, head_wind=head_wind))
     ground = target - np.asarray(head_wind, dtype=float)
     endurance = out["remaining_endurance"]

@@ -12,15 +12,14 @@ import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from scipy.optimize import brentq
 
+from multicopter import problems as layer
 from multicopter.interface import BY_NAME, MAH, PITCH_MAX
-
-from ..fmu import DEFAULT_FMU, PropulsionFmu
-from .mission_file import Mission, MissionFileError
 from multicopter.problems import HOVER
 
-from ..paper.problems import max_load_and_pitch
+from ..fmu import DEFAULT_FMU, PropulsionFmu
+from ..paper.problems import FmuBackend
+from .mission_file import Mission, MissionFileError
 
 FLAGS = ("motor_overcurrent", "esc_overcurrent", "battery_overcurrent", "throttle_saturated", "reserve_reached")
 
@@ -69,23 +68,20 @@ def _start_values(mission, env, **inputs):
 
 
 def _cruise_pitch(mission, segment, weight, env, fmu):
-    """The pitch that gives the segment's speed, from eq. (37) through the FMU, within [0, theta_max]."""
+    """The pitch that gives the segment's speed, from eq. (37) through the FMU, within [0, theta_max]
+    (``multicopter.problems.pitch_for_speed``)."""
     vehicle = replace(mission.vehicle.with_parameters(**mission.parameters, **env), weight=weight)
-    theta_max = max_load_and_pitch(vehicle, fmu)["max_pitch_rad"]
-    if not math.isfinite(theta_max):
-        raise MissionFileError(f"segment {segment.name!r}: the vehicle cannot lift weight = {weight:g} N")
-    theta_max = min(theta_max, PITCH_MAX)
-    with PropulsionFmu(_start_values(mission, env, weight=weight, trim=True), fmu) as p:
-        def speed(pitch):
-            p.set(pitch=pitch)
-            return p.get(["forward_speed"])["forward_speed"]
-
-        top = speed(theta_max)
-        if segment.speed > top:
-            raise MissionFileError(
-                f"segment {segment.name!r}: speed = {segment.speed:g} m/s: allowed up to V(theta_max) = "
-                f"{top:.4g} m/s at weight = {weight:g} N (theta_max = {math.degrees(theta_max):.1f} deg)")
-        return brentq(lambda x: speed(x) - segment.speed, 0.0, theta_max, xtol=1e-12)
+    with FmuBackend(vehicle, fmu) as backend:
+        theta_max = layer.max_load_and_pitch(backend, weight)["max_pitch_rad"]
+        if not math.isfinite(theta_max):
+            raise MissionFileError(f"segment {segment.name!r}: the vehicle cannot lift weight = {weight:g} N")
+        theta_max = min(theta_max, PITCH_MAX)
+        pitch, reachable, top = layer.pitch_for_speed(backend, weight, segment.speed, theta_max)
+    if not reachable:
+        raise MissionFileError(
+            f"segment {segment.name!r}: speed = {segment.speed:g} m/s: allowed up to V(theta_max) = "
+            f"{float(top):.4g} m/s at weight = {weight:g} N (theta_max = {math.degrees(theta_max):.1f} deg)")
+    return float(pitch)
 
 
 def climb_duration(segment):
