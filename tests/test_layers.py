@@ -20,7 +20,7 @@ LAYERS = (
     ("tools: planning, design, flights, systems", ("validation.planning", "validation.design", "validation.campaign",
                                                    "validation.logfit", "validation.system", "validation.plots")),
     ("command line and developer tools", ("validation", "validation.__main__", "validation.commands",
-                                          "validation.dev")),
+                                          "validation.render", "validation.dev")),
 )
 SOURCES = {"multicopter": ROOT / "fmu_src" / "multicopter", "fmu_build": ROOT / "fmu_src" / "fmu_build",
            "validation": ROOT / "validation"}

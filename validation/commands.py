@@ -11,28 +11,12 @@ from pathlib import Path
 from multicopter import interface
 from multicopter import problems as problems_layer
 
+from . import render
+
 
 # The unit of every quantity the problems return: the published data file's, and the others'.
 VERIFY_TOLERANCE = 1e-9  # relative: the sweep's numbers and the FMU's are one model's
 UNITS = problems_layer.UNITS  # the published data file's units are these (tests/test_validation.py holds them)
-PART_NAMES = {"motor": "motor", "esc": "ESC", "battery": "battery"}
-
-
-def _rating_report(result):
-    """The ratings block of the problems table: current, rating and margin per case and part, and a
-    warning line for every rating exceeded."""
-    lines = ["ratings (Problem 2 is there to check them):",
-             f"  {'case':14s}{'part':9s}{'current [A]':>12s}{'rating [A]':>12s}{'margin [A]':>12s}"]
-    warnings = []
-    for case, part, current, rating, margin, exceeded in problems_layer.rating_rows(result):
-        label = case.replace("_", " ")
-        shown = ("not rated", "") if rating is None else (f"{rating:.4g}", f"{margin:+.4g}")
-        lines.append(f"  {label:14s}{PART_NAMES[part]:9s}{current:12.4g}{shown[0]:>12s}{shown[1]:>12s}"
-                     + ("  EXCEEDED" if exceeded else ""))
-        if exceeded:
-            warnings.append(f"WARNING: at {label} the {PART_NAMES[part]} draws {current:.4g} A, over its rating of "
-                            f"{rating:.4g} A by {-margin:.4g} A")
-    return lines + warnings
 
 
 def _with_state_of_charge(vehicle, state_of_charge):
@@ -64,46 +48,6 @@ def validate(args, _):
     return 1 if bad else 0
 
 
-def _notes(vehicle, result, head_wind, speed):
-    """What the numbers leave unsaid: defaults taken, a Problem 4 that cannot be answered, no headway, an
-    extrapolated propeller; one line each."""
-    notes = []
-    if vehicle.defaults:
-        notes.append("defaults taken, the file having none: " + ", ".join(
-            f"{k} = {str(v).lower() if isinstance(v, bool) else f'{v:g}'}{interface.BY_NAME[k].unit_suffix}"
-            + (" (from battery.voltage at 3.7 V a cell)" if k == "battery.cell_count" else "")
-            for k, v in vehicle.defaults.items()))
-    if "vehicle.frontal_area" not in vehicle.parameters:
-        notes.append("Problem 4 (maximum speed and distance) needs vehicle.frontal_area, which the file does not "
-                     "give: add it, or fit it to a known maximum speed with `python -m validation fit-area "
-                     f"{vehicle.path or vehicle.key} V_MAX`" + (" (so is --speed)" if speed is not None else ""))
-    elif "max_speed" not in result:
-        notes.append("Problem 4: the vehicle cannot hold its weight at the throttle of Problem 3: no forward flight")
-    if result.get("max_distance_no_headway"):
-        notes.append(f"Problem 4: the head wind of {head_wind:g} m/s reaches the airspeed at every pitch (V_max "
-                     f"{result['max_speed']:.3g} m/s): the vehicle makes no headway, no distance")
-    if result.get("cruise_unreachable"):
-        notes.append(f"--speed {speed:g} m/s is above the vehicle's maximum speed {result['max_speed']:.3g} m/s")
-    elif result.get("cruise_no_headway"):
-        notes.append(f"--speed {speed:g} m/s into a head wind of {head_wind:g} m/s: no headway, no range")
-    for key, outside in result.items():
-        if key.endswith("_propeller_extrapolated") and outside:
-            case = key.removesuffix("_propeller_extrapolated").replace("_", " ")
-            notes.append(f"for {case} the propeller turns outside the speeds its coefficients come from: "
-                         + (f"{vehicle.propeller_source}: its nearest end is held there" if
-                            vehicle.propeller_source.startswith("measured") else
-                            f"{vehicle.propeller_source or 'the propeller model'} is extrapolated there"))
-    return notes
-
-
-def _plain(x):
-    """A JSON value: NaN as null (JSON has no NaN), numpy numbers as Python's."""
-    if isinstance(x, bool) or x is None:
-        return x
-    x = float(x)
-    return None if x != x else x
-
-
 def problems(args, vehicle):
     from .paper.problems import all_problems
 
@@ -114,7 +58,7 @@ def problems(args, vehicle):
     result = all_problems(vehicle, args.fmu, args.head_wind, args.speed)
     margins = {f"{case}_{part}_margin": margin for case, part, _, _, margin, _ in problems_layer.rating_rows(result)}
     conditions = {"state_of_charge": args.state_of_charge, "head_wind": args.head_wind, "speed": args.speed}
-    notes = _notes(vehicle, result, args.head_wind, args.speed)
+    notes = render.notes(vehicle, result, args.head_wind, args.speed)
     units = {k: UNITS.get(k, "A" if k.endswith("_margin") else "1") for k, v in {**result, **margins}.items()
              if not isinstance(v, bool)}
     if args.json:
@@ -123,7 +67,7 @@ def problems(args, vehicle):
             from .design.uncertainty import band
 
             bands = {"uncertainty": band(vehicle, args.uncertainty, args.seed, args.head_wind)[0]}
-        quantities = {k: _plain(v) for k, v in {**result, **margins}.items()}
+        quantities = {k: render.json_value(v) for k, v in {**result, **margins}.items()}
         print(json.dumps({"vehicle": vehicle.name, **conditions, **quantities, **bands,
                           "units": {**units, "head_wind": "m/s", "speed": "m/s", "state_of_charge": "1"},
                           "defaults": vehicle.defaults, "notes": notes}, indent=2))
@@ -135,7 +79,7 @@ def problems(args, vehicle):
         for k, v in result.items():
             if not isinstance(v, bool) and v is not None:
                 print(f"  {k:32s} {v:12.5g}  {UNITS.get(k, '')}")
-        print("\n".join(_rating_report(result)))
+        print("\n".join(render.rating_report(result)))
         for note in notes:
             print(f"NOTE: {note}")
         if args.uncertainty:
@@ -143,7 +87,7 @@ def problems(args, vehicle):
 
             summary, _, drawn = band(vehicle, args.uncertainty, args.seed, args.head_wind)
             print("uncertainty band over the propeller constants (the FMU's answer is 'nominal'):")
-            print(_band_text(vehicle, summary, drawn, args.uncertainty))
+            print(render.band_text(vehicle, summary, drawn, args.uncertainty))
     if args.csv:
         with open(args.csv, "w") as f:
             f.write("quantity,value,unit\n")
@@ -191,21 +135,11 @@ def uncertainty(args, vehicle):
                           "state_of_charge": args.state_of_charge, "head_wind": args.head_wind,
                           "ranges": {k: list(v) for k, v in drawn.items()}}, indent=2))
     else:
-        print(_band_text(vehicle, summary, drawn, args.samples))
+        print(render.band_text(vehicle, summary, drawn, args.samples))
     if args.plot:
         path = histogram_plot(vehicle, draws, summary, Path(args.out) / "plots" / f"{vehicle.key}uncertainty.png")
         print(f"written: {path}", file=sys.stderr)
     return 0
-
-
-def _band_text(vehicle, summary, drawn, samples):
-    from .tables import fixed_width
-
-    rows = [(k, UNITS.get(k, ""), f"{s['nominal']:.5g}", f"{s['p5']:.5g}", f"{s['p50']:.5g}", f"{s['p95']:.5g}",
-             f"{s['mean']:.5g}") for k, s in summary.items()]
-    return (f"{vehicle.name}: {samples} draws, uniform over " + ", ".join(f"{k.split('.')[1]} [{a:g}, {b:g}]"
-                                                                        for k, (a, b) in drawn.items())
-            + "\n" + fixed_width(("quantity", "unit", "nominal", "p5", "p50", "p95", "mean"), rows))
 
 
 def sweep(args, sweep):
@@ -288,10 +222,10 @@ def parameters(args, vehicle):
     if args.problem:
         settings, inputs = layer.flown(args.problem, vehicle.weight, _problem_pitch(args, vehicle), args.head_wind)
         note = f"Problem {args.problem}'s settings and inputs: " + ", ".join(
-            f"{k} = {_shown(v)}" for k, v in {**settings, **inputs}.items())
+            f"{k} = {render.shown(v)}" for k, v in {**settings, **inputs}.items())
     else:
         own = {k: interface.BY_NAME[k].start for k in {**layer.HOVER, **layer.THRUST}}
-        note = ("the FMU's own settings (" + ", ".join(f"{k} = {_shown(v)}" for k, v in own.items())
+        note = ("the FMU's own settings (" + ", ".join(f"{k} = {render.shown(v)}" for k, v in own.items())
                 + "), which no problem flies as they are: --problem " + "|".join(layer.FLOWN)
                 + " gives the set each one flies")
     values = {**vehicle.all_parameters(), **settings, **inputs}
@@ -312,10 +246,6 @@ def _problem_pitch(args, vehicle):
     if args.problem == "max_range":
         return math.radians(forward_flight(vehicle, args.fmu, head_wind=args.head_wind)["max_distance_pitch"])
     return 0.0
-
-
-def _shown(value):
-    return str(value).lower() if isinstance(value, bool) else f"{value:g}"
 
 
 def system(args, _):
@@ -350,12 +280,6 @@ def fit_area(args, vehicle):
     return 0
 
 
-
-
-def _percent(x):
-    return "-" if x is None or x != x else f"{100 * x:+.1f} %"
-
-
 def flight_log(args, read):
     from . import campaign
 
@@ -378,7 +302,7 @@ def flight_log(args, read):
                              ("mean power, motors on", "mean_power_motors_on_W", "W"),
                              ("charge", "charge_mAh", "mAh"), ("energy", "energy_Wh", "Wh")):
         m, p = report[f"measured_{key}"], report[f"predicted_{key}"]
-        print(f"  {label + ' [' + unit + ']':32s}{m:12.4g}{p:12.4g}{_percent((p - m) / m if m else None):>10s}")
+        print(f"  {label + ' [' + unit + ']':32s}{m:12.4g}{p:12.4g}{render.percent((p - m) / m if m else None):>10s}")
     print(f"  power RMS error {report['power_rms_error_W']:.1f} W")
     return 0
 
@@ -408,31 +332,11 @@ def flights(args, read):
                          indent=2))
         return 0
     print(f"{args.directory}: {len(rows)} recordings replayed through {Path(args.fmu).name} with {vehicle.name}")
-    print(summary_text(summary))
+    print(render.summary_text(summary))
     print()
     print("mean energy error (predicted - measured) / measured, by payload and commanded speed (recordings):")
     print(campaign.error_table(rows))
     return 0
-
-
-def summary_text(summary):
-    """The energy errors of a campaign, one line per group."""
-    def line(label, s):
-        if not s["recordings"]:
-            return f"  {label:17s}   0 recordings"
-        return (f"  {label:17s}{s['recordings']:4d} recordings: mean |energy error| "
-                f"{100 * s['mean_abs_energy_error']:.1f} %"
-                f" (mean {_percent(s['mean_energy_error'])}), worst {_percent(s['worst_energy_error'])} (flight "
-                f"{s['worst_flight']}); mean |charge error| {100 * s['mean_abs_charge_error']:.1f} %, power RMS "
-                f"{s['mean_power_rms_error_W']:.0f} W")
-    lines = [line("flying (R1-R7, H)", summary["flying"])]
-    lines += [line(label, s) for label, s in summary["by_payload"].items()]
-    why = {}
-    for route, reason in summary["not_counted_why"].items():
-        why.setdefault(reason, []).append(route)
-    lines += [f"  not counted: route{'s' if len(routes) > 1 else ''} {', '.join(routes)} ({reason})"
-              for reason, routes in why.items()]
-    return "\n".join(lines)
 
 
 def fit_vehicle(args, read):
@@ -462,11 +366,11 @@ def fit_vehicle(args, read):
     for label, v in (("specifications", vehicle), ("calibrated", fitted)):
         errors = list(logfit.energy_errors(flying, v).values())
         print(f"  energy error of the {label:14s} vehicle on the {len(errors)} recordings it is fitted to: mean "
-              f"|error| {100 * sum(map(abs, errors)) / len(errors):.1f} %, worst {_percent(max(errors, key=abs))}")
+              f"|error| {100 * sum(map(abs, errors)) / len(errors):.1f} %, worst {render.percent(max(errors, key=abs))}")
     status = 0
     if args.cross_validate:
         cv = logfit.cross_validation(vehicle, recordings, extensions=extensions, start=fit["values"])
-        print(cross_validation_text(cv))
+        print(render.cross_validation_text(cv))
         if not logfit.goal_met(cv):
             print(f"the cross-validated error misses the goal (mean |energy error| <= {100 * logfit.GOAL_MEAN:g} %, "
                   f"none above {100 * logfit.GOAL_WORST:g} %)")
@@ -483,14 +387,3 @@ def fit_vehicle(args, read):
     return status
 
 
-def cross_validation_text(cv):
-    """One line per split of ``logfit.cross_validation``, and whether the goal is met."""
-    from . import logfit
-
-    lines = [f"  cross-validated {split} ({c['folds']} folds, each recording predicted by a fit without it): mean "
-             f"|energy error| {100 * c['mean_abs']:.1f} % (mean {_percent(c['mean'])}), worst {_percent(c['worst'])} "
-             f"(flight {c['worst_flight']})" for split, c in cv.items()]
-    lines.append(f"  goal (mean |energy error| <= {100 * logfit.GOAL_MEAN:g} %, none above "
-                 f"{100 * logfit.GOAL_WORST:g} %, on recordings not fitted to): "
-                 f"{'met' if logfit.goal_met(cv) else 'NOT met'}")
-    return "\n".join(lines)

@@ -59,7 +59,7 @@ def hexacopter_block(fmu):
 def m100_flights_block(results):
     """The campaign's energy errors: {vehicle key: (recording, Replay) pairs} of campaign.fly_campaign."""
     from .. import campaign
-    from ..commands import summary_text
+    from ..render import summary_text
 
     text = []
     for key, pairs in results.items():
@@ -187,7 +187,7 @@ def render(fmu=DEFAULT_FMU, native=DEFAULT_NATIVE):
 def m100_blocks(native, cross_validate=True):
     """The Matrice 100 blocks; the cross-validation (18 fits, minutes) where asked."""
     from .. import logfit
-    from ..commands import cross_validation_text
+    from ..render import cross_validation_text
 
     recordings, specs, fitted, fit, replays, refits = m100_results(native)
     blocks = {"m100-flights": m100_flights_block({k: replays[k] for k in ("matrice100", "matrice100_calibrated")}),
