@@ -66,9 +66,8 @@ def _guarded(fallback):
 
 
 class MulticopterPropulsion(Fmi2Slave):
-    author = "multicopter-fmu contributors"
-    description = ("Propulsion chain of an electric multicopter (propeller, motor, ESC, battery) after "
-                   "Shi, Dai, Zhang, Quan, IEEE/ASME Trans. Mechatronics 22(3), 2017")
+    author = interface.AUTHOR
+    description = interface.DESCRIPTION
     version = importlib.import_module(MODEL_PACKAGE).__version__
     default_experiment = DefaultExperiment(**interface.DEFAULT_EXPERIMENT)
 

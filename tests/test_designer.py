@@ -13,6 +13,7 @@ from fmpy import read_model_description
 from multicopter import interface, motor
 from multicopter import problems as layer
 from validation.__main__ import main
+from validation.backend import FmuBackend
 from validation.dev import docs, readme
 from validation.paper import problems
 from validation.vehicles import REQUIRED, VEHICLES, VehicleFileError, load_vehicle, vehicle_from_dict
@@ -77,7 +78,7 @@ def test_the_figures_designers_compare_by(fmu):
     assert r["hover_power"] == pytest.approx(r["hover_battery_voltage"] * r["hover_battery_current"], rel=1e-12)
     assert r["hover_specific_thrust"] == pytest.approx(v.weight / 9.8 * 1000 / r["hover_power"], rel=1e-12)
     assert 0 < r["hover_shaft_power"] < r["hover_power"]
-    with problems.FmuBackend(v, fmu) as b:
+    with FmuBackend(v, fmu) as b:
         full = b.start(layer.THRUST, layer.inputs(v.weight, False, throttle=1.0))
         hover = b.start(layer.HOVER, layer.inputs(v.weight, True))
     assert r["full_throttle_thrust_to_weight"] == pytest.approx(full["total_thrust"] / v.weight, rel=1e-12)
@@ -89,7 +90,7 @@ def test_the_figures_designers_compare_by(fmu):
     assert r["motor_best_efficiency"] == pytest.approx(eta.max(), rel=1e-9)
     assert motor.best_efficiency(u, i0, rm) == r["motor_best_efficiency"]
     # at a chosen airspeed: V(theta) of that pitch is the speed, the range is speed x endurance
-    with problems.FmuBackend(v, fmu) as b:
+    with FmuBackend(v, fmu) as b:
         at = b.start(layer.HOVER, layer.inputs(v.weight, True, pitch=math.radians(r["cruise_pitch"])))
     assert at["forward_speed"] == pytest.approx(8.0, rel=1e-9)
     assert r["cruise_range"] == pytest.approx(8.0 * 60 * r["cruise_endurance"], rel=1e-12)

@@ -12,11 +12,11 @@ ROOT = Path(__file__).resolve().parent.parent
 LAYERS = (
     ("model", ("multicopter",)),
     ("FMU glue and builders", ("MulticopterPropulsion", "fmu_build")),
-    ("FMU driver", ("validation.fmu",)),
+    ("FMU driver", ("validation.fmu", "validation.backend")),
     ("readers and shared helpers", ("validation.units", "validation.tables", "validation.fitting",
                                     "validation.propeller_data", "validation.vehicles", "validation.flightlog",
                                     "validation.planning.mission_file", "validation.design.catalogues")),
-    ("problems and their back ends", ("validation.paper",)),
+    ("problems through the FMU", ("validation.paper",)),
     ("tools: planning, design, flights, systems", ("validation.planning", "validation.design", "validation.campaign",
                                                    "validation.logfit", "validation.system", "validation.plots")),
     ("command line and developer tools", ("validation", "validation.__main__", "validation.commands",

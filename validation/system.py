@@ -26,11 +26,8 @@ from fmu_build.slave import archive
 from multicopter import problems
 
 from .fmu import STATUS, fmi2_callbacks, release_callbacks
-from .vehicles import load_vehicle, write_ssv
+from .vehicles import SSC, SSD, SSV, load_vehicle, write_ssv
 
-SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
-SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
-SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
 OMS = "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"  # OMSimulator's annotations
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "validation" / "systems" / "altitude_hold.ssp"

@@ -279,8 +279,10 @@ def shipped_vehicles():
     return {p.stem: load_vehicle(p) for p in sorted(VEHICLES.glob("*.toml"))}
 
 
-SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
+# SSP 1.0's namespaces (validation/system.py writes the SSD with them too)
+SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
+SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
 
 
 def write_ssv(vehicle, path, values=None):

@@ -64,8 +64,6 @@ LOG_CATEGORIES = (("logStatusWarning", "Log messages with fmi2Warning status."),
                   ("logStatusError", "Log messages with fmi2Error status."),
                   ("logStatusFatal", "Log messages with fmi2Fatal status."),
                   ("logAll", "Log all messages."))
-DESCRIPTION = ("Propulsion chain of an electric multicopter (propeller, motor, ESC, battery) after "
-               "Shi, Dai, Zhang, Quan, IEEE/ASME Trans. Mechatronics 22(3), 2017")
 
 
 def fmi_headers():
@@ -85,7 +83,7 @@ def raw_model_description():
     """The modelDescription before completion: what pythonfmu writes, for the native FMU."""
     root = ET.Element("fmiModelDescription", fmiVersion="2.0", modelName=IDENTIFIER, guid="",
                       generationTool="multicopter-fmu fmu_build.native", variableNamingConvention="structured",
-                      description=DESCRIPTION, author="multicopter-fmu contributors", version=__version__,
+                      description=interface.DESCRIPTION, author=interface.AUTHOR, version=__version__,
                       numberOfEventIndicators=str(EVENT_INDICATORS))
     me = ET.SubElement(root, "ModelExchange", modelIdentifier=IDENTIFIER, needsExecutionTool="false",
                        completedIntegratorStepNotNeeded="true", canBeInstantiatedOnlyOncePerProcess="false",
@@ -136,7 +134,7 @@ def fmi3_model_description(token):
     """The FMI 3.0 modelDescription of the same variables (value references, types, units, ranges, starts,
     descriptions), with time and the event indicators after them."""
     root = ET.Element("fmiModelDescription", fmiVersion="3.0", modelName=IDENTIFIER, instantiationToken=token,
-                      description=DESCRIPTION, author="multicopter-fmu contributors", version=__version__,
+                      description=interface.DESCRIPTION, author=interface.AUTHOR, version=__version__,
                       generationTool="multicopter-fmu fmu_build.native", variableNamingConvention="structured")
     ET.SubElement(root, "ModelExchange", modelIdentifier=IDENTIFIER, needsCompletedIntegratorStep="false",
                   canGetAndSetFMUState="true", canSerializeFMUState="true")
@@ -309,6 +307,9 @@ def sizes_header():
         f"#define REYNOLDS_RATIO_LOW {_c_double(low)} /* propeller.REYNOLDS_RATIO_LIMITS */",
         f"#define REYNOLDS_RATIO_HIGH {_c_double(high)}",
         f"#define LEAST_COEFFICIENT {_c_double(interface.LEAST_COEFFICIENT)} /* interface.LEAST_COEFFICIENT */",
+        "/* LOG_CATEGORIES, in instance.h's order of LOG_WARNING ... LOG_ALL */",
+        "#define LOG_CATEGORY_NAMES " + ", ".join(f'"{name}"' for name, _ in LOG_CATEGORIES),
+        '#define LOG_CATEGORY_LIST "' + ", ".join(name for name, _ in LOG_CATEGORIES) + '"',
         "", "#endif", ""])
 
 

@@ -310,6 +310,10 @@ OUTPUTS = (
 # longer than any shipped vehicle hovers (27 min at most), at the 1 s step Problem 1 flies the discharge curve
 # with and missions default to; at it the explicit Euler of the charge reaches the reserve within about 1e-4 of
 # an exact integral (1.2e-4 late on the default vehicle: tests/test_model_exchange.py), which Model Exchange removes.
+# Both FMUs' modelDescription description and author.
+DESCRIPTION = ("Propulsion chain of an electric multicopter (propeller, motor, ESC, battery) after "
+               "Shi, Dai, Zhang, Quan, IEEE/ASME Trans. Mechatronics 22(3), 2017")
+AUTHOR = "multicopter-fmu contributors"
 DEFAULT_EXPERIMENT = {"start_time": 0.0, "stop_time": 1800.0, "step_size": 1.0}
 
 VARIABLES = PARAMETERS + INPUTS + OUTPUTS

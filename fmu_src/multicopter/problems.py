@@ -12,7 +12,7 @@ values (names and units of ``interface.py``):
 
 and ``parameter(name)`` gives a parameter's value. :class:`Model` is the
 vectorised model (many vehicles at once, for sweeps and uncertainty bands);
-``validation.paper.problems.FmuBackend`` drives either FMU through fmpy. Both run
+``validation.backend.FmuBackend`` drives either FMU through fmpy. Both run
 the code of :mod:`.flight`, so the functions below give the same numbers
 through either, and a back end that could not do what a vehicle asks would
 say so rather than approximate it.

@@ -90,8 +90,8 @@ Status set_debug_logging(Model *m, const char *call, int on, size_t n, const cha
         for (k = 0; k < N_CATEGORIES && strcmp(categories[i], CATEGORIES[k]) != 0; k++) {}
         if (k == N_CATEGORIES) {
             m->logging[LOG_ERROR] = 1;
-            log_message(m, STATUS_ERROR, "%s: unknown log category %s: allowed logStatusWarning, "
-                        "logStatusDiscard, logStatusError, logStatusFatal, logAll", call, categories[i]);
+            log_message(m, STATUS_ERROR, "%s: unknown log category %s: allowed " LOG_CATEGORY_LIST, call,
+                        categories[i]);
             return STATUS_ERROR;
         }
         m->logging[k] = on != 0;

@@ -21,6 +21,7 @@ typedef enum { STATUS_OK, STATUS_WARNING, STATUS_DISCARD, STATUS_ERROR, STATUS_F
 
 typedef enum { INSTANTIATED, INITIALIZATION, STEPPING, EVENT_MODE, CONTINUOUS_MODE, TERMINATED } Mode;
 
+/* in the order of the build's LOG_CATEGORIES (fmu_build/native.py), whose names sizes.h gives */
 enum { LOG_WARNING, LOG_DISCARD, LOG_ERROR, LOG_FATAL, LOG_ALL, N_CATEGORIES };
 extern const char *const CATEGORIES[N_CATEGORIES];
 

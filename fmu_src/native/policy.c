@@ -10,8 +10,7 @@
 #include "instance.h"
 #include "messages.h"
 
-const char *const CATEGORIES[N_CATEGORIES] = {"logStatusWarning", "logStatusDiscard", "logStatusError",
-                                              "logStatusFatal", "logAll"};
+const char *const CATEGORIES[N_CATEGORIES] = {LOG_CATEGORY_NAMES}; /* sizes.h, from the build's LOG_CATEGORIES */
 
 /* ---- logging ------------------------------------------------------------------------------ */
 static int category_of(Status status) {

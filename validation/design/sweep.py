@@ -223,7 +223,7 @@ def verify(sweep, n, fmu, problem4=False, seed=0):
         The largest relative deviation over every quantity, its quantity, its design, and the number of
         flags that differ.
     """
-    from ..paper.problems import FmuBackend
+    from ..backend import FmuBackend
     from ..vehicles import Vehicle
 
     rng = np.random.default_rng(seed)

@@ -18,7 +18,7 @@ from multicopter.interface import BY_NAME, MAH, PITCH_MAX
 from multicopter.problems import HOVER
 
 from ..fmu import DEFAULT_FMU, PropulsionFmu
-from ..paper.problems import FmuBackend
+from ..backend import FmuBackend
 from .mission_file import Mission, MissionFileError
 
 FLAGS = ("motor_overcurrent", "esc_overcurrent", "battery_overcurrent", "throttle_saturated", "reserve_reached")
