@@ -232,6 +232,12 @@ def plain(x):
     return x.item() if isinstance(x, (np.generic, np.ndarray)) and np.ndim(x) == 0 else x
 
 
+def is_array(x):
+    """True for an array of one or more dimensions (many flights or vehicles at once); False for a number, numpy
+    scalar or 0-d array (one)."""
+    return isinstance(x, np.ndarray) and x.ndim > 0
+
+
 def _given_or(given, model):
     """The given coefficient where it is set (> 0), the model's elsewhere."""
     if not np.any(np.asarray(given) > 0):

@@ -195,7 +195,7 @@ def operating_point(spec, state, inputs):
             point = chain.trim_point(spec, weight, pitch, inputs["climb_rate"], wind)
         else:
             point = chain.throttle_point(spec, inputs["throttle"], weight, pitch, wind)
-    if _is_array(point.battery_current):
+    if chain.is_array(point.battery_current):
         return point
     return chain.OperatingPoint(**{k: chain.plain(v) for k, v in point.as_dict().items()})
 
@@ -247,7 +247,7 @@ NOTHING = StepEvents()  # a step in which nothing happened (the same object ever
 
 def _maximum(a, b):
     """max(a, b) as the FMU has always taken it (NaN in ``a`` kept); elementwise for arrays."""
-    return np.maximum(a, b) if _is_array(a) else max(a, b)
+    return np.maximum(a, b) if chain.is_array(a) else max(a, b)
 
 
 def initial_charge(spec):
@@ -268,11 +268,6 @@ def remaining_charge(spec, state):
 def initial_state(spec):
     """The state at the start of a flight: nothing drawn, the reserve flag as the initial charge says."""
     return FlightState(reserve_reached=chain.plain(remaining_charge(spec, FlightState()) <= reserve_charge(spec)))
-
-
-def _is_array(x):
-    """True for an array of one or more dimensions; False for a number, numpy scalar or 0-d array."""
-    return isinstance(x, np.ndarray) and x.ndim > 0
 
 
 def advance(spec, state, point, step, time=0.0):
@@ -306,7 +301,7 @@ def advance(spec, state, point, step, time=0.0):
     """
     current, speed = point.battery_current, point.ground_speed
     initial, reserve, _ = spec.charges
-    if not (_is_array(current) or _is_array(state.used_charge) or _is_array(step)):  # one flight: only the branch taken
+    if not (chain.is_array(current) or chain.is_array(state.used_charge) or chain.is_array(step)):  # one flight: only the branch taken
         remaining = max(initial - state.used_charge, 0.0)
         if current * step >= remaining and current > 0:
             flown = remaining / current  # [s] until empty
@@ -367,7 +362,7 @@ def state_outputs(spec, state, point):
     """
     initial, reserve, capacity = spec.charges
     current = point.battery_current
-    if not (_is_array(current) or _is_array(state.used_charge)):  # one flight: the same arithmetic in floats
+    if not (chain.is_array(current) or chain.is_array(state.used_charge)):  # one flight: the same arithmetic in floats
         remaining = max(initial - state.used_charge, 0.0)
         usable = max(remaining - reserve, 0.0)
         endurance = (usable / current if current else math.copysign(math.inf, float(current))) if usable > 0 else 0.0

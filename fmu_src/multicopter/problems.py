@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from . import airframe, battery, flight, interface, motor
+from . import airframe, battery, chain, flight, interface, motor
 from .interface import G
 from .roots import bisect
 
@@ -153,7 +153,8 @@ def _currents(out, prefix):
 
 
 def _flag(x):
-    return bool(x) if np.ndim(x) == 0 else np.asarray(x, bool)
+    """A bool for one vehicle, an array for many."""
+    return chain.plain(np.asarray(x, dtype=bool))
 
 
 def speed_dependent(backend):
@@ -249,7 +250,7 @@ def max_load_and_pitch(backend, weight):
 
 def _number(x):
     """A float for one vehicle, an array for many."""
-    return float(x) if np.ndim(x) == 0 else np.asarray(x, dtype=float)
+    return chain.plain(np.asarray(x, dtype=float))
 
 
 def flight_curve(backend, weight, pitch, head_wind=0.0):
