@@ -78,18 +78,10 @@ def test_direct_feedthrough_is_resolved_without_a_steps_delay(run):
     np.testing.assert_array_equal(result["vertical.thrust"], result["propulsion.total_thrust"])
 
 
-class _Fake:
-    def __init__(self, depends):
-        self._depends = depends
-
-    def depends(self, output):
-        return self._depends[output]
-
-
 def test_an_algebraic_loop_is_refused_naming_it():
-    components = {"a": _Fake({"y": ["u"]}), "b": _Fake({"z": ["v"]})}
+    feedthrough = {("a", "y"): ["u"], ("b", "z"): ["v"]}  # a.y depends on a.u at once, b.z on b.v
     with pytest.raises(system.PackageError, match="a.y -> b.v, b.z -> a.u form an algebraic loop"):
-        system._order(components, [("a", "y", "b", "v"), ("b", "z", "a", "u")])
+        system._order(lambda name, output: feedthrough[name, output], [("a", "y", "b", "v"), ("b", "z", "a", "u")])
 
 
 def test_the_command_runs_the_package_and_refuses_a_missing_one(package, tmp_path, capsys):

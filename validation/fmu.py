@@ -114,7 +114,8 @@ def check_fmu2(path):
 
 
 class PropulsionFmu:
-    """One instance of the propulsion FMU, parameters applied and initialized.
+    """One instance of an FMI 2.0 Co-Simulation FMU (the propulsion FMU, or any other: the closed loop's), parameters
+    applied and initialized.
 
     Parameters
     ----------
@@ -139,6 +140,7 @@ class PropulsionFmu:
         self.messages = []
         self._own_unzipdir = unzipdir is None
         self._unzipdir = extract(str(self.fmu_path)) if unzipdir is None else str(unzipdir)
+        self.instance_name = instance_name
         self._fmu = FMU2Slave(guid=self.model_description.guid, unzipDirectory=self._unzipdir,
                               modelIdentifier=self.model_description.coSimulation.modelIdentifier,
                               instanceName=instance_name)
@@ -210,8 +212,10 @@ class PropulsionFmu:
             by_type.setdefault(self.variables[n].type, []).append(n)
         return [(kind, group, [self.variables[n].valueReference for n in group]) for kind, group in by_type.items()]
 
-    def step(self, step_size):
-        """Advance by ``step_size`` seconds; raises FmuError on discard (e.g. an empty battery)."""
+    def step(self, step_size, at=None):
+        """Advance by ``step_size`` seconds, from the communication point ``at`` (default: where the last step
+        ended); raises FmuError on discard (e.g. an empty battery)."""
+        self.time = self.time if at is None else at
         self._call(f"doStep(t={self.time:g})", self._fmu.doStep, currentCommunicationPoint=self.time,
                    communicationStepSize=step_size)
         self.time += step_size

@@ -10,22 +10,20 @@ feedthrough) has been set, so that the controller's throttle reaches the propuls
 the vertical dynamics in the same instant, without a step's delay. A cycle through direct feedthrough
 would be an algebraic loop: refused, naming it.
 """
-import shutil
 import tempfile
 import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
 import numpy as np
-from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Slave
+from fmpy import read_model_description
 from fmpy.ssp.ssd import read_ssd
 
 from fmu_build import system as small_fmus
 from fmu_build.slave import archive
 from multicopter import problems
 
-from .fmu import STATUS, fmi2_callbacks, release_callbacks
+from .fmu import PropulsionFmu
 from .vehicles import SSC, SSD, SSV, load_vehicle, write_ssv
 
 OMS = "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"  # OMSimulator's annotations
@@ -126,67 +124,36 @@ def _ssd(fmus, vehicle, hover_throttle):
     return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8") + b"\n"
 
 
-class _Component:
-    """One FMU of the system, instantiated through fmpy."""
+def _component(element, unzipped):
+    """One FMU of the system through the fmpy driver, its parameter bindings applied and initialized."""
+    def value(p):  # an SSV value as the FMU variable's type takes it
+        return {"Real": float, "Integer": int}.get(p.type, lambda text: text in (True, "true", "1", 1))(p.value)
 
-    def __init__(self, component, unzipped, messages):
-        self.name = component.name
-        path = Path(unzipped) / component.source
-        self.md = read_model_description(str(path))
-        self.variables = {v.name: v for v in self.md.modelVariables}
-        self.unzipdir = extract(str(path))
-        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
-                             modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=self.name)
-        self.messages = messages
-        self._callbacks = fmi2_callbacks(self._log)  # kept on self while the FMU lives
-        self.fmu.instantiate(loggingOn=True, callbacks=self._callbacks)
-        self.fmu.setupExperiment(startTime=0.0)
-
-    def _log(self, status, text):
-        self.messages.append(f"{self.name} [{STATUS[status] if 0 <= status < len(STATUS) else status}] {text}")
-
-    def set(self, name, value):
-        v = self.variables[name]
-        if v.type == "Real":
-            self.fmu.setReal([v.valueReference], [float(value)])
-        elif v.type == "Integer":
-            self.fmu.setInteger([v.valueReference], [int(value)])
-        elif v.type == "Boolean":
-            self.fmu.setBoolean([v.valueReference], [value in (True, "true", "1", 1)])
-        else:
-            raise PackageError(f"{self.name}.{name}: type {v.type} is not supported")
-
-    def get(self, name):
-        v = self.variables[name]
-        if v.type == "Real":
-            return self.fmu.getReal([v.valueReference])[0]
-        return bool(self.fmu.getBoolean([v.valueReference])[0])
-
-    def depends(self, output):
-        """The inputs ``output`` depends on at once (all inputs when the modelDescription does not say)."""
-        inputs = [v.name for v in self.md.modelVariables if v.causality == "input"]
-        for unknown in self.md.outputs:
-            if unknown.variable.name == output:
-                if unknown.dependencies is None:
-                    return inputs
-                return [d.name for d in unknown.dependencies if d.causality == "input"]
-        raise PackageError(f"{self.name}.{output} is not an output")
-
-    def close(self):
-        self.fmu.terminate()
-        self.fmu.freeInstance()
-        release_callbacks(self._callbacks)
-        shutil.rmtree(self.unzipdir, ignore_errors=True)
+    parameters = {p.name: value(p) for binding in element.parameterBindings for values in binding.parameterValues
+                  for p in values.parameters}
+    return PropulsionFmu(parameters, Path(unzipped) / element.source, instance_name=element.name)
 
 
-def _order(components, connections):
+def _depends(fmu, output):
+    """The inputs ``output`` of ``fmu`` depends on at once (all inputs when its modelDescription does not say)."""
+    md = fmu.model_description
+    inputs = [v.name for v in md.modelVariables if v.causality == "input"]
+    for unknown in md.outputs:
+        if unknown.variable.name == output:
+            if unknown.dependencies is None:
+                return inputs
+            return [d.name for d in unknown.dependencies if d.causality == "input"]
+    raise PackageError(f"{fmu.instance_name}.{output} is not an output")
+
+
+def _order(depends, connections):
     """The connections in an order that respects direct feedthrough: each output is read after every
-    connection into the inputs it depends on."""
+    connection into the inputs it depends on (``depends(component, output)``: those inputs' names)."""
     remaining, ordered = list(connections), []
     while remaining:
         for conn in remaining:
             a, b, _, _ = conn
-            needs = {(a, i) for i in components[a].depends(b)}
+            needs = {(a, i) for i in depends(a, b)}
             if not needs & {(c, d) for _, _, c, d in remaining}:  # every input it needs is set already
                 ordered.append(conn)
                 remaining.remove(conn)
@@ -221,30 +188,24 @@ def simulate(package, stop_time=None, step=STEP):
         components = {}
         try:
             for element in system.elements:
-                components[element.name] = _Component(element, unzipped, messages)
-            for element in system.elements:
-                c = components[element.name]
-                for binding in element.parameterBindings:
-                    for parameter_set in binding.parameterValues:
-                        for p in parameter_set.parameters:
-                            c.set(p.name, p.value)
-                c.fmu.enterInitializationMode()
-                c.fmu.exitInitializationMode()
-            ordered = _order(components, connections)
+                components[element.name] = _component(element, unzipped)
+            ordered = _order(lambda name, output: _depends(components[name], output), connections)
             columns = [(e.name, k.name) for e in system.elements for k in e.connectors]
+            kinds = [bool if components[a].variables[b].type == "Boolean" else float for a, b in columns]
             rows, time = [], 0.0
             n = int(round(stop_time / step))
             for k in range(n + 1):
                 time = k * step
                 for a, b, c, d in ordered:  # the outputs at this instant, handed on in feedthrough order
-                    components[c].set(d, components[a].get(b))
-                rows.append((time, *(components[a].get(b) for a, b in columns)))
+                    components[c].set(**{d: components[a].get([b])[b]})
+                rows.append((time, *(kind(components[a].get([b])[b]) for (a, b), kind in zip(columns, kinds))))
                 if k == n:
                     break
                 for c in components.values():
-                    c.fmu.doStep(currentCommunicationPoint=time, communicationStepSize=step)
+                    c.step(step, at=time)
         finally:
-            for c in components.values():
+            for name, c in components.items():
+                messages += [f"{name} {m}" for m in c.messages]
                 c.close()
     dtype = [("time", float)] + [(f"{a}.{b}", bool if isinstance(rows[0][1 + i], bool) else float)
                                  for i, (a, b) in enumerate(columns)]
