@@ -87,7 +87,7 @@ def write_vehicle(path, base="table2", **changes):
     or dropped (None), and top-level keys ("weight": "1.5 kg")."""
     import tomllib
 
-    from validation.vehicles import vehicle_path
+    from validation.readers.vehicles import vehicle_path
 
     data = tomllib.loads(vehicle_path(base).read_text())
     data.pop("fitted", None)

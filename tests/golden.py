@@ -65,7 +65,7 @@ def changing_inputs(fmu):
 def survey_mission(fmu):
     """The shipped survey mission through the mission runner: every record (no messages kept)."""
     from validation.planning.mission import run_mission
-    from validation.planning.mission_file import MISSIONS, load_mission
+    from validation.readers.mission_file import MISSIONS, load_mission
 
     return run_mission(load_mission(MISSIONS / "survey.toml"), fmu).records, []
 

@@ -7,7 +7,7 @@ import sys
 import pytest
 
 from validation.__main__ import main
-from validation.vehicles import VEHICLES
+from validation.readers.vehicles import VEHICLES
 
 SURVEY = str(VEHICLES.parent / "missions" / "survey.toml")
 SWEEP = str(VEHICLES.parent / "sweeps" / "quad_candidates.toml")

@@ -16,7 +16,7 @@ from validation.__main__ import main
 from validation.backend import FmuBackend
 from validation.dev import docs, readme
 from validation.paper import problems
-from validation.vehicles import REQUIRED, VEHICLES, VehicleFileError, load_vehicle, vehicle_from_dict
+from validation.readers.vehicles import REQUIRED, VEHICLES, VehicleFileError, load_vehicle, vehicle_from_dict
 
 from conftest import write_vehicle
 
@@ -132,9 +132,9 @@ def test_the_tour_block_is_current(native_fmu):
 
 
 def test_mission_and_sweep_files_take_units_too(fmu, tmp_path):
-    from validation.design.catalogues import load_sweep
+    from validation.readers.catalogues import load_sweep
     from validation.planning.mission import run_mission
-    from validation.planning.mission_file import mission_from_dict
+    from validation.readers.mission_file import mission_from_dict
 
     def flown(**fields):
         segments = [{"action": "climb", "rate": fields["rate"], "height": fields["height"]},

@@ -15,8 +15,8 @@ from scipy.optimize import brentq
 from multicopter import airframe, battery, chain, flight, propeller
 from validation import campaign, logfit
 from validation.__main__ import main
-from validation.flightlog import LogError, read_log
-from validation.vehicles import load_vehicle
+from validation.readers.flightlog import LogError, read_log
+from validation.readers.vehicles import load_vehicle
 
 SHIPPED = campaign.SHIPPED
 GOAL_MEAN, GOAL_WORST = logfit.GOAL_MEAN, logfit.GOAL_WORST  # issue 15's, stated once in logfit
@@ -229,7 +229,7 @@ def test_a_bad_gzip_log_and_a_campaign_without_parameters(tmp_path, capsys):
 
 def test_a_dataset_recording_replays_from_its_csv(tmp_path, recordings, capsys, native_fmu):
     # the dataset's own form, as `flight-log` reads it, written back from the shipped columns
-    from validation.flightlog import DATASET_COLUMNS
+    from validation.readers.flightlog import DATASET_COLUMNS
 
     with np.load(SHIPPED / "flights.npz") as stored:
         columns = {c: stored[f"8/{c}"].astype(np.float64) for c in DATASET_COLUMNS}
@@ -258,7 +258,7 @@ def test_the_documents_show_the_matrice100_results_as_rendered(native_fmu):
 
 def test_the_delivery_is_feasible_on_the_calibrated_vehicle_only(native_fmu):
     from validation.planning.mission import run_mission
-    from validation.planning.mission_file import MISSIONS, MissionFileError, load_mission
+    from validation.readers.mission_file import MISSIONS, MissionFileError, load_mission
 
     result = run_mission(load_mission(MISSIONS / "m100_delivery.toml"), native_fmu)
     assert result.feasible

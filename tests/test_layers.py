@@ -13,9 +13,7 @@ LAYERS = (
     ("model", ("multicopter",)),
     ("FMU glue and builders", ("MulticopterPropulsion", "fmu_build")),
     ("FMU driver", ("validation.fmu", "validation.backend")),
-    ("readers and shared helpers", ("validation.units", "validation.tables", "validation.fitting",
-                                    "validation.propeller_data", "validation.vehicles", "validation.flightlog",
-                                    "validation.planning.mission_file", "validation.design.catalogues")),
+    ("readers and shared helpers", ("validation.readers", "validation.units", "validation.tables", "validation.fitting")),
     ("problems through the FMU", ("validation.paper",)),
     ("tools: planning, design, flights, systems", ("validation.planning", "validation.design", "validation.campaign",
                                                    "validation.logfit", "validation.system", "validation.plots")),
@@ -137,10 +135,11 @@ def test_an_upward_import_or_a_circle_is_found(graph):
     planted = dict(graph)
     known = modules()
     # a function-local import of the command line in a reader
-    planted["validation.vehicles"] = imports("validation.vehicles", "def f():\n    from .commands import main\n", known)
+    planted["validation.readers.vehicles"] = imports("validation.readers.vehicles",
+                                                     "def f():\n    from ..commands import main\n", known)
     found = problems(planted)
-    assert found[0] == ("validation.vehicles (readers and shared helpers) imports validation.commands (command line "
-                        "and developer tools)")
+    assert found[0] == ("validation.readers.vehicles (readers and shared helpers) imports validation.commands "
+                        "(command line and developer tools)")
     assert all(p.startswith(("modules in a circle", "folders in a circle")) for p in found[1:])  # commands imports it
     planted = dict(graph)
     planted["validation.units"] = graph["validation.units"] | {"validation.tables"}

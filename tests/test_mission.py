@@ -10,8 +10,8 @@ from validation.dev import bench
 from validation.paper import problems
 from validation.__main__ import main
 from validation.planning.mission import run_mission
-from validation.planning.mission_file import MISSIONS, MissionFileError, load_mission, mission_from_dict
-from validation.vehicles import load_vehicle
+from validation.readers.mission_file import MISSIONS, MissionFileError, load_mission, mission_from_dict
+from validation.readers.vehicles import load_vehicle
 
 
 def mission(*segments, vehicle="table2", **extra):

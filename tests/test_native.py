@@ -21,7 +21,7 @@ from multicopter import interface
 from multicopter import problems as layer
 from test_properties import accepted_parameters, values
 from validation.fmu import FmuError, PropulsionFmu
-from validation.vehicles import shipped_vehicles
+from validation.readers.vehicles import shipped_vehicles
 
 NATIVE_TOLERANCE = 1e-12  # relative, on every output: issue 8's bar for "the same numbers"
 ROOT = Path(__file__).resolve().parent.parent

@@ -8,11 +8,11 @@ import pytest
 from multicopter import chain
 from multicopter import problems as layer
 from validation.paper import problems
-from validation import propeller_data as D
+from validation.readers import propeller_data as D
 from validation.design import calibration as calibration_report, propellers as P
 from validation.__main__ import main
 from validation.fmu import PropulsionFmu
-from validation.vehicles import VEHICLES, load_vehicle
+from validation.readers.vehicles import VEHICLES, load_vehicle
 
 MEASURED = VEHICLES / "measured" / "table2_mas10x5.toml"
 

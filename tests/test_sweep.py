@@ -13,8 +13,8 @@ from validation.design import sweep as sweeps
 from validation.design import uncertainty
 from validation.__main__ import main
 from validation.commands import VERIFY_TOLERANCE
-from validation.design import catalogues
-from validation.vehicles import VEHICLES, load_vehicle, vehicle_from_dict
+from validation.readers import catalogues
+from validation.readers.vehicles import VEHICLES, load_vehicle, vehicle_from_dict
 
 EXAMPLE = VEHICLES.parent / "sweeps" / "quad_candidates.toml"
 

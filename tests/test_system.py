@@ -14,7 +14,7 @@ from fmpy.ssp.ssd import read_ssd, read_ssv
 from multicopter import problems
 from validation import system
 from validation.__main__ import main
-from validation.vehicles import load_vehicle, write_ssv
+from validation.readers.vehicles import load_vehicle, write_ssv
 
 HOLD_TOLERANCE = 0.5  # [m]: issue 16's "holds its altitude within 0.5 m after its settling time"
 

@@ -9,7 +9,7 @@ from validation.paper import problems
 from validation.paper import report
 from validation.__main__ import main
 from conftest import write_vehicle
-from validation.vehicles import VehicleFileError, load_vehicle, shipped_vehicles, vehicle_from_dict
+from validation.readers.vehicles import VehicleFileError, load_vehicle, shipped_vehicles, vehicle_from_dict
 
 PUBLISHED = report.load_published()
 N_PROPOSED = len(PUBLISHED["value"])

@@ -6,14 +6,14 @@ from pathlib import Path
 
 from . import commands
 from .commands import VERIFY_TOLERANCE
-from .design.catalogues import load_sweep
+from .readers.catalogues import load_sweep
 from .campaign import read_campaign
-from .flightlog import LogError, read_log
+from .readers.flightlog import LogError, read_log
 from .fmu import DEFAULT_FMU, DEFAULT_NATIVE, FmuError, check_fmu2
 from multicopter.problems import FLOWN
-from .planning.mission_file import MissionFileError, load_mission
+from .readers.mission_file import MissionFileError, load_mission
 from .units import unit_option
-from .vehicles import VehicleFileError, load_vehicle
+from .readers.vehicles import VehicleFileError, load_vehicle
 
 
 def parser():

@@ -15,7 +15,7 @@ from fmpy import extract
 from multicopter.battery import fraction_drawn_at
 from multicopter.interface import MAH
 
-from .flightlog import DATASET_COLUMNS, LogError, check_time, fmu_inputs, from_dataset, read_dataset_csv, \
+from .readers.flightlog import DATASET_COLUMNS, LogError, check_time, fmu_inputs, from_dataset, read_dataset_csv, \
     vehicle_weight
 from .fmu import PropulsionFmu
 
@@ -313,5 +313,5 @@ def error_table(rows):
                      + f" | {cell([r for r in route if r['payload_g'] == p])} |")
     hovers = [r for r in rows if r["route"] == "H"]
     if hovers:
-        lines.append(f"| hover (H), 0 g | " + " | ".join("" for _ in speeds) + f" | {cell(hovers)} |")
+        lines.append("| hover (H), 0 g | " + " | ".join("" for _ in speeds) + f" | {cell(hovers)} |")
     return "\n".join(lines) + "\n"

@@ -30,7 +30,7 @@ def _with_state_of_charge(vehicle, state_of_charge):
 def validate(args, _):
     from .paper import report
     from .plots import validation_plots
-    from .vehicles import shipped_vehicles
+    from .readers.vehicles import shipped_vehicles
 
     rows, results = report.compare(args.fmu, with_results=True)
     print(report.text_table(rows))
@@ -181,7 +181,7 @@ def calibrate(args, _):
 
 
 def propeller(args, _):
-    from . import propeller_data as D
+    from .readers import propeller_data as D
 
     if (args.data is None) == (args.family is None):
         raise ValueError("give --family F --diameter D --pitch H, or --data FILE")
@@ -213,7 +213,7 @@ def propeller(args, _):
 
 
 def parameters(args, vehicle):
-    from .vehicles import write_ssv
+    from .readers.vehicles import write_ssv
 
     layer = problems_layer
     if args.propeller_family:
@@ -343,7 +343,7 @@ def fit_vehicle(args, read):
     import tomllib
 
     from . import campaign, logfit
-    from .vehicles import load_vehicle, vehicle_from_dict
+    from .readers.vehicles import load_vehicle, vehicle_from_dict
 
     vehicle, recordings = read
     extensions = logfit.EXTENSIONS + (("forward_inflow",) if args.forward_inflow else ())

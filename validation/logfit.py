@@ -35,7 +35,7 @@ from multicopter.interface import MAH
 
 from . import fitting
 from .campaign import FLYING_ROUTES, opening_state_of_charge, opening_voltage, replay_parameters
-from .flightlog import fmu_inputs, vehicle_weight
+from .readers.flightlog import fmu_inputs, vehicle_weight
 
 FITTED = ("vehicle.controller_current", "vehicle.frontal_area", "propeller.power_coefficient", "vehicle.inflow_factor",
           "battery.cell_full_voltage", "battery.cell_exponential_voltage", "battery.cell_nominal_voltage",

@@ -24,7 +24,7 @@ from fmu_build.slave import archive
 from multicopter import problems
 
 from .fmu import PropulsionFmu
-from .vehicles import SSC, SSD, SSV, load_vehicle, write_ssv
+from .readers.vehicles import SSC, SSD, SSV, load_vehicle, write_ssv
 
 OMS = "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"  # OMSimulator's annotations
 ROOT = Path(__file__).resolve().parent.parent

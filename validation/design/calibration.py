@@ -2,8 +2,8 @@
 import numpy as np
 
 from ..tables import fixed_width, markdown
-from .. import propeller_data as D
-from ..propeller_data import INCH
+from ..readers import propeller_data as D
+from ..readers.propeller_data import INCH
 from .propellers import BAND, pooled
 
 REPORT_COLUMNS = ("family", "name", "propellers", "points", "generic C_T mean", "worst", "generic C_P mean",

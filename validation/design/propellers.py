@@ -13,7 +13,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from .. import fitting
-from ..propeller_data import CALIBRATION, DIAMETER_REF, FITTED, FIXED, INCH, RPM_REF, load_database, predict, \
+from ..readers.propeller_data import CALIBRATION, DIAMETER_REF, FITTED, FIXED, INCH, RPM_REF, load_database, predict, \
     read_calibration
 
 BAND = (3000.0, 6000.0)  # [rpm]: the speeds a multicopter's propellers mostly turn at

@@ -3,7 +3,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .catalogues import GROUPS, SweepFileError
+from ..readers.catalogues import GROUPS, SweepFileError
 
 
 def to_table(sweep, columns, units):

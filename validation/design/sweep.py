@@ -16,7 +16,7 @@ import numpy as np
 from multicopter import interface, problems
 from multicopter.problems import G
 
-from .catalogues import GROUPS, Sweep, design_values
+from ..readers.catalogues import GROUPS, Sweep, design_values
 from .results import Writer, to_table
 
 CHUNK = 1 << 17  # designs per chunk: what is evaluated, and written, at once
@@ -224,7 +224,7 @@ def verify(sweep, n, fmu, problem4=False, seed=0):
         flags that differ.
     """
     from ..backend import FmuBackend
-    from ..vehicles import Vehicle
+    from ..readers.vehicles import Vehicle
 
     rng = np.random.default_rng(seed)
     picks = np.sort(rng.choice(sweep.size, size=min(n, sweep.size), replace=False))

@@ -31,8 +31,8 @@ from ..fmu import DEFAULT_FMU, DEFAULT_NATIVE, PropulsionFmu
 from .interop import LAUNCHER
 from ..design.sweep import CHUNK
 from ..planning.mission import run_mission
-from ..planning.mission_file import Mission, Segment
-from ..vehicles import load_vehicle
+from ..readers.mission_file import Mission, Segment
+from ..readers.vehicles import load_vehicle
 
 STEP = 0.1  # [s]
 REPEATS = 3  # each FMU timed this many times, alternately; the fastest run counts
@@ -187,7 +187,7 @@ def bench_sweep():
     """A synthetic sweep of 2^20 designs: its catalogues spread over the ranges of real components."""
     import numpy as np
 
-    from ..design.catalogues import Catalogue, Sweep
+    from ..readers.catalogues import Catalogue, Sweep
 
     def catalogue(group, n, mass, **columns):
         return Catalogue(group, tuple(f"{group} {k}" for k in range(n)), np.asarray(mass, float),

@@ -47,7 +47,7 @@ def hexacopter_block(fmu):
     import io
 
     from ..__main__ import main
-    from ..vehicles import VEHICLES
+    from ..readers.vehicles import VEHICLES
 
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
@@ -117,7 +117,7 @@ def m100_mission_block(native):
     import io
 
     from ..__main__ import main
-    from ..planning.mission_file import MISSIONS
+    from ..readers.mission_file import MISSIONS
 
     mission = str((MISSIONS / "m100_delivery.toml").relative_to(MISSIONS.parent.parent))
     text = []
@@ -133,7 +133,7 @@ def m100_mission_block(native):
 def m100_results(native):
     """What the Matrice 100 blocks need: the campaign, the fits, the replays."""
     from .. import campaign, logfit
-    from ..vehicles import load_vehicle
+    from ..readers.vehicles import load_vehicle
 
     recordings = campaign.read_campaign(campaign.SHIPPED)
     specs = load_vehicle("matrice100")
@@ -165,7 +165,7 @@ def render(fmu=DEFAULT_FMU, native=DEFAULT_NATIVE):
 
     from ..paper import report
     from ..planning.mission import run_mission
-    from ..planning.mission_file import MISSIONS, load_mission
+    from ..readers.mission_file import MISSIONS, load_mission
 
     answers = {}
     for kind, path in (("pythonfmu", fmu), ("native", native)):

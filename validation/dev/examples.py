@@ -51,7 +51,7 @@ def hover_until_reserve(fmu=DEFAULT_FMU, step=1.0):
         {"constant": (minutes, battery voltage at the end [V]), "curve": (minutes, voltage)}.
     """
     from ..planning.mission import run_mission
-    from ..planning.mission_file import mission_from_dict
+    from ..readers.mission_file import mission_from_dict
 
     flown = {}
     for case, curve in (("constant", False), ("curve", True)):

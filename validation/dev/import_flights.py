@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..flightlog import DATASET_COLUMNS, read_dataset_csv
+from ..readers.flightlog import DATASET_COLUMNS, read_dataset_csv
 
 
 def narrowest(values):

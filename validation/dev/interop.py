@@ -159,7 +159,7 @@ def handed_over(fmu, executable, launcher):
     from multicopter.problems import flown
 
     from ..paper.problems import hover
-    from ..vehicles import VEHICLES, load_vehicle
+    from ..readers.vehicles import VEHICLES, load_vehicle
 
     vehicle = load_vehicle(VEHICLES / f"{HANDED}.toml")
     settings, inputs = flown("hover", vehicle.weight)

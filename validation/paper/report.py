@@ -10,7 +10,7 @@ from pathlib import Path
 from ..fmu import DEFAULT_FMU, ROOT
 from ..tables import fixed_width, markdown
 from .problems import all_problems
-from ..vehicles import load_vehicle
+from ..readers.vehicles import load_vehicle
 
 PUBLISHED = Path(__file__).resolve().parent.parent / "data" / "published.toml"
 REFERENCES = {"ecalc": "eCalc", "dji": "DJI", "experiment": "Experiment"}

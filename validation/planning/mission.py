@@ -19,7 +19,7 @@ from multicopter.problems import HOVER
 
 from ..fmu import DEFAULT_FMU, PropulsionFmu
 from ..backend import FmuBackend
-from .mission_file import Mission, MissionFileError
+from ..readers.mission_file import Mission, MissionFileError
 
 FLAGS = ("motor_overcurrent", "esc_overcurrent", "battery_overcurrent", "throttle_saturated", "reserve_reached")
 

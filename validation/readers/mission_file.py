@@ -32,7 +32,7 @@ from pathlib import Path
 from multicopter.interface import PITCH_MAX
 
 from ..units import in_unit
-from ..vehicles import VehicleFileError, battery_problems, load_vehicle, parameter_value, read_toml, vehicle_path
+from .vehicles import VehicleFileError, battery_problems, load_vehicle, parameter_value, read_toml, vehicle_path
 
 MISSIONS = Path(__file__).resolve().parent.parent / "missions"
 ACTIONS = ("hover", "climb", "cruise", "payload")

@@ -27,7 +27,7 @@ import numpy as np
 from multicopter import flight, interface, propeller
 from multicopter.interface import RPM
 
-DATA = Path(__file__).resolve().parent / "data"
+DATA = Path(__file__).resolve().parent.parent / "data"
 UIUC = DATA / "uiuc"
 CALIBRATION = DATA / "propeller_calibration.toml"
 INCH = 0.0254  # [m]

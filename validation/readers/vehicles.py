@@ -26,9 +26,9 @@ from pathlib import Path
 from multicopter import interface
 
 from .propeller_data import PropellerDataError, family_parameters, read_static, table_parameters
-from .units import in_unit
+from ..units import in_unit
 
-VEHICLES = Path(__file__).resolve().parent / "vehicles"
+VEHICLES = Path(__file__).resolve().parent.parent / "vehicles"
 # Each component table's keys: the FMU parameter names below that prefix.
 KEYS = {}
 for _v in interface.PARAMETERS:

@@ -39,7 +39,7 @@ from multicopter import interface
 from multicopter.problems import G
 
 from ..units import in_unit
-from ..vehicles import KEYS, VehicleFileError, battery_problems, load_vehicle, parameter_value, vehicle_path
+from .vehicles import KEYS, VehicleFileError, battery_problems, load_vehicle, parameter_value, vehicle_path
 
 GROUPS = ("propeller", "motor", "esc", "battery")
 REQUIRED = {"propeller": ("diameter", "pitch", "blade_count"),
