@@ -14,17 +14,18 @@ from scipy.optimize import brentq
 
 from multicopter import airframe, battery, chain, flight, propeller
 from validation import campaign, logfit
+from validation.readers import campaign as reader
 from validation.__main__ import main
 from validation.readers.flightlog import LogError, read_log
 from validation.readers.vehicles import load_vehicle
 
-SHIPPED = campaign.SHIPPED
+SHIPPED = reader.SHIPPED
 GOAL_MEAN, GOAL_WORST = logfit.GOAL_MEAN, logfit.GOAL_WORST  # issue 15's, stated once in logfit
 
 
 @pytest.fixture(scope="module")
 def recordings():
-    return campaign.read_campaign(SHIPPED)
+    return reader.read_campaign(SHIPPED)
 
 
 @pytest.fixture(scope="module")
@@ -275,7 +276,7 @@ def test_a_campaign_with_altitude_sequences_counts_every_cruise_route(tmp_path):
     picked[1][3], picked[1][6] = "25-50-100-25", "R7"
     picked[2][6] = "R2"
     (tmp_path / "parameters.csv").write_text(header + "\n" + "\n".join(",".join(r) for r in picked) + "\n")
-    recordings = campaign.read_campaign(tmp_path)
+    recordings = reader.read_campaign(tmp_path)
     assert [r.cruise_altitude for r in recordings][:2] == [float(picked[0][3]), "25-50-100-25"]
     rows = [{"flight": r.flight, "route": r.route, "payload_g": r.payload_g, "speed_m_s": r.speed,
              "altitude_m": r.cruise_altitude, "energy_error": 0.01 * k, "predicted_charge_mAh": 1.0,
@@ -288,4 +289,4 @@ def test_a_campaign_with_altitude_sequences_counts_every_cruise_route(tmp_path):
     assert "flying (R1-R7, H)   3 recordings" in text and "not counted: route A1 (on the ground" in text
     (tmp_path / "parameters.csv").write_text(header + "\n" + ",".join(picked[0][:3] + ["high"] + picked[0][4:]) + "\n")
     with pytest.raises(LogError, match=r"row 1: altitude 'high' must be a number \[m\] or a sequence"):
-        campaign.read_campaign(tmp_path)
+        reader.read_campaign(tmp_path)

@@ -7,7 +7,7 @@ from pathlib import Path
 from . import commands
 from .commands import VERIFY_TOLERANCE
 from .readers.catalogues import load_sweep
-from .campaign import read_campaign
+from .readers.campaign import read_campaign
 from .readers.flightlog import LogError, read_log
 from .fmu import DEFAULT_FMU, DEFAULT_NATIVE, FmuError, check_fmu2
 from multicopter.problems import FLOWN

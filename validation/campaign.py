@@ -1,13 +1,7 @@
-"""Recorded flights through the FMU: one log replayed, a whole campaign in the CMU dataset's layout, and its errors.
-
-A campaign directory holds ``parameters.csv`` (flight, speed, payload [g], altitude, date, local_time, route) and
-the recordings: ``flights/<flight>.csv`` or ``.csv.gz`` (the dataset's layout), or ``flights.npz`` (the columnar
-copy shipped in ``validation/data/cmu-m100``, ``dev/import_flights.py``).
-"""
-import csv
+"""Recorded flights through the FMU: one log replayed, a whole campaign (``readers.campaign``) replayed, and its
+errors."""
 import shutil
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 from fmpy import extract
@@ -15,34 +9,12 @@ from fmpy import extract
 from multicopter.battery import fraction_drawn_at
 from multicopter.interface import MAH
 
-from .readers.flightlog import DATASET_COLUMNS, LogError, check_time, fmu_inputs, from_dataset, read_dataset_csv, \
-    vehicle_weight
 from .fmu import PropulsionFmu
+from .readers.campaign import CRUISE_ROUTES, FLYING_ROUTES, GROUND_REASON
+from .readers.flightlog import fmu_inputs, vehicle_weight
 
-SHIPPED = Path(__file__).resolve().parent / "data" / "cmu-m100"
-CAMPAIGN_COLUMNS = ("flight", "speed", "payload", "altitude", "date", "local_time", "route")
-# The routes that fly: the dataset's delivery routes R1-R7 (R2-R7 change altitude on the way: parameters.csv writes
-# their altitude as a sequence, e.g. 25-50-100-25) and the hovers H; their recordings make the energy error. The
-# ground tests A1-A3 (motors off or turning without lifting the vehicle, which the model does not describe) are
-# reported, not counted (GROUND_REASON).
-CRUISE_ROUTES = tuple(f"R{k}" for k in range(1, 8))
-FLYING_ROUTES = CRUISE_ROUTES + ("H",)
-GROUND_REASON = "on the ground: motors off or turning without lifting, which the model does not describe"
 OUTPUTS = ("battery_current", "esc_voltage", "battery_voltage")
 WH = 3600.0  # [J] per Wh
-
-
-@dataclass(frozen=True)
-class Recording:
-    """One recording of a campaign and its row of parameters.csv."""
-
-    flight: str
-    route: str
-    speed: float  # commanded cruise speed [m/s]
-    payload_g: float  # [g]
-    cruise_altitude: object  # [m] above the take-off point: a number, or a route's sequence as text ("25-50-100-25")
-    date: str
-    log: object  # flightlog.FlightLog
 
 
 @dataclass(frozen=True)
@@ -155,84 +127,6 @@ def replay(log, vehicle, payload=0.0, fmu=None, unzipdir=None):
                   predicted_power=out["esc_voltage"] * out["battery_current"],
                   measured_current=log.battery_current, predicted_current=out["battery_current"],
                   motors_on=inputs["trim"])
-
-
-def read_campaign(directory, flights=None):
-    """Every recording of a campaign directory, in parameters.csv's order.
-
-    Parameters
-    ----------
-    directory : path
-        ``parameters.csv`` and ``flights/`` or ``flights.npz`` (module docstring).
-    flights : collection of str, optional
-        Only these flights.
-
-    Returns
-    -------
-    list of Recording
-    """
-    directory = Path(directory)
-    table = directory / "parameters.csv"
-    if not table.is_file():
-        raise LogError(f"{directory}: no parameters.csv: a campaign directory has parameters.csv and flights/")
-    with open(table, newline="") as f:
-        reader = csv.DictReader(f)
-        missing = [c for c in CAMPAIGN_COLUMNS if c not in (reader.fieldnames or ())]
-        if missing:
-            raise LogError(f"{table}: missing column{'s' if len(missing) > 1 else ''} {', '.join(missing)}")
-        rows = [r for r in reader if flights is None or r["flight"] in flights]
-    archive = directory / "flights.npz"
-    stored = np.load(archive) if archive.is_file() else None
-    recordings = []
-    try:
-        for k, row in enumerate(rows, start=1):
-            try:
-                speed, payload = float(row["speed"]), float(row["payload"])
-            except ValueError:
-                raise LogError(f"{table}: row {k}: speed and payload must be numbers (found {row['speed']!r}, "
-                               f"{row['payload']!r})") from None
-            altitude = cruise_altitude(row["altitude"], f"{table}: row {k}")
-            recordings.append(Recording(row["flight"], row["route"], speed, payload, altitude, row["date"],
-                                        _campaign_log(directory, row["flight"], stored)))
-    finally:
-        if stored is not None:
-            stored.close()
-    return recordings
-
-
-def cruise_altitude(text, where):
-    """A route's altitude from parameters.csv: a number [m], or a sequence of numbers joined by '-' kept as text (the
-    replay takes the altitude from the log)."""
-    text = text.strip()
-    try:
-        return float(text)
-    except ValueError:
-        pass
-    parts = text.split("-")
-    try:
-        [float(x) for x in parts]
-    except ValueError:
-        raise LogError(f"{where}: altitude {text!r} must be a number [m] or a sequence of them such as "
-                       f"25-50-100-25") from None
-    return text
-
-
-def _campaign_log(directory, flight, stored):
-    """One flight's log from the columnar archive or the flights/ folder."""
-    if stored is not None:
-        where = f"{directory / 'flights.npz'}[{flight}]"
-        try:
-            columns = {c: stored[f"{flight}/{c}"].astype(np.float64) for c in DATASET_COLUMNS}
-        except KeyError as exc:
-            raise LogError(f"{where}: no column {exc.args[0].split('/')[-1]}") from None
-        check_time(where, columns["time"])
-        return from_dataset(columns, where)
-    for name in (f"{flight}.csv", f"{flight}.csv.gz"):
-        path = directory / "flights" / name
-        if path.is_file():
-            return from_dataset(read_dataset_csv(path), path)
-    raise LogError(f"{directory / 'flights'}: no {flight}.csv or {flight}.csv.gz for flight {flight} of "
-                   f"parameters.csv")
 
 
 def fly_campaign(recordings, vehicle, fmu):

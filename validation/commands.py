@@ -342,7 +342,8 @@ def flights(args, read):
 def fit_vehicle(args, read):
     import tomllib
 
-    from . import campaign, logfit
+    from . import logfit
+    from .readers.campaign import FLYING_ROUTES
     from .readers.vehicles import load_vehicle, vehicle_from_dict
 
     vehicle, recordings = read
@@ -362,7 +363,7 @@ def fit_vehicle(args, read):
             (f"{before:g}" if name in vehicle.parameters else f"{before:g}, the FMU's default")
         print(f"  {name:32s} {fitted.parameters[name]:10.6g} +- {fit['standard_errors'][name]:<8.2g}{var.unit_suffix:4s}"
               f"  (specifications: {shown}; {fitted.fitted[name]})")
-    flying = [r for r in recordings if r.route in campaign.FLYING_ROUTES]
+    flying = [r for r in recordings if r.route in FLYING_ROUTES]
     for label, v in (("specifications", vehicle), ("calibrated", fitted)):
         errors = list(logfit.energy_errors(flying, v).values())
         print(f"  energy error of the {label:14s} vehicle on the {len(errors)} recordings it is fitted to: mean "

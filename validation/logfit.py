@@ -34,7 +34,8 @@ from multicopter.battery import cell_voltage
 from multicopter.interface import MAH
 
 from . import fitting
-from .campaign import FLYING_ROUTES, opening_state_of_charge, opening_voltage, replay_parameters
+from .campaign import opening_state_of_charge, opening_voltage, replay_parameters
+from .readers.campaign import FLYING_ROUTES
 from .readers.flightlog import fmu_inputs, vehicle_weight
 
 FITTED = ("vehicle.controller_current", "vehicle.frontal_area", "propeller.power_coefficient", "vehicle.inflow_factor",
@@ -63,7 +64,7 @@ def model_replay(recordings, vehicle, rows=None):
 
     Parameters
     ----------
-    recordings : list of campaign.Recording
+    recordings : list of readers.campaign.Recording
     vehicle : vehicles.Vehicle
         The vehicle. Every row is independent of the others at a constant battery voltage; on the discharge curve
         each flight is held at its opening voltage (``campaign.opening_voltage``), where the FMU follows the

@@ -8,7 +8,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .campaign import FLYING_ROUTES  # noqa: E402
+from .readers.campaign import FLYING_ROUTES  # noqa: E402
 from .fmu import DEFAULT_FMU  # noqa: E402
 from .paper.problems import flight_sweep, throttle_sweep  # noqa: E402
 

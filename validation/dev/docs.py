@@ -133,9 +133,10 @@ def m100_mission_block(native):
 def m100_results(native):
     """What the Matrice 100 blocks need: the campaign, the fits, the replays."""
     from .. import campaign, logfit
+    from ..readers.campaign import SHIPPED, read_campaign
     from ..readers.vehicles import load_vehicle
 
-    recordings = campaign.read_campaign(campaign.SHIPPED)
+    recordings = read_campaign(SHIPPED)
     specs = load_vehicle("matrice100")
     fitted, fit = logfit.fit_vehicle(specs, recordings)
     replays = {key: campaign.fly_campaign(recordings, v, native) for key, v in (
