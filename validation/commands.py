@@ -2,6 +2,8 @@
 
 ``__main__.py`` parses the arguments and calls one of these with them and the vehicle, mission or sweep
 it has read; each returns the exit status.
+
+One piece: one function per subcommand, each short; their text is ``render``'s.
 """
 import json
 import math

@@ -2,6 +2,8 @@
 
 ``PropulsionFmu.fly`` flies the FMU over time at inputs that change between steps (missions, Problem 1 with the discharge
 curve); ``make bench`` keeps its own bare loop, which is what it measures.
+
+One piece: the driver every FMU run of the harness goes through, its instance and the callbacks it needs.
 """
 import itertools
 import os

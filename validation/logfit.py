@@ -22,6 +22,8 @@ C_T and C_P are told apart only by the motor's small speed-dependent losses: fit
 
 The propulsion is evaluated through the vectorised model (``model_replay``), which gives what the FMU gives over
 a log (tests/test_flight_logs.py).
+
+One piece: the fit of a vehicle to its logs, its figures and the check of a refit against a shipped file.
 """
 from dataclasses import replace
 

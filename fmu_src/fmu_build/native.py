@@ -19,6 +19,8 @@ same sources and variable table: ``fmi3.c`` in place of ``fmi2.c``, FMI 3's
 platform folders, ``sources/buildDescription.xml``.
 
 Usage: python -m fmu_build.native [DEST.fmu] [--fmi3]
+
+One piece: the native build, from the generated sources to the zipped FMU, for FMI 2 and FMI 3 alike.
 """
 import hashlib
 import os

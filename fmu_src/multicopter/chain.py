@@ -8,6 +8,9 @@ Two ways to fix the operating point:
   eqs. (30)-(34)), closed form.
 
 Both work on floats and numpy arrays alike.
+
+One piece: the one place where the component modules meet, the operating point and the fixed point of the
+motor speed that settles it; split, the iteration and the quantities it settles would live apart.
 """
 from dataclasses import dataclass, fields
 from functools import cached_property

@@ -16,6 +16,8 @@ report and integrate comes from here:
 
 Everything works on floats and on numpy arrays (one flight per element), but
 for the trim/throttle mode, which is one for all elements.
+
+One piece: the FMU's whole behaviour as model code, which both adapters and policy.c follow line for line.
 """
 import math
 from dataclasses import fields, replace

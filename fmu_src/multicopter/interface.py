@@ -8,6 +8,8 @@ these variables, checks their ranges, and converts between the units declared
 here (those of the paper's tables, e.g. rpm/V, mAh) and the SI units of the
 model (the factor ``to_si``). The build adds the units, descriptions and
 ranges to the modelDescription.xml from this table too. No FMI code here.
+
+One piece: the one table every FMU, document and check is generated from.
 """
 import math
 from dataclasses import dataclass

@@ -20,6 +20,9 @@ say so rather than approximate it.
 Settings per problem ([1]'s reading, ``docs/reading-the-paper.md``):
 Problems 1 and 4 take the duty cycle against U_b with I_control; Problems 2
 and 3 against the loaded U_e, without I_control.
+
+One piece: the paper's four problems defined once, with the settings each flies and the searches they share
+(Problem 4's, the cruise pitch), so that every back end answers them alike.
 """
 import math
 

@@ -1,4 +1,7 @@
-"""Fixed-pitch propeller: thrust and torque coefficients ([1] eqs. (1)-(2), (6)-(7), App. A), climb power."""
+"""Fixed-pitch propeller: thrust and torque coefficients ([1] eqs. (1)-(2), (6)-(7), App. A), climb power.
+
+One piece: the propeller component, as one module per component (the motor, ESC, battery and airframe have theirs).
+"""
 import numpy as np
 
 

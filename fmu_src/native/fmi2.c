@@ -5,7 +5,8 @@
  * and serialized states; what both standards' glue does alike is glue.c's, and what is checked and said,
  * what a step does and what the derivatives and events are is policy.c's. What differs from the pythonfmu
  * slave is what pythonfmu could not do: fmi2ExitInitializationMode returns fmi2Error for bad parameters,
- * fixed parameters refuse a change after initialization, Model Exchange, and there is no Python. */
+ * fixed parameters refuse a change after initialization, Model Exchange, and there is no Python.
+ * One piece: one standard's glue, every call of it in one file, as the Reference FMUs keep theirs. */
 #include <stdio.h>
 #include <string.h>
 

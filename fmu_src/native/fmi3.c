@@ -2,7 +2,8 @@
  * variable table as the FMI 2 glue (fmi2.c) and with the same value references; FMI 3 adds three
  * variables after them: the independent variable time, and the two event indicators (FMI 3 exposes
  * them as variables). Integers are Int32; the other types FMI 3 adds (Float32, Int8 ... UInt64,
- * Binary, clocks) have no variable here. */
+ * Binary, clocks) have no variable here.
+ * One piece: one standard's glue, every call of it in one file, as the Reference FMUs keep theirs. */
 #include <stdlib.h>
 #include <string.h>
 

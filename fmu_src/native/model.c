@@ -1,6 +1,8 @@
 /* The propulsion chain and the flight model of [1] (see model.h): one section per Python module
  * of fmu_src/multicopter, each function beside the one it mirrors. The readings of the paper and
- * the departures from it are the Python package's, documented there and in README.md. */
+ * the departures from it are the Python package's, documented there and in README.md.
+ * One piece: the model's C arithmetic, read against the Python package section by section; split by module it
+ * would only gain headers. */
 #include "model.h"
 
 #include <math.h>

@@ -1,6 +1,7 @@
 /* The model's own policy in the native FMU, as the pythonfmu slave's (fmu_src/MulticopterPropulsion.py)
  * and flight.py have it: the checks of parameters and inputs, when the chain is evaluated, the
- * outputs, and what a step does and says. The words are messages.py's (messages.h, generated). */
+ * outputs, and what a step does and says. The words are messages.py's (messages.h, generated).
+ * One piece: the policy of flight.py and the slave, which model.c's arithmetic does not hold. */
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>

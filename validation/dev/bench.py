@@ -11,6 +11,8 @@ the interface table's); in the mission loop the inputs are set per segment,
 then per step one doStep, one getReal of every Real output and one getBoolean
 of every Boolean output. Ratios to the trivial FMU measure what the model
 adds to fmpy's and pythonfmu's own cost.
+
+One piece: ``make bench``, its C host, its fmpy loops and its report.
 """
 import argparse
 import os

@@ -17,6 +17,8 @@ paper's model constants, the conditions, the settings and I_control
 3.7 V a cell; the extensions beyond the paper (a measured table, the discharge
 curve's points, ...) are off unless set. ``vehicle.frontal_area`` is optional:
 Problem 4 needs it.
+
+One piece: the vehicle file's form, read and checked, and the SSP parameter set written from it.
 """
 import difflib
 import tomllib
