@@ -93,13 +93,19 @@ $(SSP): $(NATIVE) $(wildcard fmu_src/system/*) fmu_src/fmu_build/system.py valid
 
 ssp: $(SSP)
 
-# Build the FMUs (pythonfmu: FMI 2 CS; native: FMI 2 CS + ME, FMI 3 CS + ME), check their modelDescriptions,
-# run every published configuration through both FMI 2 ones, run the closed-loop example (plot in build/);
+# Beside each FMU, as the Reference FMUs ship theirs: README.md, a reference run <model>_ref.csv with its inputs
+# <model>_in.csv and options <model>_ref.opt (validation/delivery.py); make interop replays them.
+REFS := $(FMU:.fmu=_ref.csv) $(NATIVE:.fmu=_ref.csv) $(FMI3:.fmu=_ref.csv)
+%_ref.csv: %.fmu validation/delivery.py
+	$(PY) -m validation.delivery $<
+
+# Build the FMUs (pythonfmu: FMI 2 CS; native: FMI 2 CS + ME, FMI 3 CS + ME) and what ships beside each, check their
+# modelDescriptions, run every published configuration through both FMI 2 ones, run the closed-loop example (plot in build/);
 # cross-validate the propeller calibration and check that it reproduces the shipped one; replay the CMU Matrice 100
 # recordings with the vehicle from its specifications and the calibrated one (parity plots in build/), refit the
 # calibrated one, check that it reproduces the shipped file, and cross-validate it.
 M100 := validation/data/cmu-m100
-validate: $(FMU) $(NATIVE) $(FMI3) $(SSP)
+validate: $(FMU) $(NATIVE) $(FMI3) $(SSP) $(REFS)
 	$(VENV)/bin/fmpy validate $(FMU)
 	$(VENV)/bin/fmpy validate $(NATIVE)
 	$(VENV)/bin/fmpy validate $(FMI3)
@@ -149,7 +155,7 @@ $(FMI_SIM):
 
 # The FMU in fmi-sim (no Python in the host) against fmpy, output by output; the closed-loop SSP package in
 # OMSimulator ($OMSIMULATOR or on PATH: skipped, saying so, without it) against `validation system`.
-interop: $(FMU) $(NATIVE) $(FMI3) $(SSP) $(FMI_SIM)
+interop: $(FMU) $(NATIVE) $(FMI3) $(SSP) $(REFS) $(FMI_SIM)
 	FMI_SIM=$(FMI_SIM) $(PY) -m validation.dev.interop --fmu $(FMU) --native $(NATIVE) --fmi3 $(FMI3) --ssp $(SSP)
 
 # Render every generated block of README.md from the code (make test fails when one is stale).

@@ -16,7 +16,8 @@ LAYERS = (
     ("readers and shared helpers", ("validation.readers", "validation.units", "validation.tables", "validation.fitting")),
     ("problems through the FMU", ("validation.paper",)),
     ("tools: planning, design, flights, systems", ("validation.planning", "validation.design", "validation.campaign",
-                                                   "validation.logfit", "validation.system", "validation.plots")),
+                                                   "validation.logfit", "validation.system", "validation.plots",
+                                                   "validation.delivery")),
     ("command line and developer tools", ("validation", "validation.__main__", "validation.commands",
                                           "validation.render", "validation.dev")),
 )

@@ -178,6 +178,82 @@ def handed_over(fmu, executable, launcher):
             f"{'match' if ok else 'MISMATCH'}"), ok
 
 
+# The reference runs shipped beside each FMU (validation/delivery.py) replayed in fmi-sim and OMSimulator. fmi-sim
+# reads _in.csv as the FMI cross-check does: each row handed on before the step from its time, the same doubles:
+# held to TOLERANCE. OMSimulator prints 12 significant digits (held to OMS_DIGITS) and records a communication point
+# after it has handed that point's inputs on, where fmpy (which wrote the reference) and fmi-sim record it before:
+# at the rows where an input changes, the outputs that follow the inputs at once differ, so there only the FMU's
+# states (charge_drawn, distance) are compared.
+OMS_DIGITS = 1e-10  # relative: 12 significant digits printed
+
+
+def reference_replays(fmu, fmi_sim_path, omsimulator_path, launcher):
+    """The FMU's reference run (``delivery.write``'s files beside it) replayed in fmi-sim and OMSimulator:
+    (report lines, True when both match)."""
+    from .. import delivery
+
+    where = delivery.paths(fmu)
+    if not where["ref"].is_file():
+        return [f"{Path(fmu)}: no {where['ref'].name} beside it (make validate writes it)"], False
+    ref, inputs = read_csv(where["ref"]), read_csv(where["in"])
+    changes = {t for k, t in enumerate(inputs["time"][1:], 1)
+               if any(inputs[n][k] != inputs[n][k - 1] for n in inputs if n != "time")}
+    lines, ok = [], True
+    with tempfile.TemporaryDirectory(prefix="interop_ref_") as tmp:
+        out = Path(tmp) / "fmi-sim.csv"
+        args = [str(fmi_sim_path), "-q", "--model", str(readable_by_fmi_sim(fmu, tmp)), "-i", str(where["in"]), "-o",
+                str(out), "co-simulation", "-s", repr(delivery.START), "-f", repr(delivery.STOP),
+                "--output-interval", repr(delivery.STEP)]
+        done = subprocess.run([str(LAUNCHER), "--python", sys.executable, *args] if launcher else args,
+                              capture_output=True, text=True, timeout=600, env=None if launcher else {})
+        # fmi-sim 0.7.0 given an input file aborts at its exit with the pythonfmu FMU, after writing every row:
+        # pythonfmu 0.7's teardown (validation/fmu.py, leave). The rows are compared, and the abort said.
+        aborted = launcher and done.returncode == -6 and out.is_file()
+        if done.returncode != 0 and not aborted:
+            lines.append(f"fmi-sim failed on {where['in'].name} ({done.returncode}):\n{done.stderr[-2000:]}")
+            ok = False
+        else:
+            worst = max(d for _, d in compare(ref, read_csv(out)))
+            ok &= worst <= TOLERANCE
+            lines.append(f"{where['ref'].name} replayed in fmi-sim from {where['in'].name}: largest relative "
+                         f"difference {worst:.3g} (allowed {TOLERANCE:g}) -> {'match' if worst <= TOLERANCE else 'MISMATCH'}"
+                         + ("; fmi-sim aborted at its exit after writing every row (pythonfmu 0.7's teardown)"
+                            if aborted else ""))
+        if not omsimulator_path:
+            lines.append("OMSimulator: skipped, not found (set OMSIMULATOR or put OMSimulator on PATH)")
+            return lines, ok
+        result = Path(tmp) / "oms.csv"
+        script = Path(tmp) / "replay.lua"
+        script.write_text("\n".join([
+            'oms_setCommandLineOption("--mode=cs")', f'oms_setTempDirectory("{tmp}/oms")', 'oms_newModel("m")',
+            'oms_addSystem("m.root", oms_system_wc)', f'oms_addSubModel("m.root.fmu", "{Path(fmu).resolve()}")',
+            f'oms_addSubModel("m.root.input", "{where["in"].resolve()}")',
+            *(f'oms_addConnection("m.root.input.{n}", "m.root.fmu.{n}")' for n in inputs if n != "time"),
+            f'oms_setResultFile("m", "{result}")', f'oms_setStartTime("m", {delivery.START!r})',
+            f'oms_setStopTime("m", {delivery.STOP!r})', f'oms_setFixedStepSize("m.root", {delivery.STEP!r})',
+            f'oms_setLoggingInterval("m", {delivery.STEP!r})', 'oms_instantiate("m")', 'oms_initialize("m")',
+            'oms_simulate("m")', 'oms_terminate("m")', 'oms_delete("m")', ""]))
+        command = [str(omsimulator_path), str(script)]
+        done = subprocess.run([str(LAUNCHER), "--python", sys.executable, *command] if launcher else command,
+                              capture_output=True, text=True, timeout=600, cwd=tmp)
+        if done.returncode != 0 or not result.is_file():
+            lines.append(f"OMSimulator failed on {where['in'].name} ({done.returncode}):\n"
+                         f"{(done.stdout + done.stderr)[-2000:]}")
+            return lines, False
+        theirs = {k.removeprefix("m.root.fmu."): v for k, v in read_csv(result).items()}
+    kept = [k for k, t in enumerate(ref["time"]) if t not in changes]
+    states = ("charge_drawn", "distance")
+    worst = max(d for name, d in compare({n: ([ref[n][k] for k in kept] if n not in states else ref[n])
+                                          for n in ref},
+                                         {n: ([theirs[n][k] for k in kept] if n not in states else theirs[n])
+                                          for n in ref if n in theirs}))
+    ok &= worst <= OMS_DIGITS
+    lines.append(f"{where['ref'].name} replayed in OMSimulator: largest relative difference {worst:.3g} (allowed "
+                 f"{OMS_DIGITS:g}; the outputs at the {len(changes)} input changes, which it records after handing "
+                 f"them on, left out) -> {'match' if worst <= OMS_DIGITS else 'MISMATCH'}")
+    return lines, ok
+
+
 # OMSimulator's fixed-step master is its own: it finds a loop through the three FMUs (it reads no output dependencies)
 # and solves each communication point's exchange its own way, where `validation system` hands each output on in the
 # order the FMUs' dependencies allow; both step every FMU at the package's 0.01 s. Seen on the shipped package: the
@@ -255,6 +331,10 @@ def main(argv=None):
     print(text)
     system_text, system_ok = omsimulator(args.ssp, args.omsimulator)  # not in the README's block: it may be skipped
     print("\n" + system_text)
+    for fmu, launcher in ((args.fmu, True), (args.native, False), (args.fmi3, False)):
+        lines, replayed = reference_replays(fmu, args.fmi_sim, args.omsimulator, launcher)
+        print("\n".join(lines))
+        system_ok &= replayed
     shown = stale({"interop": fenced(text)})
     if shown:
         print(shown, file=sys.stderr)
