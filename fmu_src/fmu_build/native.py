@@ -34,6 +34,7 @@ from xml.etree import ElementTree as ET
 from multicopter import __version__, interface, messages
 
 from . import ROOT, SOURCES, slave
+from .description import range_attributes
 
 NATIVE = SOURCES / "native"
 SOURCES = ("model.h", "model.c", "instance.h", "policy.c", "glue.c", "fmi2.c", "fmi3.c")  # the rest generated
@@ -142,7 +143,7 @@ def fmi3_model_description(token):
                   canGetAndSetFMUState="true", canSerializeFMUState="true")
     ET.SubElement(root, "CoSimulation", modelIdentifier=IDENTIFIER, canHandleVariableCommunicationStepSize="true",
                   canGetAndSetFMUState="true", canSerializeFMUState="true", hasEventMode="false")
-    units = slave._unit_definitions()
+    units = slave.unit_definitions()
     unit = ET.SubElement(units, "Unit", name="s")
     ET.SubElement(unit, "BaseUnit", s="1")
     root.append(units)
@@ -167,12 +168,7 @@ def fmi3_model_description(token):
             attributes["start"] = _start(v)
         if v.type == "Real" and v.unit:
             attributes["unit"] = v.unit
-        if v.type in ("Real", "Integer"):
-            fmt = repr if v.type == "Real" else (lambda x: str(int(x)))
-            if v.low is not None:
-                attributes["min"] = fmt(float(v.low) if v.type == "Real" else v.low)
-            if v.high is not None:
-                attributes["max"] = fmt(float(v.high) if v.type == "Real" else v.high)
+        attributes.update(range_attributes(v.type, v.low, v.high))
         if v.name in derivative_of:
             attributes["derivative"] = str(vr_of[derivative_of[v.name]])
         ET.SubElement(variables, kind, attributes)

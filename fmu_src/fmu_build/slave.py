@@ -18,7 +18,6 @@ import io
 import shutil
 import sys
 import tempfile
-import uuid
 import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
@@ -26,11 +25,11 @@ from xml.etree import ElementTree as ET
 from multicopter import __version__, interface
 
 from . import ROOT, SOURCES
+from .description import range_attributes, unit_definitions as definitions_of, with_content_guid
 
 PACKAGE = SOURCES / "multicopter"
 SLAVE = SOURCES / "MulticopterPropulsion.py"
 DEFAULT_DEST = ROOT / "build" / "MulticopterPropulsion.fmu"
-BASE_UNITS = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
 ZIP_DATE = (1980, 1, 1, 0, 0, 0)
 
 
@@ -61,17 +60,9 @@ def stage(directory):
     return slave, package
 
 
-def _unit_definitions():
-    units = ET.Element("UnitDefinitions")
-    for name in sorted({v.unit for v in interface.VARIABLES if v.unit}):
-        spec = dict(interface.UNITS[name])
-        unit = ET.SubElement(units, "Unit", name=name)
-        base = {k: str(spec[k]) for k in BASE_UNITS if k in spec}
-        for key in ("factor", "offset"):
-            if key in spec:
-                base[key] = repr(float(spec[key]))
-        ET.SubElement(unit, "BaseUnit", base)
-    return units
+def unit_definitions():
+    """<UnitDefinitions> of every unit of the interface's variables."""
+    return definitions_of({v.unit for v in interface.VARIABLES if v.unit}, interface.UNITS)
 
 
 def complete_model_description(xml_bytes):
@@ -79,30 +70,20 @@ def complete_model_description(xml_bytes):
     root = ET.fromstring(xml_bytes)
     root.attrib.pop("generationDateAndTime", None)
     position = list(root).index(root.find("CoSimulation")) + 1
-    root.insert(position, _unit_definitions())
+    root.insert(position, unit_definitions())
     for sv in root.find("ModelVariables"):
         var = interface.BY_NAME[sv.get("name")]
         typed = sv[0]
         if var.unit and var.type == "Real":
             typed.set("unit", var.unit)
-        if var.type in ("Real", "Integer"):
-            fmt = repr if var.type == "Real" else (lambda x: str(int(x)))
-            if var.low is not None:
-                typed.set("min", fmt(float(var.low) if var.type == "Real" else var.low))
-            if var.high is not None:
-                typed.set("max", fmt(float(var.high) if var.type == "Real" else var.high))
+        for key, value in range_attributes(var.type, var.low, var.high).items():
+            typed.set(key, value)
     structure = root.find("ModelStructure")
     outputs = structure.find("Outputs")
     initial = ET.SubElement(structure, "InitialUnknowns")
     for unknown in outputs:
         ET.SubElement(initial, "Unknown", index=unknown.get("index"))
-    root.set("guid", "{00000000-0000-0000-0000-000000000000}")
-    ET.indent(root)
-    content = ET.tostring(root, encoding="unicode")
-    root.set("guid", "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, hashlib.sha256(content.encode()).hexdigest()))
-             + "}")
-    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8",
-                                                                     xml_declaration=False) + b"\n"
+    return with_content_guid(root)
 
 
 def rewrite_archive(raw_fmu, dest):

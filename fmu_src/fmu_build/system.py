@@ -8,21 +8,19 @@ modelDescription, linux64 (and win64 where the cross-compiler is), the sources i
 
 Usage: python -m fmu_build.system [FOLDER]
 """
-import hashlib
 import shutil
 import subprocess
 import tempfile
-import uuid
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
 from multicopter import interface
 
 from . import ROOT, SOURCES, native, slave
+from .description import UNBOUNDED as INF, range_attributes, unit_definitions, with_content_guid
 
 SYSTEM = SOURCES / "system"
 
-INF = 1e300
 # name, kind, role, start, low, high, unit, description
 MODELS = {
     "VerticalDynamics": ("vertical.c", "Vertical dynamics of a multicopter: m dv/dt = thrust - weight - drag v|v|, "
@@ -81,10 +79,7 @@ def model_description(name, description, table):
     files = ET.SubElement(cs, "SourceFiles")
     for source in ("small.c", MODELS[name][0], "variables.c"):
         ET.SubElement(files, "File", name=source)
-    units = ET.SubElement(root, "UnitDefinitions")
-    for unit in sorted({row[6] for row in table if row[6]}):
-        ET.SubElement(ET.SubElement(units, "Unit", name=unit), "BaseUnit",
-                      {k: str(v) for k, v in UNITS[unit].items()})
+    root.append(unit_definitions({row[6] for row in table if row[6]}, UNITS))
     variables = ET.SubElement(root, "ModelVariables")
     index = {row[0]: k + 1 for k, row in enumerate(table)}
     for vr, (var, kind, role, start, low, high, unit, text) in enumerate(table):
@@ -98,10 +93,8 @@ def model_description(name, description, table):
             sv.set("initial", "exact")
         if kind == "Real":
             attributes["unit"] = unit
-            if role != "local" and low > -INF:
-                attributes["min"] = _number(low)
-            if role != "local" and high < INF:
-                attributes["max"] = _number(high)
+            if role != "local":
+                attributes.update(range_attributes(kind, low, high))
         ET.SubElement(sv, kind, attributes)
     structure = ET.SubElement(root, "ModelStructure")
     outputs = ET.SubElement(structure, "Outputs")
@@ -114,9 +107,7 @@ def model_description(name, description, table):
     unknowns = ET.SubElement(structure, "InitialUnknowns")
     for var, _ in initial:
         ET.SubElement(unknowns, "Unknown", index=str(index[var]))
-    ET.indent(root)
-    root.set("guid", "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, hashlib.sha256(ET.tostring(root)).hexdigest())) + "}")
-    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8") + b"\n"
+    return with_content_guid(root)
 
 
 def variables_files(guid, table):
