@@ -21,39 +21,44 @@ from .description import UNBOUNDED as INF, range_attributes, unit_definitions, w
 
 SYSTEM = SOURCES / "system"
 
-# name, kind, role, start, low, high, unit, description
+def _variable(name, kind, causality, start, low, high, unit, description):
+    """A small FMU's variable as the interface's are (``multicopter.interface.Variable``)."""
+    return interface.Variable(name, kind, causality, description, unit, start, low, high)
+
+
+# each small FMU's C model, its description, and its variables in value-reference order
 MODELS = {
     "VerticalDynamics": ("vertical.c", "Vertical dynamics of a multicopter: m dv/dt = thrust - weight - drag v|v|, "
                          "on the ground until the thrust lifts it", [
-        ("weight", "Real", "parameter", 14.7, 1e-3, 1e6, "N", "Weight of the vehicle with its payload, G = m g"),
-        ("gravity", "Real", "parameter", interface.G, 1.0, 30.0, "m/s2", "Gravitational acceleration g"),
-        ("drag", "Real", "parameter", 0.05, 0.0, 1e3, "N.s2/m2", "Vertical drag coefficient (drag = drag v|v|)"),
-        ("thrust", "Real", "input", 0.0, 0.0, 1e6, "N", "Total thrust of the rotors, up"),
-        ("altitude", "Real", "output", 0.0, 0.0, INF, "m", "Height above the ground z"),
-        ("vertical_speed", "Real", "output", 0.0, -INF, INF, "m/s", "Vertical speed v, up positive"),
-        ("on_ground", "Boolean", "output", 1.0, 0.0, 1.0, "", "On the ground: z = 0 and thrust <= weight"),
+        _variable("weight", "Real", "parameter", 14.7, 1e-3, 1e6, "N", "Weight of the vehicle with its payload, G = m g"),
+        _variable("gravity", "Real", "parameter", interface.G, 1.0, 30.0, "m/s2", "Gravitational acceleration g"),
+        _variable("drag", "Real", "parameter", 0.05, 0.0, 1e3, "N.s2/m2", "Vertical drag coefficient (drag = drag v|v|)"),
+        _variable("thrust", "Real", "input", 0.0, 0.0, 1e6, "N", "Total thrust of the rotors, up"),
+        _variable("altitude", "Real", "output", 0.0, 0.0, INF, "m", "Height above the ground z"),
+        _variable("vertical_speed", "Real", "output", 0.0, -INF, INF, "m/s", "Vertical speed v, up positive"),
+        _variable("on_ground", "Boolean", "output", 1.0, 0.0, 1.0, "", "On the ground: z = 0 and thrust <= weight"),
     ]),
     "AltitudeController": ("controller.c", "Altitude controller: take off, climb, hold, descend, land; PI on the "
                            "altitude error with damping on the vertical-speed error, clamped, anti-windup", [
-        ("target_altitude", "Real", "parameter", 10.0, 0.1, 1e4, "m", "Altitude to climb to and hold"),
-        ("takeoff_time", "Real", "parameter", 1.0, 0.0, 1e6, "s", "Time the climb starts (motors off before)"),
-        ("climb_rate", "Real", "parameter", 1.0, 0.01, 20.0, "m/s", "Rate of the commanded climb"),
-        ("hold_time", "Real", "parameter", 30.0, 0.0, 1e6, "s", "Time the target altitude is held"),
-        ("descent_rate", "Real", "parameter", 0.5, 0.01, 20.0, "m/s", "Rate of the commanded descent"),
-        ("landed_altitude", "Real", "parameter", 0.05, 0.0, 10.0, "m",
+        _variable("target_altitude", "Real", "parameter", 10.0, 0.1, 1e4, "m", "Altitude to climb to and hold"),
+        _variable("takeoff_time", "Real", "parameter", 1.0, 0.0, 1e6, "s", "Time the climb starts (motors off before)"),
+        _variable("climb_rate", "Real", "parameter", 1.0, 0.01, 20.0, "m/s", "Rate of the commanded climb"),
+        _variable("hold_time", "Real", "parameter", 30.0, 0.0, 1e6, "s", "Time the target altitude is held"),
+        _variable("descent_rate", "Real", "parameter", 0.5, 0.01, 20.0, "m/s", "Rate of the commanded descent"),
+        _variable("landed_altitude", "Real", "parameter", 0.05, 0.0, 10.0, "m",
          "Below this after the descent the vehicle has landed: motors off"),
-        ("hover_throttle", "Real", "parameter", 0.5, 0.0, 1.0, "1", "Feed-forward: the throttle that hovers"),
-        ("kp", "Real", "parameter", 0.06, 0.0, 100.0, "1/m", "Proportional gain on the altitude error"),
-        ("ki", "Real", "parameter", 0.02, 0.0, 100.0, "1/(m.s)", "Integral gain on the altitude error"),
-        ("kd", "Real", "parameter", 0.07, 0.0, 100.0, "s/m", "Damping gain on the vertical-speed error"),
-        ("throttle_min", "Real", "parameter", 0.0, 0.0, 1.0, "1", "Lowest throttle commanded in flight"),
-        ("throttle_max", "Real", "parameter", 1.0, 0.0, 1.0, "1", "Highest throttle commanded"),
-        ("altitude", "Real", "input", 0.0, -1e4, 1e4, "m", "Measured altitude z"),
-        ("vertical_speed", "Real", "input", 0.0, -1e3, 1e3, "m/s", "Measured vertical speed v"),
-        ("throttle", "Real", "output", 0.0, 0.0, 1.0, "1", "Throttle command to the propulsion"),
-        ("altitude_setpoint", "Real", "output", 0.0, 0.0, INF, "m", "Commanded altitude r of the profile"),
-        ("clamped", "Boolean", "output", 0.0, 0.0, 1.0, "", "The throttle is held at a limit"),
-        ("integral", "Real", "local", 0.0, -INF, INF, "m.s", "Integral of the altitude error"),
+        _variable("hover_throttle", "Real", "parameter", 0.5, 0.0, 1.0, "1", "Feed-forward: the throttle that hovers"),
+        _variable("kp", "Real", "parameter", 0.06, 0.0, 100.0, "1/m", "Proportional gain on the altitude error"),
+        _variable("ki", "Real", "parameter", 0.02, 0.0, 100.0, "1/(m.s)", "Integral gain on the altitude error"),
+        _variable("kd", "Real", "parameter", 0.07, 0.0, 100.0, "s/m", "Damping gain on the vertical-speed error"),
+        _variable("throttle_min", "Real", "parameter", 0.0, 0.0, 1.0, "1", "Lowest throttle commanded in flight"),
+        _variable("throttle_max", "Real", "parameter", 1.0, 0.0, 1.0, "1", "Highest throttle commanded"),
+        _variable("altitude", "Real", "input", 0.0, -1e4, 1e4, "m", "Measured altitude z"),
+        _variable("vertical_speed", "Real", "input", 0.0, -1e3, 1e3, "m/s", "Measured vertical speed v"),
+        _variable("throttle", "Real", "output", 0.0, 0.0, 1.0, "1", "Throttle command to the propulsion"),
+        _variable("altitude_setpoint", "Real", "output", 0.0, 0.0, INF, "m", "Commanded altitude r of the profile"),
+        _variable("clamped", "Boolean", "output", 0.0, 0.0, 1.0, "", "The throttle is held at a limit"),
+        _variable("integral", "Real", "local", 0.0, -INF, INF, "m.s", "Integral of the altitude error"),
     ]),
 }
 # which outputs depend on which inputs at once (direct feedthrough): the master orders its calls by these
@@ -79,31 +84,30 @@ def model_description(name, description, table):
     files = ET.SubElement(cs, "SourceFiles")
     for source in ("small.c", MODELS[name][0], "variables.c"):
         ET.SubElement(files, "File", name=source)
-    root.append(unit_definitions({row[6] for row in table if row[6]}, UNITS))
+    root.append(unit_definitions({v.unit for v in table if v.unit}, UNITS))
     variables = ET.SubElement(root, "ModelVariables")
-    index = {row[0]: k + 1 for k, row in enumerate(table)}
-    for vr, (var, kind, role, start, low, high, unit, text) in enumerate(table):
-        variability = "fixed" if role == "parameter" else ("continuous" if kind == "Real" else "discrete")
-        sv = ET.SubElement(variables, "ScalarVariable", name=var, valueReference=str(vr), description=text,
-                           causality=role, variability=variability)
+    index = {v.name: k + 1 for k, v in enumerate(table)}
+    for vr, v in enumerate(table):
+        sv = ET.SubElement(variables, "ScalarVariable", name=v.name, valueReference=str(vr), description=v.description,
+                           causality=v.causality, variability=v.variability)
         attributes = {}
-        if role in ("parameter", "input") or role == "local":
-            attributes["start"] = _number(start) if kind == "Real" else str(bool(start)).lower()
-        if role == "local":
+        if v.causality in ("parameter", "input", "local"):
+            attributes["start"] = _number(v.start) if v.type == "Real" else str(bool(v.start)).lower()
+        if v.causality == "local":
             sv.set("initial", "exact")
-        if kind == "Real":
-            attributes["unit"] = unit
-            if role != "local":
-                attributes.update(range_attributes(kind, low, high))
-        ET.SubElement(sv, kind, attributes)
+        if v.type == "Real":
+            attributes["unit"] = v.unit
+            if v.causality != "local":
+                attributes.update(range_attributes(v.type, v.low, v.high))
+        ET.SubElement(sv, v.type, attributes)
     structure = ET.SubElement(root, "ModelStructure")
     outputs = ET.SubElement(structure, "Outputs")
     initial = []
-    for var, kind, role, *_ in table:
-        if role == "output":
-            depends = " ".join(str(index[i]) for i in FEEDTHROUGH[name].get(var, []))
-            ET.SubElement(outputs, "Unknown", index=str(index[var]), dependencies=depends)
-            initial.append((var, depends))
+    for v in table:
+        if v.causality == "output":
+            depends = " ".join(str(index[i]) for i in FEEDTHROUGH[name].get(v.name, []))
+            ET.SubElement(outputs, "Unknown", index=str(index[v.name]), dependencies=depends)
+            initial.append((v.name, depends))
     unknowns = ET.SubElement(structure, "InitialUnknowns")
     for var, _ in initial:
         ET.SubElement(unknowns, "Unknown", index=str(index[var]))
@@ -111,15 +115,15 @@ def model_description(name, description, table):
 
 
 def variables_files(guid, table):
-    identifiers = [f"VR_{row[0].upper()}" for row in table]
+    identifiers = [f"VR_{v.name.upper()}" for v in table]
     header = ["/* Generated by fmu_src/fmu_build/system.py: do not edit. */", "#ifndef VARIABLES_H", "#define VARIABLES_H",
               "", f"#define N_VALUES {len(table)}", f'#define INSTANTIATION_TOKEN "{guid}"', "", "enum {"]
     header += [f"    {ident} = {vr}," for vr, ident in enumerate(identifiers)] + ["};", "", "#endif", ""]
     body = ["/* Generated by fmu_src/fmu_build/system.py: do not edit. */", '#include "small.h"', "",
             "const Variable VARIABLES[N_VALUES] = {"]
-    for var, kind, role, start, low, high, unit, _ in table:
-        body.append(f'    {{"{var}", {kind.upper()}, {role.upper()}, {float(start).hex()}, {float(low).hex()}, '
-                    f'{float(high).hex()}, "{unit}"}},')
+    for v in table:
+        body.append(f'    {{"{v.name}", {v.type.upper()}, {v.causality.upper()}, {float(v.start).hex()}, '
+                    f'{float(v.low).hex()}, {float(v.high).hex()}, "{v.unit}"}},')
     body += ["};", ""]
     return "\n".join(header), "\n".join(body)
 
