@@ -120,7 +120,8 @@ def test_the_reproduction_check_fails_on_a_constant_moved_by_its_error(calibrati
     problems, _, constant = P.calibration_check(calibration, _planted(tmp_path, "apcsf", "area_correction", 1.5))
     assert constant == pytest.approx(1.5, rel=1e-6)
     assert any(p.startswith("apcsf.area_correction: fresh") for p in problems)
-    # a third of its error: the constant passes, but C_T, C_P at the data move far more than a refit may
+    # a third of its error: the constant passes, but C_T, C_P at the data move far more than a refit may (by hand:
+    # 0.3 x 0.012 on lambda = 0.72 moves C_T by ~5e-3 in log, against a refit tolerance of ~5e-7)
     problems, prediction, _ = P.calibration_check(calibration, _planted(tmp_path, "apcsf", "area_correction", 0.3))
     assert prediction > 1e3 and problems == [p for p in problems if p.startswith("apcsf: log C_T, C_P at the data")]
     assert len(problems) == 1

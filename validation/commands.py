@@ -217,18 +217,17 @@ def propeller(args, _):
 def parameters(args, vehicle):
     from .readers.vehicles import write_ssv
 
-    layer = problems_layer
     if args.propeller_family:
         vehicle = vehicle.with_propeller_family(args.propeller_family)
     settings, inputs = {}, {"weight": vehicle.weight}
     if args.problem:
-        settings, inputs = layer.flown(args.problem, vehicle.weight, _problem_pitch(args, vehicle), args.head_wind)
+        settings, inputs = problems_layer.flown(args.problem, vehicle.weight, _problem_pitch(args, vehicle), args.head_wind)
         note = f"Problem {args.problem}'s settings and inputs: " + ", ".join(
             f"{k} = {render.shown(v)}" for k, v in {**settings, **inputs}.items())
     else:
-        own = {k: interface.BY_NAME[k].start for k in {**layer.HOVER, **layer.THRUST}}
+        own = {k: interface.BY_NAME[k].start for k in {**problems_layer.HOVER, **problems_layer.THRUST}}
         note = ("the FMU's own settings (" + ", ".join(f"{k} = {render.shown(v)}" for k, v in own.items())
-                + "), which no problem flies as they are: --problem " + "|".join(layer.FLOWN)
+                + "), which no problem flies as they are: --problem " + "|".join(problems_layer.FLOWN)
                 + " gives the set each one flies")
     values = {**vehicle.all_parameters(), **settings, **inputs}
     print(f"note: {note}", file=sys.stderr)

@@ -74,12 +74,14 @@ def readme(fmu):
     md = read_model_description(str(fmu), validate=False)
     kinds = [k for k, present in (("Co-Simulation", md.coSimulation), ("Model Exchange", md.modelExchange))
              if present]
-    platforms = sorted({p.split("/")[1] for p in _names(fmu) if p.startswith("binaries/") and p.count("/") >= 2})
-    settings, inputs = problems.flown("hover", 14.7)
+    names = _names(fmu)
+    platforms = sorted({p.split("/")[1] for p in names if p.startswith("binaries/") and p.count("/") >= 2})
+    where = paths(fmu)
+    settings, inputs = problems.flown("hover", interface.BY_NAME["weight"].start)
     example = {**settings, **inputs}
     lines = [f"# {md.modelName}", "", md.description, "",
              f"FMI {md.fmiVersion}, {' and '.join(kinds)}; binaries for {', '.join(platforms) or 'none'}"
-             + (", and the C sources" if any(p.startswith("sources/") for p in _names(fmu)) else "") + ".",
+             + (", and the C sources" if any(p.startswith("sources/") for p in names) else "") + ".",
              "", "It answers, from the manufacturer specs of propeller, motor, ESC and battery (every one a parameter), "
              "the propulsion chain's operating point at the inputs: in trim mode the duty cycle that holds steady "
              "level flight at `pitch` with `weight` (Problems 1 and 4 of [1]), in throttle mode the chain at "
@@ -97,9 +99,9 @@ def readme(fmu):
               "`multicopter parameters table2 --problem hover` gives it with every parameter.", "", "```json",
               json.dumps(example, indent=2), "```", "",
               "## The reference run", "",
-              f"`{paths(fmu)['ref'].name}` is this FMU's output every {STEP:g} s from {START:g} to {STOP:g} s "
-              f"(`{paths(fmu)['opt'].name}`) as Co-Simulation at its start values, with the inputs of "
-              f"`{paths(fmu)['in'].name}`: each held over a stretch and changed at a communication point. "
+              f"`{where['ref'].name}` is this FMU's output every {STEP:g} s from {START:g} to {STOP:g} s "
+              f"(`{where['opt'].name}`) as Co-Simulation at its start values, with the inputs of "
+              f"`{where['in'].name}`: each held over a stretch and changed at a communication point. "
               "A host that replays them hands each row on before the step from its time; each row of the reference "
               "is recorded at the end of the step before it, before that row's inputs are handed on (as fmpy and "
               "fmi-sim record), so an input's change shows one row after it.", ""]

@@ -53,11 +53,8 @@ def standard_errors(result):
     j = jac[:, free]
     variance = 2 * float(result.cost) / max(len(result.fun) - int(free.sum()), 1)
     scale = np.linalg.norm(j, axis=0)
-    if not np.all(scale > 0):  # a constant the residuals do not depend on at all
-        dead = scale == 0
-        scale[dead] = 1.0
-    else:
-        dead = np.zeros(len(scale), bool)
+    dead = scale == 0  # a constant the residuals do not depend on at all
+    scale = np.where(dead, 1.0, scale)
     _, s, vt = np.linalg.svd(j / scale, full_matrices=False)
     weak = s <= DEGENERATE * s[0]
     strong = vt[~weak] / s[~weak, None]

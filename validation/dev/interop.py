@@ -45,10 +45,11 @@ INTERFACES = {"co-simulation": "Co-Simulation", "model-exchange": "Model Exchang
 TOLERANCE = 1e-12  # relative: CSV round trips of doubles are exact; this allows for a last-digit print
 
 
-def fmi_sim(executable, fmu, out_csv, start, stop, launcher, settings=SETTINGS, interface="co-simulation"):
+def fmi_sim(executable, fmu, out_csv, start, stop, launcher, settings=SETTINGS, interface="co-simulation",
+            input_file=None, interval=INTERVAL):
     """Run fmi-sim, through the launcher or in an empty environment; returns the CompletedProcess."""
-    args = [str(executable), "-q", "--model", str(fmu), "-o", str(out_csv), interface, "-s", repr(start),
-            "-f", repr(stop), "--output-interval", repr(INTERVAL)]
+    args = [str(executable), "-q", "--model", str(fmu), *(["-i", str(input_file)] if input_file else []), "-o",
+            str(out_csv), interface, "-s", repr(start), "-f", repr(stop), "--output-interval", repr(interval)]
     if interface == "model-exchange":
         args += ["--step", repr(EULER_STEP)]
     for name, value in settings.items():
@@ -201,11 +202,8 @@ def reference_replays(fmu, fmi_sim_path, omsimulator_path, launcher):
     lines, ok = [], True
     with tempfile.TemporaryDirectory(prefix="interop_ref_") as tmp:
         out = Path(tmp) / "fmi-sim.csv"
-        args = [str(fmi_sim_path), "-q", "--model", str(readable_by_fmi_sim(fmu, tmp)), "-i", str(where["in"]), "-o",
-                str(out), "co-simulation", "-s", repr(delivery.START), "-f", repr(delivery.STOP),
-                "--output-interval", repr(delivery.STEP)]
-        done = subprocess.run([str(LAUNCHER), "--python", sys.executable, *args] if launcher else args,
-                              capture_output=True, text=True, timeout=600, env=None if launcher else {})
+        done = fmi_sim(fmi_sim_path, readable_by_fmi_sim(fmu, tmp), out, delivery.START, delivery.STOP, launcher,
+                       {}, input_file=where["in"], interval=delivery.STEP)
         # fmi-sim 0.7.0 given an input file aborts at its exit with the pythonfmu FMU, after writing every row:
         # pythonfmu 0.7's teardown (validation/fmu.py, leave). The rows are compared, and the abort said.
         aborted = launcher and done.returncode == -6 and out.is_file()
