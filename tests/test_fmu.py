@@ -45,6 +45,23 @@ def test_build_is_reproducible(python_fmu, native_fmu, tmp_path):
     assert native.build(tmp_path / "native.fmu")[0].read_bytes() == native_fmu.read_bytes()
 
 
+def test_every_modelDescription_is_the_one_writers(python_fmu, native_fmu, fmi3_fmu, tmp_path):
+    """Each FMU the project builds carries what description.model_description writes of its builder's Fmu, byte for
+    byte: no builder writes or completes a modelDescription of its own."""
+    from fmu_build import description, native, slave, system
+
+    def shipped(fmu):
+        return zipfile.ZipFile(fmu).read("modelDescription.xml")
+
+    two = description.model_description(native.native_description())
+    assert shipped(native_fmu) == two
+    assert shipped(fmi3_fmu) == description.model_description(native.native_description(), 3,
+                                                              token=description.guid_of(two))
+    assert shipped(python_fmu) == description.model_description(slave.slave_description())
+    for name in system.MODELS:
+        assert shipped(system.build_fmu_of(name, tmp_path)) == description.model_description(system.description(name))
+
+
 def test_both_fmus_declare_the_same_variables(python_fmu, native_fmu):
     # a host can swap one FMU for the other without touching its wiring
     def declared(fmu):

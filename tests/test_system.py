@@ -100,4 +100,68 @@ def test_a_small_fmu_refuses_a_parameter_out_of_range(package, tmp_path):
     with pytest.raises(Exception):
         fmpy.simulate_fmu(str(tmp_path / "VerticalDynamics.fmu"), start_values={"weight": -1.0}, stop_time=1.0,
                           logger=lambda *args: messages.append(args[-1].decode()), debug_logging=True)
-    assert any("weight = -1 N is out of range: allowed [0.001, 1e+06] N" in m for m in messages), messages
+    assert any("weight = -1.0 N is out of range: allowed [0.001, 1e+06] N" in m for m in messages), messages
+
+
+def _small_fmu(package, tmp_path, name):
+    """A small FMU of the package, extracted, instantiated for Co-Simulation and initialized; with its messages."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    with zipfile.ZipFile(package) as z:
+        (tmp_path / f"{name}.fmu").write_bytes(z.read(f"resources/{name}.fmu"))
+    md = read_model_description(str(tmp_path / f"{name}.fmu"))
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(tmp_path / f"{name}.fmu")),
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+    return slave, {v.name: v.valueReference for v in md.modelVariables}
+
+
+def test_a_small_fmu_saves_restores_and_serializes_its_state(package, tmp_path):
+    """The small FMUs are on the native glue: a state saved mid-flight and restored gives the same steps again, and
+    so does one serialized and read back; its Boolean output is read as a Boolean."""
+    slave, vr = _small_fmu(package, tmp_path, "VerticalDynamics")
+    slave.instantiate()
+    slave.setupExperiment(startTime=0.0)
+    slave.enterInitializationMode()
+    slave.exitInitializationMode()
+    slave.setReal([vr["thrust"]], [20.0])  # above the 14.7 N weight: it climbs
+    for k in range(50):
+        slave.doStep(k * 0.01, 0.01)
+    saved = slave.getFMUState()
+    serialized = slave.serializeFMUState(saved)
+
+    def fly_on():
+        for k in range(50, 100):
+            slave.doStep(k * 0.01, 0.01)
+        return slave.getReal([vr["altitude"], vr["vertical_speed"]]), slave.getBoolean([vr["on_ground"]])
+
+    first = fly_on()
+    # (20 - 14.7) N on 1.5 kg: 3.5 m/s2 less the drag, above 1 m after 1 s
+    assert first[0][0] > 1.0 and first[1] == [False]
+    slave.setFMUState(saved)
+    assert fly_on() == first
+    slave.setFMUState(slave.deserializeFMUState(serialized))
+    assert fly_on() == first
+    slave.freeFMUState(saved)
+    slave.terminate()
+    slave.freeInstance()
+
+
+def test_a_small_fmu_refuses_model_exchange_and_a_set_output_saying_so(package, tmp_path, capsys):
+    from fmpy.fmi1 import FMICallException
+    from fmpy.fmi2 import FMU2Model
+
+    slave, vr = _small_fmu(package, tmp_path, "AltitudeController")
+    slave.instantiate(loggingOn=True)
+    with pytest.raises(FMICallException, match="fmi2SetReal failed with status 3"):
+        slave.setReal([vr["throttle"]], [0.5])
+    assert "fmi2SetReal: throttle is an output: it cannot be set" in capsys.readouterr().out
+    with pytest.raises(FMICallException, match="fmi2SetReal failed with status 3"):
+        slave.setReal([vr["integral"]], [1.0])
+    assert "fmi2SetReal: integral is a local variable: it cannot be set" in capsys.readouterr().out
+    slave.freeInstance()
+    exchange = FMU2Model(guid=slave.guid, unzipDirectory=slave.unzipDirectory, modelIdentifier="AltitudeController",
+                         instanceName="me")
+    with pytest.raises(Exception, match="instantiate"):
+        exchange.instantiate(loggingOn=True)
+    assert "fmuType: allowed fmi2CoSimulation (this FMU has no Model Exchange)" in capsys.readouterr().out

@@ -1,4 +1,6 @@
-"""PNG plots of missions and of each vehicle's curves (matplotlib, Agg backend: no display needed)."""
+"""PNG plots of missions and of each vehicle's curves (matplotlib, Agg backend: no display needed). The modules that
+draw import this one inside their plotting functions: matplotlib takes a second to import, and most commands draw
+nothing."""
 import math
 from pathlib import Path
 

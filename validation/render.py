@@ -2,6 +2,7 @@
 from multicopter import interface
 from multicopter import problems as problems_layer
 
+from . import logfit
 from .tables import fixed_width
 
 UNITS = problems_layer.UNITS
@@ -105,8 +106,6 @@ def summary_text(summary):
 
 def cross_validation_text(cv):
     """One line per split of ``logfit.cross_validation``, and whether the goal is met."""
-    from . import logfit
-
     lines = [f"  cross-validated {split} ({c['folds']} folds, each recording predicted by a fit without it): mean "
              f"|energy error| {100 * c['mean_abs']:.1f} % (mean {percent(c['mean'])}), worst {percent(c['worst'])} "
              f"(flight {c['worst_flight']})" for split, c in cv.items()]

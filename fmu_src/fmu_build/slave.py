@@ -1,4 +1,4 @@
-"""Build build/MulticopterPropulsion.fmu with pythonfmu, then complete its modelDescription.
+"""Build build/MulticopterPropulsion.fmu with pythonfmu, with the project's modelDescription in place of its own.
 
 pythonfmu 0.7 writes no units, ranges or ModelStructure/InitialUnknowns, and a
 new GUID and timestamp on every build. This script
@@ -6,10 +6,12 @@ new GUID and timestamp on every build. This script
 * bundles the model package under a versioned name (``multicopter_0_2_0_<hash>``)
   and the slave module likewise, so that FMUs of different builds loaded into
   one Python interpreter never run each other's code;
-* adds UnitDefinitions, each variable's unit and min/max, and InitialUnknowns,
-  all from ``multicopter/interface.py``;
-* derives the GUID from the modelDescription's content and writes the archive
-  with fixed timestamps, so the same source gives a byte-identical FMU.
+* replaces pythonfmu's modelDescription with the project's (``propulsion.description``
+  through ``description.model_description``, the writer of every FMU the project
+  builds: units, ranges, InitialUnknowns, a content GUID), after checking that
+  pythonfmu declared the variables the slave registers as interface.py has them;
+* writes the archive with fixed timestamps, so the same source gives a
+  byte-identical FMU.
 
 Usage: python -m fmu_build.slave [DEST.fmu]
 """
@@ -22,10 +24,10 @@ import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
-from multicopter import __version__, interface
+from multicopter import __version__
 
-from . import ROOT, SOURCES
-from .description import range_attributes, unit_definitions as definitions_of, with_content_guid
+from . import ROOT, SOURCES, propulsion
+from .description import model_description
 
 PACKAGE = SOURCES / "multicopter"
 SLAVE = SOURCES / "MulticopterPropulsion.py"
@@ -60,37 +62,40 @@ def stage(directory):
     return slave, package
 
 
-def unit_definitions():
-    """<UnitDefinitions> of every unit of the interface's variables."""
-    return definitions_of({v.unit for v in interface.VARIABLES if v.unit}, interface.UNITS)
+# pythonfmu's Co-Simulation: what its C wrapper can do (and its modelDescription says), the Python slave in it
+CO_SIMULATION = dict(needsExecutionTool="true", canHandleVariableCommunicationStepSize="true",
+                     canInterpolateInputs="false", canBeInstantiatedOnlyOncePerProcess="false",
+                     canGetAndSetFMUstate="true", canSerializeFMUstate="true", canNotUseMemoryManagementFunctions="true")
 
 
-def complete_model_description(xml_bytes):
-    """The modelDescription with units, ranges, InitialUnknowns and a content GUID."""
-    root = ET.fromstring(xml_bytes)
-    root.attrib.pop("generationDateAndTime", None)
-    position = list(root).index(root.find("CoSimulation")) + 1
-    root.insert(position, unit_definitions())
-    for sv in root.find("ModelVariables"):
-        var = interface.BY_NAME[sv.get("name")]
-        typed = sv[0]
-        if var.unit and var.type == "Real":
-            typed.set("unit", var.unit)
-        for key, value in range_attributes(var.type, var.low, var.high).items():
-            typed.set(key, value)
-    structure = root.find("ModelStructure")
-    outputs = structure.find("Outputs")
-    initial = ET.SubElement(structure, "InitialUnknowns")
-    for unknown in outputs:
-        ET.SubElement(initial, "Unknown", index=unknown.get("index"))
-    return with_content_guid(root)
+def slave_description():
+    """The pythonfmu FMU as its modelDescription says it."""
+    from pythonfmu import __version__ as pythonfmu_version
+
+    return propulsion.description(f"multicopter-fmu fmu_build.slave (PythonFMU {pythonfmu_version})",
+                                  {2: {"CoSimulation": CO_SIMULATION}})
+
+
+def registered_variables(xml_bytes):
+    """(name, value reference, causality, variability) of each variable a modelDescription declares."""
+    return [(sv.get("name"), int(sv.get("valueReference")), sv.get("causality"), sv.get("variability"))
+            for sv in ET.fromstring(xml_bytes).find("ModelVariables")]
+
+
+def model_description_for(raw):
+    """The slave's modelDescription in place of pythonfmu's ``raw``, which must declare the same variables."""
+    md = model_description(slave_description())
+    if registered_variables(raw) != registered_variables(md):
+        raise RuntimeError("the slave registers other variables than interface.py declares: "
+                           "fmu_src/MulticopterPropulsion.py must register interface.VARIABLES, in order")
+    return md
 
 
 def rewrite_archive(raw_fmu, dest):
-    """Copy the FMU with a completed modelDescription, sorted entries and fixed timestamps."""
+    """Copy the FMU with the project's modelDescription, sorted entries and fixed timestamps."""
     with zipfile.ZipFile(raw_fmu) as src:
         entries = {info.filename: src.read(info) for info in src.infolist() if not info.is_dir()}
-    entries["modelDescription.xml"] = complete_model_description(entries["modelDescription.xml"])
+    entries["modelDescription.xml"] = model_description_for(entries["modelDescription.xml"])
     dest.parent.mkdir(parents=True, exist_ok=True)
     dest.write_bytes(archive(entries))
 

@@ -1,11 +1,13 @@
-/* FMI 2.0 glue over model.c and policy.c, Co-Simulation and Model Exchange in one binary: the native twin
- * of fmu_src/MulticopterPropulsion.py (which is Co-Simulation only: pythonfmu has no Model Exchange).
+/* FMI 2.0 glue of every native FMU, Co-Simulation and (where the model's config.h has MODEL_EXCHANGE) Model
+ * Exchange in one binary: for the propulsion (policy.c over model.c), the native twin of
+ * fmu_src/MulticopterPropulsion.py (which is Co-Simulation only: pythonfmu has no Model Exchange); for the
+ * closed-loop example's small FMUs (small.c).
  *
  * FMI 2 handling only: instances with the host's callbacks, modes, the calls by value reference, saved
  * and serialized states; what both standards' glue does alike is glue.c's, and what is checked and said,
- * what a step does and what the derivatives and events are is policy.c's. What differs from the pythonfmu
- * slave is what pythonfmu could not do: fmi2ExitInitializationMode returns fmi2Error for bad parameters,
- * fixed parameters refuse a change after initialization, Model Exchange, and there is no Python.
+ * what a step does and what the derivatives and events are is the model's policy. What differs from the
+ * pythonfmu slave is what pythonfmu could not do: fmi2ExitInitializationMode returns fmi2Error for bad
+ * parameters, fixed parameters refuse a change after initialization, Model Exchange, and there is no Python.
  * One piece: one standard's glue, every call of it in one file, as the Reference FMUs keep theirs. */
 #include <stdio.h>
 #include <string.h>
@@ -42,12 +44,13 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     (void)fmuResourceLocation;
     (void)visible;
     if (!functions || !functions->allocateMemory || !functions->freeMemory) return NULL;
-    if ((fmuType != fmi2CoSimulation && fmuType != fmi2ModelExchange) || !fmuGUID
+    if ((fmuType != fmi2CoSimulation && !(MODEL_EXCHANGE && fmuType == fmi2ModelExchange)) || !fmuGUID
         || strcmp(fmuGUID, INSTANTIATION_TOKEN) != 0) {
         if (functions->logger)
             functions->logger(functions->componentEnvironment, instanceName ? instanceName : "", fmi2Error,
                               "logStatusError", fmuGUID && strcmp(fmuGUID, INSTANTIATION_TOKEN) == 0 ?
-                              "fmuType: allowed fmi2ModelExchange or fmi2CoSimulation" :
+                              (MODEL_EXCHANGE ? "fmuType: allowed fmi2ModelExchange or fmi2CoSimulation" :
+                               "fmuType: allowed fmi2CoSimulation (this FMU has no Model Exchange)") :
                               "the GUID does not match this FMU's modelDescription.xml");
         return NULL;
     }
@@ -200,7 +203,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
     if (m->mode != STEPPING)
         return (fmi2Status)misplaced(m, "fmi2DoStep", m->model_exchange ? "this instance is Model Exchange" :
                                      "allowed only after fmi2ExitInitializationMode");
-    return (fmi2Status)step(m, currentCommunicationPoint, communicationStepSize);
+    return (fmi2Status)do_step(m, currentCommunicationPoint, communicationStepSize);
 }
 
 fmi2Status fmi2CancelStep(fmi2Component c) {
@@ -230,7 +233,7 @@ fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boo
     Model *m = (Model *)c;
     if (!m) return fmi2Error;
     if (s != fmi2Terminated) return (fmi2Status)misplaced(m, "fmi2GetBooleanStatus", "only fmi2Terminated");
-    *value = m->s.state.empty ? fmi2True : fmi2False; /* an empty battery ends the flight */
+    *value = terminated(m) ? fmi2True : fmi2False;
     return fmi2OK;
 }
 
@@ -295,7 +298,7 @@ fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStat
     (void)noSetFMUStatePriorToCurrentPoint;
     if (!m || !enterEventMode || !terminateSimulation) return fmi2Error;
     *enterEventMode = fmi2False; /* the events are state events: the indicators find them */
-    *terminateSimulation = m->s.state.empty ? fmi2True : fmi2False;
+    *terminateSimulation = terminated(m) ? fmi2True : fmi2False;
     return fmi2OK;
 }
 

@@ -1,7 +1,7 @@
-/* FMI 3.0 glue over model.c and policy.c, Co-Simulation and Model Exchange in one binary, from the same
- * variable table as the FMI 2 glue (fmi2.c) and with the same value references; FMI 3 adds three
- * variables after them: the independent variable time, and the two event indicators (FMI 3 exposes
- * them as variables). Integers are Int32; the other types FMI 3 adds (Float32, Int8 ... UInt64,
+/* FMI 3.0 glue of the native FMUs (the propulsion's: over model.c and policy.c), Co-Simulation and Model
+ * Exchange in one binary, from the same variable table as the FMI 2 glue (fmi2.c) and with the same value
+ * references; FMI 3 adds variables after them: the independent variable time, and the event indicators (FMI 3
+ * exposes them as variables). Integers are Int32; the other types FMI 3 adds (Float32, Int8 ... UInt64,
  * Binary, clocks) have no variable here.
  * One piece: one standard's glue, every call of it in one file, as the Reference FMUs keep theirs. */
 #include <stdlib.h>
@@ -46,6 +46,10 @@ fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String in
                                           fmi3InstanceEnvironment instanceEnvironment,
                                           fmi3LogMessageCallback logMessage) {
     (void)resourcePath; (void)visible;
+    if (!MODEL_EXCHANGE) {
+        if (logMessage) logMessage(instanceEnvironment, fmi3Error, "logStatusError", "this FMU has no Model Exchange");
+        return NULL;
+    }
     return instantiate(instanceName, instantiationToken, loggingOn, instanceEnvironment, logMessage, 1);
 }
 
@@ -379,15 +383,15 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
                       fmi3Boolean *terminateSimulation, fmi3Boolean *earlyReturn, fmi3Float64 *lastSuccessfulTime) {
     Model *m = (Model *)instance;
     Status status;
-    int was_empty;
+    int was_over;
     (void)noSetFMUStatePriorToCurrentPoint;
     if (!m) return fmi3Error;
     if (m->mode != STEPPING)
         return (fmi3Status)misplaced(m, "fmi3DoStep", m->model_exchange ? "this instance is Model Exchange" :
                                      "allowed only after fmi3ExitInitializationMode");
-    was_empty = m->s.state.empty;
-    status = step(m, currentCommunicationPoint, communicationStepSize);
-    if (status == STATUS_DISCARD && !was_empty && m->s.state.empty) {
+    was_over = terminated(m);
+    status = do_step(m, currentCommunicationPoint, communicationStepSize);
+    if (status == STATUS_DISCARD && !was_over && terminated(m)) {
         /* The battery emptied in the step. FMI 2 says so with fmi2Discard and fmi2Terminated; FMI 3 has
          * terminateSimulation for it: the step is complete (the state at its end is the empty battery, the
          * distance where it emptied) and the flight is over. The log says when it emptied. */
@@ -395,7 +399,7 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
         m->last_successful_time = currentCommunicationPoint + communicationStepSize;
     }
     if (eventHandlingNeeded) *eventHandlingNeeded = false;
-    if (terminateSimulation) *terminateSimulation = m->s.state.empty != 0; /* an empty battery ends the flight */
+    if (terminateSimulation) *terminateSimulation = terminated(m) != 0; /* an empty battery ends the flight */
     if (earlyReturn) *earlyReturn = false;
     if (lastSuccessfulTime) *lastSuccessfulTime = m->last_successful_time;
     return (fmi3Status)status;
@@ -439,7 +443,7 @@ fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance, fmi3Boolean noSetF
     (void)noSetFMUStatePriorToCurrentPoint;
     if (!m || !enterEventMode || !terminateSimulation) return fmi3Error;
     *enterEventMode = false; /* the events are state events: the indicators find them */
-    *terminateSimulation = m->s.state.empty != 0;
+    *terminateSimulation = terminated(m) != 0;
     return fmi3OK;
 }
 

@@ -1,34 +1,42 @@
-/* One instance of the native FMU: its values, flight state and evaluation cache (Model), shared by the
- * FMI glue of each standard (fmi2.c, fmi3.c), the generic handling both share (glue.c: values, states,
- * saved states) and the model's own policy (policy.c: what is checked, when the chain is evaluated, what
- * is said). No FMI header here: the glue wraps a Model with its host's callbacks. No globals: every
- * instance is its own Model. */
-#ifndef MULTICOPTER_INSTANCE_H
-#define MULTICOPTER_INSTANCE_H
+/* One instance of a native FMU (Model): its values, what its model keeps between steps and its evaluation cache,
+ * shared by the FMI glue of each standard (fmi2.c, fmi3.c), the generic handling both share (glue.c: values,
+ * logging, range checks, saved states) and the model's own policy (the propulsion's policy.c, the small FMUs'
+ * small.c: what is checked, when the model is evaluated, what a step does and says). Every native FMU the project
+ * builds has this glue; what differs is its config.h and its policy, as the Reference FMUs' models differ by
+ * their config.h and model.c.
+ *
+ * A model's config.h gives the glue
+ *   State        what evolves beside the values, saved with them (a struct of fixed-width fields, no padding);
+ *   Cache        what the policy evaluated from the values and state: not saved, rebuilt after a restore;
+ *   N_STATES, N_EVENT_INDICATORS   Model Exchange's sizes; MODEL_EXCHANGE 1 where the model has it.
+ * No FMI header here: the glue wraps a Model with its host's callbacks. No globals: every instance is its own
+ * Model. */
+#ifndef FMU_INSTANCE_H
+#define FMU_INSTANCE_H
 
+#include <stddef.h>
 #include <stdint.h>
-
-#include "model.h"
-#include "variables.h"
 
 #define MESSAGE_SIZE 2048
 #define REFUSAL_SIZE 4096
-#define N_STATES 2           /* Model Exchange: charge_drawn [C], distance [m] */
-#define N_EVENT_INDICATORS 2 /* the charge above the reserve, the charge left [C] */
+
+#include "variables.h"
+#include "config.h"
 
 /* FMI 2 and FMI 3 number their statuses alike: fmi2OK = fmi3OK = 0 ... fmi2Fatal = fmi3Fatal = 4 */
 typedef enum { STATUS_OK, STATUS_WARNING, STATUS_DISCARD, STATUS_ERROR, STATUS_FATAL } Status;
 
 typedef enum { INSTANTIATED, INITIALIZATION, STEPPING, EVENT_MODE, CONTINUOUS_MODE, TERMINATED } Mode;
 
-/* in the order of the build's LOG_CATEGORIES (fmu_build/native.py), whose names sizes.h gives */
+/* in the order of the modelDescription's log categories (fmu_build/description.py: LOG_CATEGORIES), whose names
+ * variables.h gives */
 enum { LOG_WARNING, LOG_DISCARD, LOG_ERROR, LOG_FATAL, LOG_ALL, N_CATEGORIES };
 extern const char *const CATEGORIES[N_CATEGORIES];
 
 /* What a saved FMU state holds: the values and what evolves. */
 typedef struct {
-    double values[N_VARIABLES]; /* parameters and inputs, in the FMU's units (outputs unused) */
-    FlightState state;
+    double values[N_VARIABLES]; /* parameters, inputs and locals, in the FMU's units (outputs: the policy's) */
+    State state;
     char refusal[REFUSAL_SIZE]; /* why every step is refused; empty when none */
 } Saved;
 
@@ -54,38 +62,35 @@ struct Model {
     Emit emit;                 /* NULL: the host gave no logger */
     char instance_name[256];
     int logging[N_CATEGORIES];
-    /* evaluation */
-    int spec_stale;            /* a parameter changed since the spec was built */
-    Propulsion spec;
-    Derived derived;
-    int dirty;                 /* a value changed since the operating point was evaluated */
-    int good;                  /* good_* hold the spec and point at the last good values */
-    Propulsion good_spec;
-    Derived good_derived;
-    OperatingPoint point;
-    int problems;              /* how many problems the present values have; the first is kept */
-    char problem[MESSAGE_SIZE];
     int outputs_fresh;         /* outputs[] holds the outputs at the present values and state */
     double outputs[N_VARIABLES];
     double last_successful_time;
+    Cache cache;               /* the policy's */
 };
 
-/* policy.c: the model's policy */
-void log_message(Model *m, Status status, const char *format, ...);
-const char *repr(char *buffer, size_t size, double x);
-const char *g(char *buffer, size_t size, double x);
-double clamped_input(Model *m, const Variable *v, double value);
+/* what changed, for the policy's cache (invalidate) */
+typedef enum { CHANGED_ALL, CHANGED_PARAMETER, CHANGED_INPUT } Change;
+
+/* the model's policy (policy.c, small.c) */
+void invalidate(Model *m, Change change);
 Status initialize(Model *m);
-void refresh_outputs(Model *m);
-Status step(Model *m, double time, double step_size);
-Status derivatives(Model *m, double dx[N_STATES]);
-void event_indicators(const Model *m, double z[N_EVENT_INDICATORS]);
-void get_states(const Model *m, double x[N_STATES]);
-void set_states(Model *m, const double x[N_STATES]);
-void state_nominals(const Model *m, double nominal[N_STATES]);
+void refresh_outputs(Model *m); /* outputs[] at the present values and state; outputs_fresh */
+Status step(Model *m, double time, double step_size); /* past do_step's checks */
+int terminated(const Model *m);  /* the simulation is over (fmi2Terminated, terminateSimulation) */
+Status derivatives(Model *m, double *dx);
+void event_indicators(const Model *m, double *z);
+void get_states(const Model *m, double *x);
+void set_states(Model *m, const double *x);
+void state_nominals(const Model *m, double *nominal);
 int event_update(Model *m, int *changed);
 
 /* glue.c: what every FMI standard's glue does alike */
+void log_message(Model *m, Status status, const char *format, ...);
+const char *repr(char *buffer, size_t size, double x);
+const char *g(char *buffer, size_t size, double x);
+void allowed(char *buffer, size_t size, const Variable *v);
+int range_problem(char *buffer, size_t size, const Variable *v, double x);
+double clamped_input(Model *m, const Variable *v, double value);
 void start_values(Model *m);
 void init_instance(Model *m, const char *instance_name, int model_exchange, int logging, Emit emit);
 Status misplaced(Model *m, const char *call, const char *why);
@@ -95,6 +100,7 @@ Status set_value(Model *m, const char *call, uint32_t vr, VariableType type, dou
 Status set_debug_logging(Model *m, const char *call, int on, size_t n, const char *const categories[]);
 Model *exchanging(void *instance, const char *call, int mode, size_t n, size_t expected);
 Status exit_initialization(Model *m);
+Status do_step(Model *m, double time, double step_size);
 typedef void *(*Allocate)(size_t count, size_t size); /* the host's (FMI 2) or calloc (FMI 3) */
 Status save_state(Model *m, const char *call, void **state, Allocate allocate);
 void restore_state(Model *m, const void *state);

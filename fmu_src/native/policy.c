@@ -1,6 +1,7 @@
-/* The model's own policy in the native FMU, as the pythonfmu slave's (fmu_src/MulticopterPropulsion.py)
+/* The model's own policy in the native propulsion FMU, as the pythonfmu slave's (fmu_src/MulticopterPropulsion.py)
  * and flight.py have it: the checks of parameters and inputs, when the chain is evaluated, the
- * outputs, and what a step does and says. The words are messages.py's (messages.h, generated).
+ * outputs, and what a step does and says; the native glue (glue.c, fmi2.c, fmi3.c) calls it through instance.h.
+ * The words are messages.py's (messages.h, generated).
  * One piece: the policy of flight.py and the slave, which model.c's arithmetic does not hold. */
 #include <math.h>
 #include <stdarg.h>
@@ -10,102 +11,29 @@
 
 #include "instance.h"
 #include "messages.h"
+#include "sizes.h"
 
-const char *const CATEGORIES[N_CATEGORIES] = {LOG_CATEGORY_NAMES}; /* sizes.h, from the build's LOG_CATEGORIES */
-
-/* ---- logging ------------------------------------------------------------------------------ */
-static int category_of(Status status) {
-    switch (status) {
-    case STATUS_WARNING: return LOG_WARNING;
-    case STATUS_DISCARD: return LOG_DISCARD;
-    case STATUS_ERROR: return LOG_ERROR;
-    case STATUS_FATAL: return LOG_FATAL;
-    default: return LOG_ALL;
-    }
+/* ---- the cache ---------------------------------------------------------------------------- */
+void invalidate(Model *m, Change change) {
+    m->cache.dirty = 1;
+    if (change == CHANGED_INPUT) return;
+    m->cache.spec_stale = 1;
+    if (change == CHANGED_ALL) m->cache.good = m->cache.problems = 0;
 }
 
-void log_message(Model *m, Status status, const char *format, ...) {
-    char text[MESSAGE_SIZE];
-    int category = category_of(status);
-    va_list args;
-    if (!m->emit || !(m->logging[category] || m->logging[LOG_ALL])) return;
-    va_start(args, format);
-    vsnprintf(text, sizeof text, format, args);
-    va_end(args);
-    m->emit(m, status, CATEGORIES[category], text);
-}
-
-/* Python's repr of a float: the fewest significant digits that read back the same, in fixed notation for
- * decimal exponents -4 to 15 (".0" on integral values), else as 5e-324 or 1e+16. */
-const char *repr(char *buffer, size_t size, double x) {
-    char digits[64];
-    int precision, exponent;
-    if (x != x) return strncpy(buffer, "nan", size);
-    if (isinf(x)) return strncpy(buffer, x > 0 ? "inf" : "-inf", size);
-    for (precision = 1; precision < 17; precision++) {
-        snprintf(digits, sizeof digits, "%.*e", precision - 1, x);
-        if (strtod(digits, NULL) == x) break;
-    }
-    snprintf(digits, sizeof digits, "%.*e", precision - 1, x);
-    exponent = atoi(strchr(digits, 'e') + 1);
-    if (exponent < -4 || exponent >= 16) return strncpy(buffer, digits, size);
-    snprintf(buffer, size, "%.*f", precision - 1 - exponent > 0 ? precision - 1 - exponent : 0, x);
-    if (!strchr(buffer, '.')) strncat(buffer, ".0", size - strlen(buffer) - 1);
-    return buffer;
-}
-
-/* Python's f"{x:g}", NaN without a sign */
-const char *g(char *buffer, size_t size, double x) {
-    if (x != x) return strncpy(buffer, "nan", size);
-    snprintf(buffer, size, "%g", x);
-    return buffer;
-}
-
-/* A variable's value as the Python slave writes it: repr for Reals, digits for Integers. */
-static const char *value_text(char *buffer, size_t size, const Variable *v, double x) {
-    if (v->type == TYPE_INTEGER) {
-        snprintf(buffer, size, "%d", (int)x);
-        return buffer;
-    }
-    return repr(buffer, size, x);
-}
-
-/* interface.Variable.allowed(): "[0.01, 10] m", or "0 or [1e-06, 1]" */
-static void allowed(char *buffer, size_t size, const Variable *v) {
-    char lo[64], hi[64];
-    if (v->least_nonzero > 0) {
-        snprintf(buffer, size, "0 or [%s, %s]%s", g(lo, sizeof lo, v->least_nonzero), g(hi, sizeof hi, v->high),
-                 v->unit_suffix);
-        return;
-    }
-    snprintf(buffer, size, "%s%s, %s%s%s", v->has_low && !v->low_open ? "[" : "(",
-             v->has_low ? g(lo, sizeof lo, v->low) : "-inf", v->has_high ? g(hi, sizeof hi, v->high) : "inf",
-             v->has_high && !v->high_open ? "]" : ")", v->unit_suffix);
-}
-
-/* interface.Variable.problem(): 1 and the message when the value is out of range */
-static int range_problem(char *buffer, size_t size, const Variable *v, double x) {
-    char value[64], range[160];
-    if (v->type == TYPE_BOOLEAN) return 0;
-    if (!(x != x || (v->has_low && (x < v->low || (v->low_open && x == v->low)))
-          || (v->has_high && (x > v->high || (v->high_open && x == v->high)))
-          || (v->least_nonzero > 0 && 0 < x && x < v->least_nonzero)))
-        return 0;
-    allowed(range, sizeof range, v);
-    snprintf(buffer, size, MSG_OUT_OF_RANGE, v->name, value_text(value, sizeof value, v, x), v->unit_suffix, range);
-    return 1;
-}
+/* an empty battery ends the flight */
+int terminated(const Model *m) { return m->s.state.empty != 0; }
 
 /* ---- evaluating (flight.checked_propulsion, flight.input_problems, the slave's _evaluate) ----- */
 static void note_problem(Model *m, int log_all, const char *text) {
-    if (m->problems++ == 0) {
-        strncpy(m->problem, text, sizeof m->problem - 1);
-        m->problem[sizeof m->problem - 1] = '\0';
+    if (m->cache.problems++ == 0) {
+        strncpy(m->cache.problem, text, sizeof m->cache.problem - 1);
+        m->cache.problem[sizeof m->cache.problem - 1] = '\0';
     }
     if (log_all) {
         size_t used = strlen(m->s.refusal);
         log_message(m, STATUS_ERROR, "%s", text);
-        snprintf(m->s.refusal + used, sizeof m->s.refusal - used, "%s%s", m->problems == 1 ?
+        snprintf(m->s.refusal + used, sizeof m->s.refusal - used, "%s%s", m->cache.problems == 1 ?
                  MSG_PARAMETERS_REFUSED : "; ", text);
     }
 }
@@ -143,15 +71,15 @@ static void build_spec(Model *m, int log_all) {
     int i;
     for (i = 0; i < FIRST_INPUT; i++)
         if (range_problem(text, sizeof text, &VARIABLES[i], v[i])) note_problem(m, log_all, text);
-    if (m->problems) return;
-    propulsion_from_values(v, &m->spec);
-    m->derived = derived(&m->spec);
-    if (!(m->derived.back_emf_constant > 0)) {
+    if (m->cache.problems) return;
+    propulsion_from_values(v, &m->cache.spec);
+    m->cache.derived = derived(&m->cache.spec);
+    if (!(m->cache.derived.back_emf_constant > 0)) {
         snprintf(text, sizeof text, MSG_NO_BACK_EMF, repr(a, sizeof a, v[VR_MOTOR__NO_LOAD_CURRENT]), repr(b, sizeof b, v[VR_MOTOR__RESISTANCE]),
                  repr(c, sizeof c, v[VR_MOTOR__NO_LOAD_VOLTAGE]));
         note_problem(m, log_all, text);
     }
-    if (!(m->derived.thrust_coefficient > 0)) {
+    if (!(m->cache.derived.thrust_coefficient > 0)) {
         snprintf(text, sizeof text, MSG_NO_LIFT, repr(a, sizeof a, v[VR_PROPELLER__ZERO_LIFT_ANGLE]));
         note_problem(m, log_all, text);
     }
@@ -180,7 +108,7 @@ static void build_spec(Model *m, int log_all) {
         }
     }
     table_problems(m, log_all);
-    m->spec_stale = m->problems > 0;
+    m->cache.spec_stale = m->cache.problems > 0;
 }
 
 /* flight.point_problem: 1 and the message when a field of the operating point is not finite */
@@ -206,19 +134,19 @@ static void evaluate(Model *m, int log_all) {
     OperatingPoint point;
     Inputs inputs;
     int i;
-    m->dirty = 0;
-    m->problems = 0;
-    if (m->spec_stale) build_spec(m, log_all);
+    m->cache.dirty = 0;
+    m->cache.problems = 0;
+    if (m->cache.spec_stale) build_spec(m, log_all);
     for (i = FIRST_INPUT; i < FIRST_OUTPUT; i++)
         if (range_problem(text, sizeof text, &VARIABLES[i], v[i])) note_problem(m, log_all, text);
-    if (m->problems) return;
+    if (m->cache.problems) return;
     inputs.trim = v[VR_TRIM] != 0;
     inputs.throttle = v[VR_THROTTLE];
     inputs.weight = v[VR_WEIGHT];
     inputs.pitch = v[VR_PITCH];
     inputs.climb_rate = v[VR_CLIMB_RATE];
     inputs.head_wind = v[VR_HEAD_WIND];
-    point = operating_point(&m->spec, &m->derived, &m->s.state, &inputs);
+    point = operating_point(&m->cache.spec, &m->cache.derived, &m->s.state, &inputs);
     if (point_problem(text, sizeof text, &point, v)) {
         note_problem(m, log_all, text);
         return;
@@ -229,10 +157,10 @@ static void evaluate(Model *m, int log_all) {
         log_message(m, STATUS_WARNING, MSG_SATURATED, g(a, sizeof a, v[VR_WEIGHT]), g(b, sizeof b, v[VR_PITCH]), thrust);
     }
     m->s.state.saturated = point.throttle_saturated != 0;
-    m->good = 1;
-    m->good_spec = m->spec;
-    m->good_derived = m->derived;
-    m->point = point;
+    m->cache.good = 1;
+    m->cache.good_spec = m->cache.spec;
+    m->cache.good_derived = m->cache.derived;
+    m->cache.point = point;
 }
 
 /* flight.outputs, in the FMU's units */
@@ -240,31 +168,17 @@ void refresh_outputs(Model *m) {
     FlightOutputs flight;
     int i;
     if (m->outputs_fresh) return;
-    if (m->dirty && !m->s.refusal[0]) evaluate(m, 0);
+    if (m->cache.dirty && !m->s.refusal[0]) evaluate(m, 0);
     memset(m->outputs, 0, sizeof m->outputs);
     m->outputs_fresh = 1;
-    if (!m->good) return; /* parameters never valid: nothing to report but zeros */
-    flight = flight_outputs(&m->good_spec, &m->s.state, &m->point);
+    if (!m->cache.good) return; /* parameters never valid: nothing to report but zeros */
+    flight = flight_outputs(&m->cache.good_spec, &m->s.state, &m->cache.point);
     for (i = FIRST_OUTPUT; i < N_VARIABLES; i++) {
         const Variable *v = &VARIABLES[i];
-        const char *source = v->source == SOURCE_POINT ? (const char *)&m->point : (const char *)&flight;
+        const char *source = v->source == SOURCE_POINT ? (const char *)&m->cache.point : (const char *)&flight;
         double x = *(const double *)(source + v->offset);
         m->outputs[i] = v->type == TYPE_BOOLEAN ? (x != 0) : x / v->to_si;
     }
-}
-
-/* an input the FMU clamps into its range, with a warning (the slave's _set) */
-double clamped_input(Model *m, const Variable *v, double value) {
-    double clamped;
-    char a[64], range[160], b[64];
-    if (!v->clamped || value != value) return value;
-    clamped = value < v->low ? v->low : (value > v->high ? v->high : value);
-    if (clamped != value) {
-        allowed(range, sizeof range, v);
-        log_message(m, STATUS_WARNING, MSG_CLAMPED, v->name, repr(a, sizeof a, value), v->unit_suffix, range,
-                    g(b, sizeof b, clamped));
-    }
-    return clamped;
 }
 
 /* the slave's exit_initialization_mode: every problem of the parameters logged, and STATUS_ERROR */
@@ -273,48 +187,37 @@ Status initialize(Model *m) {
     m->s.refusal[0] = '\0';
     evaluate(m, 1);
     m->outputs_fresh = 0;
-    if (m->problems) {
-        m->good = 0;
+    if (m->cache.problems) {
+        m->cache.good = 0;
         return STATUS_ERROR;
     }
     saturated = m->s.state.saturated;
-    m->s.state = initial_state(&m->spec);
+    m->s.state = initial_state(&m->cache.spec);
     m->s.state.saturated = saturated;
     return STATUS_OK;
 }
 
-/* the slave's do_step: refused (STATUS_ERROR) after bad parameters, refused (STATUS_DISCARD) on bad inputs or an
- * empty battery, stopped (STATUS_DISCARD) where the battery empties */
+/* the slave's do_step, past the glue's checks (do_step): refused (STATUS_DISCARD) on bad inputs or an empty battery,
+ * stopped (STATUS_DISCARD) where the battery empties */
 Status step(Model *m, double time, double step_size) {
     char t[64]; /* the time as messages give it, formatted only for one */
     StepEvents events;
-    m->outputs_fresh = 0;
-    if (m->s.refusal[0]) {
-        log_message(m, STATUS_ERROR, MSG_STEP_REFUSED, g(t, sizeof t, time), m->s.refusal);
-        return STATUS_ERROR;
-    }
-    if (!(step_size > 0)) {
-        char h[64];
-        snprintf(h, sizeof h, "communicationStepSize = %g s: allowed > 0", step_size);
-        log_message(m, STATUS_ERROR, MSG_INPUT_REFUSED, g(t, sizeof t, time), h);
-        return STATUS_ERROR;
-    }
     if (m->s.state.empty) {
         log_message(m, STATUS_DISCARD, MSG_EMPTY, g(t, sizeof t, time));
         return STATUS_DISCARD;
     }
-    if (m->dirty) evaluate(m, 0);
-    if (m->problems) {
-        log_message(m, STATUS_DISCARD, MSG_INPUT_REFUSED, g(t, sizeof t, time), m->problem);
+    if (m->cache.dirty) evaluate(m, 0);
+    if (m->cache.problems) {
+        log_message(m, STATUS_DISCARD, MSG_INPUT_REFUSED, g(t, sizeof t, time), m->cache.problem);
         return STATUS_DISCARD;
     }
-    events = advance(&m->good_spec, &m->s.state, &m->point, step_size, time);
-    if (m->good_spec.discharge_curve != 0) m->dirty = 1; /* the battery voltage follows the charge */
+    events = advance(&m->cache.good_spec, &m->s.state, &m->cache.point, step_size, time);
+    if (m->cache.good_spec.discharge_curve != 0) m->cache.dirty = 1; /* the battery voltage follows the charge */
     if (!isnan(events.empty_at)) {
         char current[64];
         m->last_successful_time = events.empty_at;
         snprintf(t, sizeof t, "%.6g", events.empty_at);
-        snprintf(current, sizeof current, "%.4g", m->point.battery_current);
+        snprintf(current, sizeof current, "%.4g", m->cache.point.battery_current);
         log_message(m, STATUS_DISCARD, MSG_EMPTIED, t, current);
         return STATUS_DISCARD;
     }
@@ -331,25 +234,25 @@ Status step(Model *m, double time, double step_size) {
 /* d(charge_drawn)/dt = battery_current, d(distance)/dt = ground_speed at the present values and state; 0
  * once the battery is empty (the flight is over). Refused as a step is: STATUS_ERROR after bad parameters,
  * STATUS_DISCARD on bad inputs. */
-Status derivatives(Model *m, double dx[N_STATES]) {
+Status derivatives(Model *m, double *dx) {
     char t[64];
     if (m->s.refusal[0]) {
         log_message(m, STATUS_ERROR, MSG_STEP_REFUSED, g(t, sizeof t, m->time), m->s.refusal);
         return STATUS_ERROR;
     }
-    if (m->dirty) evaluate(m, 0);
-    if (m->problems) {
-        log_message(m, STATUS_DISCARD, MSG_INPUT_REFUSED, g(t, sizeof t, m->time), m->problem);
+    if (m->cache.dirty) evaluate(m, 0);
+    if (m->cache.problems) {
+        log_message(m, STATUS_DISCARD, MSG_INPUT_REFUSED, g(t, sizeof t, m->time), m->cache.problem);
         return STATUS_DISCARD;
     }
-    dx[0] = m->s.state.empty ? 0.0 : m->point.battery_current;
-    dx[1] = m->s.state.empty ? 0.0 : m->point.ground_speed;
+    dx[0] = m->s.state.empty ? 0.0 : m->cache.point.battery_current;
+    dx[1] = m->s.state.empty ? 0.0 : m->cache.point.ground_speed;
     return STATUS_OK;
 }
 
 /* The charge above the reserve and the charge left [C], unclamped: each crosses zero from above at its
  * event (flight.advance's reserve_at and empty_at). */
-void event_indicators(const Model *m, double z[N_EVENT_INDICATORS]) {
+void event_indicators(const Model *m, double *z) {
     Propulsion spec;
     double left;
     propulsion_from_values(m->s.values, &spec); /* the charges need no evaluation, only the parameters */
@@ -358,20 +261,20 @@ void event_indicators(const Model *m, double z[N_EVENT_INDICATORS]) {
     z[1] = left;
 }
 
-void get_states(const Model *m, double x[N_STATES]) {
+void get_states(const Model *m, double *x) {
     x[0] = m->s.state.used_charge;
     x[1] = m->s.state.distance;
 }
 
-void set_states(Model *m, const double x[N_STATES]) {
+void set_states(Model *m, const double *x) {
     m->s.state.used_charge = x[0];
     m->s.state.distance = x[1];
     m->outputs_fresh = 0;
-    if (m->s.values[VR_BATTERY__DISCHARGE_CURVE] != 0) m->dirty = 1; /* the battery voltage follows the charge */
+    if (m->s.values[VR_BATTERY__DISCHARGE_CURVE] != 0) m->cache.dirty = 1; /* the battery voltage follows the charge */
 }
 
 /* The nominal sizes of the states, for the solver's error control: the capacity [C], a kilometre. */
-void state_nominals(const Model *m, double nominal[N_STATES]) {
+void state_nominals(const Model *m, double *nominal) {
     nominal[0] = m->s.values[VR_BATTERY__CAPACITY] * VARIABLES[VR_BATTERY__CAPACITY].to_si;
     nominal[1] = 1000.0;
 }
@@ -396,10 +299,10 @@ int event_update(Model *m, int *changed) {
         m->s.state.used_charge = initial;
         *changed = 1;
         snprintf(t, sizeof t, "%.6g", m->time);
-        snprintf(current, sizeof current, "%.4g", m->good ? m->point.battery_current : 0.0);
+        snprintf(current, sizeof current, "%.4g", m->cache.good ? m->cache.point.battery_current : 0.0);
         log_message(m, STATUS_WARNING, MSG_EMPTIED_EVENT, t, current);
     }
     m->outputs_fresh = 0;
-    if (*changed && spec.discharge_curve != 0) m->dirty = 1;
+    if (*changed && spec.discharge_curve != 0) m->cache.dirty = 1;
     return m->s.state.empty;
 }

@@ -17,6 +17,7 @@ from multicopter import interface, problems
 from multicopter.problems import G
 
 from ..readers.catalogues import GROUPS, Sweep, design_values
+from ..tables import fixed_width
 from .results import Writer, to_table
 
 CHUNK = 1 << 17  # designs per chunk: what is evaluated, and written, at once
@@ -185,8 +186,6 @@ def summary_text(summary):
              f"{problems.MAX_LOAD_DUTY_CYCLE:g}, every rating respected at hover and full throttle)"]
     if not s.feasible:
         return "\n".join(lines + ["no feasible design"])
-    from ..tables import fixed_width
-
     header = ("#", "propeller", "motor", "ESC", "battery", "n_r", "payload [kg]", "mass [kg]", "hover [min]",
               "max load [kg]", "full-throttle I_b [A]")
     rows = []
@@ -223,6 +222,7 @@ def verify(sweep, n, fmu, problem4=False, seed=0):
         The largest relative deviation over every quantity, its quantity, its design, and the number of
         flags that differ.
     """
+    # here, not at the top: the sweep's Dask workers import this module and need neither fmpy nor the readers
     from ..backend import FmuBackend
     from ..readers.vehicles import Vehicle
 
