@@ -62,13 +62,14 @@ def test_a_constant_current_hover_is_replayed_to_its_known_answer(tmp_path, nati
 
 
 def test_the_measured_integrals_are_the_trapezoid_rule(tmp_path, native_fmu):
-    # a current rising linearly from 0 to 30 A over 100 s at 20 V: the trapezoid is exact, 1500 C and 30000 J
+    # a current rising linearly from 0 to 30 A over 100 s at 12 V (table2's 3-cell pack): the trapezoid is exact,
+    # 1500 C and 18000 J
     time = np.linspace(0.0, 100.0, 51)
-    path = write_plain(tmp_path / "ramp.csv", time, 0.3 * time, np.full(51, 20.0), altitude=np.zeros(51),
+    path = write_plain(tmp_path / "ramp.csv", time, 0.3 * time, np.full(51, 12.0), altitude=np.zeros(51),
                        tilt=np.zeros(51))
     report = campaign.replay(read_log(path), load_vehicle("table2"), 0.0, native_fmu).report()
     assert report["measured_charge_mAh"] == pytest.approx(1500.0 / 3.6, rel=1e-12)
-    assert report["measured_energy_Wh"] == pytest.approx(30000.0 / 3600, rel=1e-12)
+    assert report["measured_energy_Wh"] == pytest.approx(18000.0 / 3600, rel=1e-12)
 
 
 def test_motors_off_draw_the_controller_current_only(tmp_path, native_fmu):
@@ -290,3 +291,44 @@ def test_a_campaign_with_altitude_sequences_counts_every_cruise_route(tmp_path):
     (tmp_path / "parameters.csv").write_text(header + "\n" + ",".join(picked[0][:3] + ["high"] + picked[0][4:]) + "\n")
     with pytest.raises(LogError, match=r"row 1: altitude 'high' must be a number \[m\] or a sequence"):
         reader.read_campaign(tmp_path)
+
+
+def _plain_campaign(folder, recordings, airspeed=True):
+    """The recordings as a user's campaign: parameters.csv with flight and payload only, and each log in the plain
+    form, its columns what the dataset's give the replay (tilt in degrees, as the plain form has it)."""
+    (folder / "flights").mkdir(parents=True)
+    (folder / "parameters.csv").write_text("flight,payload\n" + "".join(f"{r.flight},{r.payload_g!r}\n"
+                                                                        for r in recordings))
+    for r in recordings:
+        log = r.log
+        columns = {"vertical_speed": log.vertical_speed, "altitude": log.altitude, "tilt": np.degrees(log.tilt),
+                   "ground_speed": log.ground_speed, **({"airspeed": log.airspeed} if airspeed else {})}
+        write_plain(folder / "flights" / f"{r.flight}.csv", log.time, log.battery_current, log.battery_voltage,
+                    **columns)
+    return folder
+
+
+def test_a_vehicle_is_fitted_from_plain_logs_to_the_campaign_fit(tmp_path, recordings, fresh_fit):
+    """Issue 25, item 6: the campaign's flying recordings written as plain logs with a parameters file of payloads
+    give the campaign fit's constants, each within its stated standard error."""
+    flying = [r for r in recordings if r.route in reader.FLYING_ROUTES]
+    plain = reader.read_campaign(_plain_campaign(tmp_path / "mine", flying))
+    assert [r.route for r in plain] == [""] * len(flying) and all(reader.flies(r.route) for r in plain)
+    _, fit = logfit.fit_vehicle(load_vehicle("matrice100"), plain)
+    _, campaign_fit = fresh_fit
+    assert fit["left"] == {} and set(fit["values"]) == set(campaign_fit["values"])
+    for name, value in campaign_fit["values"].items():
+        assert abs(fit["values"][name] - value) <= campaign_fit["standard_errors"][name], name
+
+
+def test_plain_logs_without_an_airspeed_leave_the_frontal_area_saying_why(tmp_path, recordings, capsys):
+    hovers = [r for r in recordings if r.route == "H"][:4]
+    folder = _plain_campaign(tmp_path / "hovers", hovers, airspeed=False)
+    fitted, fit = logfit.fit_vehicle(load_vehicle("matrice100"), reader.read_campaign(folder))
+    assert list(fit["left"]) == ["vehicle.frontal_area"]
+    assert fit["left"]["vehicle.frontal_area"].startswith("no airspeed column in 4 of the 4 logs")
+    assert "vehicle.frontal_area" not in fit["values"] and "propeller.power_coefficient" in fit["values"]
+    assert fitted.all_parameters()["vehicle.frontal_area"] == load_vehicle("matrice100").all_parameters()[
+        "vehicle.frontal_area"]
+    assert main(["fit-vehicle", "matrice100", "--logs", str(folder), "--out", str(tmp_path / "mine.toml")]) == 0
+    assert "vehicle.frontal_area             left at the specifications: no airspeed column" in capsys.readouterr().out

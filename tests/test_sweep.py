@@ -210,7 +210,8 @@ def test_cli_uncertainty_json_and_problems_band(fmu, capsys):
     assert main(["uncertainty", "table2", "--samples", "2000", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert set(sweeps.QUANTITIES) <= set(out) and set(out["hover_endurance"]) == {"p5", "p50", "p95", "mean",
-                                                                                     "nominal"}
+                                                                                     "nominal", "nominal_percentile"}
+    assert 0 <= out["hover_endurance"]["nominal_percentile"] <= 100
     assert main(["problems", "table2", "--uncertainty", "2000", "--fmu", str(fmu)]) == 0
     text = capsys.readouterr().out
     assert "uncertainty band over the propeller constants" in text and "hover_endurance" in text.split("uncertainty band")[1]

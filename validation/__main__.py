@@ -13,7 +13,7 @@ from .fmu import DEFAULT_FMU, DEFAULT_NATIVE, FmuError, check_fmu2
 from multicopter.problems import FLOWN
 from .readers.mission_file import MissionFileError, load_mission
 from .units import unit_option
-from .readers.vehicles import VehicleFileError, load_vehicle
+from .readers.vehicles import Vehicle, VehicleFileError, load_vehicle
 
 
 def parser():
@@ -163,7 +163,9 @@ def parser():
 
     fv = sub.add_parser("fit-vehicle", help="fit a vehicle's FMU parameters to its flight logs and write a vehicle file")
     fv.add_argument("vehicle", help="the vehicle from its specifications: a TOML file or a shipped stem")
-    fv.add_argument("--logs", required=True, help="a campaign directory (as `flights` takes)")
+    fv.add_argument("--logs", required=True, help="a campaign directory (as `flights` takes): parameters.csv with "
+                                                  "each log's flight and payload [g], and flights/<flight>.csv in the "
+                                                  "dataset's or the plain form")
     fv.add_argument("--out", required=True, metavar="FILE", help="the vehicle file to write (.toml)")
     fv.add_argument("--check", metavar="SHIPPED", help="exit 1 unless the fit reproduces this vehicle file's fitted "
                                                        "parameters")
@@ -249,6 +251,9 @@ def main(argv=None):
     args = parser().parse_args(argv)
     try:
         subject = args.read(args)  # a bad vehicle or mission file is refused before any FMU is looked at
+        for vehicle in (s for s in (subject if isinstance(subject, tuple) else (subject,)) if isinstance(s, Vehicle)):
+            for warning in vehicle.warnings:
+                print(f"warning: {warning}", file=sys.stderr)
         if getattr(args, "needs_fmu", lambda a: True)(args):
             if not Path(args.fmu).is_file():
                 print(f"error: no FMU at {args.fmu}: build it with `make fmu` (or give --fmu)", file=sys.stderr)

@@ -10,7 +10,7 @@ from multicopter.battery import fraction_drawn_at
 from multicopter.interface import MAH
 
 from .fmu import PropulsionFmu
-from .readers.campaign import CRUISE_ROUTES, FLYING_ROUTES, GROUND_REASON
+from .readers.campaign import CRUISE_ROUTES, GROUND_REASON, flies
 from .readers.flightlog import fmu_inputs, vehicle_weight
 
 OUTPUTS = ("battery_current", "esc_voltage", "battery_voltage")
@@ -156,7 +156,7 @@ def flight_rows(results):
 
 def error_summary(rows):
     """Mean |energy error|, mean signed error and the worst, over the flying recordings, all and by payload."""
-    flying = [r for r in rows if r["route"] in FLYING_ROUTES]
+    flying = [r for r in rows if flies(r["route"])]
 
     def stats(group):
         if not group:
@@ -171,7 +171,7 @@ def error_summary(rows):
                 "mean_power_rms_error_W": float(np.mean([r["power_rms_error_W"] for r in group]))}
     by_payload = {f"{p:g} g": stats([r for r in flying if r["payload_g"] == p])
                   for p in sorted({r["payload_g"] for r in flying})}
-    not_counted = sorted({r["route"] for r in rows} - set(FLYING_ROUTES))
+    not_counted = sorted({r["route"] for r in rows if not flies(r["route"])})
     return {"flying": stats(flying), "by_payload": by_payload, "not_counted": not_counted,
             "not_counted_why": {route: GROUND_REASON if route in ("A1", "A2", "A3") else "not a route of the dataset"
                                 for route in not_counted}}

@@ -61,6 +61,7 @@ def problems(args, vehicle):
     margins = {f"{case}_{part}_margin": margin for case, part, _, _, margin, _ in problems_layer.rating_rows(result)}
     conditions = {"state_of_charge": args.state_of_charge, "head_wind": args.head_wind, "speed": args.speed}
     notes = render.notes(vehicle, result, args.head_wind, args.speed)
+    cannot = problems_layer.not_possible(result)
     units = {k: UNITS.get(k, "A" if k.endswith("_margin") else "1") for k, v in {**result, **margins}.items()
              if not isinstance(v, bool)}
     if args.json:
@@ -70,17 +71,19 @@ def problems(args, vehicle):
 
             bands = {"uncertainty": band(vehicle, args.uncertainty, args.seed, args.head_wind)[0]}
         quantities = {k: render.json_value(v) for k, v in {**result, **margins}.items()}
-        print(json.dumps({"vehicle": vehicle.name, **conditions, **quantities, **bands,
+        print(json.dumps({"vehicle": vehicle.name, **conditions, "not_possible": cannot, **quantities, **bands,
                           "units": {**units, "head_wind": "m/s", "speed": "m/s", "state_of_charge": "1"},
-                          "defaults": vehicle.defaults, "notes": notes}, indent=2))
+                          "defaults": vehicle.defaults, "warnings": list(vehicle.warnings), "notes": notes}, indent=2))
     else:
         shown = {"state_of_charge": "", "head_wind": " m/s", "speed": " m/s"}
         print(vehicle.name + "".join(f", {k.replace('_', ' ')} {v:g}{shown[k]}" for k, v in conditions.items() if v))
         if vehicle.propeller_source:
             print(f"  propeller C_T and C_P: {vehicle.propeller_source}, at each problem's own speed (in the FMU)")
+        for line in render.not_possible_lines(cannot):
+            print(line)
         for k, v in result.items():
             if not isinstance(v, bool) and v is not None:
-                print(f"  {k:32s} {v:12.5g}  {UNITS.get(k, '')}")
+                print(f"  {k:32s} {'n/a' if v != v else f'{v:.5g}':>12s}  {UNITS.get(k, '')}")
         print("\n".join(render.rating_report(result)))
         for note in notes:
             print(f"NOTE: {note}")
@@ -344,7 +347,7 @@ def fit_vehicle(args, read):
     import tomllib
 
     from . import logfit
-    from .readers.campaign import FLYING_ROUTES
+    from .readers.campaign import flies
     from .readers.vehicles import load_vehicle, vehicle_from_dict
 
     vehicle, recordings = read
@@ -364,7 +367,9 @@ def fit_vehicle(args, read):
             (f"{before:g}" if name in vehicle.parameters else f"{before:g}, the FMU's default")
         print(f"  {name:32s} {fitted.parameters[name]:10.6g} +- {fit['standard_errors'][name]:<8.2g}{var.unit_suffix:4s}"
               f"  (specifications: {shown}; {fitted.fitted[name]})")
-    flying = [r for r in recordings if r.route in FLYING_ROUTES]
+    for name, why in fit["left"].items():
+        print(f"  {name:32s} left at the specifications: {why}")
+    flying = [r for r in recordings if flies(r.route)]
     for label, v in (("specifications", vehicle), ("calibrated", fitted)):
         errors = list(logfit.energy_errors(flying, v).values())
         print(f"  energy error of the {label:14s} vehicle on the {len(errors)} recordings it is fitted to: mean "

@@ -37,7 +37,7 @@ from multicopter.interface import MAH
 
 from . import fitting
 from .campaign import opening_state_of_charge, opening_voltage, replay_parameters
-from .readers.campaign import FLYING_ROUTES
+from .readers.campaign import FLYING_ROUTES, flies
 from .readers.flightlog import fmu_inputs, vehicle_weight
 
 FITTED = ("vehicle.controller_current", "vehicle.frontal_area", "propeller.power_coefficient", "vehicle.inflow_factor",
@@ -122,7 +122,7 @@ def fit_vehicle(vehicle, recordings, start=None, extensions=EXTENSIONS):
     (vehicles.Vehicle, dict)
         The fitted vehicle (its ``fitted`` says how each parameter was found) and the fit's figures.
     """
-    flying = [r for r in recordings if r.route in FLYING_ROUTES]
+    flying = [r for r in recordings if flies(r.route)]
     if not flying:
         raise ValueError("fit-vehicle: no flying recordings (routes " + ", ".join(FLYING_ROUTES) + ") to fit to")
     parts, inputs, altitude = _rows(flying, vehicle)
@@ -133,19 +133,27 @@ def fit_vehicle(vehicle, recordings, start=None, extensions=EXTENSIONS):
     controller, controller_error = _weighted_mean(measured_current[~on], dt[~on])
 
     parameters = vehicle.all_parameters()
-    airspeed = np.concatenate([r.log.airspeed for r in flying])
-    cruise = on & (airspeed > CRUISE_AIRSPEED) & (np.abs(inputs["climb_rate"]) < CRUISE_CLIMB) & (inputs["pitch"] > 0)
-    density = atmosphere.air_density(altitude[cruise], parameters["environment.temperature"])
-    pitch = inputs["pitch"][cruise]
-    a = 2 * inputs["weight"][cruise] * np.tan(pitch) / (
-        density * airframe.drag_coefficient(pitch, parameters["vehicle.drag_c1"], parameters["vehicle.drag_c2"]))
-    area, area_error = _area(a, airspeed[cruise] ** 2)
+    left = unfitted(flying)
+    if "vehicle.frontal_area" in left:
+        cruise = np.zeros(len(dt), bool)
+        area, area_error = parameters["vehicle.frontal_area"], vehicle.standard_errors.get("vehicle.frontal_area",
+                                                                                             float("nan"))
+    else:
+        airspeed = np.concatenate([r.log.airspeed for r in flying])
+        cruise = on & (airspeed > CRUISE_AIRSPEED) & (np.abs(inputs["climb_rate"]) < CRUISE_CLIMB) & \
+            (inputs["pitch"] > 0)
+        density = atmosphere.air_density(altitude[cruise], parameters["environment.temperature"])
+        pitch = inputs["pitch"][cruise]
+        a = 2 * inputs["weight"][cruise] * np.tan(pitch) / (
+            density * airframe.drag_coefficient(pitch, parameters["vehicle.drag_c1"], parameters["vehicle.drag_c2"]))
+        area, area_error = _area(a, airspeed[cruise] ** 2)
 
     inflow = "forward_inflow" in extensions
     battery, voltage_rms, battery_errors = fit_battery(vehicle, flying, start) if "discharge_curve" in extensions \
         else ({}, float("nan"), {})
-    base = vehicle.with_parameters(**{"vehicle.controller_current": controller, "vehicle.frontal_area": area,
-                                      "vehicle.forward_inflow": inflow, **battery})
+    base = vehicle.with_parameters(**{"vehicle.controller_current": controller, "vehicle.forward_inflow": inflow,
+                                      **({} if "vehicle.frontal_area" in left else {"vehicle.frontal_area": area}),
+                                      **battery})
     rows = (parts, inputs, altitude)
     names = ("propeller.power_coefficient", "vehicle.inflow_factor")[:2 if inflow else 1]
     weights = np.sqrt(dt[on])
@@ -178,7 +186,8 @@ def fit_vehicle(vehicle, recordings, start=None, extensions=EXTENSIONS):
         "battery.cell_nominal_voltage": "with battery.cell_full_voltage",
         "battery.resistance": "with battery.cell_full_voltage",
     }
-    how = {n: how[n] for n in FITTED if n in ("vehicle.controller_current", "vehicle.frontal_area", *names, *battery)}
+    how = {n: how[n] for n in FITTED if n in ("vehicle.controller_current", "vehicle.frontal_area", *names, *battery)
+           and n not in left}
     errors = {"vehicle.controller_current": controller_error, "vehicle.frontal_area": area_error,
               **dict(zip(names, map(float, fitting.standard_errors(solution)))), **battery_errors}
     fitted = replace(fitted, name=vehicle.name.replace("(specifications)", "").strip() + " (calibrated)",
@@ -188,7 +197,23 @@ def fit_vehicle(vehicle, recordings, start=None, extensions=EXTENSIONS):
                     "voltage_rms_V": voltage_rms,
                     "values": {n: fitted.parameters[n] for n in how},
                     "standard_errors": {n: errors[n] for n in how},
-                    "power_tolerance": fitting.refit_tolerance(solution, FTOL)}
+                    "power_tolerance": fitting.refit_tolerance(solution, FTOL), "left": left}
+
+
+def unfitted(recordings):
+    """The constants the recordings' columns cannot determine, each with why: {FMU parameter name: reason}. The
+    frontal area needs the airspeed and, apart from it, the tilt in every log ([1] eq. (37) relates them)."""
+    left = {}
+    no_airspeed = [r.flight for r in recordings if r.log.airspeed is None]
+    no_tilt = [r.flight for r in recordings if r.log.tilt is None]
+    if no_airspeed:
+        left["vehicle.frontal_area"] = (f"no airspeed column in {len(no_airspeed)} of the {len(recordings)} logs "
+                                        f"(e.g. {no_airspeed[0]}): [1] eq. (37) needs the airspeed at a tilt")
+    elif no_tilt:
+        left["vehicle.frontal_area"] = (f"no tilt column in {len(no_tilt)} of the {len(recordings)} logs (e.g. "
+                                        f"{no_tilt[0]}): their pitch is eq. (37)'s of the airspeed at the frontal "
+                                        "area itself")
+    return left
 
 
 FTOL = 1e-10  # the least squares' tolerances (ftol, xtol, gtol): the refit's tolerance follows from ftol
@@ -292,7 +317,7 @@ def cross_validation(vehicle, recordings, splits=tuple(SPLITS), extensions=EXTEN
     dict
         split -> {"errors": {flight: error}, "mean_abs", "worst", "worst_flight", "folds"}.
     """
-    flying = [r for r in recordings if r.route in FLYING_ROUTES]
+    flying = [r for r in recordings if flies(r.route)]
     start = start or fit_vehicle(vehicle, flying, extensions=extensions)[1]["values"]
     result = {}
     for split in splits:
@@ -369,7 +394,7 @@ def fit_check(fresh, fit, shipped, recordings):
         worst_constant = max(worst_constant, far)
         if not far <= 1:
             problems.append(f"{name}: fresh {a!r}, shipped {b!r} +- {error:.3g}")
-    flying = [r for r in recordings if r.route in FLYING_ROUTES]
+    flying = [r for r in recordings if flies(r.route)]
     worst_energy = 0.0
     for (r, mine, _), (_, theirs, _) in zip(model_replay(flying, fresh), model_replay(flying, shipped)):
         moved = abs(np.trapezoid(mine - theirs, r.log.time))

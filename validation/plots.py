@@ -10,7 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .readers.campaign import FLYING_ROUTES  # noqa: E402
+from .readers.campaign import flies  # noqa: E402
 from .fmu import DEFAULT_FMU  # noqa: E402
 from .paper.problems import flight_sweep, throttle_sweep  # noqa: E402
 
@@ -91,7 +91,7 @@ def validation_plots(vehicles, results, out_dir, fmu=DEFAULT_FMU):
 
 def parity_plot(rows, path, title):
     """Predicted against measured energy of every flying recording, coloured by payload."""
-    flying = [r for r in rows if r["route"] in FLYING_ROUTES]
+    flying = [r for r in rows if flies(r["route"])]
     fig, ax = plt.subplots(figsize=(5.5, 5))
     for payload, colour in zip(sorted({r["payload_g"] for r in flying}), ("tab:blue", "tab:orange", "tab:green")):
         group = [r for r in flying if r["payload_g"] == payload]

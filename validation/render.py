@@ -28,9 +28,18 @@ def rating_report(result):
     return lines + warnings
 
 
+PROBLEM_NAMES = {"hover": "hover", "max_load": "maximum load"}
+
+
+def not_possible_lines(reasons):
+    """One line per problem the vehicle cannot do (``problems.not_possible``): ``hover: not possible, ...``."""
+    return [f"{PROBLEM_NAMES[problem]}: not possible, {why}" for problem, why in reasons.items()]
+
+
 def notes(vehicle, result, head_wind, speed):
-    """What the numbers leave unsaid: defaults taken, a Problem 4 that cannot be answered, no headway, an
-    extrapolated propeller; one line each."""
+    """What the numbers leave unsaid: defaults taken, a Problem 4 that cannot be answered, no headway, figures that
+    read against each other (``problems.contradictions``), an extrapolated propeller; one line each. What the
+    vehicle cannot do is ``not_possible_lines``'."""
     notes = []
     if vehicle.defaults:
         notes.append("defaults taken, the file having none: " + ", ".join(
@@ -41,8 +50,6 @@ def notes(vehicle, result, head_wind, speed):
         notes.append("Problem 4 (maximum speed and distance) needs vehicle.frontal_area, which the file does not "
                      "give: add it, or fit it to a known maximum speed with `python -m validation fit-area "
                      f"{vehicle.path or vehicle.key} V_MAX`" + (" (so is --speed)" if speed is not None else ""))
-    elif "max_speed" not in result:
-        notes.append("Problem 4: the vehicle cannot hold its weight at the throttle of Problem 3: no forward flight")
     if result.get("max_distance_no_headway"):
         notes.append(f"Problem 4: the head wind of {head_wind:g} m/s reaches the airspeed at every pitch (V_max "
                      f"{result['max_speed']:.3g} m/s): the vehicle makes no headway, no distance")
@@ -50,6 +57,7 @@ def notes(vehicle, result, head_wind, speed):
         notes.append(f"--speed {speed:g} m/s is above the vehicle's maximum speed {result['max_speed']:.3g} m/s")
     elif result.get("cruise_no_headway"):
         notes.append(f"--speed {speed:g} m/s into a head wind of {head_wind:g} m/s: no headway, no range")
+    notes += problems_layer.contradictions(result)
     for key, outside in result.items():
         if key.endswith("_propeller_extrapolated") and outside:
             case = key.removesuffix("_propeller_extrapolated").replace("_", " ")
@@ -69,11 +77,21 @@ def json_value(x):
 
 
 def band_text(vehicle, summary, drawn, samples):
-    rows = [(k, UNITS.get(k, ""), f"{s['nominal']:.5g}", f"{s['p5']:.5g}", f"{s['p50']:.5g}", f"{s['p95']:.5g}",
-             f"{s['mean']:.5g}") for k, s in summary.items()]
+    """The band's table, each quantity's nominal with the percentile it sits at, and why it sits there: where the
+    vehicle's own constants lie in the ranges drawn."""
+    from .design.uncertainty import nominal_position
+
+    rows = [(k, UNITS.get(k, ""), f"{s['nominal']:.5g}", f"p{s['nominal_percentile']:.0f}", f"{s['p5']:.5g}",
+             f"{s['p50']:.5g}", f"{s['p95']:.5g}", f"{s['mean']:.5g}") for k, s in summary.items()]
+    ends = [f"{name.split('.')[1]} {value:g} (its {'low' if at <= 0.1 else 'high'} end)"
+            for name, (value, at) in nominal_position(vehicle, drawn).items() if at <= 0.1 or at >= 0.9]
+    why = ("why the nominal sits there: " + ("the vehicle's own constants are at an end of the ranges drawn: "
+                                            + ", ".join(ends) if ends else "none of the vehicle's constants is at an "
+                                                                            "end of the range drawn"))
     return (f"{vehicle.name}: {samples} draws, uniform over " + ", ".join(f"{k.split('.')[1]} [{a:g}, {b:g}]"
                                                                         for k, (a, b) in drawn.items())
-            + "\n" + fixed_width(("quantity", "unit", "nominal", "p5", "p50", "p95", "mean"), rows))
+            + "\n" + fixed_width(("quantity", "unit", "nominal", "nominal at", "p5", "p50", "p95", "mean"), rows)
+            + "\n" + why)
 
 
 def shown(value):

@@ -12,6 +12,12 @@ REGISTRY.define("Ohm = ohm")  # as datasheets (and the FMU) write it: "20 mOhm"
 PINT_NAMES = {"m2": "m**2", "Ohm": "ohm", "1/h": "1/hour", "N.m": "N*m", "min": "minute", "mAh": "mA*h", "1": "",
               "": ""}
 NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+# Datasheet spellings pint does not read as meant, by the FMU unit they are given for, each read as the unit beside
+# it: only where that unit leaves one reading (a "C" of a discharge rate is a C-rating, not a coulomb; "KV" of a
+# motor constant is not kilovolts) and never by folding the case of a prefix (mOhm is not MOhm: "MAH" stays refused).
+SPELLINGS = {"rpm/V": {"KV": "rpm/V", "Kv": "rpm/V", "kv": "rpm/V", "kV": "rpm/V", "KV/V": "rpm/V"},
+             "1/h": {"C": "1/h"},
+             "mAh": {"mah": "mAh", "mAH": "mAh", "ah": "Ah", "AH": "Ah"}}
 
 
 def in_unit(value, unit, what, weight=False):
@@ -47,18 +53,29 @@ def in_unit(value, unit, what, weight=False):
     if not match[2] and unit not in ("", "1"):
         raise ValueError(f"{what} = {value!r}: a unit is required in a string (or a plain number [{unit}]), "
                          f"e.g. \"{_example(unit)}\"")
+    written = SPELLINGS.get(unit, {}).get(match[2], match[2])
     try:
-        quantity = REGISTRY.Quantity(float(match[1]), match[2])
+        quantity = REGISTRY.Quantity(float(match[1]), written)
     except (pint.errors.UndefinedUnitError, pint.errors.DefinitionSyntaxError, AttributeError, TypeError,
             ValueError, AssertionError):
-        raise ValueError(f"{what} = {value!r}: {match[2]!r} is no unit pint knows") from None
+        raise ValueError(f"{what} = {value!r}: {match[2]!r} is no unit pint knows; {accepted(unit)}") from None
     if weight and quantity.check("[mass]"):
         quantity = quantity * REGISTRY.Quantity(G, "m/s**2")
     try:
         return float(quantity.to(PINT_NAMES.get(unit, unit)).magnitude)
     except pint.errors.DimensionalityError:
         raise ValueError(f"{what} = {value!r}: {match[2]!r} is not a unit of {unit or 'a pure number'}"
-                         + (" (or a mass)" if weight else "")) from None
+                         + (" (or a mass)" if weight else "") + f"; {accepted(unit)}") from None
+
+
+def accepted(unit):
+    """What a string may give for a value in ``unit``: the unit, the datasheet spellings read as it, any unit pint
+    converts to it."""
+    if unit in ("", "1"):
+        return "a pure number is required"
+    spellings = [unit] + [s for s in SPELLINGS.get(unit, {}) if s != unit]
+    return (f"accepted: {', '.join(repr(s) for s in spellings)}, or any unit pint converts to {unit} "
+            f"(e.g. \"{_example(unit)}\")")
 
 
 def _in(unit):

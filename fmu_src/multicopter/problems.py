@@ -191,6 +191,13 @@ def hover(backend, weight):
         start), hover_motor_current [A], the three hover_*_overcurrent flags,
         hover_throttle_saturated, and hover_propeller_extrapolated where the
         coefficients depend on the speed.
+
+    Notes
+    -----
+    Where the trim needs a duty cycle above 1 (``hover_throttle_saturated``) the vehicle cannot hover: every
+    figure is nan and every overcurrent flag false, where [1] would report the point at sigma = 1. That point is
+    no hover (its thrust falls short of the weight), and it would contradict Problem 2: Problem 1's supply is
+    unloaded, so its sigma = 1 turns the rotors faster than full throttle does. ``not_possible`` says why.
     """
     settings, at = flown("hover", weight)
     out = backend.start(settings, at)
@@ -201,18 +208,21 @@ def hover(backend, weight):
     power = out["battery_voltage"] * out["battery_current"]  # [W]
     rotors = np.asarray(backend.parameter("vehicle.rotor_count"))
     no_load, resistance = backend.parameter("motor.no_load_current"), backend.parameter("motor.resistance")
+    saturated = np.asarray(out["throttle_saturated"], dtype=bool)
     with np.errstate(divide="ignore", invalid="ignore"):
-        return {"hover_endurance": _number(endurance), "hover_duty_cycle": 100 * out["duty_cycle"],
-                "hover_esc_current": out["esc_current"], "hover_esc_voltage": out["esc_voltage"],
-                "hover_battery_current": out["battery_current"], "hover_motor_speed": out["motor_speed"],
-                "hover_battery_voltage": out["battery_voltage"], **_currents(out, "hover"),
-                "hover_power": power,
-                "hover_shaft_power": rotors * out["torque"] * out["motor_speed"] * interface.RPM,  # n_r M w [W]
-                "hover_specific_thrust": np.asarray(weight) / G * 1000 / power,  # [gram-force / W]
-                "motor_best_efficiency_current": motor.best_efficiency_current(out["motor_voltage"], no_load,
-                                                                               resistance),
-                "motor_best_efficiency": motor.best_efficiency(out["motor_voltage"], no_load, resistance),
-                "hover_throttle_saturated": _flag(out["throttle_saturated"]), **_extrapolated(backend, out, "hover")}
+        result = {"hover_endurance": endurance, "hover_duty_cycle": 100 * out["duty_cycle"],
+                  "hover_esc_current": out["esc_current"], "hover_esc_voltage": out["esc_voltage"],
+                  "hover_battery_current": out["battery_current"], "hover_motor_speed": out["motor_speed"],
+                  "hover_battery_voltage": out["battery_voltage"], **_currents(out, "hover"),
+                  "hover_power": power,
+                  "hover_shaft_power": rotors * out["torque"] * out["motor_speed"] * interface.RPM,  # n_r M w [W]
+                  "hover_specific_thrust": np.asarray(weight) / G * 1000 / power,  # [gram-force / W]
+                  "motor_best_efficiency_current": motor.best_efficiency_current(out["motor_voltage"], no_load,
+                                                                                 resistance),
+                  "motor_best_efficiency": motor.best_efficiency(out["motor_voltage"], no_load, resistance)}
+    result = {k: _flag(np.asarray(v) & ~saturated) if k.endswith("_overcurrent") else
+              _number(np.where(saturated, np.nan, v)) for k, v in result.items()}
+    return {**result, "hover_throttle_saturated": _flag(saturated), **_extrapolated(backend, out, "hover")}
 
 
 def full_throttle(backend, weight):
@@ -458,13 +468,42 @@ def all_problems(backend, weight, problem4=True, head_wind=0.0, speed=None):
     return result
 
 
+def not_possible(result):
+    """What the vehicle of ``all_problems``'s result (one vehicle) cannot do, and why: {problem: reason}, in the
+    words the answers print (``hover: not possible, ...``); empty when it can do every problem."""
+    reasons = {}
+    if result["hover_throttle_saturated"]:
+        reasons["hover"] = (f"the trim needs more than full throttle: at a duty cycle of 1 the rotors lift "
+                            f"{result['full_throttle_thrust_to_weight']:.3g} of the weight (Problem 2): no hover "
+                            "figures")
+    if result["max_load"] < 0:
+        reasons["max_load"] = (f"at a duty cycle of {MAX_LOAD_DUTY_CYCLE:g} the rotors lift {-result['max_load']:.4g} "
+                               "kg less than the weight: no load and no pitch, so no forward flight")
+    return reasons
+
+
+def contradictions(result):
+    """Figures of ``all_problems``'s result (one vehicle) that read against each other, each with why: the paper's
+    problems fly the supply differently (Problem 1 unloaded, Problem 2 loaded: [1] Section IV)."""
+    said = []
+    hover, full = result["hover_motor_speed"], result["full_throttle_motor_speed"]
+    if hover > full:
+        said.append(f"the hover speed {hover:.5g} rpm is above the full-throttle speed {full:.5g} rpm: Problem 1 "
+                    "flies the battery unloaded and Problem 2 loaded, and loaded the pack cannot hold this hover "
+                    "(it is at the edge of what the vehicle can lift)")
+    return said
+
+
 def rating_rows(result):
-    """(case, part, current [A], rating [A] or None, margin [A] or None, exceeded) for hover and full
-    throttle, from ``all_problems``'s result for one vehicle; the margin is the rating less the current."""
+    """(case, part, current [A], rating [A] or None, margin [A] or None, exceeded) for hover (where the vehicle
+    hovers) and full throttle, from ``all_problems``'s result for one vehicle; the margin is the rating less the
+    current."""
     rows = []
     for case in ("hover", "full_throttle"):
         for part in PARTS:
             current, rating = result[f"{case}_{part}_current"], result[f"{part}_max_current"]
+            if current != current:
+                continue  # no such case: the vehicle cannot hover
             rows.append((case, part, current, rating, None if rating is None else rating - current,
                          result[f"{case}_{part}_overcurrent"]))
     return rows

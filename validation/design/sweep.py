@@ -49,10 +49,8 @@ def evaluate_designs(sweep, indices, problem4=False):
     columns.update({g: idx[k] for k, g in enumerate(GROUPS)})  # catalogue rows: names are attached on writing
     columns.update({"rotor_count": sweep.rotor_counts[idx[4]].astype(np.int64), "payload": sweep.payloads[idx[5]],
                     "weight": weight})
-    saturated = result["hover_throttle_saturated"]
     for name in {**QUANTITIES, **(PROBLEM4 if problem4 else {})}:
-        columns[name] = np.asarray(np.broadcast_to(result[name], indices.shape), dtype=float)
-    columns["hover_endurance"] = np.where(saturated, np.nan, columns["hover_endurance"])  # it cannot hover
+        columns[name] = np.asarray(np.broadcast_to(result[name], indices.shape), dtype=float)  # nan: no hover
     for flag in FLAGS:
         columns[flag] = np.asarray(np.broadcast_to(result[flag], indices.shape), dtype=bool)
     columns["feasible"] = (~np.any([columns[f] for f in FLAGS], axis=0) & (columns["max_load"] >= 0)
@@ -240,8 +238,6 @@ def verify(sweep, n, fmu, problem4=False, seed=0):
             theirs = problems.all_problems(backend, vehicle.weight, problem4)
         for name in {**QUANTITIES, **(PROBLEM4 if problem4 else {})}:
             a, b = ours[name][k], theirs.get(name, math.nan)
-            if name == "hover_endurance" and ours["hover_throttle_saturated"][k]:
-                continue  # no hover: the sweep gives nan
             if (math.isnan(a) and math.isnan(b)) or a == b:
                 continue
             deviation = abs(a - b) / max(abs(a), abs(b))

@@ -37,7 +37,8 @@ def band(vehicle, samples, seed=0, head_wind=0.0):
     Returns
     -------
     (dict, dict, dict)
-        {quantity: {"p5", "p50", "p95", "mean", "nominal"}}, the samples {quantity: array}, and the ranges
+        {quantity: {"p5", "p50", "p95", "mean", "nominal", "nominal_percentile"}}, the samples {quantity: array},
+        and the ranges
         drawn from. Percentiles and means leave out the draws where a quantity has no value (nan).
     """
     drawn = ranges(vehicle)
@@ -50,15 +51,25 @@ def band(vehicle, samples, seed=0, head_wind=0.0):
     summary, draws = {}, {}
     for name in {**QUANTITIES, **(PROBLEM4 if problem4 else {})}:
         x = np.asarray(np.broadcast_to(result[name], (samples,)), dtype=float)
-        if name == "hover_endurance":
-            x = np.where(result["hover_throttle_saturated"], np.nan, x)
         draws[name] = x
         good = x[np.isfinite(x)]
         stats = dict(zip((f"p{p}" for p in PERCENTILES), np.percentile(good, PERCENTILES))) if good.size else \
             {f"p{p}": math.nan for p in PERCENTILES}
-        summary[name] = {k: float(v) for k, v in stats.items()} | {"mean": float(good.mean()) if good.size else math.nan,
-                                                                   "nominal": float(nominal[name])}
+        at = float(nominal[name])
+        summary[name] = {k: float(v) for k, v in stats.items()} | {
+            "mean": float(good.mean()) if good.size else math.nan, "nominal": at,
+            # the share of draws below the nominal, ties counted half: where the answer sits in its band
+            "nominal_percentile": float(100 * (np.mean(good < at) + 0.5 * np.mean(good == at))) if good.size
+            else math.nan}
     return summary, draws, drawn
+
+
+def nominal_position(vehicle, drawn):
+    """Why the nominal sits where it does in its band: each drawn constant's nominal value and where it lies in the
+    range drawn (0: the low end, 1: the high end), {name: (value, position)}."""
+    values = vehicle.all_parameters()
+    return {name: (values[name], (values[name] - low) / (high - low) if high > low else 0.5)
+            for name, (low, high) in drawn.items()}
 
 
 def histogram_plot(vehicle, draws, summary, path):

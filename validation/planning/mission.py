@@ -226,16 +226,19 @@ def _summarize(report, rows):
 
 
 def _failure(report, seg):
-    """(segment, time, why) of the first thing that makes the plan infeasible in this segment, or None."""
+    """(segment, time, why) of the first thing that makes the plan infeasible in this segment, or None; of things at
+    the same time the first listed, the cause before its consequences (a saturated trim flies at full throttle,
+    where the currents may exceed their ratings), as ``problems`` says it."""
     causes = []
-    for flag, why in (("throttle_saturated", "the trim needs more than full throttle"),
-                      ("motor_overcurrent", "motor over-current"), ("esc_overcurrent", "ESC over-current"),
-                      ("battery_overcurrent", "battery over-current")):
+    for order, (flag, why) in enumerate((("throttle_saturated", "the trim needs more than full throttle"),
+                                         ("motor_overcurrent", "motor over-current"),
+                                         ("esc_overcurrent", "ESC over-current"),
+                                         ("battery_overcurrent", "battery over-current"))):
         if flag in report.flags:
-            causes.append((report.flags[flag], why))
+            causes.append((report.flags[flag], order, why))
     if "reserve_reached" in report.flags and not seg.until_reserve:
-        causes.append((report.flags["reserve_reached"], "the reserve is reached"))
+        causes.append((report.flags["reserve_reached"], len(causes), "the reserve is reached"))
     if not causes:
         return None
-    at, why = min(causes)
+    at, _, why = min(causes)
     return report.name, at, why

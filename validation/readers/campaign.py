@@ -1,8 +1,11 @@
 """A campaign of recorded flights in the CMU dataset's layout: its parameters.csv and its recordings.
 
-A campaign directory holds ``parameters.csv`` (flight, speed, payload [g], altitude, date, local_time, route) and
-the recordings: ``flights/<flight>.csv`` or ``.csv.gz`` (the dataset's layout), or ``flights.npz`` (the columnar
-copy shipped in ``validation/data/cmu-m100``, ``dev/import_flights.py``). ``validation/campaign.py`` replays them.
+A campaign directory holds ``parameters.csv`` and the recordings: ``flights/<flight>.csv`` or ``.csv.gz``, each in the
+dataset's form or the plain form (``flightlog``), or ``flights.npz`` (the columnar copy shipped in
+``validation/data/cmu-m100``, ``dev/import_flights.py``). ``parameters.csv`` has the columns ``flight`` and ``payload``
+[g], and as the dataset's has them ``speed``, ``altitude``, ``date``, ``local_time``, ``route`` (each may be left out
+for a user's own logs: a log without a route flies). ``validation/campaign.py`` replays them; ``logfit`` fits a vehicle
+to them.
 """
 import csv
 from dataclasses import dataclass
@@ -10,10 +13,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .flightlog import DATASET_COLUMNS, LogError, check_time, from_dataset, read_dataset_csv
+from .flightlog import DATASET_COLUMNS, LogError, check_time, from_dataset, read_log
 
 SHIPPED = Path(__file__).resolve().parent.parent / "data" / "cmu-m100"
-CAMPAIGN_COLUMNS = ("flight", "speed", "payload", "altitude", "date", "local_time", "route")
+CAMPAIGN_COLUMNS = ("flight", "payload")  # required; the dataset's have OPTIONAL_COLUMNS too
+OPTIONAL_COLUMNS = {"speed": "nan", "altitude": "", "date": "", "local_time": "", "route": ""}  # and their defaults
 # The routes that fly: the dataset's delivery routes R1-R7 (R2-R7 change altitude on the way: parameters.csv writes
 # their altitude as a sequence, e.g. 25-50-100-25) and the hovers H; their recordings make the energy error. The
 # ground tests A1-A3 (motors off or turning without lifting the vehicle, which the model does not describe) are
@@ -21,6 +25,12 @@ CAMPAIGN_COLUMNS = ("flight", "speed", "payload", "altitude", "date", "local_tim
 CRUISE_ROUTES = tuple(f"R{k}" for k in range(1, 8))
 FLYING_ROUTES = CRUISE_ROUTES + ("H",)
 GROUND_REASON = "on the ground: motors off or turning without lifting, which the model does not describe"
+
+
+def flies(route):
+    """Whether a recording of this route is a flight the energy error counts and a fit uses: the dataset's R1-R7 and
+    H; a user's log without a route ('')."""
+    return route in FLYING_ROUTES or route == ""
 
 @dataclass(frozen=True)
 class Recording:
@@ -30,7 +40,7 @@ class Recording:
     route: str
     speed: float  # commanded cruise speed [m/s]
     payload_g: float  # [g]
-    cruise_altitude: object  # [m] above the take-off point: a number, or a route's sequence as text ("25-50-100-25")
+    cruise_altitude: object  # [m] above the take-off point: a number, a route's sequence as text ("25-50-100-25"), None
     date: str
     log: object  # flightlog.FlightLog
 
@@ -58,7 +68,8 @@ def read_campaign(directory, flights=None):
         missing = [c for c in CAMPAIGN_COLUMNS if c not in (reader.fieldnames or ())]
         if missing:
             raise LogError(f"{table}: missing column{'s' if len(missing) > 1 else ''} {', '.join(missing)}")
-        rows = [r for r in reader if flights is None or r["flight"] in flights]
+        rows = [{**OPTIONAL_COLUMNS, **{k: v for k, v in r.items() if v is not None}} for r in reader
+                if flights is None or r["flight"] in flights]
     archive = directory / "flights.npz"
     stored = np.load(archive) if archive.is_file() else None
     recordings = []
@@ -69,7 +80,7 @@ def read_campaign(directory, flights=None):
             except ValueError:
                 raise LogError(f"{table}: row {k}: speed and payload must be numbers (found {row['speed']!r}, "
                                f"{row['payload']!r})") from None
-            altitude = cruise_altitude(row["altitude"], f"{table}: row {k}")
+            altitude = cruise_altitude(row["altitude"], f"{table}: row {k}") if row["altitude"].strip() else None
             recordings.append(Recording(row["flight"], row["route"], speed, payload, altitude, row["date"],
                                         _campaign_log(directory, row["flight"], stored)))
     finally:
@@ -108,6 +119,6 @@ def _campaign_log(directory, flight, stored):
     for name in (f"{flight}.csv", f"{flight}.csv.gz"):
         path = directory / "flights" / name
         if path.is_file():
-            return from_dataset(read_dataset_csv(path), path)
+            return read_log(path)
     raise LogError(f"{directory / 'flights'}: no {flight}.csv or {flight}.csv.gz for flight {flight} of "
                    f"parameters.csv")

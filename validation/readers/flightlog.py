@@ -34,6 +34,12 @@ PLAIN_OPTIONAL = ("airborne", "ground_speed")
 # on the ground just after a touchdown, and about 20 A in a hover: the motors are taken as flying the vehicle where
 # the measured current exceeds this (README, "Flight logs": the one thing the replay takes from the measured current).
 MOTORS_ON_CURRENT = 5.0  # [A]
+# A log's current and voltage as its vehicle can have them: the current at most CURRENT_FACTOR times the pack's rating
+# (or the motors' ratings together, for a pack without one), the voltage within CELL_VOLTS a cell of the pack's cell
+# count (a LiPo cell is 4.2 V full, 4.35 V for LiHV, and sags to about 3 V under load; 2.5 V is empty). Beyond them
+# the column is in another unit: a log in mA gives a thousand times the current.
+CURRENT_FACTOR = 3.0
+CELL_VOLTS = (2.5, 4.5)  # [V]
 PITCH_RANGE = (0.0, interface.PITCH_MAX)  # [rad]: the FMU's pitch input
 CLIMB_RANGE = (-interface.CLIMB_RATE_MAX, interface.CLIMB_RATE_MAX)  # [m/s]: the FMU's climb_rate input
 
@@ -212,6 +218,29 @@ def read_log(path):
     return from_plain(read_columns(path, PLAIN_REQUIRED, PLAIN_EITHER, text), path)
 
 
+def unit_problem(log, parameters):
+    """Why the log's battery current or voltage cannot be its vehicle's (``parameters``: its FMU parameters), naming
+    the column and the unit it is likely in; None when both fit the pack."""
+    p = {v.name: v.start for v in interface.PARAMETERS} | dict(parameters)
+    ratings = [p["battery.capacity"] * interface.MAH / 3600 * p["battery.max_discharge_rate"],
+               p["vehicle.rotor_count"] * p["motor.max_current"]]  # [A]
+    rating = max(ratings)
+    peak = float(np.max(np.abs(log.battery_current)))
+    if rating > 0 and peak > CURRENT_FACTOR * rating:
+        likely = " (in mA? a thousandth of it fits)" if peak / 1000 <= CURRENT_FACTOR * rating else ""
+        return (f"{log.path}: battery_current reaches {peak:.4g} A, {peak / rating:.3g} times what the vehicle's pack "
+                f"and motors are rated for ({rating:.4g} A): the column is in A{likely}")
+    cells = p["battery.cell_count"]
+    low, high = cells * CELL_VOLTS[0], cells * CELL_VOLTS[1]
+    volts = float(np.median(log.battery_voltage))
+    if not low <= volts <= high:
+        likely = " (in mV? a thousandth of it fits)" if low <= volts / 1000 <= high else \
+            " (a cell's voltage, not the pack's?)" if CELL_VOLTS[0] <= volts <= CELL_VOLTS[1] else ""
+        return (f"{log.path}: battery_voltage is {volts:.4g} V (median), outside the {low:g} to {high:g} V of the "
+                f"vehicle's {cells}-cell pack: the column is in V{likely}")
+    return None
+
+
 def fmu_inputs(log, weight, vehicle_parameters=None):
     """The FMU's inputs for every row of a log.
 
@@ -231,7 +260,15 @@ def fmu_inputs(log, weight, vehicle_parameters=None):
         ``pitch`` (or the pitch of [1] eq. (37) at the airspeed), the vertical speed as ``climb_rate``, and the
         airspeed less the ground speed as ``head_wind`` (0 without both); elsewhere the motors are off:
         ``trim`` false at ``throttle`` 0, where the FMU draws the controller current only.
+
+    Raises
+    ------
+    LogError
+        Where the log's current or voltage cannot be the vehicle's (``unit_problem``).
     """
+    problem = unit_problem(log, vehicle_parameters) if vehicle_parameters is not None else None
+    if problem:
+        raise LogError(problem)
     on = log.motors_on()
     n = len(log.time)
     if log.tilt is not None:

@@ -50,6 +50,17 @@ MAY_DEFAULT = ("propeller.aspect_ratio", "propeller.downwash_factor", "propeller
                "propeller.zero_lift_angle", "propeller.lift_slope", "vehicle.drag_c1", "vehicle.drag_c2",
                "environment.altitude", "environment.temperature", "battery.reserve_fraction",
                "battery.initial_state_of_charge", "battery.discharge_curve", "vehicle.controller_current")
+# What a multicopter's spec plausibly is, in the FMU's units, and the units a number outside it was likely meant in:
+# a value outside is taken (the FMU's range holds what no multicopter can have) and the answer warns. The ranges
+# span the hobby and the heavy-lift classes: micro propellers of 2 cm to 2 m ones, 10 kv motors for large slow
+# propellers to 10 000 kv ones for small fast ones, packs of 1 to 24 cells.
+PLAUSIBLE = {"propeller.diameter": (0.02, 2.0, ("in", "cm", "mm")), "propeller.pitch": (0.005, 2.0, ("in", "cm", "mm")),
+             "motor.kv": (10.0, 10000.0, ("rad/s/V",)), "motor.max_current": (0.5, 400.0, ("mA",)),
+             "motor.no_load_current": (0.01, 20.0, ("mA",)), "motor.no_load_voltage": (1.0, 100.0, ("mV",)),
+             "motor.resistance": (0.001, 5.0, ("mOhm",)), "esc.max_current": (1.0, 500.0, ("mA",)),
+             "esc.resistance": (1e-5, 0.5, ("mOhm",)), "battery.capacity": (100.0, 100000.0, ("Ah",)),
+             "battery.voltage": (3.0, 105.0, ("mV",)), "battery.resistance": (1e-4, 1.0, ("mOhm",)),
+             "battery.max_discharge_rate": (1.0, 200.0, ()), "vehicle.frontal_area": (1e-3, 4.0, ("cm2", "dm2"))}
 CELL_VOLTAGE = 3.7  # [V]: a lithium cell's nominal voltage, for the cell count a pack voltage stands for
 CELL_RANGE = (3.0, 4.35)  # [V]: the nominal cell voltages of lithium chemistries (LiFePO4 3.2 to LiHV 3.85)
 
@@ -72,6 +83,7 @@ class Vehicle:
     uncertainty: dict = field(default_factory=dict)  # FMU parameter -> (low, high), for uncertainty bands
     propeller_source: str = ""  # where a speed-dependent propeller's coefficients come from, for reports
     defaults: dict = field(default_factory=dict)  # FMU parameter -> the start value taken, the file having none
+    warnings: tuple = ()  # specs outside what a multicopter plausibly has (PLAUSIBLE), one line each
 
     @property
     def key(self):
@@ -141,6 +153,27 @@ def parameter_value(name, value):
 def parameter_problem(name, value):
     """None if ``name = value`` can be an FMU parameter value of a file, else why not."""
     return parameter_value(name, value)[1]
+
+
+def implausible(name, value, given):
+    """A warning if ``name = value`` (in the FMU's unit; ``given`` as the file wrote it) is outside what a
+    multicopter plausibly has, naming the unit the number was likely meant in; else None."""
+    if name not in PLAUSIBLE:
+        return None
+    low, high, likely = PLAUSIBLE[name]
+    var = interface.BY_NAME[name]
+    if low <= value <= high or (value == 0 and "0 = " in var.description):  # 0 = not rated: a datasheet without one
+        return None
+    number = given if not isinstance(given, str) else given.split()[0] if given.split() else given
+    meant = []
+    for unit in likely:
+        try:
+            if low <= in_unit(f"{number} {unit}", var.unit, name) <= high:
+                meant.append(f'"{number} {unit}"')
+        except ValueError:
+            continue
+    return (f"{name} = {value:g}{var.unit_suffix} is outside what a multicopter has ({low:g} to {high:g}"
+            f"{var.unit_suffix})" + (f": did you mean {' or '.join(meant)}?" if meant else ""))
 
 
 def battery_problems(parameters, defaults):
@@ -217,7 +250,7 @@ def vehicle_from_dict(data, path=None):
         weight = 0.0
     if weight is not None and not weight > 0:
         problems.append(f"weight = {data.get('weight')!r}: a weight > 0 N (or a mass) is required")
-    parameters = {}
+    parameters, given, warnings = {}, set(), []
     data = {k: (dict(v) if isinstance(v, dict) else v) for k, v in data.items()}  # [propeller] data is taken out
     table, source = _propeller_data(data.get("propeller"), path, problems)
     for key, value in data.items():
@@ -230,11 +263,14 @@ def vehicle_from_dict(data, path=None):
             continue
         for name, v in value.items():
             converted, problem = parameter_value(f"{key}.{name}", v)
+            given.add(f"{key}.{name}")
             if problem:
                 problems.append(problem)
             else:
                 parameters[f"{key}.{name}"] = converted
-    missing = [n for n in REQUIRED if n not in parameters] + (["weight"] if weight is None else [])
+                warnings.append(implausible(f"{key}.{name}", converted, v))
+    # a spec the file gives in a form refused above is not missing: its problem says what is wrong with it
+    missing = [n for n in REQUIRED if n not in given] + (["weight"] if weight is None else [])
     if missing:
         problems.insert(0, f"missing manufacturer spec{'s' if len(missing) > 1 else ''}: "
                            + ", ".join(f"[{n.split('.')[0]}] {n.split('.', 1)[1]}" if "." in n else n for n in missing))
@@ -251,7 +287,7 @@ def vehicle_from_dict(data, path=None):
                    parameters=parameters, source=str(data.get("source", "")),
                    fitted=dict(data.get("fitted", {})),
                    standard_errors={k: float(v) for k, v in data.get("standard_error", {}).items()}, path=Path(path) if path else None, uncertainty=uncertainty,
-                   propeller_source=source, defaults=defaults)
+                   propeller_source=source, defaults=defaults, warnings=tuple(w for w in warnings if w))
 
 
 def _uncertainty(table, problems):
