@@ -61,6 +61,19 @@ def test_a_vehicle_that_cannot_hover_is_told_so_with_no_hover_figures(heavy, nat
     assert answer["full_throttle_motor_speed"] == pytest.approx(8423.3, rel=1e-4)  # the figure that stays
 
 
+@pytest.mark.parametrize("vehicle, model", [
+    ("table2", "[1] eq. (6) from the geometry"),
+    ("measured/table2_mas10x5", "measured (mas_10x5_static.txt)"),
+    ("matrice100_calibrated", "C_T of [1] eq. (6) from the geometry, C_P as the file gives it "
+                              "(propeller.power_coefficient)"),
+])
+def test_every_answer_names_the_propeller_model_it_flew(vehicle, model, native_fmu, capsys):
+    assert main(["problems", vehicle, "--fmu", str(native_fmu)]) == 0
+    assert f"  propeller model: {model}" in capsys.readouterr().out
+    assert main(["problems", vehicle, "--fmu", str(native_fmu), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["propeller_model"] == model
+
+
 def test_the_problems_layer_leaves_a_saturated_hover_out_for_every_back_end():
     """Vectorised: of two weights the one the vehicle cannot lift has nan figures and no overcurrent flag."""
     values = load_vehicle("test1").all_parameters()

@@ -71,14 +71,15 @@ def problems(args, vehicle):
 
             bands = {"uncertainty": band(vehicle, args.uncertainty, args.seed, args.head_wind)[0]}
         quantities = {k: render.json_value(v) for k, v in {**result, **margins}.items()}
-        print(json.dumps({"vehicle": vehicle.name, **conditions, "not_possible": cannot, **quantities, **bands,
+        print(json.dumps({"vehicle": vehicle.name, "propeller_model": vehicle.propeller_model, **conditions,
+                          "not_possible": cannot, **quantities, **bands,
                           "units": {**units, "head_wind": "m/s", "speed": "m/s", "state_of_charge": "1"},
                           "defaults": vehicle.defaults, "warnings": list(vehicle.warnings), "notes": notes}, indent=2))
     else:
         shown = {"state_of_charge": "", "head_wind": " m/s", "speed": " m/s"}
         print(vehicle.name + "".join(f", {k.replace('_', ' ')} {v:g}{shown[k]}" for k, v in conditions.items() if v))
-        if vehicle.propeller_source:
-            print(f"  propeller C_T and C_P: {vehicle.propeller_source}, at each problem's own speed (in the FMU)")
+        print(f"  propeller model: {vehicle.propeller_model}" + (", at each problem's own speed (in the FMU)"
+                                                                  if vehicle.propeller_source else ""))
         for line in render.not_possible_lines(cannot):
             print(line)
         for k, v in result.items():

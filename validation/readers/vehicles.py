@@ -86,6 +86,22 @@ class Vehicle:
     warnings: tuple = ()  # specs outside what a multicopter plausibly has (PLAUSIBLE), one line each
 
     @property
+    def propeller_model(self):
+        """Which propeller model the vehicle flies, as every answer names it: a measured table or a calibrated
+        family (``propeller_source``), coefficients the file gives, or [1] eq. (6) from the geometry."""
+        if self.propeller_source:
+            return self.propeller_source
+        p = self.all_parameters()
+        given = [k for k in ("thrust", "power") if p[f"propeller.{k}_coefficient"]]
+        if len(given) == 2:
+            return "C_T and C_P as the file gives them (propeller.thrust_coefficient, power_coefficient)"
+        if given:
+            other = "C_P" if given == ["thrust"] else "C_T"
+            return (f"{other} of [1] eq. (6) from the geometry, {'C_T' if other == 'C_P' else 'C_P'} as the file "
+                    f"gives it (propeller.{given[0]}_coefficient)")
+        return "[1] eq. (6) from the geometry"
+
+    @property
     def key(self):
         """The file's stem, e.g. 'table2'."""
         return self.path.stem if self.path else self.name
