@@ -165,3 +165,22 @@ def test_a_small_fmu_refuses_model_exchange_and_a_set_output_saying_so(package, 
     with pytest.raises(Exception, match="instantiate"):
         exchange.instantiate(loggingOn=True)
     assert "fmuType: allowed fmi2CoSimulation (this FMU has no Model Exchange)" in capsys.readouterr().out
+
+
+def test_a_small_fmu_discards_a_step_on_an_input_out_of_range_saying_why(package, tmp_path, capsys):
+    from fmpy.fmi1 import FMICallException
+
+    slave, vr = _small_fmu(package, tmp_path, "VerticalDynamics")
+    slave.instantiate(loggingOn=True)
+    slave.setupExperiment(startTime=0.0)
+    slave.enterInitializationMode()
+    slave.exitInitializationMode()
+    slave.setReal([vr["thrust"]], [-5.0])  # the input's range is [0, 1e6] N
+    with pytest.raises(FMICallException, match="fmi2DoStep failed with status 2"):  # fmi2Discard
+        slave.doStep(0.0, 0.01)
+    assert "at t = 0 s: thrust = -5.0 N is out of range: allowed [0, 1e+06] N; step refused" in capsys.readouterr().out
+    slave.setReal([vr["thrust"]], [0.0])
+    slave.doStep(0.0, 0.01)  # the next step, at an allowed input, is taken
+    assert slave.getReal([vr["altitude"]]) == [0.0]
+    slave.terminate()
+    slave.freeInstance()
