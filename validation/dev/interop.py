@@ -18,6 +18,8 @@ system``'s, to OMS_TOLERANCE.
 
 Usage: python -m validation.dev.interop [--fmu FMU] [--native FMU] [--fmi3 FMU] [--fmi-sim PATH] [--ssp PACKAGE]
        [--omsimulator PATH]
+
+One piece: ``make interop`` from its hosts' command lines to the comparisons, every foreign host in one place.
 """
 import argparse
 import csv
