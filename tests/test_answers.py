@@ -136,6 +136,13 @@ def test_an_implausible_spec_is_warned_about_naming_the_likely_unit(tmp_path, na
     assert unrated.warnings == ()  # 0 = not rated: a datasheet without a C-rating
 
 
+def test_a_spec_no_multicopter_can_have_is_refused_naming_the_likely_unit(tmp_path):
+    # the FMU's own range, [0.01, 10] m, refuses it when the file is read, before any FMU is looked at
+    with pytest.raises(VehicleFileError, match=r'propeller.diameter = 20 m is out of range: allowed \[0.01, 10\] m: '
+                                               r'did you mean "20 in" or "20 cm" or "20 mm"\?'):
+        load_vehicle(_file(tmp_path, "twenty", {"propeller": {"diameter": 20}}))
+
+
 def _log(tmp_path, name, volts, amps):
     rows = ["time,battery_voltage,battery_current,altitude,tilt"] + [f"{k},{volts},{amps},10.0,0" for k in range(61)]
     (tmp_path / f"{name}.csv").write_text("\n".join(rows) + "\n")

@@ -176,20 +176,35 @@ def implausible(name, value, given):
     multicopter plausibly has, naming the unit the number was likely meant in; else None."""
     if name not in PLAUSIBLE:
         return None
-    low, high, likely = PLAUSIBLE[name]
+    low, high, _ = PLAUSIBLE[name]
     var = interface.BY_NAME[name]
     if low <= value <= high or (value == 0 and "0 = " in var.description):  # 0 = not rated: a datasheet without one
         return None
+    return (f"{name} = {value:g}{var.unit_suffix} is outside what a multicopter has ({low:g} to {high:g}"
+            f"{var.unit_suffix})" + _meant(name, given))
+
+
+def impossible(name, value, given):
+    """Why ``name = value`` is refused, if it is outside the FMU's own range (what no multicopter can have), with
+    the unit the number was likely meant in; else None."""
+    problem = interface.BY_NAME[name].problem(value)
+    return problem + _meant(name, given) if problem else None
+
+
+def _meant(name, given):
+    """': did you mean "10 in"?' for the units of PLAUSIBLE in which the number ``given`` is plausible; ''."""
+    if name not in PLAUSIBLE:
+        return ""
+    low, high, likely = PLAUSIBLE[name]
     number = given if not isinstance(given, str) else given.split()[0] if given.split() else given
     meant = []
     for unit in likely:
         try:
-            if low <= in_unit(f"{number} {unit}", var.unit, name) <= high:
+            if low <= in_unit(f"{number} {unit}", interface.BY_NAME[name].unit, name) <= high:
                 meant.append(f'"{number} {unit}"')
         except ValueError:
             continue
-    return (f"{name} = {value:g}{var.unit_suffix} is outside what a multicopter has ({low:g} to {high:g}"
-            f"{var.unit_suffix})" + (f": did you mean {' or '.join(meant)}?" if meant else ""))
+    return f": did you mean {' or '.join(meant)}?" if meant else ""
 
 
 def battery_problems(parameters, defaults):
@@ -280,6 +295,7 @@ def vehicle_from_dict(data, path=None):
         for name, v in value.items():
             converted, problem = parameter_value(f"{key}.{name}", v)
             given.add(f"{key}.{name}")
+            problem = problem or impossible(f"{key}.{name}", converted, v)
             if problem:
                 problems.append(problem)
             else:
