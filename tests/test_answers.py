@@ -64,7 +64,10 @@ def test_a_vehicle_that_cannot_hover_is_told_so_with_no_hover_figures(heavy, nat
 @pytest.mark.parametrize("vehicle, model", [
     ("table2", "[1] eq. (6) from the geometry"),
     ("measured/table2_mas10x5", "measured (mas_10x5_static.txt)"),
-    ("matrice100_calibrated", "C_T of [1] eq. (6) from the geometry, C_P as the file gives it "
+    ("matrice100", "database-calibrated (one set of constants for 224 UIUC propellers; whole families left out, 13 % "
+                   "in C_T and 15 % in C_P, 3000-6000 rpm)"),
+    ("matrice100_calibrated", "database-calibrated (one set of constants for 224 UIUC propellers; whole families left "
+                              "out, 13 % in C_T and 15 % in C_P, 3000-6000 rpm), C_P as the file gives it "
                               "(propeller.power_coefficient)"),
 ])
 def test_every_answer_names_the_propeller_model_it_flew(vehicle, model, native_fmu, capsys):
@@ -161,3 +164,30 @@ def test_a_log_in_another_unit_is_refused_naming_the_column(tmp_path):
         fmu_inputs(_log(tmp_path, "millivolts", 22800.0, 20.0), weight, vehicle.parameters)
     with pytest.raises(LogError, match=r"a cell's voltage, not the pack's\?"):
         fmu_inputs(_log(tmp_path, "cell", 3.8, 20.0), weight, vehicle.parameters)
+
+
+def test_the_propeller_model_a_vehicle_file_names(tmp_path):
+    """No model: the database model (its constants set, none of them a default taken); model = "paper": [1] eq. (6);
+    a family by name; the paper's constants imply the paper's model; a clash or an unknown model is refused."""
+    from validation.readers.propeller_data import DATABASE, family_parameters
+
+    specs = {"propeller": {k: v for k, v in tomllib.loads((VEHICLES / "test1.toml").read_text())["propeller"].items()
+                           if k in ("diameter", "pitch", "blade_count")}}
+
+    def vehicle(name, **propeller):
+        data = tomllib.loads((VEHICLES / "test1.toml").read_text())
+        data["propeller"] = {**specs["propeller"], **propeller}
+        return vehicle_from_dict(data, tmp_path / f"{name}.toml")
+
+    default = vehicle("default")
+    assert default.propeller_model_name == DATABASE and "propeller.oswald_factor" not in default.defaults
+    assert default.parameters["propeller.oswald_factor"] == family_parameters(DATABASE)["propeller.oswald_factor"]
+    assert vehicle("paper", model="paper").propeller_model == "[1] eq. (6) from the geometry"
+    assert vehicle("family", model="apcsf").propeller_model == "calibrated family apcsf"
+    assert vehicle("constants", oswald_factor=0.8).propeller_model_name == "paper"
+    with pytest.raises(VehicleFileError, match=r"\[propeller\] model = 'database' and propeller.oswald_factor: the "
+                                               r"model has its own constants"):
+        vehicle("clash", model="database", oswald_factor=0.8)
+    with pytest.raises(VehicleFileError, match=r"\[propeller\] model = 'geometry': allowed \"paper\" \(\[1\] eq. \(6\)\), "
+                                               r"\"database\" \(the default"):
+        vehicle("unknown", model="geometry")

@@ -42,7 +42,7 @@ CASES = [
      "--diameter: -3: allowed > 0 in"),
     (["propeller", "--data", "nosuch.txt", "--rpm", "3000"], "nosuch.txt"),
     (["propeller", "--family", "apcsf", "--diameter", "10", "--pitch", "4.7", "--rpm", "0"], "--rpm: 0: allowed > 0"),
-    (["propeller", "--rpm", "3000"], "give --family F --diameter D --pitch H, or --data FILE"),
+    (["propeller", "--rpm", "3000"], "--diameter and --pitch [in] are needed (or --data FILE)"),
     (["parameters", "nosuch"], "nosuch: no such vehicle file"),
     (["parameters", "table2", "--ssv", f"{NOWHERE}/v.ssv"], "/proc/no"),
     (["fit-area", "vehicle1", "-5"], "max_speed: -5: allowed > 0 m/s"),

@@ -102,7 +102,9 @@ def test_problems_prints_the_figures_with_units_and_says_what_it_cannot(fmu, tmp
     for name, unit in (("hover_power", "W"), ("hover_specific_thrust", "g/W"), ("full_throttle_thrust_to_weight",
                        "1"), ("motor_best_efficiency_current", "A"), ("cruise_range", "m"), ("hover_endurance", "min")):
         assert out["units"][name] == unit and isinstance(out[name], float), name
-    assert out["defaults"]["battery.cell_count"] == 6 and "propeller.aspect_ratio" in out["defaults"]
+    # no propeller model named: the database model's constants, not defaults
+    assert out["defaults"]["battery.cell_count"] == 6 and "propeller.aspect_ratio" not in out["defaults"]
+    assert out["propeller_model"].startswith("database-calibrated (one set of constants for 224 UIUC propellers")
     # no frontal area: Problem 4 says so and how to get one, in JSON and text
     assert main(["problems", str(write_vehicle(tmp_path / "v.toml", **{"vehicle.frontal_area": None})),
                  "--head-wind", "3", "--fmu", str(fmu)]) == 0

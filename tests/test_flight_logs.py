@@ -7,6 +7,7 @@ fresh fit writes, and bad logs end in one line naming the file, row and column.
 """
 import json
 import math
+import tomllib
 
 import numpy as np
 import pytest
@@ -17,7 +18,7 @@ from validation import campaign, logfit
 from validation.readers import campaign as reader
 from validation.__main__ import main
 from validation.readers.flightlog import LogError, read_log
-from validation.readers.vehicles import load_vehicle
+from validation.readers.vehicles import VEHICLES, load_vehicle, vehicle_from_dict
 
 SHIPPED = reader.SHIPPED
 GOAL_MEAN, GOAL_WORST = logfit.GOAL_MEAN, logfit.GOAL_WORST  # issue 15's, stated once in logfit
@@ -140,10 +141,18 @@ def test_the_calibrated_vehicle_meets_the_goal_on_the_shipped_recordings(recordi
     assert summary["mean_abs_energy_error"] <= GOAL_MEAN
     assert abs(summary["worst_energy_error"]) <= GOAL_WORST
     assert summary["mean_abs_charge_error"] <= GOAL_MEAN  # the fitted discharge curve
-    # the specs-only vehicle: the hover power 20 % high of the issue's first try
-    specs = campaign.error_summary(campaign.flight_rows(campaign.fly_campaign(recordings, load_vehicle("matrice100"),
-                                                                              native_fmu)))["flying"]
-    assert 0.10 < specs["mean_energy_error"] < 0.25
+    # the specs-only vehicle: with [1] eq. (6) the hover power 20 % high of issue 15's first try; with the database
+    # model, its default, within issue 25's 10 % mean |energy error| (low by 7.9 %: docs/flights.md)
+    def specs(model):
+        data = tomllib.loads((VEHICLES / "matrice100.toml").read_text())
+        data["propeller"]["model"] = model
+        return campaign.error_summary(campaign.flight_rows(campaign.fly_campaign(
+            recordings, vehicle_from_dict(data, VEHICLES / "matrice100.toml"), native_fmu)))["flying"]
+
+    assert 0.10 < specs("paper")["mean_energy_error"] < 0.25
+    database = specs("database")
+    assert database["mean_abs_energy_error"] <= 0.10 and database["mean_energy_error"] < 0
+    assert load_vehicle("matrice100").propeller_model_name == "database"  # the default: the file names no model
 
 
 @pytest.mark.kernels

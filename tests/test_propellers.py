@@ -93,13 +93,30 @@ def calibration():
     return P.calibrate()
 
 
+@pytest.fixture(scope="module")
+def database():
+    return P.database_report()
+
+
 @pytest.mark.kernels
-def test_a_fresh_clone_reproduces_the_shipped_calibration(calibration):
-    problems, prediction, constant = P.calibration_check(calibration)
+def test_a_fresh_clone_reproduces_the_shipped_calibration(calibration, database):
+    problems, prediction, constant = P.calibration_check(calibration + [database])
     assert problems == [] and prediction <= 1 and constant <= 1
     shipped = D.read_calibration()
-    assert {r.family for r in calibration} == set(shipped)
+    assert {r.family for r in calibration} | {D.DATABASE} == set(shipped)
     assert all(r.propellers >= P.MIN_PROPELLERS for r in calibration)
+
+
+def test_the_database_model_beats_the_generic_one_on_families_it_never_saw(database):
+    """Issue 25: one set of constants for every propeller, each family predicted by a fit without it. Its figures are
+    the shipped calibration's (what `propeller` and every answer report), and they more than halve the generic
+    model's errors; the issue's goal of 10 % each is not met (13.1 % and 15.4 %, docs/validation.md)."""
+    ct, _, cp, _ = database.figures("calibrated", P.BAND)
+    generic_ct, _, generic_cp, _ = database.figures("generic", P.BAND)
+    assert ct < generic_ct / 2 and cp < generic_cp / 2
+    shipped = D.read_calibration()[D.DATABASE]
+    assert shipped["propellers"] == database.propellers == sum(len(v) for v in D.load_database()[0].values())
+    assert (shipped["held_out_thrust_error"], shipped["held_out_power_error"]) == pytest.approx((ct, cp), rel=1e-6)
 
 
 def _planted(tmp_path, family, constant, sigmas):
@@ -116,13 +133,15 @@ def _planted(tmp_path, family, constant, sigmas):
 
 
 @pytest.mark.kernels
-def test_the_reproduction_check_fails_on_a_constant_moved_by_its_error(calibration, tmp_path):
-    problems, _, constant = P.calibration_check(calibration, _planted(tmp_path, "apcsf", "area_correction", 1.5))
+def test_the_reproduction_check_fails_on_a_constant_moved_by_its_error(calibration, database, tmp_path):
+    problems, _, constant = P.calibration_check(calibration + [database], _planted(tmp_path, "apcsf",
+                                                                                 "area_correction", 1.5))
     assert constant == pytest.approx(1.5, rel=1e-6)
     assert any(p.startswith("apcsf.area_correction: fresh") for p in problems)
     # a third of its error: the constant passes, but C_T, C_P at the data move far more than a refit may (by hand:
     # 0.3 x 0.012 on lambda = 0.72 moves C_T by ~5e-3 in log, against a refit tolerance of ~5e-7)
-    problems, prediction, _ = P.calibration_check(calibration, _planted(tmp_path, "apcsf", "area_correction", 0.3))
+    problems, prediction, _ = P.calibration_check(calibration + [database], _planted(tmp_path, "apcsf",
+                                                                                      "area_correction", 0.3))
     assert prediction > 1e3 and problems == [p for p in problems if p.startswith("apcsf: log C_T, C_P at the data")]
     assert len(problems) == 1
 
@@ -162,6 +181,18 @@ def test_the_report_prints_its_own_numbers(calibration, tmp_path, capsys):
     stale = readme.stale({"calibration": docs.calibration_block(calibration)})
     assert stale is None, stale
     assert (tmp_path / "plots" / "calibration.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_cli_propeller_without_a_family_is_the_database_model_with_its_band(capsys):
+    """Issue 25's first check: `propeller --diameter D --pitch H --rpm N --json` with no family."""
+    assert main(["propeller", "--diameter", "13", "--pitch", "4.5", "--rpm", "3000", "--json"]) == 0
+    row = json.loads(capsys.readouterr().out)[0]
+    shipped = D.read_calibration()[D.DATABASE]
+    expected = D.predict(D.family_constants(D.DATABASE), 13 * D.INCH, 4.5 * D.INCH, 2, np.array([3000.0]))
+    assert row["propeller.thrust_coefficient"] == pytest.approx(float(expected[0][0]), rel=1e-14)
+    low, high = row["band"]["propeller.power_coefficient"]
+    assert (low, high) == pytest.approx((row["propeller.power_coefficient"] * (1 - shipped["held_out_power_error"]),
+                                         row["propeller.power_coefficient"] * (1 + shipped["held_out_power_error"])))
 
 
 def test_cli_propeller(tmp_path, capsys):

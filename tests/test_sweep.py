@@ -216,3 +216,24 @@ def test_cli_uncertainty_json_and_problems_band(fmu, capsys):
     text = capsys.readouterr().out
     assert "uncertainty band over the propeller constants" in text and "hover_endurance" in text.split("uncertainty band")[1]
     assert math.isfinite(out["max_load"]["p95"])
+
+
+def test_the_band_of_a_calibrated_propeller_is_its_held_out_spread(capsys):
+    """Issue 25, item 5: the database model's band draws C_T and C_P log-normal with its held-out errors' spread, so
+    the nominal sits near the middle; the paper's model keeps eq. (8)'s ranges."""
+    from validation.design import uncertainty
+    from validation.readers.propeller_data import DATABASE, read_calibration
+
+    vehicle = load_vehicle("matrice100")  # names no propeller model: the database model
+    assert uncertainty.ranges(vehicle) == {} and uncertainty.ranges(load_vehicle("table2")) == uncertainty.PAPER_RANGES
+    shipped = read_calibration()[DATABASE]
+    assert uncertainty.held_out_spread(vehicle) == pytest.approx(
+        (shipped["held_out_thrust_error"] * math.sqrt(math.pi / 2), shipped["held_out_power_error"] * math.sqrt(math.pi / 2)))
+    summary, draws, _ = uncertainty.band(vehicle, 4000, seed=0)
+    assert 40 <= summary["hover_battery_current"]["nominal_percentile"] <= 60
+    assert summary["hover_battery_current"]["p5"] < summary["hover_battery_current"]["nominal"] < \
+        summary["hover_battery_current"]["p95"]
+    assert main(["uncertainty", "matrice100", "--samples", "500", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["ranges"] == {} and out["log_sigma"]["propeller.power_coefficient"] == pytest.approx(
+        uncertainty.held_out_spread(vehicle)[1])

@@ -102,8 +102,10 @@ def parser():
     ca.set_defaults(run=commands.calibrate, read=lambda a: None, needs_fmu=lambda a: False)
 
     pp = sub.add_parser("propeller", parents=[common],
-                        help="C_T and C_P of a propeller: calibrated for its family, or from its measured data")
-    pp.add_argument("--family", help="a calibrated family (UIUC code, e.g. apcsf)")
+                        help="C_T and C_P of a propeller: the database model, calibrated for its family, or from its "
+                             "measured data")
+    pp.add_argument("--family", help="a calibrated family (UIUC code, e.g. apcsf); default: the database model, "
+                                     "calibrated on every propeller")
     pp.add_argument("--diameter", type=positive("in", unit_option("in")),
                     help="[in], as propellers are sold (or with a unit: '330 mm')")
     pp.add_argument("--pitch", type=positive("in", unit_option("in")), help="[in] (or with a unit)")

@@ -131,15 +131,19 @@ def mission(args, mission):
 
 
 def uncertainty(args, vehicle):
-    from .design.uncertainty import band, histogram_plot
+    from .design.uncertainty import band, held_out_spread, histogram_plot
 
     if args.state_of_charge is not None:
         vehicle = _with_state_of_charge(vehicle, args.state_of_charge)
     summary, draws, drawn = band(vehicle, args.samples, args.seed, args.head_wind)
     if args.json:
-        print(json.dumps({**summary, "vehicle": vehicle.name, "samples": args.samples, "seed": args.seed,
+        spread = None if drawn else held_out_spread(vehicle)
+        print(json.dumps({**summary, "vehicle": vehicle.name, "propeller_model": vehicle.propeller_model,
+                          "samples": args.samples, "seed": args.seed,
                           "state_of_charge": args.state_of_charge, "head_wind": args.head_wind,
-                          "ranges": {k: list(v) for k, v in drawn.items()}}, indent=2))
+                          "ranges": {k: list(v) for k, v in drawn.items()},
+                          **({"log_sigma": {"propeller.thrust_coefficient": spread[0],
+                                            "propeller.power_coefficient": spread[1]}} if spread else {})}, indent=2))
     else:
         print(render.band_text(vehicle, summary, drawn, args.samples))
     if args.plot:
@@ -171,13 +175,15 @@ def calibrate(args, _):
     from .design import calibration, propellers as P
 
     reports = P.calibrate()
+    database = P.database_report()
     print(calibration.text(reports))
+    print(calibration.database_line(database))
     md, plot = calibration.write_report(reports, args.out)
     print(f"written: {md}, {plot}", file=sys.stderr)
     if args.write:
-        print(f"written: {P.write_calibration(reports)}")
+        print(f"written: {P.write_calibration(reports + [database])}")
         return 0
-    problems, prediction, constant = P.calibration_check(reports)
+    problems, prediction, constant = P.calibration_check(reports + [database])
     print(f"the shipped calibration ({P.CALIBRATION.name}) is {'NOT ' if problems else ''}reproduced: C_T, C_P at the "
           f"data within {prediction:.2g} of the refit tolerance (sqrt(ftol) |r|), every constant within "
           f"{constant:.2g} of its standard error (docs/validation.md)")
@@ -189,21 +195,31 @@ def calibrate(args, _):
 def propeller(args, _):
     from .readers import propeller_data as D
 
-    if (args.data is None) == (args.family is None):
-        raise ValueError("give --family F --diameter D --pitch H, or --data FILE")
+    if args.data is not None and args.family is not None:
+        raise ValueError("give --diameter D --pitch H [--family F], or --data FILE")
+    errors = None  # the model's mean held-out |error| of C_T, C_P in the calibration's speed band
     if args.data:
         values = D.table_parameters(D.read_static(args.data))
         label = f"measured {args.data}"
     else:
         if args.diameter is None or args.pitch is None:
-            raise ValueError("--family needs --diameter and --pitch [in]")
-        values = {**D.family_parameters(args.family), "propeller.diameter": args.diameter * D.INCH,
+            raise ValueError("--diameter and --pitch [in] are needed (or --data FILE)")
+        model = args.family or D.DATABASE
+        values = {**D.family_parameters(model), "propeller.diameter": args.diameter * D.INCH,
                   "propeller.pitch": args.pitch * D.INCH, "propeller.blade_count": args.blades}
-        label = f"family {args.family}, {args.diameter:g} x {args.pitch:g} in, {args.blades} blades"
+        entry = D.read_calibration()[model]
+        errors = (entry["held_out_thrust_error"], entry["held_out_power_error"])
+        label = (f"{'the database model' if model == D.DATABASE else f'family {model}'}, {args.diameter:g} x "
+                 f"{args.pitch:g} in, {args.blades} blades; held out "
+                 f"({'whole families' if model == D.DATABASE else 'one propeller at a time'}), its mean |error| "
+                 f"3000-6000 rpm: C_T {100 * errors[0]:.1f} %, C_P {100 * errors[1]:.1f} %")
     rows = [(n, float(ct), float(cp), bool(out)) for n, ct, cp, out in zip(args.rpm, *D.coefficients_at(values, args.rpm))]
     if args.json:
-        print(json.dumps([{"rpm": n, "propeller.thrust_coefficient": ct, "propeller.power_coefficient": cp}
-                          for n, ct, cp, _ in rows], indent=2))
+        band = (lambda ct, cp: {"band": {"propeller.thrust_coefficient": [ct * (1 - errors[0]), ct * (1 + errors[0])],
+                                         "propeller.power_coefficient": [cp * (1 - errors[1]), cp * (1 + errors[1])]}}
+                ) if errors else (lambda ct, cp: {})
+        print(json.dumps([{"rpm": n, "propeller.thrust_coefficient": ct, "propeller.power_coefficient": cp,
+                           **band(ct, cp)} for n, ct, cp, _ in rows], indent=2))
     else:
         print(label)
         print(f"  {'rpm':>8s} {'C_T':>10s} {'C_P':>10s}")
@@ -364,7 +380,7 @@ def fit_vehicle(args, read):
     for name in fitted.fitted:
         var = interface.BY_NAME[name]
         before = vehicle.all_parameters()[name]
-        shown = "[1] eq. (6)" if name.startswith("propeller.") and before == 0 else \
+        shown = f"the {vehicle.propeller_model_name} model's" if name.startswith("propeller.") and before == 0 else \
             (f"{before:g}" if name in vehicle.parameters else f"{before:g}, the FMU's default")
         print(f"  {name:32s} {fitted.parameters[name]:10.6g} +- {fit['standard_errors'][name]:<8.2g}{var.unit_suffix:4s}"
               f"  (specifications: {shown}; {fitted.fitted[name]})")

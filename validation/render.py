@@ -79,10 +79,17 @@ def json_value(x):
 def band_text(vehicle, summary, drawn, samples):
     """The band's table, each quantity's nominal with the percentile it sits at, and why it sits there: where the
     vehicle's own constants lie in the ranges drawn."""
-    from .design.uncertainty import nominal_position
+    from .design.uncertainty import held_out_spread, nominal_position
 
     rows = [(k, UNITS.get(k, ""), f"{s['nominal']:.5g}", f"p{s['nominal_percentile']:.0f}", f"{s['p5']:.5g}",
              f"{s['p50']:.5g}", f"{s['p95']:.5g}", f"{s['mean']:.5g}") for k, s in summary.items()]
+    table = fixed_width(("quantity", "unit", "nominal", "nominal at", "p5", "p50", "p95", "mean"), rows)
+    if not drawn:
+        spread = held_out_spread(vehicle)
+        return (f"{vehicle.name}: {samples} draws of C_T and C_P around its propeller model's ({vehicle.propeller_model}), "
+                f"log-normal with sigma {spread[0]:.3g} and {spread[1]:.3g}: the spread of the model's held-out "
+                "errors\n" + table + "\nwhy the nominal sits there: the draws are centred on the model, so it sits "
+                "near the middle of each band")
     ends = [f"{name.split('.')[1]} {value:g} (its {'low' if at <= 0.1 else 'high'} end)"
             for name, (value, at) in nominal_position(vehicle, drawn).items() if at <= 0.1 or at >= 0.9]
     why = ("why the nominal sits there: " + ("the vehicle's own constants are at an end of the ranges drawn: "
@@ -90,8 +97,7 @@ def band_text(vehicle, summary, drawn, samples):
                                                                             "end of the range drawn"))
     return (f"{vehicle.name}: {samples} draws, uniform over " + ", ".join(f"{k.split('.')[1]} [{a:g}, {b:g}]"
                                                                         for k, (a, b) in drawn.items())
-            + "\n" + fixed_width(("quantity", "unit", "nominal", "nominal at", "p5", "p50", "p95", "mean"), rows)
-            + "\n" + why)
+            + "\n" + table + "\n" + why)
 
 
 def shown(value):

@@ -164,8 +164,10 @@ PARAMETERS = (
     _p("propeller.position_coefficient", "Real",
        "Position coefficient zeta of the mean blade airspeed ([1] eq. 8: 0.4 to 0.7)", "1", 0.5,
        0.01, 1.0, field="position_coefficient"),
-    _p("propeller.oswald_factor", "Real", "Oswald factor e ([1] eq. 8: 0.7 to 0.9)", "1", 0.83, 0.01, 1.0,
-       field="oswald_factor"),
+    # up to 2, as the calibration fits it (validation/readers/propeller_data.FITTED): a fitted e above 1 is less
+    # induced drag than [1] eq. (6) gives, which families and the database model need
+    _p("propeller.oswald_factor", "Real", "Oswald factor e ([1] eq. 8: 0.7 to 0.9; calibrated up to 2)", "1", 0.83,
+       0.01, 2.0, field="oswald_factor"),
     _p("propeller.zero_lift_drag", "Real", "Zero-lift drag coefficient C_fd ([1] eq. 8: 0.015)", "1", 0.015,
        0.0, 1.0, field="zero_lift_drag"),
     _p("propeller.zero_lift_angle", "Real", "Zero-lift angle of attack alpha_0 ([1] eq. 8: -pi/36 to 0)",

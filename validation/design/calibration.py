@@ -87,6 +87,16 @@ def text(reports):
             + CONSTANTS_NOTE + ":\n" + fixed_width(CONSTANT_COLUMNS, constant_rows(reports)))
 
 
+def database_line(report):
+    """The database model's figures: leave-family-out mean |error| in the band, the generic model's beside them."""
+    ct, _, cp, _ = report.figures("calibrated", BAND)
+    gct, _, gcp, _ = report.figures("generic", BAND)
+    return (f"database model (one set of constants for {report.name}, {report.propellers} propellers, the default "
+            f"of a vehicle file that names no propeller model): whole families left out, mean |error| "
+            f"{BAND[0]:g}-{BAND[1]:g} rpm C_T {100 * ct:.1f} %, C_P {100 * cp:.1f} % (the generic [1] eq. (6): "
+            f"{100 * gct:.1f} %, {100 * gcp:.1f} %)")
+
+
 CONSTANTS_NOTE = ("each family's constants +- their standard errors (from the Jacobian; fixed: the data do not "
                   "determine it, [1]'s value kept; bound: held at its bound)")
 

@@ -1,7 +1,10 @@
-"""``python -m validation uncertainty``: how sure a prediction is, over the paper's ranges of its propeller constants.
+"""``python -m validation uncertainty``: how sure a prediction is, over what is known of its propeller.
 
-The constants of the propeller model that no catalogue gives are drawn uniformly and independently over the
-ranges of [1] eq. (8), or over those of the vehicle file's ``[uncertainty]`` table; C_fd and K_0 stay fixed.
+For the paper's propeller model the constants no catalogue gives are drawn uniformly and independently over the
+ranges of [1] eq. (8), or over those of the vehicle file's ``[uncertainty]`` table (a datasheet's tolerances may go
+there too); C_fd and K_0 stay fixed. For a calibrated model (the database model, the default; a family) C_T and C_P
+are drawn around the model's, log-normal with the spread of its held-out errors (``held_out_spread``): how far
+propellers like this one stray from the model.
 Every sample is evaluated through the one problem layer (``multicopter.problems``) on its vectorised back end
 (the FMU's code), and each quantity of Problems 1-3 (and 4, where the vehicle has a frontal area) summarised by
 its 5th, 50th and 95th percentiles and mean, beside the nominal value: the vehicle file as it stands, the answer
@@ -16,6 +19,8 @@ import numpy as np
 
 from multicopter import problems
 
+from ..readers.propeller_data import read_calibration
+
 from .sweep import PROBLEM4, QUANTITIES
 
 # [1] eq. (8): the ranges the paper gives for the constants of its propeller model.
@@ -26,8 +31,32 @@ PERCENTILES = (5, 50, 95)
 
 
 def ranges(vehicle):
-    """The ranges to draw from: the vehicle file's [uncertainty] table, else [1] eq. (8)'s."""
-    return dict(vehicle.uncertainty) or dict(PAPER_RANGES)
+    """The ranges to draw from: the vehicle file's [uncertainty] table, else [1] eq. (8)'s (the paper's model); for
+    a calibrated model (the database model, a family) without a table, none: ``held_out_spread`` draws."""
+    if vehicle.uncertainty:
+        return dict(vehicle.uncertainty)
+    return {} if held_out_spread(vehicle) else dict(PAPER_RANGES)
+
+
+def held_out_spread(vehicle):
+    """(sigma of log C_T, sigma of log C_P) of a calibrated propeller model, from its held-out mean |error| (whole
+    families left out for the database model, one propeller for a family): the sigma of a normal error whose mean
+    |.| that is, mean * sqrt(pi / 2); None for the paper's model and a measured table."""
+    if vehicle.propeller_model_name in ("paper", "measured"):
+        return None
+    entry = read_calibration()[vehicle.propeller_model_name]
+    return tuple(entry[f"held_out_{k}_error"] * math.sqrt(math.pi / 2) for k in ("thrust", "power"))
+
+
+def _held_out_draws(values, spread, samples, rng):
+    """The FMU parameters that scale C_T by exp(a) and C_P by exp(b), a and b normal with the model's spread:
+    [1] eq. (6)'s C_T and C_M are both proportional to the area correction, and C_d = C_fd + k / e scales with C_fd
+    and 1 / e together."""
+    a, b = rng.normal(0.0, spread[0], samples), rng.normal(0.0, spread[1], samples)
+    s = np.exp(b - a)
+    return {"propeller.area_correction": values["propeller.area_correction"] * np.exp(a),
+            "propeller.zero_lift_drag": values["propeller.zero_lift_drag"] * s,
+            "propeller.oswald_factor": values["propeller.oswald_factor"] / s}
 
 
 def band(vehicle, samples, seed=0, head_wind=0.0):
@@ -46,6 +75,9 @@ def band(vehicle, samples, seed=0, head_wind=0.0):
     values = vehicle.all_parameters()
     problem4 = "vehicle.frontal_area" in vehicle.parameters
     nominal = problems.all_problems(problems.Model(values), vehicle.weight, problem4, head_wind)
+    spread = None if vehicle.uncertainty else held_out_spread(vehicle)
+    if spread:
+        values.update(_held_out_draws(values, spread, samples, rng))
     values.update({name: rng.uniform(low, high, samples) for name, (low, high) in drawn.items()})
     result = problems.all_problems(problems.Model(values), np.full(samples, vehicle.weight), problem4, head_wind)
     summary, draws = {}, {}

@@ -78,7 +78,7 @@ def m100_fit_block(specs, fitted, fit):
     for name in fitted.fitted:
         var = interface.BY_NAME[name]
         before = specs.all_parameters()[name]
-        shown = "[1] eq. (6)" if name.startswith("propeller.") and before == 0 else \
+        shown = f"the {specs.propeller_model_name} model's" if name.startswith("propeller.") and before == 0 else \
             f"{before:g}" + ("" if name in specs.parameters else " (the FMU's default)")
         lines.append(f"| `{name}` [{var.unit or '1'}] | {shown} | {fitted.parameters[name]:.6g} +- "
                      f"{fit['standard_errors'][name]:.2g} | {fitted.fitted[name]} |")

@@ -30,6 +30,9 @@ from multicopter.interface import RPM
 DATA = Path(__file__).resolve().parent.parent / "data"
 UIUC = DATA / "uiuc"
 CALIBRATION = DATA / "propeller_calibration.toml"
+# The database model: one set of constants fitted to every propeller of the database, in the calibration beside the
+# families; the propeller model of a vehicle file that names none (readers/vehicles.py)
+DATABASE = "database"
 INCH = 0.0254  # [m]
 RPM_REF, DIAMETER_REF = 4000.0, 10 * INCH  # the Reynolds factor is 1 at 4000 rpm on a 10 in propeller
 FIXED = {"aspect_ratio": 5.0, "position_coefficient": 0.5, "lift_slope": 6.11}  # [1] eq. (8), not fitted
@@ -165,6 +168,12 @@ def load_database(folder=UIUC):
 
 
 
+def propellers_of(family):
+    """The database's propellers of a family; every propeller of every family for DATABASE."""
+    database, _ = load_database()
+    return [p for f in sorted(database) for p in database[f]] if family == DATABASE else database[family]
+
+
 def read_calibration(path=CALIBRATION):
     """{family: {"name", constants...}} of the shipped calibration."""
     return tomllib.loads(Path(path).read_text())
@@ -196,8 +205,7 @@ def family_parameters(family, path=CALIBRATION):
 
 
 def _family_rpm_span(family):
-    database, _ = load_database()
-    rpm = np.concatenate([p.rpm for p in database[family]])
+    rpm = np.concatenate([p.rpm for p in propellers_of(family)])
     return float(rpm.min()), float(rpm.max())
 
 

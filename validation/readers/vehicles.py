@@ -27,7 +27,8 @@ from pathlib import Path
 
 from multicopter import interface
 
-from .propeller_data import PropellerDataError, family_parameters, read_static, table_parameters
+from .propeller_data import DATABASE, PropellerDataError, family_parameters, read_calibration, read_static, \
+    table_parameters
 from ..units import in_unit
 
 VEHICLES = Path(__file__).resolve().parent.parent / "vehicles"
@@ -84,13 +85,18 @@ class Vehicle:
     propeller_source: str = ""  # where a speed-dependent propeller's coefficients come from, for reports
     defaults: dict = field(default_factory=dict)  # FMU parameter -> the start value taken, the file having none
     warnings: tuple = ()  # specs outside what a multicopter plausibly has (PLAUSIBLE), one line each
+    propeller_model_name: str = "paper"  # [propeller] model: "paper", DATABASE or a family; "measured" for a table
+    model_values: dict = field(default_factory=dict)  # the FMU parameters the propeller model set (not the file)
 
     @property
     def propeller_model(self):
         """Which propeller model the vehicle flies, as every answer names it: a measured table or a calibrated
         family (``propeller_source``), coefficients the file gives, or [1] eq. (6) from the geometry."""
         if self.propeller_source:
-            return self.propeller_source
+            return self.propeller_source + ("" if self.propeller_model_name == "paper" or not any(
+                self.parameters.get(f"propeller.{k}_coefficient") for k in ("thrust", "power")) else
+                ", C_P as the file gives it (propeller.power_coefficient)" if self.parameters.get(
+                    "propeller.power_coefficient") else ", C_T as the file gives it (propeller.thrust_coefficient)")
         p = self.all_parameters()
         given = [k for k in ("thrust", "power") if p[f"propeller.{k}_coefficient"]]
         if len(given) == 2:
@@ -284,6 +290,7 @@ def vehicle_from_dict(data, path=None):
     parameters, given, warnings = {}, set(), []
     data = {k: (dict(v) if isinstance(v, dict) else v) for k, v in data.items()}  # [propeller] data is taken out
     table, source = _propeller_data(data.get("propeller"), path, problems)
+    model = data["propeller"].pop("model", None) if isinstance(data.get("propeller"), dict) else None
     for key, value in data.items():
         if key in TOP_LEVEL:
             continue
@@ -311,6 +318,9 @@ def vehicle_from_dict(data, path=None):
     if clash:
         problems.append(f"[propeller] data and {', '.join(clash)}: give the measured table one way")
     parameters.update(table)
+    model, model_values, model_source = _propeller_model(model, given, bool(table), problems)
+    parameters = {**model_values, **parameters}  # what the file gives (a fitted C_P) over the model's
+    source = source or model_source
     defaults = {n: interface.BY_NAME[n].start for n in MAY_DEFAULT if n not in parameters}
     problems += battery_problems(parameters, defaults)
     if problems:
@@ -319,7 +329,45 @@ def vehicle_from_dict(data, path=None):
                    parameters=parameters, source=str(data.get("source", "")),
                    fitted=dict(data.get("fitted", {})),
                    standard_errors={k: float(v) for k, v in data.get("standard_error", {}).items()}, path=Path(path) if path else None, uncertainty=uncertainty,
-                   propeller_source=source, defaults=defaults, warnings=tuple(w for w in warnings if w))
+                   propeller_source=source, defaults=defaults, warnings=tuple(w for w in warnings if w),
+                   propeller_model_name=model, model_values=model_values)
+
+
+PAPER_CONSTANTS = tuple(n for n in MAY_DEFAULT if n.startswith("propeller."))  # [1] eq. (6)'s model constants
+
+
+def _propeller_model(model, given, measured, problems):
+    """([propeller] model, the FMU parameters it sets, its source text for the answers).
+
+    ``model = "paper"`` flies [1] eq. (6) with the file's constants (the paper's nominal ones where it gives none);
+    DATABASE (the default) the constants fitted to every propeller of the database; a family name that family's.
+    A file that gives any of eq. (6)'s constants and no model is the paper's; a measured table (``data``) is its own
+    model.
+    """
+    constants = sorted(n for n in PAPER_CONSTANTS if n in given)
+    if measured:
+        if model is not None:
+            problems.append(f"[propeller] model = {model!r} and data: give the propeller one way")
+        return "measured", {}, ""
+    if model is None:
+        model = "paper" if constants else DATABASE
+    if model == "paper":
+        return model, {}, ""
+    known = read_calibration()
+    if not isinstance(model, str) or model not in known:
+        problems.append(f"[propeller] model = {model!r}: allowed \"paper\" ([1] eq. (6)), \"{DATABASE}\" (the default: "
+                        f"calibrated on every propeller of the database) or a calibrated family ("
+                        + ", ".join(sorted(k for k in known if k != DATABASE)) + ")")
+        return "paper", {}, ""
+    if constants:
+        problems.append(f"[propeller] model = {model!r} and {', '.join(constants)}: the model has its own constants "
+                        "(model = \"paper\" flies the file's)")
+    entry = known[model]
+    source = (f"database-calibrated (one set of constants for {entry['propellers']} UIUC propellers; whole families "
+              f"left out, {100 * entry['held_out_thrust_error']:.0f} % in C_T and "
+              f"{100 * entry['held_out_power_error']:.0f} % in C_P, 3000-6000 rpm)") if model == DATABASE else \
+        f"calibrated family {model}"
+    return model, family_parameters(model), source
 
 
 def _uncertainty(table, problems):
