@@ -91,21 +91,18 @@ class Vehicle:
     @property
     def propeller_model(self):
         """Which propeller model the vehicle flies, as every answer names it: a measured table or a calibrated
-        family (``propeller_source``), coefficients the file gives, or [1] eq. (6) from the geometry."""
-        if self.propeller_source:
-            return self.propeller_source + ("" if self.propeller_model_name == "paper" or not any(
-                self.parameters.get(f"propeller.{k}_coefficient") for k in ("thrust", "power")) else
-                ", C_P as the file gives it (propeller.power_coefficient)" if self.parameters.get(
-                    "propeller.power_coefficient") else ", C_T as the file gives it (propeller.thrust_coefficient)")
-        p = self.all_parameters()
-        given = [k for k in ("thrust", "power") if p[f"propeller.{k}_coefficient"]]
+        model (``propeller_source``) or [1] eq. (6) from the geometry, and a coefficient the file gives in place of
+        the model's."""
+        model = self.propeller_source or "[1] eq. (6) from the geometry"
+        given = [c for c, k in (("C_T", "thrust"), ("C_P", "power")) if self.parameters.get(f"propeller.{k}_coefficient")]
+        if self.propeller_model_name == "measured" or not given:
+            return model
         if len(given) == 2:
             return "C_T and C_P as the file gives them (propeller.thrust_coefficient, power_coefficient)"
-        if given:
-            other = "C_P" if given == ["thrust"] else "C_T"
-            return (f"{other} of [1] eq. (6) from the geometry, {'C_T' if other == 'C_P' else 'C_P'} as the file "
-                    f"gives it (propeller.{given[0]}_coefficient)")
-        return "[1] eq. (6) from the geometry"
+        name = "thrust" if given == ["C_T"] else "power"
+        other = "C_P" if given == ["C_T"] else "C_T"
+        return f"{other} of {model}, {given[0]} as the file gives it (propeller.{name}_coefficient)" \
+            if not self.propeller_source else f"{model}, {given[0]} as the file gives it (propeller.{name}_coefficient)"
 
     @property
     def key(self):
