@@ -38,6 +38,7 @@ def validate(args, _):
     print(report.text_table(rows))
     print()
     print(report.summary(rows))
+    print(report.PROPELLER_NOTE)
     vehicles = shipped_vehicles()
     plots = validation_plots(vehicles, {k: results[(k, ())] for k in vehicles if (k, ()) in results},
                              Path(args.out) / "plots", args.fmu)

@@ -120,6 +120,10 @@ def csv_text(rows):
     return buffer.getvalue()
 
 
+PROPELLER_NOTE = ("The paper's vehicles fly its propeller model, [1] eq. (6) with its constants ([propeller] model = "
+                  "\"paper\" in their files); a vehicle file that names no model flies the database model.")
+
+
 def summary(rows):
     """One line: how many Proposed values pass, fail, and were fitted."""
     proposed = [r for r in rows if r.source == "Proposed"]
@@ -156,7 +160,7 @@ def write_report(rows, out_dir, plots=None, fmu=DEFAULT_FMU):
                   f"Every 'ours' value comes from driving {Path(fmu).name} ({_relative(fmu)}) with fmpy. "
                   "Errors are relative, or in points and degrees for % and deg. eCalc, DJI and experiment "
                   "rows show how far the model is from other estimates and from reality; they are not "
-                  "pass/fail. 'fitted': vehicle.frontal_area was fitted to that value.\n\n"
+                  "pass/fail. 'fitted': vehicle.frontal_area was fitted to that value. " + PROPELLER_NOTE + "\n\n"
                   + markdown_table(rows) + "\n\n" + summary(rows) + "\n" + _plot_section(plots or {}, out))
     path_csv = out / "validation.csv"
     path_csv.write_text(csv_text(rows))
