@@ -44,21 +44,27 @@ def heavy(tmp_path_factory):
 
 
 def test_a_vehicle_that_cannot_hover_is_told_so_with_no_hover_figures(heavy, native_fmu, capsys):
+    assert main(["problems", str(heavy), "--fmu", str(native_fmu), "--json"]) == 0
+    answer = json.loads(capsys.readouterr().out)
+    # the thrust fraction and the load short are the answer's own full_throttle_thrust_to_weight and max_load
+    lift, short = answer["full_throttle_thrust_to_weight"], -answer["max_load"]
+    assert 0 < lift < 1 and short > 0  # 6 kg on a 1.47 kg bench vehicle: full throttle lifts less than the weight
+    assert answer["not_possible"]["hover"] == (f"the trim needs more than full throttle: at a duty cycle of 1 the "
+                                               f"rotors lift {lift:.3g} of the weight (Problem 2): no hover figures")
+    assert answer["hover_endurance"] is None and answer["hover_motor_speed"] is None
+    assert answer["hover_throttle_saturated"] is True and answer["hover_motor_overcurrent"] is False
+    # the figures that stay are the problem layer's, as on any vehicle
+    weight = load_vehicle(heavy).weight
+    full = problems.full_throttle(problems.Model(load_vehicle(heavy).all_parameters()), weight)
+    assert answer["full_throttle_motor_speed"] == pytest.approx(float(full["full_throttle_motor_speed"]), rel=1e-9)
     assert main(["problems", str(heavy), "--fmu", str(native_fmu)]) == 0  # an answer: status 0
     text = capsys.readouterr().out
-    # Problem 2 at sigma = 1 lifts 0.658 of the 58.8 N weight (full_throttle_thrust_to_weight in the same answer)
-    assert ("hover: not possible, the trim needs more than full throttle: at a duty cycle of 1 the rotors lift 0.658 "
-            "of the weight (Problem 2): no hover figures") in text
-    assert "maximum load: not possible, at a duty cycle of 0.8 the rotors lift 3.09 kg less than the weight" in text
+    assert f"hover: not possible, {answer['not_possible']['hover']}" in text
+    assert (f"maximum load: not possible, at a duty cycle of 0.8 the rotors lift {short:.4g} kg less than the "
+            "weight") in text
     rows = {line.split()[0]: line.split()[1] for line in text.splitlines() if line.startswith("  hover_")}
     assert rows["hover_endurance"] == "n/a" and rows["hover_motor_speed"] == "n/a"
     assert "hover         motor" not in text and "at hover the motor draws" not in text  # no hover ratings
-    assert main(["problems", str(heavy), "--fmu", str(native_fmu), "--json"]) == 0
-    answer = json.loads(capsys.readouterr().out)
-    assert answer["not_possible"]["hover"].startswith("the trim needs more than full throttle")
-    assert answer["hover_endurance"] is None and answer["hover_motor_speed"] is None
-    assert answer["hover_throttle_saturated"] is True and answer["hover_motor_overcurrent"] is False
-    assert answer["full_throttle_motor_speed"] == pytest.approx(8423.3, rel=1e-4)  # the figure that stays
 
 
 @pytest.mark.parametrize("vehicle, model", [

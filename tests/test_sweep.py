@@ -230,6 +230,8 @@ def test_the_band_of_a_calibrated_propeller_is_its_held_out_spread(capsys):
     assert uncertainty.held_out_spread(vehicle) == pytest.approx(
         (shipped["held_out_thrust_error"] * math.sqrt(math.pi / 2), shipped["held_out_power_error"] * math.sqrt(math.pi / 2)))
     summary, draws, _ = uncertainty.band(vehicle, 4000, seed=0)
+    # draws centred on the model and the current monotone in C_P: the nominal at p50, give or take the sampling of
+    # 4000 draws (a percentile's standard error is 100 sqrt(0.25 / 4000) = 0.8 points; 10 allowed)
     assert 40 <= summary["hover_battery_current"]["nominal_percentile"] <= 60
     assert summary["hover_battery_current"]["p5"] < summary["hover_battery_current"]["nominal"] < \
         summary["hover_battery_current"]["p95"]

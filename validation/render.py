@@ -3,6 +3,7 @@ from multicopter import interface
 from multicopter import problems as problems_layer
 
 from . import logfit
+from .design.uncertainty import held_out_spread, nominal_position
 from .tables import fixed_width
 
 UNITS = problems_layer.UNITS
@@ -79,8 +80,6 @@ def json_value(x):
 def band_text(vehicle, summary, drawn, samples):
     """The band's table, each quantity's nominal with the percentile it sits at, and why it sits there: where the
     vehicle's own constants lie in the ranges drawn."""
-    from .design.uncertainty import held_out_spread, nominal_position
-
     rows = [(k, UNITS.get(k, ""), f"{s['nominal']:.5g}", f"p{s['nominal_percentile']:.0f}", f"{s['p5']:.5g}",
              f"{s['p50']:.5g}", f"{s['p95']:.5g}", f"{s['mean']:.5g}") for k, s in summary.items()]
     table = fixed_width(("quantity", "unit", "nominal", "nominal at", "p5", "p50", "p95", "mean"), rows)

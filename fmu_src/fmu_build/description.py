@@ -87,10 +87,11 @@ def with_content_guid(root):
     ET.indent(root)
     content = ET.tostring(root, encoding="unicode")
     root.set("guid", "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, hashlib.sha256(content.encode()).hexdigest())) + "}")
-    return _document(root)
+    return document(root)
 
 
-def _document(root):
+def document(root):
+    """An XML document of ``root``, indented, with its declaration: every file the builds write."""
     ET.indent(root)
     return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8") + b"\n"
 
@@ -213,7 +214,7 @@ def _fmi3(fmu, token):
         ET.SubElement(structure, "InitialUnknown", valueReference=reference[v.name])
     for k in range(len(fmu.indicators)):
         ET.SubElement(structure, "EventIndicator", valueReference=str(n + 1 + k))
-    return _document(root)
+    return document(root)
 
 
 def model_description(fmu, fmi_version=2, token=None):

@@ -35,7 +35,7 @@ from xml.etree import ElementTree as ET
 from multicopter import chain, interface, messages, propeller
 
 from . import ROOT, SOURCES, propulsion, slave
-from .description import guid_of, model_description
+from .description import document, guid_of, model_description
 from .propulsion import IDENTIFIER
 
 NATIVE = SOURCES / "native"
@@ -93,8 +93,7 @@ def build_description(identifier, compiled):
                           language="C99")
     for name in compiled:
         ET.SubElement(files, "SourceFile", name=name)
-    ET.indent(root)
-    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8") + b"\n"
+    return document(root)
 
 
 def _c_identifier(name):

@@ -166,7 +166,7 @@ def database_report():
         rest = [p for f in families if f != family for p in database[f]]
         held["generic"].append(predictions({}, database[family]))
         held["calibrated"].append(predictions(fit(rest).constants, database[family]))
-    everything = propellers_of(DATABASE)
+    everything = propellers_of(DATABASE, database)
     return FamilyReport(DATABASE, f"every UIUC propeller the project holds ({len(families)} families)",
                         len(everything), sum(len(p.rpm) for p in everything), fit(everything),
                         {level: tuple(np.concatenate(parts) for parts in zip(*runs)) for level, runs in held.items()})
@@ -220,6 +220,7 @@ def calibration_check(reports, path=CALIBRATION):
     shipped = read_calibration(path)
     problems = [f"family {f} is {'not in the shipped calibration' if f not in shipped else 'not fitted afresh'}"
                 for f in sorted({r.family for r in reports} ^ set(shipped))]
+    database, _ = load_database()
     worst_prediction = worst_constant = 0.0
     for r in reports:
         if r.family not in shipped:
@@ -238,8 +239,9 @@ def calibration_check(reports, path=CALIBRATION):
             worst_constant = max(worst_constant, far)
             if far > 1:
                 problems.append(f"{r.family}.{k}: fresh {v!r}, shipped {s[k]!r} +- {error:.3g}")
-        _, _, fresh_ct, _, fresh_cp = predictions(r.constants, propellers_of(r.family))
-        _, _, ship_ct, _, ship_cp = predictions({k: v for k, v in s.items() if k in FITTED}, propellers_of(r.family))
+        props = propellers_of(r.family, database)
+        _, _, fresh_ct, _, fresh_cp = predictions(r.constants, props)
+        _, _, ship_ct, _, ship_cp = predictions({k: v for k, v in s.items() if k in FITTED}, props)
         moved = float(np.max(np.abs(np.log(np.concatenate([fresh_ct / ship_ct, fresh_cp / ship_cp])))))
         worst_prediction = max(worst_prediction, moved / r.fit.tolerance)
         if moved > r.fit.tolerance:

@@ -20,6 +20,7 @@ import csv
 import tomllib
 from collections import Counter, defaultdict
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -168,9 +169,10 @@ def load_database(folder=UIUC):
 
 
 
-def propellers_of(family):
-    """The database's propellers of a family; every propeller of every family for DATABASE."""
-    database, _ = load_database()
+def propellers_of(family, database=None):
+    """The database's propellers of a family; every propeller of every family for DATABASE. ``database``: the
+    ``load_database()`` already read."""
+    database = database or load_database()[0]
     return [p for f in sorted(database) for p in database[f]] if family == DATABASE else database[family]
 
 
@@ -204,6 +206,7 @@ def family_parameters(family, path=CALIBRATION):
     return values
 
 
+@lru_cache(maxsize=None)  # of the shipped data: the same for every vehicle file that flies the model
 def _family_rpm_span(family):
     rpm = np.concatenate([p.rpm for p in propellers_of(family)])
     return float(rpm.min()), float(rpm.max())

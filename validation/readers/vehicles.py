@@ -21,6 +21,7 @@ Problem 4 needs it.
 One piece: the vehicle file's form, read and checked, and the SSP parameter set written from it.
 """
 import difflib
+import re
 import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -29,7 +30,7 @@ from multicopter import interface
 
 from .propeller_data import DATABASE, PropellerDataError, family_parameters, read_calibration, read_static, \
     table_parameters
-from ..units import in_unit
+from ..units import NUMBER, in_unit
 
 VEHICLES = Path(__file__).resolve().parent.parent / "vehicles"
 # Each component table's keys: the FMU parameter names below that prefix.
@@ -199,7 +200,10 @@ def _meant(name, given):
     if name not in PLAUSIBLE:
         return ""
     low, high, likely = PLAUSIBLE[name]
-    number = given if not isinstance(given, str) else given.split()[0] if given.split() else given
+    match = re.match(rf"\s*({NUMBER})", str(given))
+    if not match:
+        return ""
+    number = match[1]
     meant = []
     for unit in likely:
         try:
