@@ -235,6 +235,10 @@ def test_the_band_of_a_calibrated_propeller_is_its_held_out_spread(capsys):
     assert 40 <= summary["hover_battery_current"]["nominal_percentile"] <= 60
     assert summary["hover_battery_current"]["p5"] < summary["hover_battery_current"]["nominal"] < \
         summary["hover_battery_current"]["p95"]
+    # a family asked for on the command line is the model drawn around, with its own spread
+    apcsf = load_vehicle("table2").with_propeller_family("apcsf")
+    assert uncertainty.ranges(apcsf) == {} and uncertainty.held_out_spread(apcsf)[0] == pytest.approx(
+        read_calibration()["apcsf"]["held_out_thrust_error"] * math.sqrt(math.pi / 2))
     assert main(["uncertainty", "matrice100", "--samples", "500", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["ranges"] == {} and out["log_sigma"]["propeller.power_coefficient"] == pytest.approx(

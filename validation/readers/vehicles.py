@@ -118,8 +118,10 @@ class Vehicle:
         """A copy whose propeller takes the model calibrated for its family (propellers.py): FMU parameters
         (a measured table the file has is replaced)."""
         table = {v.name: v.start for v in interface.PARAMETERS if v.index is not None}
-        return replace(self, parameters={**self.parameters, **table, **family_parameters(family)},
-                       propeller_source=f"calibrated family {family}")
+        values = family_parameters(family)
+        return replace(self, parameters={**self.parameters, **table, **values},
+                       propeller_source=f"calibrated family {family}", propeller_model_name=family,
+                       model_values=values)
 
     def all_parameters(self):
         """Every FMU parameter the vehicle stands for, by name, in the FMU's units: the file's, the rest at
