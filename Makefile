@@ -6,12 +6,15 @@ PY := $(VENV)/bin/python
 FMU := build/MulticopterPropulsion.fmu
 NATIVE := build/native/MulticopterPropulsion.fmu
 FMI3 := build/fmi3/MulticopterPropulsion.fmu
+ROTORS := build/native/MulticopterRotors.fmu
+ROTORS3 := build/fmi3/MulticopterRotors.fmu
+QUAD := validation/systems/quadrotor.ssp
 SSP := validation/systems/altitude_hold.ssp
 BUILDERS := $(wildcard fmu_src/fmu_build/*.py)
 SOURCES := $(wildcard fmu_src/*.py fmu_src/multicopter/*.py) $(BUILDERS)
 NATIVE_SOURCES := $(wildcard fmu_src/native/*.c fmu_src/native/*.h fmu_src/multicopter/*.py) $(BUILDERS)
 
-.PHONY: all validate test test-oldest kernels lock fuzz fmu native fmi3 ssp bench interop docs clean
+.PHONY: all validate test test-oldest kernels lock fuzz fmu native fmi3 rotors ssp bench interop docs clean
 
 # $(call apt,PACKAGE): a Debian package the target needs. Installed when missing where we may (as root,
 # as on CI); elsewhere the build stops with the line to run.
@@ -85,6 +88,19 @@ $(FMI3): $(VENV)/.installed $(NATIVE_SOURCES)
 	$(PY) -m fmu_build.native $@ --fmi3
 
 fmi3: $(FMI3)
+
+# The rotor-level FMU (a command per rotor, rotor dynamics, one battery) from the same C model: FMI 2.0 and FMI 3.0,
+# Co-Simulation and Model Exchange.
+ROTOR_SOURCES := $(NATIVE_SOURCES) $(wildcard fmu_src/rotors/*)
+$(ROTORS): $(VENV)/.installed $(ROTOR_SOURCES)
+	$(call apt_if_root,gcc-mingw-w64-x86-64)
+	$(PY) -m fmu_build.rotors $@
+
+$(ROTORS3): $(VENV)/.installed $(ROTOR_SOURCES)
+	$(call apt_if_root,gcc-mingw-w64-x86-64)
+	$(PY) -m fmu_build.rotors $@ --fmi3
+
+rotors: $(ROTORS) $(ROTORS3)
 
 # The closed-loop example: the native FMU, a vertical-dynamics and an altitude-controller FMU (C sources in
 # fmu_src/system) in an SSP 1.0 package.

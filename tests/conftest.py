@@ -15,7 +15,7 @@ settings.register_profile("fixed", derandomize=True, database=None, max_examples
 settings.register_profile("fuzz", derandomize=False, database=None, max_examples=400)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "fixed"))
 
-from fmu_build import native, slave
+from fmu_build import native, rotors, slave
 
 ROOT = Path(__file__).resolve().parent.parent
 README = (ROOT / "README.md").read_text()
@@ -50,6 +50,20 @@ def native_fmu(tmp_path_factory):
 def fmi3_fmu(tmp_path_factory):
     """Path of the FMI 3.0 native FMU built from this checkout's sources."""
     path, _ = native.build(tmp_path_factory.mktemp("fmi3") / "MulticopterPropulsion.fmu", fmi_version=3)
+    return path
+
+
+@pytest.fixture(scope="session")
+def rotors_fmu(tmp_path_factory):
+    """Path of the rotor-level FMU (FMI 2.0) built from this checkout's sources."""
+    path, _ = rotors.build(tmp_path_factory.mktemp("rotors") / "MulticopterRotors.fmu")
+    return path
+
+
+@pytest.fixture(scope="session")
+def rotors3_fmu(tmp_path_factory):
+    """Path of the rotor-level FMU as FMI 3.0."""
+    path, _ = rotors.build(tmp_path_factory.mktemp("rotors3") / "MulticopterRotors.fmu", fmi_version=3)
     return path
 
 

@@ -41,8 +41,9 @@ from .propulsion import IDENTIFIER
 NATIVE = SOURCES / "native"
 GLUE = ("instance.h", "glue.c", "fmi2.c", "fmi3.c")  # in native/: the FMI glue of every native FMU
 GLUE_COMPILED = {2: ("glue.c", "fmi2.c"), 3: ("glue.c", "fmi3.c")}  # by FMI version
-PROPULSION_FILES = ("model.h", "model.c", "config.h", "policy.c")  # in native/: the propulsion's model and policy
-PROPULSION_COMPILED = ("model.c", "variables.c", "policy.c")
+PROPULSION_FILES = ("model.h", "model.c", "config.h", "policy.c", "chain.h", "chain.c")  # in native/: the
+# propulsion's model and policy, and the policy it shares with the rotor-level FMU (chain.c)
+PROPULSION_COMPILED = ("model.c", "variables.c", "policy.c", "chain.c")
 DEFAULT_DEST3 = ROOT / "build" / "fmi3" / "MulticopterPropulsion.fmu"
 PLATFORMS = {2: ("linux64", "win64"), 3: ("x86_64-linux", "x86_64-windows")}  # binaries/ folders
 DEFAULT_DEST = ROOT / "build" / "native" / "MulticopterPropulsion.fmu"
@@ -167,37 +168,51 @@ def _propulsion_offset(v):
     return "SOURCE_NONE", (f"offsetof(Propulsion, {member})" if v.field else "0")
 
 
-def propulsion_variables(guid):
-    """variables.h and variables.c of the propulsion FMU: interface.py's table, and what policy.c needs of it."""
-    assert interface.VARIABLES == interface.PARAMETERS + interface.INPUTS + interface.OUTPUTS
+def chain_variables(fmu, guid, offset, sources=("SOURCE_POINT", "SOURCE_FLIGHT")):
+    """variables.h and variables.c of an FMU on the propulsion chain (the propulsion's, the rotors'): its table, and
+    what the chain's policy (chain.c) needs of it: interface.PARAMETERS first, in their order, then the FMU's own
+    parameters, its inputs, its outputs; ``sources`` where the policy finds an output or a field (``offset``)."""
+    variables = fmu.variables
+    assert variables[:len(interface.PARAMETERS)] == interface.PARAMETERS
+    causalities = [v.causality for v in variables]
+    first_input, first_output = causalities.index("input"), causalities.index("output")
+    assert causalities == sorted(causalities, key=["parameter", "input", "output"].index)
     first = interface.BY_NAME["propeller.table[1].speed"]
     table = [v for v in interface.PARAMETERS if v.index is not None]
-    vr_of = {v.name: k for k, v in enumerate(interface.VARIABLES)}
+    vr_of = {v.name: k for k, v in enumerate(variables)}
     assert all(vr_of[v.name] == vr_of[first.name] + k for k, v in enumerate(table))  # TABLE_VR's layout
-    point_fields = list(chain.OperatingPoint.__dataclass_fields__)
-    head = ["/* where an output comes from: the operating point, or the flight state */",
-            "enum { SOURCE_NONE, SOURCE_POINT, SOURCE_FLIGHT };", "",
+    head = ["/* where the policy finds a variable: the values only, or a field of one of its structs */",
+            f"enum {{ SOURCE_NONE, {', '.join(sources)} }};", "",
             "/* the table holds the parameters, then the inputs, then the outputs */",
-            f"#define FIRST_INPUT {len(interface.PARAMETERS)}",
-            f"#define FIRST_OUTPUT {len(interface.PARAMETERS) + len(interface.INPUTS)}", "",
+            f"#define FIRST_INPUT {first_input}", f"#define FIRST_OUTPUT {first_output}", "",
             "/* the value reference of propeller.table[k + 1].speed (k from 0); .thrust_coefficient and",
             " * .power_coefficient follow it */",
             f"#define TABLE_VR(k, what) ({_c_identifier(first.name)} + 3 * (k))", "",
-            f"#define OPERATING_POINT_FIELDS {len(point_fields)}",
-            "/* chain.OperatingPoint's fields, in order: the names of flight.point_problem */",
-            "extern const char *const OPERATING_POINT_NAMES[OPERATING_POINT_FIELDS];", "",
             "/* flight.propulsion: the vehicle of the parameter values, in SI units */",
             "void propulsion_from_values(const double *values, Propulsion *spec);", ""]
     body = ["void propulsion_from_values(const double *values, Propulsion *spec) {"]
-    for v in interface.VARIABLES:
-        if v.causality == "parameter" and v.field:
+    for v in interface.PARAMETERS:
+        if v.field:
             scale = f" * {_c_double(v.to_si)}" if v.type == "Real" else ""
             member = v.field if v.index is None else f"{v.field}[{v.index}]"
             body.append(f"    spec->{member} = values[{_c_identifier(v.name)}]{scale};")
-    body += ["}", "", "const char *const OPERATING_POINT_NAMES[OPERATING_POINT_FIELDS] = {"]
+    body += ["}", ""]
+    return head, body
+
+
+def propulsion_variables(guid):
+    """variables.h and variables.c of the propulsion FMU: interface.py's table, and what policy.c needs of it."""
+    assert interface.VARIABLES == interface.PARAMETERS + interface.INPUTS + interface.OUTPUTS
+    fmu = native_description()
+    head, body = chain_variables(fmu, guid, _propulsion_offset)
+    point_fields = list(chain.OperatingPoint.__dataclass_fields__)
+    head += [f"#define OPERATING_POINT_FIELDS {len(point_fields)}",
+             "/* chain.OperatingPoint's fields, in order: the names of flight.point_problem */",
+             "extern const char *const OPERATING_POINT_NAMES[OPERATING_POINT_FIELDS];", ""]
+    body += ["const char *const OPERATING_POINT_NAMES[OPERATING_POINT_FIELDS] = {"]
     body += [f'    "{f}",' for f in point_fields]
     body += ["};", ""]
-    return variable_table(native_description(), guid, ("model.h",), head, body, _propulsion_offset)
+    return variable_table(fmu, guid, ("model.h",), head, body, _propulsion_offset)
 
 
 def sizes_header():
@@ -207,6 +222,7 @@ def sizes_header():
         "/* Generated by fmu_src/fmu_build/native.py from fmu_src/multicopter: do not edit. */",
         "#ifndef MULTICOPTER_SIZES_H", "#define MULTICOPTER_SIZES_H", "",
         f"#define TABLE_POINTS {interface.TABLE_POINTS} /* interface.TABLE_POINTS */",
+        f"#define ROTORS {interface.ROTORS} /* interface.ROTORS: the rotor-level FMU's */",
         f"#define SPEED_TOLERANCE {_c_double(chain.SPEED_TOLERANCE)} /* chain.SPEED_TOLERANCE */",
         f"#define SPEED_ITERATIONS {chain.SPEED_ITERATIONS} /* chain.SPEED_ITERATIONS */",
         f"#define INFLOW_ITERATIONS {propeller.INFLOW_ITERATIONS} /* propeller.INFLOW_ITERATIONS */",

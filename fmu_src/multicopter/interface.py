@@ -310,6 +310,97 @@ OUTPUTS = (
     _o("reserve_reached", "Boolean", "The charge has reached the reserve battery.reserve_fraction * capacity"),
 )
 
+# ---- the rotor-level FMU (MulticopterRotors): the propulsion's parameters, and a command and outputs per rotor ----
+ROTORS = 8  # rotors the rotor-level FMU has variables for: up to an octocopter; those above vehicle.rotor_count are idle
+# The default vehicle's rotor inertia about its axis, an estimate (no datasheet gives it): the 10 in propeller (APC
+# 10x4.5 MR, about 20 g) as a slender rod over its diameter, m D^2 / 12 = 1.08e-4 kg.m2, and the motor's bell (about
+# 20 g at a radius of 14 mm, a 2212-size outrunner) as a ring, 3.9e-6 kg.m2: 1.1e-4 kg.m2.
+ROTOR_INERTIA = 1.1e-4  # [kg.m2]
+
+
+def _rotor_parameters():
+    rows = [_p("rotor.inertia", "Real", "Moment of inertia J of each rotor (motor rotor and propeller) about its axis "
+               "(default: an estimate for the default vehicle, interface.py)", "kg.m2", ROTOR_INERTIA, 1e-9, 100.0,
+               field="inertia"),
+            _p("rotor.initial_speed", "Real", "Speed every rotor starts at (0: at rest)", "rpm", 0.0, 0.0, 1e6,
+               field="initial_speed", to_si=RPM)]
+    rows += [_p(f"rotor[{k}].direction", "Integer", f"Spin direction of rotor {k}: 1 counter-clockwise seen from "
+                f"above (about the body's up axis), -1 clockwise; the default alternates as an X quadrotor's, rotors "
+                f"numbered clockwise from the front right", "", 1 if k % 2 else -1, -1, 1, field="direction",
+                index=k - 1) for k in range(1, ROTORS + 1)]
+    return tuple(rows)
+
+
+def _rotor_inputs():
+    rows = []
+    for k in range(1, ROTORS + 1):
+        rows += [Variable(f"rotor[{k}].throttle", "Real", "input", f"Duty cycle sigma commanded to rotor {k}'s ESC; "
+                          "clamped to [0, 1]", "1", 0.0, 0.0, 1.0, clamped=True, field="throttle", index=k - 1),
+                 Variable(f"rotor[{k}].axial_speed", "Real", "input", f"The air's speed along rotor {k}'s axis "
+                          "relative to its disc, positive in a climb (momentum theory; descent at hover power)", "m/s",
+                          0.0, -CLIMB_RATE_MAX, CLIMB_RATE_MAX, field="axial_speed", index=k - 1),
+                 Variable(f"rotor[{k}].edgewise_speed", "Real", "input", f"The air's speed in rotor {k}'s disc plane "
+                          "(used with vehicle.forward_inflow: Glauert's inflow)", "m/s", 0.0, 0.0, 100.0,
+                          field="edgewise_speed", index=k - 1)]
+    return tuple(rows)
+
+
+def _ro(name, type_, description, unit="", field=None, to_si=1.0, low=None, high=None, index=None):
+    return Variable(name, type_, "output", description, unit, None, low, high, field=field or name, to_si=to_si,
+                    index=index)
+
+
+def _rotor_outputs():
+    rows = []
+    for k in range(1, ROTORS + 1):
+        i = k - 1
+        rows += [_ro(f"rotor[{k}].speed", "Real", f"Speed of rotor {k}, a continuous state (0 above "
+                     "vehicle.rotor_count)", "rpm", "speed", RPM, 0.0, index=i),
+                 _ro(f"rotor[{k}].acceleration", "Real", f"d/dt of rotor[{k}].speed: (K_T (I_m - I_m0) - M) / J",
+                     "rpm/s", "acceleration", RPM, index=i),
+                 _ro(f"rotor[{k}].thrust", "Real", f"Thrust of rotor {k} along its axis ([1] eq. 1)", "N", "thrust",
+                     low=0.0, index=i),
+                 _ro(f"rotor[{k}].torque", "Real", f"Reaction torque of rotor {k} on the body about the body's up "
+                     "axis, -direction K_T (I_m - I_m0) (the propeller's torque M in a steady state)", "N.m",
+                     "torque", index=i),
+                 _ro(f"rotor[{k}].motor_current", "Real", f"Motor current I_m of rotor {k}", "A", "motor_current",
+                     low=0.0, index=i),
+                 _ro(f"rotor[{k}].esc_current", "Real", f"ESC input current I_e = sigma I_m of rotor {k}", "A",
+                     "esc_current", low=0.0, index=i),
+                 _ro(f"rotor[{k}].motor_overcurrent", "Boolean", f"Rotor {k}'s motor_current exceeds "
+                     "motor.max_current", field="motor_overcurrent", index=i),
+                 _ro(f"rotor[{k}].esc_overcurrent", "Boolean", f"Rotor {k}'s esc_current exceeds esc.max_current",
+                     field="esc_overcurrent", index=i)]
+    rows += [_ro("total_thrust", "Real", "Thrust of all rotors", "N", low=0.0),
+             _ro("yaw_torque", "Real", "Sum of the rotors' reaction torques about the body's up axis", "N.m"),
+             _ro("battery_current", "Real", "Battery current I_b: the ESC currents and I_control ([1] eq. 17)", "A"),
+             _ro("battery_voltage", "Real", "Battery voltage U_b at the present charge (battery.voltage without the "
+                 "discharge curve)", "V", low=0.0),
+             _ro("esc_voltage", "Real", "ESC input voltage U_e = U_b - R_b I_b ([1] eq. 16)", "V"),
+             _ro("remaining_capacity", "Real", "Charge left in the battery", "mAh", to_si=MAH, low=0.0),
+             _ro("state_of_charge", "Real", "Charge left over capacity", "1", low=0.0, high=1.0),
+             _ro("remaining_endurance", "Real", "Time to the reserve at the present battery current ([1] eq. 22); inf "
+                 "when no current flows", "min", to_si=MINUTE, low=0.0),
+             _ro("charge_drawn", "Real", "Charge drawn since the start, the integral of battery_current (a "
+                 "continuous state)", "C", low=0.0),
+             _ro("battery_overcurrent", "Boolean", "battery_current exceeds battery.capacity * "
+                 "battery.max_discharge_rate ([1] eq. 23)"),
+             _ro("propeller_extrapolated", "Boolean", "A rotor's speed lies outside the speeds the propeller's "
+                 "coefficients come from"),
+             _ro("reserve_reached", "Boolean", "The charge has reached the reserve battery.reserve_fraction * "
+                 "capacity")]
+    return tuple(rows)
+
+
+ROTOR_PARAMETERS = PARAMETERS + _rotor_parameters()
+ROTOR_INPUTS = _rotor_inputs()
+ROTOR_OUTPUTS = _rotor_outputs()
+ROTOR_VARIABLES = ROTOR_PARAMETERS + ROTOR_INPUTS + ROTOR_OUTPUTS
+ROTOR_DESCRIPTION = ("Rotor-level propulsion of an electric multicopter: a duty cycle per rotor, each rotor's speed a "
+                     "state (J dw/dt = K_T (I_m - I_m0) - M), one shared battery; the chain of Shi, Dai, Zhang, Quan, "
+                     "IEEE/ASME Trans. Mechatronics 22(3), 2017")
+ROTOR_EXPERIMENT = {"start_time": 0.0, "stop_time": 10.0, "step_size": 0.01}
+
 # The experiment both FMUs suggest to a host that asks (a modelDescription's DefaultExperiment): half an hour,
 # longer than any shipped vehicle hovers (27 min at most), at the 1 s step Problem 1 flies the discharge curve
 # with and missions default to; at it the explicit Euler of the charge reaches the reserve within about 1e-4 of
@@ -364,4 +455,6 @@ UNITS = {
     "m/s": dict(m=1, s=-1),
     "min": dict(s=1, factor=MINUTE),
     "1": dict(),
+    "rpm/s": dict(s=-2, rad=1, factor=RPM),
+    "kg.m2": dict(kg=1, m=2),
 }

@@ -33,6 +33,13 @@ EMPTY = "at t = {} s: the battery is empty; step refused"
 EMPTIED = "battery empty at t = {} s (battery current {} A): step stopped there"
 EMPTIED_EVENT = "battery empty at t = {} s (battery current {} A): the simulation ends there"  # Model Exchange
 RESERVE = "reserve reached at t = {} s"
+# the rotor-level FMU's own
+ROTOR_DIRECTION = "{} = {} is no spin direction: allowed -1 (clockwise) or 1 (counter-clockwise)"
+ROTOR_COUNT = "vehicle.rotor_count = {} is more rotors than this FMU has: allowed [1, {}]"
+NO_RESISTANCE = ("motor.resistance + esc.resistance = 0.0 Ohm: the rotor-level model needs a resistance in the "
+                 "motor circuit: allowed > 0")
+ROTORS_NOT_FINITE = ("the rotors' operating point is not finite ({}) at battery voltage {} V: the parameters are "
+                     "beyond what the model can evaluate")
 
 TEMPLATES = {k: v for k, v in dict(globals()).items() if k.isupper() and isinstance(v, str)}
 

@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "chain.h"
 #include "instance.h"
 #include "messages.h"
 #include "sizes.h"
@@ -25,89 +26,8 @@ void invalidate(Model *m, Change change) {
 int terminated(const Model *m) { return m->s.state.empty != 0; }
 
 /* ---- evaluating (flight.checked_propulsion, flight.input_problems, the slave's _evaluate) ----- */
-static void note_problem(Model *m, int log_all, const char *text) {
-    if (m->cache.problems++ == 0) {
-        strncpy(m->cache.problem, text, sizeof m->cache.problem - 1);
-        m->cache.problem[sizeof m->cache.problem - 1] = '\0';
-    }
-    if (log_all) {
-        size_t used = strlen(m->s.refusal);
-        log_message(m, STATUS_ERROR, "%s", text);
-        snprintf(m->s.refusal + used, sizeof m->s.refusal - used, "%s%s", m->cache.problems == 1 ?
-                 MSG_PARAMETERS_REFUSED : "; ", text);
-    }
-}
-
-/* flight.table_problems: the measured table's points in use */
-static void table_problems(Model *m, int log_all) {
-    static const char *const COEFFICIENTS[2] = {"thrust_coefficient", "power_coefficient"};
-    char text[MESSAGE_SIZE], a[64], b[64], c[64], d[64], e[64], least[64];
-    const double *v = m->s.values;
-    int n = (int)v[VR_PROPELLER__TABLE_POINTS], k, i;
-    for (k = 1; k < n; k++) {
-        double speed = v[TABLE_VR(k, SPEED)], before = v[TABLE_VR(k - 1, SPEED)];
-        if (!(speed > before)) {
-            snprintf(a, sizeof a, "%d", k + 1);
-            snprintf(c, sizeof c, "%d", k);
-            snprintf(e, sizeof e, "%d", n);
-            snprintf(text, sizeof text, MSG_TABLE_SPEEDS, a, repr(b, sizeof b, speed), c, repr(d, sizeof d, before), e);
-            note_problem(m, log_all, text);
-        }
-    }
-    for (k = 0; k < n; k++)
-        for (i = 0; i < 2; i++)
-            if (v[TABLE_VR(k, SPEED) + 1 + i] == 0) {
-                snprintf(a, sizeof a, "%d", k + 1);
-                snprintf(e, sizeof e, "%d", n);
-                snprintf(text, sizeof text, MSG_TABLE_ZERO, a, COEFFICIENTS[i], e,
-                         g(least, sizeof least, LEAST_COEFFICIENT));
-                note_problem(m, log_all, text);
-            }
-}
-
 static void build_spec(Model *m, int log_all) {
-    char text[MESSAGE_SIZE], a[64], b[64], c[64];
-    const double *v = m->s.values;
-    int i;
-    for (i = 0; i < FIRST_INPUT; i++)
-        if (range_problem(text, sizeof text, &VARIABLES[i], v[i])) note_problem(m, log_all, text);
-    if (m->cache.problems) return;
-    propulsion_from_values(v, &m->cache.spec);
-    m->cache.derived = derived(&m->cache.spec);
-    if (!(m->cache.derived.back_emf_constant > 0)) {
-        snprintf(text, sizeof text, MSG_NO_BACK_EMF, repr(a, sizeof a, v[VR_MOTOR__NO_LOAD_CURRENT]), repr(b, sizeof b, v[VR_MOTOR__RESISTANCE]),
-                 repr(c, sizeof c, v[VR_MOTOR__NO_LOAD_VOLTAGE]));
-        note_problem(m, log_all, text);
-    }
-    if (!(m->cache.derived.thrust_coefficient > 0)) {
-        snprintf(text, sizeof text, MSG_NO_LIFT, repr(a, sizeof a, v[VR_PROPELLER__ZERO_LIFT_ANGLE]));
-        note_problem(m, log_all, text);
-    }
-    if (v[VR_BATTERY__DISCHARGE_CURVE] != 0) { /* flight._curve_problems */
-        double full = v[VR_BATTERY__CELL_FULL_VOLTAGE], expo = v[VR_BATTERY__CELL_EXPONENTIAL_VOLTAGE];
-        double nom = v[VR_BATTERY__CELL_NOMINAL_VOLTAGE];
-        if (!(full > expo && expo > nom)) {
-            snprintf(text, sizeof text, MSG_CURVE_VOLTAGES, repr(a, sizeof a, full), repr(b, sizeof b, expo), repr(c, sizeof c, nom));
-            note_problem(m, log_all, text);
-        }
-        if (!(v[VR_BATTERY__CELL_EXPONENTIAL_CHARGE] < v[VR_BATTERY__CELL_NOMINAL_CHARGE])) {
-            snprintf(text, sizeof text, MSG_CURVE_CHARGES, repr(a, sizeof a, v[VR_BATTERY__CELL_EXPONENTIAL_CHARGE]),
-                     repr(b, sizeof b, v[VR_BATTERY__CELL_NOMINAL_CHARGE]));
-            note_problem(m, log_all, text);
-        }
-        { /* a pack voltage the cells on the curve can have */
-            double cells = v[VR_BATTERY__CELL_COUNT], volts = v[VR_BATTERY__VOLTAGE];
-            double low = cells * nom, high = cells * full;
-            char n[32];
-            if (!(low <= volts && volts <= high)) {
-                snprintf(n, sizeof n, "%d", (int)cells);
-                snprintf(text, sizeof text, MSG_CURVE_CELLS, repr(a, sizeof a, volts), n, repr(b, sizeof b, low),
-                         repr(c, sizeof c, high));
-                note_problem(m, log_all, text);
-            }
-        }
-    }
-    table_problems(m, log_all);
+    check_parameters(m, log_all, &m->cache.spec, &m->cache.derived);
     m->cache.spec_stale = m->cache.problems > 0;
 }
 
@@ -250,16 +170,7 @@ Status derivatives(Model *m, double *dx) {
     return STATUS_OK;
 }
 
-/* The charge above the reserve and the charge left [C], unclamped: each crosses zero from above at its
- * event (flight.advance's reserve_at and empty_at). */
-void event_indicators(const Model *m, double *z) {
-    Propulsion spec;
-    double left;
-    propulsion_from_values(m->s.values, &spec); /* the charges need no evaluation, only the parameters */
-    left = initial_charge(&spec) - m->s.state.used_charge;
-    z[0] = left - reserve_charge(&spec);
-    z[1] = left;
-}
+void event_indicators(const Model *m, double *z) { charge_indicators(m, &m->s.state, z); }
 
 void get_states(const Model *m, double *x) {
     x[0] = m->s.state.used_charge;
@@ -279,30 +190,10 @@ void state_nominals(const Model *m, double *nominal) {
     nominal[1] = 1000.0;
 }
 
-/* Event mode: the reserve and the empty battery latched and said, as a step says them. Returns 1 when the
- * flight is over (the battery empty); *changed when the states were changed (the charge held at the
- * initial charge). */
+/* Event mode: the reserve and the empty battery latched and said (chain.c); the battery voltage follows a changed
+ * charge */
 int event_update(Model *m, int *changed) {
-    Propulsion spec;
-    char t[64], current[64];
-    double initial;
-    *changed = 0;
-    propulsion_from_values(m->s.values, &spec);
-    initial = initial_charge(&spec);
-    if (!m->s.state.reserve_reached && initial - m->s.state.used_charge <= reserve_charge(&spec)) {
-        m->s.state.reserve_reached = 1;
-        snprintf(t, sizeof t, "%.6g", m->time);
-        log_message(m, STATUS_WARNING, MSG_RESERVE, t);
-    }
-    if (!m->s.state.empty && m->s.state.used_charge >= initial) {
-        m->s.state.empty = m->s.state.reserve_reached = 1;
-        m->s.state.used_charge = initial;
-        *changed = 1;
-        snprintf(t, sizeof t, "%.6g", m->time);
-        snprintf(current, sizeof current, "%.4g", m->cache.good ? m->cache.point.battery_current : 0.0);
-        log_message(m, STATUS_WARNING, MSG_EMPTIED_EVENT, t, current);
-    }
-    m->outputs_fresh = 0;
-    if (*changed && spec.discharge_curve != 0) m->cache.dirty = 1;
-    return m->s.state.empty;
+    int empty = charge_event_update(m, &m->s.state, m->cache.good ? m->cache.point.battery_current : 0.0, changed);
+    if (*changed && m->s.values[VR_BATTERY__DISCHARGE_CURVE] != 0) m->cache.dirty = 1;
+    return empty;
 }

@@ -1,0 +1,110 @@
+"""Build the rotor-level FMU, ``MulticopterRotors``: the propulsion chain's C model (``native/model.c``) per rotor, each
+rotor's speed a continuous state, one shared battery; FMI 2.0 (``build/native/``) or FMI 3.0 (``build/fmi3/``),
+Co-Simulation and Model Exchange, linux64, win64 where the cross-compiler is, and the sources.
+
+Its variables are ``multicopter/interface.py``'s ``ROTOR_VARIABLES``: the propulsion FMU's parameters under the same
+names, then the rotors' own (``rotor.inertia``, ``rotor.initial_speed``, ``rotor[k].direction``), a throttle, an axial
+and an edgewise speed per rotor, and each rotor's and the pack's outputs. FMI 3 has them as the same structured
+scalars (``rotor[k].speed``), not arrays: one wiring for both versions. The glue is every native FMU's (``native.py``:
+``package``); the policy is ``rotors/rotors.c`` with ``native/chain.c``, which it shares with the propulsion FMU.
+
+Usage: python -m fmu_build.rotors [DEST.fmu] [--fmi3]
+"""
+import hashlib
+import subprocess
+import sys
+from pathlib import Path
+
+from multicopter import __version__, interface, messages
+
+from . import ROOT, SOURCES, native
+from .description import LOG_CATEGORIES, Fmu, guid_of, model_description
+
+IDENTIFIER = "MulticopterRotors"
+ROTORS_DIR = SOURCES / "rotors"
+FILES = {"native": ("model.h", "model.c", "chain.h", "chain.c"), "rotors": ("config.h", "rotors.c")}
+COMPILED = ("model.c", "variables.c", "rotors.c", "chain.c")
+DEFAULT_DEST = {2: ROOT / "build" / "native" / f"{IDENTIFIER}.fmu", 3: ROOT / "build" / "fmi3" / f"{IDENTIFIER}.fmu"}
+# Model Exchange's states, in rotors.c's order (get_states), each with the variable that is its derivative
+STATES = tuple((f"rotor[{k}].speed", f"rotor[{k}].acceleration") for k in range(1, interface.ROTORS + 1)) + \
+    (("charge_drawn", "battery_current"),)
+INDICATORS = (("reserve_margin", "C", "Event indicator: the charge above the reserve "
+               "(initial charge - charge_drawn - reserve); crosses 0 when the reserve is reached"),
+              ("charge_margin", "C", "Event indicator: the charge left (initial charge - charge_drawn); "
+               "crosses 0 when the battery is empty"))
+
+
+def feedthrough():
+    """What each output depends on at once: the currents on every throttle (one battery feeds every ESC), a rotor's
+    acceleration on its own inflow as well; the speeds, thrusts and the charge are states' (none)."""
+    throttles = [f"rotor[{k}].throttle" for k in range(1, interface.ROTORS + 1)]
+    shared = ("torque", "motor_current", "esc_current", "motor_overcurrent", "esc_overcurrent")
+    depends = {}
+    for k in range(1, interface.ROTORS + 1):
+        depends.update({f"rotor[{k}].{name}": throttles for name in shared})
+        depends[f"rotor[{k}].acceleration"] = throttles + [f"rotor[{k}].axial_speed", f"rotor[{k}].edgewise_speed"]
+    depends.update({name: throttles for name in ("yaw_torque", "battery_current", "esc_voltage",
+                                                 "remaining_endurance", "battery_overcurrent")})
+    return depends
+
+
+def _offset(v):
+    """Where rotors.c finds a variable: an output in the rotors' point or the pack's outputs, a rotor's parameter in
+    Rotors, an input in RotorInputs, a vehicle parameter's field in Propulsion."""
+    member = v.field if v.index is None else f"{v.field}[{v.index}]"
+    if v.causality == "output":
+        source = "SOURCE_FLIGHT" if v.field in ("remaining_capacity", "state_of_charge", "remaining_endurance",
+                                                "charge_drawn", "reserve_reached") else "SOURCE_POINT"
+        return source, f"offsetof({'FlightOutputs' if source == 'SOURCE_FLIGHT' else 'RotorsPoint'}, {member})"
+    if v.causality == "input":
+        return "SOURCE_INPUTS", f"offsetof(RotorInputs, {member})"
+    if v.field in ("inertia", "direction"):
+        return "SOURCE_ROTORS", f"offsetof(Rotors, {member})"
+    return "SOURCE_NONE", (f"offsetof(Propulsion, {member})" if v.field and v.name in interface.BY_NAME else "0")
+
+
+def description():
+    """The rotor-level FMU as its modelDescription says it."""
+    return Fmu(IDENTIFIER, interface.ROTOR_DESCRIPTION, "multicopter-fmu fmu_build.rotors",
+               interface.ROTOR_VARIABLES, interface.UNITS, native.glue_interfaces(model_exchange=True),
+               author=interface.AUTHOR, version=__version__, sources=native.glued(COMPILED),
+               log_categories=LOG_CATEGORIES, experiment=interface.ROTOR_EXPERIMENT, states=STATES,
+               indicators=INDICATORS, feedthrough=feedthrough())
+
+
+def build(dest=None, fmi_version=2, cc=None):
+    """Build the rotor-level FMU (FMI 2 or 3) at ``dest``; returns (path, what was left out and how to add it)."""
+    dest = Path(dest or DEFAULT_DEST[fmi_version]).resolve()
+    fmu = description()
+    guid = guid_of(model_description(fmu, 2))
+    head, body = native.chain_variables(fmu, guid, _offset, ("SOURCE_POINT", "SOURCE_FLIGHT", "SOURCE_ROTORS",
+                                                             "SOURCE_INPUTS"))
+    header, source = native.variable_table(fmu, guid, ("model.h",), head, body, _offset)
+    files = {name: (SOURCES / folder / name).read_bytes() for folder, names in FILES.items() for name in names}
+    files.update({"variables.h": header, "variables.c": source, "sizes.h": native.sizes_header(),
+                  "messages.h": messages.c_header()})
+    return native.package(fmu, files, dest, fmi_version, cc)
+
+
+def main(argv):
+    import argparse
+
+    cli = argparse.ArgumentParser(description="Build the rotor-level FMU MulticopterRotors: FMI 2.0 or, with --fmi3, "
+                                              "FMI 3.0 (Co-Simulation and Model Exchange), linux64, win64 where the "
+                                              "cross-compiler is, and the sources.")
+    cli.add_argument("dest", nargs="?", help=f"the FMU to write (default: {DEFAULT_DEST[2]}, or {DEFAULT_DEST[3]})")
+    cli.add_argument("--fmi3", action="store_true", help="build the FMI 3.0 FMU")
+    args = cli.parse_args(argv)
+    try:
+        path, left_out = build(args.dest, fmi_version=3 if args.fmi3 else 2)
+    except subprocess.CalledProcessError as exc:
+        print(f"fmu_build.rotors: {' '.join(exc.cmd)} failed:\n{exc.stdout}{exc.stderr}", file=sys.stderr)
+        return 1
+    print(path, hashlib.sha256(path.read_bytes()).hexdigest()[:12])
+    for item in left_out:
+        print(f"left out: {item}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

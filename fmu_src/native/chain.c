@@ -1,0 +1,136 @@
+/* What the policies of the FMUs on the propulsion chain share (the propulsion's policy.c, the rotors' rotors.c): the
+ * checks of the vehicle's parameters (flight.checked_propulsion), the problems they note, and the pack's charge
+ * events. Compiled with each FMU's config.h, whose Cache has `problems` (how many the present values have) and
+ * `problem` (the first's message); the parameters come first in each FMU's table, interface.PARAMETERS' in its
+ * order (variables.h: FIRST_INPUT).
+ * One piece: the policy both chain FMUs have alike. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "chain.h"
+#include "messages.h"
+#include "sizes.h"
+
+void note_problem(Model *m, int log_all, const char *text) {
+    if (m->cache.problems++ == 0) {
+        strncpy(m->cache.problem, text, sizeof m->cache.problem - 1);
+        m->cache.problem[sizeof m->cache.problem - 1] = '\0';
+    }
+    if (log_all) {
+        size_t used = strlen(m->s.refusal);
+        log_message(m, STATUS_ERROR, "%s", text);
+        snprintf(m->s.refusal + used, sizeof m->s.refusal - used, "%s%s", m->cache.problems == 1 ?
+                 MSG_PARAMETERS_REFUSED : "; ", text);
+    }
+}
+
+/* flight.table_problems: the measured table's points in use */
+static void table_problems(Model *m, int log_all) {
+    static const char *const COEFFICIENTS[2] = {"thrust_coefficient", "power_coefficient"};
+    char text[MESSAGE_SIZE], a[64], b[64], c[64], d[64], e[64], least[64];
+    const double *v = m->s.values;
+    int n = (int)v[VR_PROPELLER__TABLE_POINTS], k, i;
+    for (k = 1; k < n; k++) {
+        double speed = v[TABLE_VR(k, SPEED)], before = v[TABLE_VR(k - 1, SPEED)];
+        if (!(speed > before)) {
+            snprintf(a, sizeof a, "%d", k + 1);
+            snprintf(c, sizeof c, "%d", k);
+            snprintf(e, sizeof e, "%d", n);
+            snprintf(text, sizeof text, MSG_TABLE_SPEEDS, a, repr(b, sizeof b, speed), c, repr(d, sizeof d, before), e);
+            note_problem(m, log_all, text);
+        }
+    }
+    for (k = 0; k < n; k++)
+        for (i = 0; i < 2; i++)
+            if (v[TABLE_VR(k, SPEED) + 1 + i] == 0) {
+                snprintf(a, sizeof a, "%d", k + 1);
+                snprintf(e, sizeof e, "%d", n);
+                snprintf(text, sizeof text, MSG_TABLE_ZERO, a, COEFFICIENTS[i], e,
+                         g(least, sizeof least, LEAST_COEFFICIENT));
+                note_problem(m, log_all, text);
+            }
+}
+
+void check_parameters(Model *m, int log_all, Propulsion *spec, Derived *d) {
+    char text[MESSAGE_SIZE], a[64], b[64], c[64];
+    const double *v = m->s.values;
+    int i;
+    for (i = 0; i < FIRST_INPUT; i++)
+        if (range_problem(text, sizeof text, &VARIABLES[i], v[i])) note_problem(m, log_all, text);
+    if (m->cache.problems) return;
+    propulsion_from_values(v, spec);
+    *d = derived(spec);
+    if (!(d->back_emf_constant > 0)) {
+        snprintf(text, sizeof text, MSG_NO_BACK_EMF, repr(a, sizeof a, v[VR_MOTOR__NO_LOAD_CURRENT]), repr(b, sizeof b, v[VR_MOTOR__RESISTANCE]),
+                 repr(c, sizeof c, v[VR_MOTOR__NO_LOAD_VOLTAGE]));
+        note_problem(m, log_all, text);
+    }
+    if (!(d->thrust_coefficient > 0)) {
+        snprintf(text, sizeof text, MSG_NO_LIFT, repr(a, sizeof a, v[VR_PROPELLER__ZERO_LIFT_ANGLE]));
+        note_problem(m, log_all, text);
+    }
+    if (v[VR_BATTERY__DISCHARGE_CURVE] != 0) { /* flight._curve_problems */
+        double full = v[VR_BATTERY__CELL_FULL_VOLTAGE], expo = v[VR_BATTERY__CELL_EXPONENTIAL_VOLTAGE];
+        double nom = v[VR_BATTERY__CELL_NOMINAL_VOLTAGE];
+        if (!(full > expo && expo > nom)) {
+            snprintf(text, sizeof text, MSG_CURVE_VOLTAGES, repr(a, sizeof a, full), repr(b, sizeof b, expo), repr(c, sizeof c, nom));
+            note_problem(m, log_all, text);
+        }
+        if (!(v[VR_BATTERY__CELL_EXPONENTIAL_CHARGE] < v[VR_BATTERY__CELL_NOMINAL_CHARGE])) {
+            snprintf(text, sizeof text, MSG_CURVE_CHARGES, repr(a, sizeof a, v[VR_BATTERY__CELL_EXPONENTIAL_CHARGE]),
+                     repr(b, sizeof b, v[VR_BATTERY__CELL_NOMINAL_CHARGE]));
+            note_problem(m, log_all, text);
+        }
+        { /* a pack voltage the cells on the curve can have */
+            double cells = v[VR_BATTERY__CELL_COUNT], volts = v[VR_BATTERY__VOLTAGE];
+            double low = cells * nom, high = cells * full;
+            char n[32];
+            if (!(low <= volts && volts <= high)) {
+                snprintf(n, sizeof n, "%d", (int)cells);
+                snprintf(text, sizeof text, MSG_CURVE_CELLS, repr(a, sizeof a, volts), n, repr(b, sizeof b, low),
+                         repr(c, sizeof c, high));
+                note_problem(m, log_all, text);
+            }
+        }
+    }
+    table_problems(m, log_all);
+}
+
+/* The charge above the reserve and the charge left [C], unclamped: each crosses zero from above at its
+ * event (flight.advance's reserve_at and empty_at). */
+void charge_indicators(const Model *m, const FlightState *state, double *z) {
+    Propulsion spec;
+    double left;
+    propulsion_from_values(m->s.values, &spec); /* the charges need no evaluation, only the parameters */
+    left = initial_charge(&spec) - state->used_charge;
+    z[0] = left - reserve_charge(&spec);
+    z[1] = left;
+}
+
+/* Event mode: the reserve and the empty battery latched and said, as a step says them; ``current`` the battery
+ * current [A] the message gives. Returns 1 when the flight is over (the battery empty); *changed when the states were
+ * changed (the charge held at the initial charge). */
+int charge_event_update(Model *m, FlightState *state, double current, int *changed) {
+    Propulsion spec;
+    char t[64], amps[64];
+    double initial;
+    *changed = 0;
+    propulsion_from_values(m->s.values, &spec);
+    initial = initial_charge(&spec);
+    if (!state->reserve_reached && initial - state->used_charge <= reserve_charge(&spec)) {
+        state->reserve_reached = 1;
+        snprintf(t, sizeof t, "%.6g", m->time);
+        log_message(m, STATUS_WARNING, MSG_RESERVE, t);
+    }
+    if (!state->empty && state->used_charge >= initial) {
+        state->empty = state->reserve_reached = 1;
+        state->used_charge = initial;
+        *changed = 1;
+        snprintf(t, sizeof t, "%.6g", m->time);
+        snprintf(amps, sizeof amps, "%.4g", current);
+        log_message(m, STATUS_WARNING, MSG_EMPTIED_EVENT, t, amps);
+    }
+    m->outputs_fresh = 0;
+    return state->empty;
+}
