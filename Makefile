@@ -107,7 +107,12 @@ rotors: $(ROTORS) $(ROTORS3)
 $(SSP): $(NATIVE) $(wildcard fmu_src/system/*) fmu_src/fmu_build/system.py validation/system.py
 	$(PY) -m validation.system $(NATIVE) $@
 
-ssp: $(SSP)
+# The 6-DOF example: the rotor-level FMU, a rigid-body and a flight-controller FMU (C sources in fmu_src/system) in an
+# SSP 1.0 package.
+$(QUAD): $(ROTORS) $(wildcard fmu_src/system/*) fmu_src/fmu_build/system.py validation/system.py validation/quadrotor.py
+	$(PY) -m validation.quadrotor $(ROTORS) $@
+
+ssp: $(SSP) $(QUAD)
 
 # Beside each FMU, as the Reference FMUs ship theirs: README.md, a reference run <model>_ref.csv with its inputs
 # <model>_in.csv and options <model>_ref.opt (validation/delivery.py); make interop replays them.
@@ -121,11 +126,14 @@ REFS := $(FMU:.fmu=_ref.csv) $(NATIVE:.fmu=_ref.csv) $(FMI3:.fmu=_ref.csv)
 # recordings with the vehicle from its specifications and the calibrated one (parity plots in build/), refit the
 # calibrated one, check that it reproduces the shipped file, and cross-validate it.
 M100 := validation/data/cmu-m100
-validate: $(FMU) $(NATIVE) $(FMI3) $(SSP) $(REFS)
+validate: $(FMU) $(NATIVE) $(FMI3) $(ROTORS) $(ROTORS3) $(SSP) $(QUAD) $(REFS)
 	$(VENV)/bin/fmpy validate $(FMU)
 	$(VENV)/bin/fmpy validate $(NATIVE)
 	$(VENV)/bin/fmpy validate $(FMI3)
+	$(VENV)/bin/fmpy validate $(ROTORS)
+	$(VENV)/bin/fmpy validate $(ROTORS3)
 	$(PY) -m validation system $(SSP) --plot build/altitude_hold.png
+	$(PY) -m validation system $(QUAD) --plot build/quadrotor.png --propulsion-fmu $(NATIVE)
 	$(PY) -m validation validate --fmu $(FMU) --out build
 	$(PY) -m validation validate --fmu $(NATIVE) --out build/native
 	$(PY) -m validation calibrate --out build
@@ -171,12 +179,13 @@ $(FMI_SIM):
 
 # The FMU in fmi-sim (no Python in the host) against fmpy, output by output; the closed-loop SSP package in
 # OMSimulator ($OMSIMULATOR or on PATH: skipped, saying so, without it) against `validation system`.
-interop: $(FMU) $(NATIVE) $(FMI3) $(SSP) $(REFS) $(FMI_SIM)
-	FMI_SIM=$(FMI_SIM) $(PY) -m validation.dev.interop --fmu $(FMU) --native $(NATIVE) --fmi3 $(FMI3) --ssp $(SSP)
+interop: $(FMU) $(NATIVE) $(FMI3) $(ROTORS) $(ROTORS3) $(SSP) $(QUAD) $(REFS) $(FMI_SIM)
+	FMI_SIM=$(FMI_SIM) $(PY) -m validation.dev.interop --fmu $(FMU) --native $(NATIVE) --fmi3 $(FMI3) --ssp $(SSP) \
+	  --rotors $(ROTORS) --rotors3 $(ROTORS3) --quadrotor $(QUAD)
 
 # Render every generated block of README.md from the code (make test fails when one is stale).
 docs: $(FMU) $(NATIVE) $(FMI3) $(FMI_SIM)
 	$(PY) -m validation.dev.docs --fmu $(FMU) --native $(NATIVE) --fmi3 $(FMI3) --fmi-sim $(FMI_SIM)
 
 clean:
-	rm -rf build $(VENV) $(OLD_VENV) $(SSP)
+	rm -rf build $(VENV) $(OLD_VENV) $(SSP) $(QUAD)

@@ -132,14 +132,18 @@ def parser():
                     needs_fmu=lambda a: a.problem in ("max_speed", "max_range"))
 
     sy = sub.add_parser("system", help="run an SSP package of FMUs (validation/systems/altitude_hold.ssp: the "
-                                       "propulsion FMU in a closed altitude loop) with a fixed-step master over fmpy")
+                                       "propulsion FMU in a closed altitude loop; quadrotor.ssp: the rotor-level FMU "
+                                       "flown in 6 DOF) with a fixed-step master over fmpy")
     sy.add_argument("package", help="an SSP 1.0 file (.ssp)")
     sy.add_argument("--stop-time", type=positive("s", unit_option("s")), default=None,
-                    help="the end of the run [s, or with a unit] (default: the package's, 70 s)")
+                    help="the end of the run [s, or with a unit] (default: the package's)")
     sy.add_argument("--step", type=positive("s", unit_option("s")), default=0.01,
                     help="the communication step [s] (default: %(default)s)")
     sy.add_argument("--plot", metavar="FILE", help="altitude, throttle, battery current and state of charge")
     sy.add_argument("--json", action="store_true", help="the summary as JSON")
+    sy.add_argument("--propulsion-fmu", default=str(DEFAULT_NATIVE),
+                    help="quadrotor.ssp: the propulsion FMU its hover and energy are checked with (default: "
+                         "%(default)s)")
     sy.set_defaults(run=commands.system, read=lambda a: None, needs_fmu=lambda a: False)
 
     native = argparse.ArgumentParser(add_help=False)

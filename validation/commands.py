@@ -271,9 +271,12 @@ def _problem_pitch(args, vehicle):
 
 
 def system(args, _):
+    from . import quadrotor
     from . import system as closed_loop
 
     result, messages = closed_loop.simulate(args.package, args.stop_time, args.step)
+    if quadrotor.is_quadrotor(result):
+        return _quadrotor(args, result, messages)
     summary = closed_loop.summary(result)
     if args.plot:
         print(f"written: {closed_loop.plot(result, args.plot)}", file=sys.stderr)
@@ -289,6 +292,39 @@ def system(args, _):
     for message in messages:
         print(message)
     return 0
+
+
+def _quadrotor(args, result, messages):
+    """The 6-DOF package's answer: its flight, and the checks against Problem 1 and ``mission``."""
+    from . import quadrotor
+
+    summary = quadrotor.summary(result)
+    checks = quadrotor.checks(result, args.package, args.propulsion_fmu)
+    if args.plot:
+        print(f"written: {quadrotor.plot(result, args.plot)}", file=sys.stderr)
+    if args.json:
+        print(json.dumps({"summary": summary, "checks": checks, "messages": messages}, indent=2, default=float))
+        return 0 if checks["hover"]["within"] else 1
+    hover, energy = checks["hover"], checks["energy"]
+    print(f"{args.package}: {len(result)} communication points, every {args.step:g} s, to {result['time'][-1]:g} s")
+    print(f"took off at {summary['took_off_at']:.2f} s, highest {summary['max_altitude']:.2f} m, turned to "
+          f"{math.degrees(summary['max_yaw']):.1f} deg; tracking error (flown against planned position, airborne) at "
+          f"most {summary['max_tracking_error']:.3f} m, mean {summary['mean_tracking_error']:.3f} m")
+    print(f"landed at {summary['landed_at']:.2f} s, {summary['landed_from_start']:.3f} m from the start; energy "
+          f"{summary['energy'] / 3600:.3f} Wh, charge drawn {summary['charge_drawn'] / 3.6:.1f} mAh, state of charge "
+          f"at the end {summary['final_state_of_charge']:.4f}")
+    print(f"settled hover against Problem 1 (MulticopterPropulsion, the same vehicle): rotor speed "
+          f"{hover['loop_speed']:.2f} rpm against {hover['problem1_speed']:.2f} rpm ({hover['speed_difference']:+.2e}), "
+          f"battery current {hover['loop_current']:.4f} A against {hover['problem1_current']:.4f} A "
+          f"({hover['current_difference']:+.2e}); allowed {quadrotor.HOVER_TOLERANCE['speed']:g} and "
+          f"{quadrotor.HOVER_TOLERANCE['current']:g} -> {'match' if hover['within'] else 'MISMATCH'}")
+    print(f"energy over the plan's {energy['mission_duration']:.1f} s: {energy['loop'] / 3600:.3f} Wh in the loop, "
+          f"{energy['mission'] / 3600:.3f} Wh flown quasi-steadily by `mission` ({energy['difference']:+.1%}: the "
+          "loop's accelerations, its control effort and its body's drag in the climb and descent, which the "
+          "quasi-steady plan does not fly)")
+    for message in messages:
+        print(message)
+    return 0 if hover["within"] else 1
 
 
 def fit_area(args, vehicle):

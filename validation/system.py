@@ -20,6 +20,7 @@ from fmpy import read_model_description
 from fmpy.ssp.ssd import read_ssd
 
 from fmu_build import system as small_fmus
+from fmu_build.description import document
 from fmu_build.slave import archive
 from multicopter import problems
 
@@ -58,60 +59,70 @@ def write_package(propulsion_fmu, dest=PACKAGE, vehicle_name=VEHICLE):
     vehicle = load_vehicle(vehicle_name)
     hover = problems.hover(problems.Model(vehicle.all_parameters()), vehicle.weight)
     hover_throttle = float(hover["hover_duty_cycle"]) / 100
+    inline = {"propulsion": {"trim": False},  # throttle mode: the controller's throttle drives the chain
+              "vertical": {"weight": vehicle.weight},
+              "controller": {"hover_throttle": hover_throttle}}
+    text = (f"{vehicle.key}: take off, climb to the controller's target altitude, hold it, descend and land; the "
+            "propulsion FMU in throttle mode")
     with tempfile.TemporaryDirectory(prefix="mcssp_") as tmp:
         work = Path(tmp)
         fmus = {"propulsion": Path(propulsion_fmu), "vertical": small_fmus.build_fmu_of("VerticalDynamics", work),
                 "controller": small_fmus.build_fmu_of("AltitudeController", work)}
         ssv = write_ssv(vehicle, work / "propulsion.ssv")
-        ssd = _ssd(fmus, vehicle, hover_throttle)
-        entries = {"SystemStructure.ssd": ssd, "resources/propulsion.ssv": ssv.read_bytes()}
-        entries.update({f"resources/{path.name}": path.read_bytes() for path in fmus.values()})
+        return write_ssp(dest, "altitude_hold", text, fmus, {"propulsion": ssv}, inline, CONNECTIONS, RECORDED,
+                         STOP_TIME)
+
+
+def write_ssp(dest, name, text, fmus, ssvs, inline, connections, recorded, stop_time):
+    """An SSP 1.0 package at ``dest``: the FMUs {component: path}, each component's parameter set (an .ssv file in
+    ``ssvs``, then its ``inline`` values), the connections and the connectors ``recorded`` besides them."""
+    ssd = _ssd(name, text, fmus, ssvs, inline, connections, recorded, stop_time)
+    entries = {"SystemStructure.ssd": ssd}
+    entries.update({f"resources/{component}.ssv": path.read_bytes() for component, path in ssvs.items()})
+    entries.update({f"resources/{path.name}": path.read_bytes() for path in fmus.values()})
     dest = Path(dest)
     dest.parent.mkdir(parents=True, exist_ok=True)
     dest.write_bytes(archive(entries))
     return dest
 
 
-def _ssd(fmus, vehicle, hover_throttle):
-    """SystemStructure.ssd: the three components, their connectors, parameters and connections."""
+def _ssd(name, text, fmus, ssvs, inline, connections, recorded, stop_time):
+    """SystemStructure.ssd: the components, their connectors, parameters and connections."""
     ET.register_namespace("ssd", SSD)
     ET.register_namespace("ssc", SSC)
     ET.register_namespace("ssv", SSV)
     ET.register_namespace("oms", OMS)
-    root = ET.Element(f"{{{SSD}}}SystemStructureDescription", version="1.0", name="altitude_hold")
-    system = ET.SubElement(root, f"{{{SSD}}}System", name="altitude_hold",
-                           description=f"{vehicle.key}: take off, climb to the controller's target altitude, hold "
-                                       "it, descend and land; the propulsion FMU in throttle mode")
+    root = ET.Element(f"{{{SSD}}}SystemStructureDescription", version="1.0", name=name)
+    system = ET.SubElement(root, f"{{{SSD}}}System", name=name, description=text)
     elements = ET.SubElement(system, f"{{{SSD}}}Elements")
-    inline = {"propulsion": {"trim": False},  # throttle mode: the controller's throttle drives the chain
-              "vertical": {"weight": vehicle.weight},
-              "controller": {"hover_throttle": hover_throttle}}
-    for name, path in fmus.items():
+    for component, path in fmus.items():
         md = read_model_description(str(path), validate=False)
-        component = ET.SubElement(elements, f"{{{SSD}}}Component", name=name, source=f"resources/{path.name}",
-                                  type="application/x-fmu-sharedlibrary")
-        connectors = ET.SubElement(component, f"{{{SSD}}}Connectors")
-        used = {b for a, b, _, _ in CONNECTIONS if a == name} | {d for _, _, c, d in CONNECTIONS if c == name} | \
-            set(RECORDED[name])
+        element = ET.SubElement(elements, f"{{{SSD}}}Component", name=component, source=f"resources/{path.name}",
+                                type="application/x-fmu-sharedlibrary")
+        connectors = ET.SubElement(element, f"{{{SSD}}}Connectors")
+        used = {b for a, b, _, _ in connections if a == component} | \
+            {d for _, _, c, d in connections if c == component} | set(recorded[component])
         for v in md.modelVariables:
             if v.name in used:
                 connector = ET.SubElement(connectors, f"{{{SSD}}}Connector", name=v.name, kind=v.causality)
                 typed = ET.SubElement(connector, f"{{{SSC}}}{v.type}")
                 if v.type == "Real" and v.unit:
                     typed.set("unit", v.unit)
-        bindings = ET.SubElement(component, f"{{{SSD}}}ParameterBindings")
-        if name == "propulsion":  # the vehicle, as `parameters VEHICLE --ssv` writes it
-            ET.SubElement(bindings, f"{{{SSD}}}ParameterBinding", source="resources/propulsion.ssv")
+        bindings = ET.SubElement(element, f"{{{SSD}}}ParameterBindings")
+        if component in ssvs:  # the vehicle, as `parameters VEHICLE --ssv` writes it
+            ET.SubElement(bindings, f"{{{SSD}}}ParameterBinding", source=f"resources/{component}.ssv")
         values = ET.SubElement(ET.SubElement(bindings, f"{{{SSD}}}ParameterBinding"), f"{{{SSD}}}ParameterValues")
-        parameters = ET.SubElement(ET.SubElement(values, f"{{{SSV}}}ParameterSet", version="1.0", name=name),
+        parameters = ET.SubElement(ET.SubElement(values, f"{{{SSV}}}ParameterSet", version="1.0", name=component),
                                    f"{{{SSV}}}Parameters")
-        for parameter, value in inline[name].items():
+        for parameter, value in inline.get(component, {}).items():
+            kind = {bool: "Boolean", int: "Integer"}.get(type(value), "Real")
             entry = ET.SubElement(ET.SubElement(parameters, f"{{{SSV}}}Parameter", name=parameter),
-                                  f"{{{SSV}}}{'Boolean' if isinstance(value, bool) else 'Real'}")
-            entry.set("value", str(value).lower() if isinstance(value, bool) else repr(float(value)))
-    connections = ET.SubElement(system, f"{{{SSD}}}Connections")
-    for a, b, c, d in CONNECTIONS:
-        ET.SubElement(connections, f"{{{SSD}}}Connection", startElement=a, startConnector=b, endElement=c,
+                                  f"{{{SSV}}}{kind}")
+            entry.set("value", str(value).lower() if kind == "Boolean" else str(value) if kind == "Integer"
+                      else repr(float(value)))
+    connected = ET.SubElement(system, f"{{{SSD}}}Connections")
+    for a, b, c, d in connections:
+        ET.SubElement(connected, f"{{{SSD}}}Connection", startElement=a, startConnector=b, endElement=c,
                       endConnector=d)
     # OMSimulator reads a system's kind (here: weakly coupled, its fixed-step master at STEP) only from its own
     # vendor annotation, which SSP 1.0 allows and other tools ignore; without it OMSimulator 3.0 cannot add the system
@@ -119,9 +130,8 @@ def _ssd(fmus, vehicle, hover_throttle):
                                type="org.openmodelica")
     information = ET.SubElement(ET.SubElement(annotation, f"{{{OMS}}}Annotations"), f"{{{OMS}}}SimulationInformation")
     ET.SubElement(information, f"{{{OMS}}}FixedStepMaster", description="oms-ma", stepSize=repr(STEP))
-    ET.SubElement(root, f"{{{SSD}}}DefaultExperiment", startTime="0.0", stopTime=repr(STOP_TIME))
-    ET.indent(root)
-    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8") + b"\n"
+    ET.SubElement(root, f"{{{SSD}}}DefaultExperiment", startTime="0.0", stopTime=repr(stop_time))
+    return document(root)
 
 
 def _component(element, unzipped):
@@ -164,11 +174,20 @@ def _order(depends, connections):
     return ordered
 
 
+def package_stop_time(package):
+    """The stop time of a package's DefaultExperiment (fmpy's read_ssd does not read it) [s]; STOP_TIME without one."""
+    with zipfile.ZipFile(package) as z:
+        root = ET.fromstring(z.read("SystemStructure.ssd"))
+    experiment = root.find(f"{{{SSD}}}DefaultExperiment")
+    return float(experiment.get("stopTime")) if experiment is not None and experiment.get("stopTime") else STOP_TIME
+
+
 def simulate(package, stop_time=None, step=STEP):
     """Run an SSP package; returns (record array of the connectors at every communication point, messages)."""
     package = Path(package)
     if not package.is_file():
-        raise PackageError(f"{package}: no such file (make validate builds validation/systems/altitude_hold.ssp)")
+        raise PackageError(f"{package}: no such file (make validate builds validation/systems/altitude_hold.ssp and "
+                           "quadrotor.ssp)")
     if not zipfile.is_zipfile(package):
         raise PackageError(f"{package}: not an SSP package (a zip archive holding SystemStructure.ssd, e.g. "
                            f"validation/systems/altitude_hold.ssp from make ssp)")
@@ -177,7 +196,7 @@ def simulate(package, stop_time=None, step=STEP):
     except Exception as exc:  # a zip without a valid SystemStructure.ssd
         raise PackageError(f"{package}: not an SSP package: {exc}") from None
     system = ssd.system
-    stop_time = STOP_TIME if stop_time is None else stop_time
+    stop_time = package_stop_time(package) if stop_time is None else stop_time
     if not stop_time > 0:
         raise PackageError(f"--stop-time = {stop_time} s: allowed > 0")
     connections = [(c.startElement, c.startConnector, c.endElement, c.endConnector) for c in system.connections]

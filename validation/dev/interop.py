@@ -42,18 +42,25 @@ SETTINGS = {"weight": 16.0, "pitch": 0.3, "esc.loaded_supply": False, "trim": Tr
             "battery.capacity": 120.0, "battery.discharge_curve": True}
 # the reserve is reached at about 18.5 s: a flag changes on the way (a state event in Model Exchange)
 STOP, INTERVAL = 20.0, 0.5  # [s]
-EULER_STEP = 0.1  # [s]: Model Exchange, in both importers
+# [s]: Model Exchange, in both importers: each one's forward Euler steps from one output point to the next (fmpy's
+# simulate_fmu takes no smaller step_size for its Euler, seen in its calls; fmi-sim's results are the same to the bit)
+EULER_STEP = INTERVAL
 INTERFACES = {"co-simulation": "Co-Simulation", "model-exchange": "Model Exchange"}  # fmi-sim's commands
 TOLERANCE = 1e-12  # relative: CSV round trips of doubles are exact; this allows for a last-digit print
+# The rotor-level FMU: four rotors spun up from rest at different duty cycles, one in a climb's inflow, on the small
+# pack on its discharge curve: the reserve is reached at about 18 s, as above
+ROTOR_SETTINGS = {"rotor[1].throttle": 0.6, "rotor[2].throttle": 0.5, "rotor[3].throttle": 0.6, "rotor[4].throttle": 0.7,
+                  "rotor[1].axial_speed": 2.0, "battery.capacity": 120.0, "battery.discharge_curve": True}
+ROTOR_EULER_STEP = 0.01  # [s]: Model Exchange, the rotors' output interval too: a ninth of their time constant (90 ms)
 
 
 def fmi_sim(executable, fmu, out_csv, start, stop, launcher, settings=SETTINGS, interface="co-simulation",
-            input_file=None, interval=INTERVAL):
+            input_file=None, interval=INTERVAL, euler_step=EULER_STEP):
     """Run fmi-sim, through the launcher or in an empty environment; returns the CompletedProcess."""
     args = [str(executable), "-q", "--model", str(fmu), *(["-i", str(input_file)] if input_file else []), "-o",
             str(out_csv), interface, "-s", repr(start), "-f", repr(stop), "--output-interval", repr(interval)]
     if interface == "model-exchange":
-        args += ["--step", repr(EULER_STEP)]
+        args += ["--step", repr(euler_step)]
     for name, value in settings.items():
         text = str(value).lower() if isinstance(value, bool) else repr(value)
         args += ["--init-values", f"{name}={text}"]
@@ -89,13 +96,13 @@ def readable_by_fmi_sim(fmu, folder):
     return copy
 
 
-def fmpy_simulate(fmu, names, interface):
+def fmpy_simulate(fmu, names, interface, settings=SETTINGS, euler_step=EULER_STEP, interval=INTERVAL):
     """The same run through fmpy's simulate_fmu: {column: [values]} at the same times (after each event)."""
     import fmpy
 
-    options = dict(solver="Euler", step_size=EULER_STEP) if interface == "model-exchange" else {}
+    options = dict(solver="Euler", step_size=euler_step) if interface == "model-exchange" else {}
     result = fmpy.simulate_fmu(str(fmu), fmi_type="ModelExchange" if interface == "model-exchange" else
-                               "CoSimulation", start_values=SETTINGS, stop_time=STOP, output_interval=INTERVAL,
+                               "CoSimulation", start_values=settings, stop_time=STOP, output_interval=interval,
                                output=names, **options)
     rows = list({float(r["time"]): r for r in result}.values())
     return {k: [float(r[k]) for r in rows] for k in ["time", *names]}
@@ -124,27 +131,33 @@ def compare(a, b):
     return result
 
 
-def run(fmu, executable, launcher=True, interface="co-simulation", label=None):
+def run(fmu, executable, launcher=True, interface="co-simulation", label=None, settings=SETTINGS,
+        euler_step=EULER_STEP, interval=INTERVAL):
     """Run the comparison for one FMU as one interface; (report text, True when every column matches)."""
     with tempfile.TemporaryDirectory(prefix="interop_") as tmp:
         out = Path(tmp) / "fmi-sim.csv"
-        done = fmi_sim(executable, readable_by_fmi_sim(fmu, tmp), out, 0.0, STOP, launcher, interface=interface)
+        done = fmi_sim(executable, readable_by_fmi_sim(fmu, tmp), out, 0.0, STOP, launcher, settings, interface,
+                       interval=interval, euler_step=euler_step)
         if done.returncode != 0:
             return f"fmi-sim failed ({done.returncode}):\n{done.stderr[-3000:]}", False
         theirs = read_csv(out)
     names = [k for k in theirs if k != "time"]
-    ours = fmpy_run(fmu, names) if launcher else fmpy_simulate(fmu, names, interface)
+    ours = fmpy_run(fmu, names) if launcher else fmpy_simulate(fmu, names, interface, settings, euler_step, interval)
     diffs = compare(theirs, ours)
     worst = max(d for _, d in diffs)
     ok = worst <= TOLERANCE
     how = "pythonfmu FMU, through tools/with-fmu-python" if launcher else \
         f"{label}, no launcher, no preload, an empty environment"
-    solver = f", forward Euler at {EULER_STEP:g} s in both" if interface == "model-exchange" else ""
+    solver = f", forward Euler at {euler_step:g} s in both" if interface == "model-exchange" else ""
     lines = [f"fmi-sim 0.7.0 vs fmpy, {how}, {INTERFACES[interface]}{solver}:",
-             f"{len(theirs['time'])} output points, 0 to {STOP:g} s every {INTERVAL:g} s,",
-             f"inputs {SETTINGS}",
+             f"{len(theirs['time'])} output points, 0 to {STOP:g} s every {interval:g} s,",
+             f"inputs {settings}",
              f"{'column':22s} {'fmi-sim at 20 s':>22s} {'fmpy at 20 s':>22s} {'max rel. diff':>14s}"]
-    lines += [f"{name:22s} {theirs[name][-1]:22.17g} {ours[name][-1]:22.17g} {d:14.3g}" for name, d in diffs]
+    shown = diffs if len(diffs) <= 40 else [(n, d) for n, d in diffs if not n.startswith("rotor[") or
+                                            n.startswith(("rotor[1].", "rotor[2]."))]
+    lines += [f"{name:22s} {theirs[name][-1]:22.17g} {ours[name][-1]:22.17g} {d:14.3g}" for name, d in shown]
+    if len(shown) < len(diffs):
+        lines.append(f"(rotor[3] ... rotor[8]: {len(diffs) - len(shown)} columns more, compared alike)")
     rose = [t for t, flag in zip(ours["time"], ours["reserve_reached"]) if flag]
     lines.append(f"reserve_reached rises at t = {rose[0]:g} s in both" if rose and
                  theirs["reserve_reached"] == ours["reserve_reached"] else "reserve_reached differs")
@@ -262,15 +275,16 @@ def reference_replays(fmu, fmi_sim_path, omsimulator_path, launcher):
 OMS_TOLERANCE = {"altitude": 0.02, "charge_drawn": 4e-4}  # [m] absolute; relative
 
 
-def omsimulator(package, executable):
-    """The SSP package in OMSimulator against `validation system`: (report line, True when within OMS_TOLERANCE)."""
+def _oms(package, executable):
+    """The package in OMSimulator and in `validation system`: (ours, {column: their values at our times}), or (None,
+    why not as a report line and whether that passes)."""
     import numpy as np
 
     from ..system import simulate
 
     if not executable or not Path(executable).is_file():
-        return ("OMSimulator: skipped, not found (set OMSIMULATOR or put OMSimulator on PATH; "
-                "docs/development.md)"), True
+        return None, (("OMSimulator: skipped, not found (set OMSIMULATOR or put OMSimulator on PATH; "
+                       "docs/development.md)"), True)
     with tempfile.TemporaryDirectory(prefix="interop_oms_") as tmp:
         out = Path(tmp) / "oms.csv"
         ours, _ = simulate(package)
@@ -278,12 +292,23 @@ def omsimulator(package, executable):
                                f"--tempDir={tmp}", str(Path(package).resolve())], capture_output=True, text=True,
                               timeout=600, cwd=tmp)
         if done.returncode != 0 or not out.is_file():
-            return f"OMSimulator failed on {package} ({done.returncode}):\n{(done.stdout + done.stderr)[-3000:]}", False
+            return None, (f"OMSimulator failed on {package} ({done.returncode}):\n"
+                          f"{(done.stdout + done.stderr)[-3000:]}", False)
         theirs = read_csv(out)
     prefix = f"{column_prefix(package)}."
     time = np.array(theirs["time"])
-    altitude = np.interp(ours["time"], time, theirs[f"{prefix}vertical.altitude"])
-    charge = np.interp(ours["time"], time, theirs[f"{prefix}propulsion.charge_drawn"])
+    return ours, {name: np.interp(ours["time"], time, theirs[prefix + name]) for name in ours.dtype.names
+                  if prefix + name in theirs}
+
+
+def omsimulator(package, executable):
+    """The SSP package in OMSimulator against `validation system`: (report line, True when within OMS_TOLERANCE)."""
+    import numpy as np
+
+    ours, theirs = _oms(package, executable)
+    if ours is None:
+        return theirs
+    altitude, charge = theirs["vertical.altitude"], theirs["propulsion.charge_drawn"]
     apart = float(np.max(np.abs(altitude - ours["vertical.altitude"])))
     drawn = abs(charge[-1] - ours["propulsion.charge_drawn"][-1]) / ours["propulsion.charge_drawn"][-1]
     ok = bool(apart <= OMS_TOLERANCE["altitude"] and drawn <= OMS_TOLERANCE["charge_drawn"])
@@ -293,12 +318,46 @@ def omsimulator(package, executable):
             f"{OMS_TOLERANCE['charge_drawn']:g}) -> {'match' if ok else 'MISMATCH'}"), ok
 
 
+# The 6-DOF package in OMSimulator: its master, as above, its own; every FMU stepped at the package's 0.01 s. Seen:
+# the track at most QUAD_SEEN apart; held to three times that.
+QUAD_TOLERANCE = {"track": 0.03, "charge_drawn": 1e-3}  # [m] absolute; relative
+
+
+def omsimulator_quadrotor(package, executable):
+    """quadrotor.ssp in OMSimulator against `validation system`: its track and charge drawn, (line, True within
+    QUAD_TOLERANCE)."""
+    import numpy as np
+
+    ours, theirs = _oms(package, executable)
+    if ours is None:
+        return theirs
+    axes = [f"rigid_body.{n}" for n in ("x", "y", "altitude")]
+    apart = float(np.max(np.linalg.norm([theirs[a] - ours[a] for a in axes], axis=0)))
+    charge, mine = theirs["rotors.charge_drawn"][-1], ours["rotors.charge_drawn"][-1]
+    drawn = abs(charge - mine) / mine
+    ok = bool(apart <= QUAD_TOLERANCE["track"] and drawn <= QUAD_TOLERANCE["charge_drawn"])
+    return (f"{Path(package).name} in OMSimulator against `validation system`: the track at most {apart:.3g} m apart "
+            f"(allowed {QUAD_TOLERANCE['track']:g} m), charge drawn {charge / 3.6:.1f} mAh against {mine / 3.6:.1f} "
+            f"mAh: {drawn:.2g} of itself (allowed {QUAD_TOLERANCE['charge_drawn']:g}) -> "
+            f"{'match' if ok else 'MISMATCH'}"), ok
+
+
 def column_prefix(package):
     """OMSimulator's prefix of a package's columns: the model and its root system, both named for the system."""
     from fmpy.ssp.ssd import read_ssd
 
     name = read_ssd(str(package)).system.name
     return f"{name}.{name}"
+
+
+def rotor_runs(rotors, rotors3, executable):
+    """The rotor-level FMU, FMI 2 and FMI 3, as Co-Simulation and Model Exchange, in fmi-sim against fmpy: (text,
+    True when all match)."""
+    parts = [run(path, executable, launcher=False, interface=interface, label=label, settings=ROTOR_SETTINGS,
+                 euler_step=ROTOR_EULER_STEP, interval=ROTOR_EULER_STEP if interface == "model-exchange" else INTERVAL)
+             for path, label in ((rotors, "rotor-level FMI 2 FMU"), (rotors3, "rotor-level FMI 3 FMU"))
+             for interface in INTERFACES]
+    return "\n\n".join(text for text, _ in parts), all(ok for _, ok in parts)
 
 
 def every(fmu, native, fmi3, executable):
@@ -324,13 +383,25 @@ def main(argv=None):
                         help="the fmi-sim executable (default: $FMI_SIM, else fmi-sim on PATH)")
     parser.add_argument("--ssp", default=str(ROOT / "validation" / "systems" / "altitude_hold.ssp"),
                         help="the SSP package to run in OMSimulator (default: %(default)s)")
+    parser.add_argument("--rotors", default=str(ROOT / "build" / "native" / "MulticopterRotors.fmu"),
+                        help="the rotor-level FMU, FMI 2 (default: %(default)s)")
+    parser.add_argument("--rotors3", default=str(ROOT / "build" / "fmi3" / "MulticopterRotors.fmu"),
+                        help="the rotor-level FMU, FMI 3 (default: %(default)s)")
+    parser.add_argument("--quadrotor", default=str(ROOT / "validation" / "systems" / "quadrotor.ssp"),
+                        help="the 6-DOF SSP package to run in OMSimulator (default: %(default)s)")
     parser.add_argument("--omsimulator", default=os.environ.get("OMSIMULATOR") or shutil.which("OMSimulator"),
                         help="the OMSimulator executable (default: $OMSIMULATOR, else OMSimulator on PATH)")
     args = parser.parse_args(argv)
     text, ok = every(args.fmu, args.native, args.fmi3, args.fmi_sim)
     print(text)
+    rotors_text, rotors_ok = rotor_runs(args.rotors, args.rotors3, args.fmi_sim)  # beside the README's block
+    print("\n" + rotors_text)
+    ok &= rotors_ok
     system_text, system_ok = omsimulator(args.ssp, args.omsimulator)  # not in the README's block: it may be skipped
     print("\n" + system_text)
+    quad_text, quad_ok = omsimulator_quadrotor(args.quadrotor, args.omsimulator)
+    print("\n" + quad_text)
+    system_ok &= quad_ok
     for fmu, launcher in ((args.fmu, True), (args.native, False), (args.fmi3, False)):
         lines, replayed = reference_replays(fmu, args.fmi_sim, args.omsimulator, launcher)
         print("\n".join(lines))

@@ -406,10 +406,11 @@ SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
 SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
 
 
-def write_ssv(vehicle, path, values=None):
-    """The vehicle as an SSP 1.0 parameter set (.ssv): every FMU parameter and the weight input's start value,
-    by FMU name, each Real with its unit (defined in the file's Units, as interface.UNITS has them); ``values``
-    (FMU name -> value: a problem's settings and inputs) replace or add to them."""
+def write_ssv(vehicle, path, values=None, with_weight=True):
+    """The vehicle as an SSP 1.0 parameter set (.ssv): every FMU parameter and the weight input's start value
+    (``with_weight``: the rotor-level FMU has no weight), by FMU name, each Real with its unit (defined in the file's
+    Units, as interface.UNITS has them); ``values`` (FMU name -> value: a problem's settings and inputs) replace or add
+    to them."""
     from xml.etree import ElementTree as ET
 
     ET.register_namespace("ssv", SSV)
@@ -417,7 +418,8 @@ def write_ssv(vehicle, path, values=None):
     root = ET.Element(f"{{{SSV}}}ParameterSet", version="1.0", name=vehicle.key)
     parameters = ET.SubElement(root, f"{{{SSV}}}Parameters")
     used = []
-    for name, value in {**vehicle.all_parameters(), "weight": vehicle.weight, **(values or {})}.items():
+    weight = {"weight": vehicle.weight} if with_weight else {}
+    for name, value in {**vehicle.all_parameters(), **weight, **(values or {})}.items():
         var = interface.BY_NAME[name]
         entry = ET.SubElement(ET.SubElement(parameters, f"{{{SSV}}}Parameter", name=name), f"{{{SSV}}}{var.type}")
         if var.type == "Boolean":

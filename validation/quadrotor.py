@@ -1,0 +1,254 @@
+"""The 6-DOF example: the rotor-level FMU (``MulticopterRotors``) flown closed loop by a flight controller on a rigid
+body, as an SSP 1.0 package (``validation/systems/quadrotor.ssp``) that ``validation system`` runs.
+
+The paper's vehicle (Tables II-V) takes off, climbs to 10 m, hovers, flies a square of 20 m sides at 4 m/s, turns
+90 degrees at its third corner, flies back to the start and lands (the plan: ``fmu_src/system/flightcontrol.c``;
+``plan`` below gives its timeline). ``summary`` says how well it tracked the plan and what it drew from the pack;
+``checks`` holds it to the rest of the project: its settled hover against Problem 1 through ``MulticopterPropulsion``
+with the same settings, its energy against ``mission`` flying the same timeline quasi-steadily.
+"""
+import math
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from fmu_build import system as small_fmus
+from multicopter import flight, interface, problems
+
+from .fmu import PropulsionFmu
+from .readers.mission_file import mission_from_dict
+from .readers.vehicles import load_vehicle, write_ssv
+from .system import write_ssp
+
+ROOT = Path(__file__).resolve().parent.parent
+PACKAGE = ROOT / "validation" / "systems" / "quadrotor.ssp"
+VEHICLE = "table2"
+STOP_TIME = 80.0  # [s]: the plan lands at about 75 s (``plan``)
+N = 4  # rotors
+STATE = small_fmus.STATE
+CONNECTIONS = [("rigid_body", name, "controller", name) for name in STATE]
+CONNECTIONS += [("controller", f"rotor[{k}].throttle", "rotors", f"rotor[{k}].throttle") for k in range(1, N + 1)]
+CONNECTIONS += [("rigid_body", f"rotor[{k}].{what}_speed", "rotors", f"rotor[{k}].{what}_speed")
+                for k in range(1, N + 1) for what in ("axial", "edgewise")]
+CONNECTIONS += [("rotors", f"rotor[{k}].{what}", "rigid_body", f"rotor[{k}].{what}") for k in range(1, N + 1)
+                for what in ("thrust", "torque")]
+RECORDED = {"rotors": [f"rotor[{k}].speed" for k in range(1, N + 1)] + ["battery_current", "battery_voltage",
+                                                                       "esc_voltage", "state_of_charge",
+                                                                       "charge_drawn"],
+            "rigid_body": ["yaw", "on_ground", "ground_speed"],
+            "controller": ["x_setpoint", "y_setpoint", "altitude_setpoint", "yaw_setpoint"]}
+# How close the loop's settled hover comes to Problem 1's: the last two seconds of the hover after the climb (six
+# seconds after the climb ends, the altitude within 3 cm of the plan's and closing). Seen on the shipped package: the
+# mean rotor speed 1.5e-5 and the pack current 5.2e-5 of themselves from Problem 1's (the residual of the settling:
+# the vehicle still sinks back from the climb's overshoot, a few mm/s); held to about six times that.
+HOVER_TOLERANCE = {"speed": 1e-4, "current": 3e-4}  # relative
+HOVER_WINDOW = 2.0  # [s]: the end of the hover after the climb
+
+
+def _settings(vehicle):
+    """The components' parameters: the rotors fly the vehicle (its .ssv); the body and the controller its weight, its
+    drag ([1] eq. (37)'s S, C_1, C_2 at the model's air density) and its hover (Problem 1's duty cycle and thrust per
+    rotor, the rotor's torque per thrust, from the model)."""
+    model = problems.Model(vehicle.all_parameters())
+    inputs = {v.name: v.start for v in interface.INPUTS} | {"trim": True, "weight": vehicle.weight}
+    hover = model.start({}, inputs)
+    values = model.values
+    density = flight.propulsion(values).density
+    body = {"weight": vehicle.weight, "air_density": float(density), "frontal_area": values["vehicle.frontal_area"],
+            "drag_c1": values["vehicle.drag_c1"], "drag_c2": values["vehicle.drag_c2"], "rotor_count": N}
+    controller = {"weight": vehicle.weight, "rotor_count": N, "hover_throttle": float(hover["duty_cycle"]),
+                  "hover_thrust": float(hover["thrust"]),
+                  "torque_per_thrust": float(hover["torque"]) / float(hover["thrust"])}
+    return body, controller
+
+
+def write_package(rotors_fmu, dest=PACKAGE, vehicle_name=VEHICLE):
+    """Write quadrotor.ssp at ``dest`` with ``rotors_fmu`` and the rigid-body and controller FMUs built now."""
+    vehicle = load_vehicle(vehicle_name)
+    if int(vehicle.all_parameters().get("vehicle.rotor_count", N)) != N:
+        raise ValueError(f"{vehicle.key}: the 6-DOF example flies a quadrotor (vehicle.rotor_count = {N})")
+    body, controller = _settings(vehicle)
+    text = (f"{vehicle.key}: take off, climb to 10 m, a square of 20 m sides at 4 m/s, a 90 degree turn, back to the "
+            "start, land; the rotor-level FMU on a rigid body, flown by a cascaded flight controller")
+    with tempfile.TemporaryDirectory(prefix="mcquad_") as tmp:
+        work = Path(tmp)
+        fmus = {"rotors": Path(rotors_fmu), "rigid_body": small_fmus.build_fmu_of("RigidBody", work),
+                "controller": small_fmus.build_fmu_of("FlightController", work)}
+        ssv = write_ssv(vehicle, work / "rotors.ssv", with_weight=False)
+        return write_ssp(dest, "quadrotor", text, fmus, {"rotors": ssv}, {"rigid_body": body, "controller": controller},
+                         CONNECTIONS, RECORDED, STOP_TIME)
+
+
+def is_quadrotor(result):
+    return "rigid_body.x" in result.dtype.names
+
+
+def _trapezoid(distance, top, accel):
+    """flightcontrol.c's profile: (its duration, the time at top speed) [s]."""
+    ramp = top / accel
+    if distance <= top * ramp:
+        return 2 * math.sqrt(distance / accel), 0.0
+    cruise = (distance - top * ramp) / top
+    return 2 * ramp + cruise, cruise
+
+
+def plan(p):
+    """The controller's plan (flightcontrol.c: reference) as quasi-steady segments: [(action, duration [s], speed or
+    rate [m/s])], each move's time at its top speed flown at that speed and its accelerations as hovers. ``p``: the
+    controller's parameters."""
+    def move(action, distance, top, sign=1.0):
+        total, cruise = _trapezoid(distance, top, p["accel"])
+        return [(action, cruise, sign * top), ("hover", total - cruise, 0.0)]
+
+    segments = move("climb", p["cruise_altitude"], p["climb_rate"]) + [("hover", p["hover_time"], 0.0)]
+    for leg in range(4):
+        if leg == 3:
+            segments.append(("hover", _trapezoid(abs(p["yaw_angle"]), p["yaw_rate_max"], p["yaw_accel"])[0]
+                             + p["dwell_time"], 0.0))
+        segments += move("cruise", p["side"], p["cruise_speed"]) + [("hover", p["dwell_time"], 0.0)]
+    return segments + move("climb", p["cruise_altitude"], p["descent_rate"], -1.0)
+
+
+def controller_parameters(package):
+    """The flight controller's parameters as the package sets them (its start values, then the package's)."""
+    from fmpy import read_model_description
+    from fmpy.ssp.ssd import read_ssd
+
+    ssd = read_ssd(str(package))
+    element = next(e for e in ssd.system.elements if e.name == "controller")
+    values = {p.name: float(p.value) for b in element.parameterBindings for v in b.parameterValues
+              for p in v.parameters}
+    with tempfile.TemporaryDirectory(prefix="mcquad_") as tmp:
+        import zipfile
+
+        with zipfile.ZipFile(package) as z:
+            z.extract(element.source, tmp)
+        md = read_model_description(str(Path(tmp) / element.source))
+    return {v.name: float(v.start) for v in md.modelVariables if v.causality == "parameter"} | values
+
+
+def summary(result):
+    """What the loop flew: its tracking of the plan, the energy and charge drawn, the landing. [SI units]"""
+    t = result["time"]
+    step = t[1] - t[0]
+    flown = np.stack([result[f"rigid_body.{n}"] for n in ("x", "y", "altitude")])
+    planned = np.stack([result[f"controller.{n}_setpoint"] for n in ("x", "y", "altitude")])
+    error = np.linalg.norm(flown - planned, axis=0)
+    airborne = ~result["rigid_body.on_ground"]
+    power = result["rotors.battery_voltage"] * result["rotors.battery_current"]
+    landed = np.flatnonzero(result["rigid_body.on_ground"] & (t > t[np.flatnonzero(airborne)[0]]))
+    return {"max_tracking_error": float(np.max(error[airborne])), "mean_tracking_error": float(np.mean(error[airborne])),
+            "max_altitude": float(np.max(flown[2])), "max_yaw": float(np.max(result["rigid_body.yaw"])),
+            "energy": float(np.sum(power[:-1]) * step),  # [J], the rectangle rule of the FMUs' steps
+            "charge_drawn": float(result["rotors.charge_drawn"][-1]),
+            "final_state_of_charge": float(result["rotors.state_of_charge"][-1]),
+            "took_off_at": float(t[np.flatnonzero(airborne)[0]]),
+            "landed_at": float(t[landed[0]]) if landed.size else float("nan"),
+            "landed_from_start": float(np.hypot(flown[0, -1], flown[1, -1]))}
+
+
+def _hover_window(result, p):
+    """The last HOVER_WINDOW seconds of the hover after the climb."""
+    climbed = p["takeoff_time"] + _trapezoid(p["cruise_altitude"], p["climb_rate"], p["accel"])[0]
+    end = climbed + p["hover_time"]
+    return (result["time"] >= end - HOVER_WINDOW) & (result["time"] < end)
+
+
+def checks(result, package, propulsion_fmu):
+    """The loop against the rest of the project: its settled hover against Problem 1 through the propulsion FMU
+    (``propulsion_fmu``) with the package's vehicle, and its energy against ``mission`` flying the same plan
+    quasi-steadily. Returns {name: figures}."""
+    from .planning.mission import run_mission
+
+    p = controller_parameters(package)
+    vehicle = load_vehicle(VEHICLE)
+    with PropulsionFmu(vehicle.start_values(trim=True), propulsion_fmu) as fmu:
+        hover = fmu.get(["motor_speed", "battery_current"])
+    window = _hover_window(result, p)
+    speeds = np.concatenate([result[f"rotors.rotor[{k}].speed"][window] for k in range(1, N + 1)])
+    speed, current = float(np.mean(speeds)), float(np.mean(result["rotors.battery_current"][window]))
+    segments = [{"name": f"{action} {i + 1}", "action": action, "duration": duration,
+                 **({"rate": value} if action == "climb" else {"speed": value} if action == "cruise" else {})}
+                for i, (action, duration, value) in enumerate(plan(p)) if duration > 0]
+    mission = mission_from_dict({"name": "quadrotor.ssp's plan", "vehicle": VEHICLE, "step": 0.01,
+                                 "segment": segments})
+    flown = run_mission(mission, propulsion_fmu)
+    quasi_steady = sum(s.energy for s in flown.segments) * 3600  # [J]
+    airborne = _airborne_energy(result, p)
+    return {"hover": {"loop_speed": speed, "problem1_speed": hover["motor_speed"], "loop_current": current,
+                      "problem1_current": hover["battery_current"],
+                      "speed_difference": speed / hover["motor_speed"] - 1,
+                      "current_difference": current / hover["battery_current"] - 1,
+                      "within": abs(speed / hover["motor_speed"] - 1) <= HOVER_TOLERANCE["speed"]
+                      and abs(current / hover["battery_current"] - 1) <= HOVER_TOLERANCE["current"]},
+            "energy": {"loop": airborne, "mission": quasi_steady, "difference": airborne / quasi_steady - 1,
+                       "mission_duration": sum(s.duration for s in flown.segments)}}
+
+
+def _airborne_energy(result, p):
+    """The loop's energy over the plan's timeline (take-off to the end of the descent) [J]: what ``mission`` flies."""
+    t = result["time"]
+    end = p["takeoff_time"] + sum(duration for _, duration, _ in plan(p))
+    inside = (t >= p["takeoff_time"]) & (t < end)
+    power = result["rotors.battery_voltage"] * result["rotors.battery_current"]
+    return float(np.sum(power[inside]) * (t[1] - t[0]))
+
+
+def plot(result, path):
+    """The track (plan and flight), the altitude, the rotors' speeds, the pack's voltage and state of charge."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = result["time"]
+    fig = plt.figure(figsize=(10, 8))
+    track = fig.add_subplot(2, 2, 1)
+    track.plot(result["controller.x_setpoint"], result["controller.y_setpoint"], "--", label="plan")
+    track.plot(result["rigid_body.x"], result["rigid_body.y"], label="flown")
+    track.set_xlabel("x [m]")
+    track.set_ylabel("y [m]")
+    track.set_aspect("equal")
+    track.legend()
+    altitude = fig.add_subplot(2, 2, 2)
+    altitude.plot(t, result["controller.altitude_setpoint"], "--", label="plan")
+    altitude.plot(t, result["rigid_body.altitude"], label="flown")
+    altitude.set_ylabel("altitude [m]")
+    altitude.legend()
+    speeds = fig.add_subplot(2, 2, 3)
+    for k in range(1, N + 1):
+        speeds.plot(t, result[f"rotors.rotor[{k}].speed"], label=f"rotor {k}")
+    speeds.set_ylabel("rotor speed [rpm]")
+    speeds.set_xlabel("time [s]")
+    speeds.legend()
+    pack = fig.add_subplot(2, 2, 4)
+    pack.plot(t, result["rotors.battery_voltage"], label="battery U_b")
+    pack.plot(t, result["rotors.esc_voltage"], label="under load U_e")
+    pack.set_xlabel("time [s]")
+    pack.set_ylabel("pack voltage [V]")
+    pack.legend(loc="lower left")
+    soc = pack.twinx()
+    soc.plot(t, result["rotors.state_of_charge"], color="C2")
+    soc.set_ylabel("state of charge [1]")
+    fig.suptitle("quadrotor.ssp: rotor-level FMU, rigid body, flight controller")
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+if __name__ == "__main__":
+    import argparse
+
+    cli = argparse.ArgumentParser(prog="python -m validation.quadrotor",
+                                  description="Write the 6-DOF SSP package: the rotor-level FMU given, the rigid-body "
+                                              "and flight-controller FMUs built now.")
+    cli.add_argument("rotors", help="the rotor-level FMU (FMI 2.0, e.g. build/native/MulticopterRotors.fmu)")
+    cli.add_argument("dest", nargs="?", default=str(PACKAGE), help="the package to write (default: %(default)s)")
+    args = cli.parse_args()
+    if not Path(args.rotors).is_file():
+        cli.error(f"rotors: no file {args.rotors} (make rotors builds build/native/MulticopterRotors.fmu)")
+    print(write_package(Path(args.rotors), Path(args.dest)))
