@@ -163,9 +163,10 @@ kernels: $(VENV)/.installed
 fuzz: $(VENV)/.installed
 	HYPOTHESIS_PROFILE=fuzz $(PY) -m pytest tests/test_properties.py tests/test_native.py -k "random or never or more or charge or speed_rises or any_parameters"
 
-# Per-step cost of both FMUs in a C host and in fmpy, and a one-hour mission, against a trivial FMU.
-bench: $(FMU) $(NATIVE)
-	$(PY) -m validation.dev.bench --fmu $(FMU) --native $(NATIVE)
+# Per-step cost of both FMUs (and the rotor-level one) in a C host and in fmpy, and a one-hour mission, against a
+# trivial FMU.
+bench: $(FMU) $(NATIVE) $(ROTORS)
+	$(PY) -m validation.dev.bench --fmu $(FMU) --native $(NATIVE) --rotors $(ROTORS)
 
 # fmi-sim, an independent Rust FMI importer, built once per machine into a cache outside the clone.
 FMI_SIM_VERSION := 0.7.0

@@ -1,5 +1,6 @@
 """Documentation checks: every FMU variable documented with its unit; the README's examples run."""
 import re
+from pathlib import Path
 
 import pytest
 from fmpy import read_model_description
@@ -11,6 +12,14 @@ from conftest import README
 
 
 def test_every_fmu_variable_is_in_the_readme_with_its_unit(fmu):
+    assert_documented(fmu)
+
+
+def test_every_rotor_fmu_variable_is_documented_with_its_unit(rotors_fmu):
+    assert_documented(rotors_fmu)
+
+
+def assert_documented(fmu):
     rows = {m.group(1): m.group(2).strip() for m in re.finditer(r"^\| `([^`]+)` \|[^|]+\|[^|]+\| ([^|]+) \|",
                                                                   readme.where("variables").read_text(), re.M)}
     for v in read_model_description(str(fmu)).modelVariables:
@@ -43,7 +52,7 @@ def test_example_units(fmu):
 def test_readme_variable_table_is_the_interface_table():
     from multicopter import interface
 
-    stale = readme.stale({"variables": interface.markdown_table()})
+    stale = readme.stale({"variables": interface.markdown_table(), "rotor-variables": interface.rotor_markdown_table()})
     assert stale is None, stale
 
 
@@ -72,3 +81,14 @@ def test_a_block_rendered_elsewhere_is_held_to_its_last_printed_digit():
     assert not readme.same_block(shown, "hover 15.864 min, 4197.3 rpm, 17 A, 1.5e-04\n")
     assert not readme.same_block(shown, "hover 15.864 s, 4197.3 rpm, 17 A, 1.5e-05\n")  # other words
     assert not readme.same_block(None, shown)
+
+
+def test_the_rotor_example_drives_four_rotors_and_is_the_one_in_hosts_md(rotors_fmu):
+    import inspect
+
+    result = examples.four_throttles_with_fmpy(rotors_fmu)
+    slow, fast = result["speed"][0], result["speed"][1]
+    assert result["speed"][2] == slow and result["speed"][3] == fast and fast > slow * 1.05
+    assert result["battery_current"] > 1.0  # the ESCs' currents and I_control
+    hosts = (Path(__file__).resolve().parent.parent / "docs" / "hosts.md").read_text()
+    assert inspect.getsource(examples.four_throttles_with_fmpy) in hosts

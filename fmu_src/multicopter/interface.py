@@ -350,6 +350,11 @@ def _ro(name, type_, description, unit="", field=None, to_si=1.0, low=None, high
                     index=index)
 
 
+def rotor_markdown_table():
+    """docs/variables.md's table of the rotor-level FMU's own variables (its vehicle parameters are the propulsion's)."""
+    return markdown_table(ROTOR_VARIABLES[len(PARAMETERS):])
+
+
 def _rotor_outputs():
     rows = []
     for k in range(1, ROTORS + 1):
@@ -415,17 +420,19 @@ VARIABLES = PARAMETERS + INPUTS + OUTPUTS
 BY_NAME = {v.name: v for v in VARIABLES}
 
 
-def markdown_table():
-    """The variables as README.md's table: name, causality, type, unit, default, allowed range, description."""
+def markdown_table(variables=None):
+    """The variables (default: the propulsion FMU's) as docs/variables.md's table: name, causality, type, unit, default,
+    allowed range, description; an indexed variable in one row for every k."""
     rows = ["| name | causality | type | unit | default | allowed | description |",
             "|---|---|---|---|---|---|---|"]
-    for v in VARIABLES:
-        if v.index is not None:  # one row per indexed parameter, for every k
+    for v in VARIABLES if variables is None else variables:
+        if v.index is not None:  # one row per indexed variable, for every k
             if v.index > 0:
                 continue
-            v = Variable(v.name.replace("[1]", "[k]"), v.type, v.causality,
-                         v.description.replace("point 1", f"point k (k = 1 ... {TABLE_POINTS})"), v.unit, v.start, v.low, v.high, v.low_open, v.high_open,
-                         least_nonzero=v.least_nonzero)
+            description = (v.description.replace("point 1", f"point k (k = 1 ... {TABLE_POINTS})")
+                           .replace("rotor[1]", "rotor[k]").replace("otor 1", "otor k"))
+            v = Variable(v.name.replace("[1]", "[k]"), v.type, v.causality, description, v.unit, v.start, v.low,
+                         v.high, v.low_open, v.high_open, least_nonzero=v.least_nonzero)
         default = "" if v.start is None else (str(v.start).lower() if isinstance(v.start, bool) else f"{v.start:g}")
         ranged = v.type != "Boolean" and (v.low is not None or v.high is not None)
         allowed = v.allowed().removesuffix(v.unit_suffix) if ranged else ""

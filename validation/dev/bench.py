@@ -133,7 +133,12 @@ def measure(make_instance):
 
 
 HOST = Path(__file__).resolve().parent / "bench_host.c"
-HOST_STEPS = {"native": 1_000_000, "pythonfmu": 20_000}  # each run lasts about a second
+HOST_STEPS = {"native": 1_000_000, "pythonfmu": 20_000, "rotors": 200_000}  # each run lasts about a second
+# The rotor-level FMU in the C host: the host's three inputs are rotor 1's axial speed (new every step, 0 to 0.5 m/s),
+# its edgewise speed (14.7 m/s; unused: the default vehicle has no forward inflow) and its throttle (0.5); rotors 2-4
+# at 0.5 from initialization. Each 1 ms step is one RK4 sub-step of the four rotors and the pack.
+ROTOR_INPUTS = ("rotor[1].axial_speed", "rotor[1].edgewise_speed", "rotor[1].throttle")
+ROTOR_PARAMETERS = {f"rotor[{k}].throttle": 0.5 for k in range(2, 5)}
 HOST_STEP = 1e-3  # [s]: a million steps stay above the reserve of the Table II battery
 FMPY_STEPS = 20_000
 SCALAR_DESIGNS = 2000  # designs the scalar loop evaluates one by one
@@ -149,11 +154,11 @@ def build_host(directory):
     return exe
 
 
-def host_per_step(host, fmu, steps, parameters=None):
+def host_per_step(host, fmu, steps, parameters=None, inputs=("pitch", "weight", "throttle")):
     """(seconds per step, {Real output: value after the last step}) of ``fmu`` in the C host.
 
-    Inputs pitch, weight and throttle are set every step (the pitch new each time), then fmi2DoStep and
-    one fmi2GetReal of every Real output. A pythonfmu FMU runs through tools/with-fmu-python."""
+    Three inputs (default: pitch, weight and throttle) are set every step (the first new each time), then
+    fmi2DoStep and one fmi2GetReal of every Real output. A pythonfmu FMU runs through tools/with-fmu-python."""
     md = read_model_description(str(fmu))
     vr = {v.name: v.valueReference for v in md.modelVariables}
     reals = [v.name for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
@@ -161,7 +166,7 @@ def host_per_step(host, fmu, steps, parameters=None):
         extract(str(fmu), tmp)
         library = Path(tmp) / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
         args = [str(host), str(library), (Path(tmp) / "resources").as_uri(), md.guid, str(steps), repr(HOST_STEP),
-                ",".join(str(vr[n]) for n in ("pitch", "weight", "throttle")), ",".join(str(vr[n]) for n in reals)]
+                ",".join(str(vr[n]) for n in inputs), ",".join(str(vr[n]) for n in reals)]
         args += [f"r:{vr[k]}={v!r}" for k, v in (parameters or {}).items()]
         if md.coSimulation.needsExecutionTool:
             args = [str(LAUNCHER), "--python", sys.executable, *args]
@@ -250,6 +255,8 @@ def main(argv=None):
     parser = argparse.ArgumentParser(prog="python -m validation.dev.bench", description=__doc__.split("\n")[0])
     parser.add_argument("--fmu", default=str(DEFAULT_FMU), help="the pythonfmu FMU (default: %(default)s)")
     parser.add_argument("--native", default=str(DEFAULT_NATIVE), help="the native FMU (default: %(default)s)")
+    parser.add_argument("--rotors", default=str(Path(DEFAULT_NATIVE).parent / "MulticopterRotors.fmu"),
+                        help="the rotor-level FMU (default: %(default)s)")
     args = parser.parse_args(argv)
     fmus = {"native": args.native, "pythonfmu": args.fmu}
     vehicle = load_vehicle("table2")
@@ -258,6 +265,8 @@ def main(argv=None):
         host = build_host(tmp)
         per_step = {k: min(host_per_step(host, f, HOST_STEPS[k])[0] for _ in range(REPEATS))
                     for k, f in fmus.items()}
+        per_step["rotors"] = min(host_per_step(host, args.rotors, HOST_STEPS["rotors"], ROTOR_PARAMETERS,
+                                               ROTOR_INPUTS)[0] for _ in range(REPEATS))
         trivial = build_trivial(tmp)
         per_step_fmpy = {"trivial": [], "pythonfmu": [], "native": []}
         for _ in range(REPEATS):
@@ -285,6 +294,9 @@ def main(argv=None):
     print(f"  native FMU      {per_step['native'] * us:9.3f} us   ({HOST_STEPS['native']} steps)")
     print(f"  pythonfmu FMU   {per_step['pythonfmu'] * us:9.3f} us   ({HOST_STEPS['pythonfmu']} steps)")
     print(f"  ratio pythonfmu / native {per_step['pythonfmu'] / per_step['native']:9.0f}")
+    print(f"  rotor-level FMU {per_step['rotors'] * us:9.3f} us   ({HOST_STEPS['rotors']} steps of {HOST_STEP:g} s: four "
+          f"rotors' RK4 and the pack; rotor 1's axial speed new every step)")
+    print(f"  ratio rotor-level / native (collective) {per_step['rotors'] / per_step['native']:9.1f}")
     print(f"per step in fmpy (the same loop from Python, {FMPY_STEPS} steps), fastest of 3:")
     for k, label in (("trivial", "trivial pythonfmu FMU"), ("pythonfmu", "pythonfmu FMU"), ("native", "native FMU")):
         print(f"  {label:22s}{fastest[k] * us:9.2f} us   ratio to the trivial FMU {fastest[k] / fastest['trivial']:6.2f}")

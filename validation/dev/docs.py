@@ -174,6 +174,7 @@ def render(fmu=DEFAULT_FMU, native=DEFAULT_NATIVE):
         answers[kind] = [bad_inputs.run_case(path, unzipped, *c) for c in bad_inputs.CASES]
     return {
         "variables": interface.markdown_table(),
+        "rotor-variables": interface.rotor_markdown_table(),
         "hexacopter": hexacopter_block(native),
         "bad-inputs": bad_inputs.render_table(answers),
         "validation": validation_block(report.compare(fmu)),

@@ -61,3 +61,31 @@ def hover_until_reserve(fmu=DEFAULT_FMU, step=1.0):
         result = run_mission(mission, fmu)
         flown[case] = (float(result.segments[0].duration) / 60, result.segments[0].end_voltage)
     return flown
+
+
+def four_throttles_with_fmpy(fmu="build/native/MulticopterRotors.fmu", throttles=(0.55, 0.6, 0.55, 0.6), stop=2.0,
+                             step=0.01):
+    """Drive the rotor-level FMU with four throttles in plain fmpy: each rotor's speed [rpm] and the pack's current
+    [A] at the end (docs/hosts.md shows this function)."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    md = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}  # by name, never by number
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu)),
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="rotors")
+    slave.instantiate()
+    slave.setupExperiment(startTime=0.0)
+    slave.enterInitializationMode()
+    slave.exitInitializationMode()  # the default vehicle, every rotor at rest
+    commands = [vr[f"rotor[{k}].throttle"] for k in range(1, 5)]
+    speeds = [vr[f"rotor[{k}].speed"] for k in range(1, 5)]
+    time = 0.0
+    while time < stop - step / 2:
+        slave.setReal(commands, list(throttles))  # a host's flight controller sets them at every step
+        slave.doStep(currentCommunicationPoint=time, communicationStepSize=step)
+        time += step
+    result = {"speed": slave.getReal(speeds), "battery_current": slave.getReal([vr["battery_current"]])[0]}
+    slave.terminate()
+    slave.freeInstance()
+    return result
