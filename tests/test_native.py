@@ -102,40 +102,51 @@ def test_random_parameters_and_inputs_agree(both, parameters, inputs, plan):
         assert_close(a, b, f"record {k}: ")
 
 
+SOURCES = {"propulsion": ["chain.c", "glue.c", "model.c", "policy.c", "variables.c"],
+           "rotors": ["chain.c", "glue.c", "model.c", "rotors.c", "variables.c"]}
+
+
+@pytest.mark.parametrize("which", ["propulsion", "rotors"])
 @pytest.mark.parametrize("version", [2, 3])
-def test_sources_compile_with_any_c99_compiler_alone_and_without_a_warning(version, native_fmu, fmi3_fmu, tmp_path):
+def test_sources_compile_with_any_c99_compiler_alone_and_without_a_warning(request, which, version, tmp_path):
     import fmpy
 
     cc = shutil.which("cc") or shutil.which("gcc")
     if cc is None:
         pytest.skip("no C compiler on this machine")
-    unzipped = Path(extract(str(native_fmu if version == 2 else fmi3_fmu), str(tmp_path / "fmu")))
+    fixture = {("propulsion", 2): "native_fmu", ("propulsion", 3): "fmi3_fmu", ("rotors", 2): "rotors_fmu",
+               ("rotors", 3): "rotors3_fmu"}[which, version]
+    unzipped = Path(extract(str(request.getfixturevalue(fixture)), str(tmp_path / "fmu")))
     sources = sorted((unzipped / "sources").glob("*.c"))
-    assert [s.name for s in sources] == [f"fmi{version}.c", "glue.c", "model.c", "policy.c", "variables.c"]
+    assert [s.name for s in sources] == sorted(SOURCES[which] + [f"fmi{version}.c"])
     done = subprocess.run([cc, "-std=c99", "-Wall", "-Wextra", "-pedantic", "-c", "-I",
                            str(Path(fmpy.__file__).parent / "c-code"), *map(str, sources)], cwd=tmp_path,
                           capture_output=True, text=True)
     assert done.returncode == 0 and done.stderr == "", done.stderr
 
 
-@pytest.fixture(scope="module")
-def exercise(native_fmu, tmp_path_factory):
-    """(command, unzipped folder) of tests/host/fmi2_exercise.c built against the native FMU."""
+@pytest.fixture(scope="module", params=["propulsion", "rotors"])
+def exercise(request, tmp_path_factory):
+    """(command, unzipped folder) of tests/host/fmi2_exercise.c built against a native FMU: the propulsion's (its
+    pitch, throttle and trim varied) or the rotors' (rotor 1's axial speed and throttle; no Boolean input)."""
     import fmpy
     from fmpy import read_model_description
 
     cc = shutil.which("cc") or shutil.which("gcc")
     if cc is None:
         pytest.skip("no C compiler on this machine")
+    fmu = request.getfixturevalue("native_fmu" if request.param == "propulsion" else "rotors_fmu")
     folder = tmp_path_factory.mktemp("exercise")
     exe = folder / "fmi2_exercise"
     subprocess.run([cc, "-O1", "-I", str(Path(fmpy.__file__).parent / "c-code"), "-o", str(exe),
                     str(ROOT / "tests" / "host" / "fmi2_exercise.c"), "-ldl", "-lpthread"], check=True)
-    unzipped = Path(extract(str(native_fmu), str(folder / "fmu")))
-    md = read_model_description(str(native_fmu))
+    unzipped = Path(extract(str(fmu), str(folder / "fmu")))
+    md = read_model_description(str(fmu))
     vr = {v.name: str(v.valueReference) for v in md.modelVariables}
-    library = unzipped / "binaries" / "linux64" / "MulticopterPropulsion.so"
-    return [str(exe), str(library), md.guid, vr["pitch"], vr["throttle"], vr["trim"], vr["battery_current"]]
+    library = unzipped / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
+    inputs = ["pitch", "throttle", "trim"] if request.param == "propulsion" else \
+        ["rotor[1].axial_speed", "rotor[1].throttle", None]
+    return [str(exe), str(library), md.guid, *(vr[n] if n else "-" for n in inputs), vr["battery_current"]]
 
 
 def test_instances_run_on_threads_at_once(exercise):

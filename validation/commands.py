@@ -319,9 +319,12 @@ def _quadrotor(args, result, messages):
           f"({hover['current_difference']:+.2e}); allowed {quadrotor.HOVER_TOLERANCE['speed']:g} and "
           f"{quadrotor.HOVER_TOLERANCE['current']:g} -> {'match' if hover['within'] else 'MISMATCH'}")
     print(f"energy over the plan's {energy['mission_duration']:.1f} s: {energy['loop'] / 3600:.3f} Wh in the loop, "
-          f"{energy['mission'] / 3600:.3f} Wh flown quasi-steadily by `mission` ({energy['difference']:+.1%}: the "
-          "loop's accelerations, its control effort and its body's drag in the climb and descent, which the "
-          "quasi-steady plan does not fly)")
+          f"{energy['mission'] / 3600:.3f} Wh flown quasi-steadily by `mission` ({energy['difference']:+.1%}); by "
+          "segment: " + ", ".join(f"{action} {d['loop'] / 3600:.3f} against {d['mission'] / 3600:.3f} Wh "
+                                  f"({d['difference']:+.1%})" for action, d in energy["by_action"].items()))
+    print("  (the loop flies what the quasi-steady plan does not: the accelerations at each leg's ends, which "
+          "`mission` flies as hovers, the control effort, the body's drag in the climb, and on the legs the rotors' "
+          "axial inflow V sin(theta) of the tilted discs, which momentum theory charges as a climb)")
     for message in messages:
         print(message)
     return 0 if hover["within"] else 1

@@ -176,6 +176,13 @@ def checks(result, package, propulsion_fmu):
     flown = run_mission(mission, propulsion_fmu)
     quasi_steady = sum(s.energy for s in flown.segments) * 3600  # [J]
     airborne = _airborne_energy(result, p)
+    by_action, start = {}, p["takeoff_time"]
+    for segment, report in zip(segments, flown.segments):  # each segment's window of the loop's timeline
+        loop = _airborne_energy(result, p, start, start + segment["duration"])
+        shares = by_action.setdefault(segment["action"], [0.0, 0.0])
+        shares[0] += loop
+        shares[1] += report.energy * 3600
+        start += segment["duration"]
     return {"hover": {"loop_speed": speed, "problem1_speed": hover["motor_speed"], "loop_current": current,
                       "problem1_current": hover["battery_current"],
                       "speed_difference": speed / hover["motor_speed"] - 1,
@@ -183,24 +190,25 @@ def checks(result, package, propulsion_fmu):
                       "within": abs(speed / hover["motor_speed"] - 1) <= HOVER_TOLERANCE["speed"]
                       and abs(current / hover["battery_current"] - 1) <= HOVER_TOLERANCE["current"]},
             "energy": {"loop": airborne, "mission": quasi_steady, "difference": airborne / quasi_steady - 1,
-                       "mission_duration": sum(s.duration for s in flown.segments)}}
+                       "mission_duration": sum(s.duration for s in flown.segments),
+                       "by_action": {a: {"loop": x, "mission": y, "difference": x / y - 1}
+                                     for a, (x, y) in by_action.items()}}}
 
 
-def _airborne_energy(result, p):
-    """The loop's energy over the plan's timeline (take-off to the end of the descent) [J]: what ``mission`` flies."""
+def _airborne_energy(result, p, start=None, end=None):
+    """The loop's energy over the plan's timeline (take-off to the end of the descent; or from start to end) [J]:
+    what ``mission`` flies."""
     t = result["time"]
-    end = p["takeoff_time"] + sum(duration for _, duration, _ in plan(p))
-    inside = (t >= p["takeoff_time"]) & (t < end)
+    start = p["takeoff_time"] if start is None else start
+    end = p["takeoff_time"] + sum(duration for _, duration, _ in plan(p)) if end is None else end
+    inside = (t >= start - 1e-9) & (t < end - 1e-9)
     power = result["rotors.battery_voltage"] * result["rotors.battery_current"]
     return float(np.sum(power[inside]) * (t[1] - t[0]))
 
 
 def plot(result, path):
     """The track (plan and flight), the altitude, the rotors' speeds, the pack's voltage and state of charge."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from .plots import plt, save
 
     t = result["time"]
     fig = plt.figure(figsize=(10, 8))
@@ -232,12 +240,7 @@ def plot(result, path):
     soc.plot(t, result["rotors.state_of_charge"], color="C2")
     soc.set_ylabel("state of charge [1]")
     fig.suptitle("quadrotor.ssp: rotor-level FMU, rigid body, flight controller")
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save(fig, path)
 
 
 if __name__ == "__main__":

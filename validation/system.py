@@ -256,10 +256,7 @@ def summary(result, tolerance=0.5):
 
 def plot(result, path):
     """Altitude, throttle, battery current and state of charge over time."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from .plots import plt, save
 
     t = result["time"]
     fig, axes = plt.subplots(4, 1, sharex=True, figsize=(8, 8))
@@ -275,12 +272,7 @@ def plot(result, path):
     axes[3].set_ylabel("state of charge [1]")
     axes[3].set_xlabel("time [s]")
     fig.suptitle("altitude_hold.ssp: propulsion FMU, vertical dynamics, altitude controller")
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save(fig, path)
 
 
 if __name__ == "__main__":

@@ -289,24 +289,31 @@ def build(dest=None, cc=None, fmi_version=2):
     return package(fmu, files, dest, fmi_version, cc)
 
 
-def main(argv):
+def command_line(argv, prog, description, build_fmu, defaults):
+    """A native builder's command line (this module's, ``rotors``'): DEST and --fmi3; builds with ``build_fmu(dest,
+    fmi_version=...)``, prints the path and its hash, says what was left out. ``defaults``: the FMI 2 and FMI 3
+    destinations."""
     import argparse
 
-    cli = argparse.ArgumentParser(description="Build the native FMU: FMI 2.0 (Co-Simulation and Model Exchange) or, "
-                                              "with --fmi3, FMI 3.0; linux64, win64 where the cross-compiler is, and "
-                                              "the sources.")
-    cli.add_argument("dest", nargs="?", help=f"the FMU to write (default: {DEFAULT_DEST}, or {DEFAULT_DEST3})")
+    cli = argparse.ArgumentParser(prog=prog, description=description)
+    cli.add_argument("dest", nargs="?", help=f"the FMU to write (default: {defaults[0]}, or {defaults[1]})")
     cli.add_argument("--fmi3", action="store_true", help="build the FMI 3.0 FMU")
     args = cli.parse_args(argv)
     try:
-        path, left_out = build(args.dest, fmi_version=3 if args.fmi3 else 2)
+        path, left_out = build_fmu(args.dest, fmi_version=3 if args.fmi3 else 2)
     except subprocess.CalledProcessError as exc:
-        print(f"fmu_build.native: {' '.join(exc.cmd)} failed:\n{exc.stdout}{exc.stderr}", file=sys.stderr)
+        print(f"{prog}: {' '.join(exc.cmd)} failed:\n{exc.stdout}{exc.stderr}", file=sys.stderr)
         return 1
     print(path, hashlib.sha256(path.read_bytes()).hexdigest()[:12])
     for item in left_out:
         print(f"left out: {item}", file=sys.stderr)
     return 0
+
+
+def main(argv):
+    return command_line(argv, "fmu_build.native", "Build the native FMU: FMI 2.0 (Co-Simulation and Model Exchange) "
+                        "or, with --fmi3, FMI 3.0; linux64, win64 where the cross-compiler is, and the sources.", build,
+                        (DEFAULT_DEST, DEFAULT_DEST3))
 
 
 if __name__ == "__main__":

@@ -10,8 +10,6 @@ scalars (``rotor[k].speed``), not arrays: one wiring for both versions. The glue
 
 Usage: python -m fmu_build.rotors [DEST.fmu] [--fmi3]
 """
-import hashlib
-import subprocess
 import sys
 from pathlib import Path
 
@@ -87,23 +85,9 @@ def build(dest=None, fmi_version=2, cc=None):
 
 
 def main(argv):
-    import argparse
-
-    cli = argparse.ArgumentParser(description="Build the rotor-level FMU MulticopterRotors: FMI 2.0 or, with --fmi3, "
-                                              "FMI 3.0 (Co-Simulation and Model Exchange), linux64, win64 where the "
-                                              "cross-compiler is, and the sources.")
-    cli.add_argument("dest", nargs="?", help=f"the FMU to write (default: {DEFAULT_DEST[2]}, or {DEFAULT_DEST[3]})")
-    cli.add_argument("--fmi3", action="store_true", help="build the FMI 3.0 FMU")
-    args = cli.parse_args(argv)
-    try:
-        path, left_out = build(args.dest, fmi_version=3 if args.fmi3 else 2)
-    except subprocess.CalledProcessError as exc:
-        print(f"fmu_build.rotors: {' '.join(exc.cmd)} failed:\n{exc.stdout}{exc.stderr}", file=sys.stderr)
-        return 1
-    print(path, hashlib.sha256(path.read_bytes()).hexdigest()[:12])
-    for item in left_out:
-        print(f"left out: {item}", file=sys.stderr)
-    return 0
+    return native.command_line(argv, "fmu_build.rotors", "Build the rotor-level FMU MulticopterRotors: FMI 2.0 or, with "
+                               "--fmi3, FMI 3.0 (Co-Simulation and Model Exchange), linux64, win64 where the "
+                               "cross-compiler is, and the sources.", build, (DEFAULT_DEST[2], DEFAULT_DEST[3]))
 
 
 if __name__ == "__main__":

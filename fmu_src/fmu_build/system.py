@@ -46,15 +46,20 @@ STATE_TEXT = {"x": ("m", "Position along the world's x (forward at the start) fr
 ARM_LENGTH, INERTIA = 0.225, (0.0115, 0.0115, 0.0215)
 
 
-def _rigid_body():
-    rows = [_variable("weight", "Real", "parameter", 14.7, 1e-3, 1e6, "N", "Weight of the vehicle with its payload"),
+def _airframe():
+    """The parameters the rigid body and the controller share: the vehicle's weight, inertia and X frame."""
+    return [_variable("weight", "Real", "parameter", 14.7, 1e-3, 1e6, "N", "Weight of the vehicle with its payload"),
             _variable("gravity", "Real", "parameter", interface.G, 1.0, 30.0, "m/s2", "Gravitational acceleration g"),
             *(_variable(f"inertia_{axis}", "Real", "parameter", j, 1e-6, 1e3, "kg.m2", f"Moment of inertia about "
                         f"the body's {axis[0]} axis") for axis, j in zip(("xx", "yy", "zz"), INERTIA)),
             _variable("arm_length", "Real", "parameter", ARM_LENGTH, 0.01, 10.0, "m", "Distance of each rotor's axis "
                       "from the centre of mass"),
             _variable("rotor_count", "Integer", "parameter", 4, 2, ROTORS, "", "Rotors, in an X: rotor k at azimuth "
-                      "-(2k - 1) pi / n"),
+                      "-(2k - 1) pi / n")]
+
+
+def _rigid_body():
+    rows = [*_airframe(),
             _variable("frontal_area", "Real", "parameter", 0.1005, 1e-4, 100.0, "m2", "S of [1] eq. (37), as "
                       "vehicle.frontal_area"),
             _variable("drag_c1", "Real", "parameter", 3.0, 0.0, 100.0, "1", "C_1 of [1] eq. (67)"),
@@ -84,13 +89,7 @@ def _flight_controller():
     gains = (("k_position", 1.5, "1/s", "Position loop gain"), ("k_velocity", 2.5, "1/s", "Velocity loop gain"),
              ("k_integral", 0.3, "1/s2", "Velocity loop integral gain"),
              ("k_attitude", 4.0, "1/s", "Attitude loop gain"), ("k_rate", 12.0, "1/s", "Rate loop gain"))
-    rows = [_variable("weight", "Real", "parameter", 14.7, 1e-3, 1e6, "N", "Weight of the vehicle with its payload"),
-            _variable("gravity", "Real", "parameter", interface.G, 1.0, 30.0, "m/s2", "Gravitational acceleration g"),
-            *(_variable(f"inertia_{axis}", "Real", "parameter", j, 1e-6, 1e3, "kg.m2", f"Moment of inertia about "
-                        f"the body's {axis[0]} axis") for axis, j in zip(("xx", "yy", "zz"), INERTIA)),
-            _variable("arm_length", "Real", "parameter", ARM_LENGTH, 0.01, 10.0, "m", "Distance of each rotor's axis "
-                      "from the centre of mass"),
-            _variable("rotor_count", "Integer", "parameter", 4, 2, ROTORS, "", "Rotors, in an X"),
+    rows = [*_airframe(),
             *(_variable(f"rotor[{k}].direction", "Integer", "parameter", 1 if k % 2 else -1, -1, 1, "",
                         f"Spin direction of rotor {k}, as the rotors FMU's") for k in range(1, ROTORS + 1)),
             _variable("hover_throttle", "Real", "parameter", 0.55, 0.01, 1.0, "1", "Duty cycle that hovers"),
@@ -182,7 +181,8 @@ UNITS = {"N": dict(kg=1, m=1, s=-2), "m/s2": dict(m=1, s=-2), "N.s2/m2": dict(kg
          "rad/s2": dict(rad=1, s=-2), "1/s": dict(s=-1), "1/s2": dict(s=-2)}
 
 
-POLICY = ("config.h", "small.h", "small.c")  # in fmu_src/system: the small FMUs' part of the native glue
+POLICY = ("config.h", "small.h", "small.c", "frames.h")  # in fmu_src/system: the small FMUs' part of the native glue
+# (and the 6-DOF example's frames)
 
 
 def description(name):

@@ -12,6 +12,25 @@
 #include "messages.h"
 #include "sizes.h"
 
+/* what changed, for the cache: an input only re-evaluates the point; a parameter rebuilds the spec */
+void invalidate(Model *m, Change change) {
+    m->cache.dirty = 1;
+    if (change == CHANGED_INPUT) return;
+    m->cache.spec_stale = 1;
+    if (change == CHANGED_ALL) m->cache.good = m->cache.problems = 0;
+}
+
+/* outputs[] in the FMU's units from the policy's point (SOURCE_POINT) and the pack's outputs (SOURCE_FLIGHT) */
+void write_outputs(Model *m, const void *point, const FlightOutputs *flight) {
+    int i;
+    for (i = FIRST_OUTPUT; i < N_VARIABLES; i++) {
+        const Variable *v = &VARIABLES[i];
+        const char *source = v->source == SOURCE_POINT ? (const char *)point : (const char *)flight;
+        double x = *(const double *)(source + v->offset);
+        m->outputs[i] = v->type == TYPE_BOOLEAN ? (x != 0) : x / v->to_si;
+    }
+}
+
 void note_problem(Model *m, int log_all, const char *text) {
     if (m->cache.problems++ == 0) {
         strncpy(m->cache.problem, text, sizeof m->cache.problem - 1);

@@ -4,6 +4,8 @@
 
 #include "instance.h"
 
+/* outputs[] from the policy's point and the pack's outputs, by the variable table's sources */
+void write_outputs(Model *m, const void *point, const FlightOutputs *flight);
 /* a problem of the present values: counted, the first kept; with log_all logged as an error and added to why every
  * step is refused (s.refusal) */
 void note_problem(Model *m, int log_all, const char *text);

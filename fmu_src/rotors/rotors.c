@@ -19,13 +19,7 @@
 #define MAX_SUBSTEP 1e-3   /* [s] */
 #define TAU_FRACTION 0.25  /* of the fastest rotor's time constant */
 
-/* ---- the cache ---------------------------------------------------------------------------- */
-void invalidate(Model *m, Change change) {
-    m->cache.dirty = 1;
-    if (change == CHANGED_INPUT) return;
-    m->cache.spec_stale = 1;
-    if (change == CHANGED_ALL) m->cache.good = m->cache.problems = 0;
-}
+/* ---- the cache (invalidate: chain.c) ------------------------------------------------------ */
 
 /* an empty battery ends the flight */
 int terminated(const Model *m) { return m->s.state.flight.empty != 0; }
@@ -105,19 +99,13 @@ static void evaluate(Model *m, int log_all) {
 
 void refresh_outputs(Model *m) {
     FlightOutputs flight;
-    int i;
     if (m->outputs_fresh) return;
     if (m->cache.dirty && !m->s.refusal[0]) evaluate(m, 0);
     memset(m->outputs, 0, sizeof m->outputs);
     m->outputs_fresh = 1;
     if (!m->cache.good) return; /* parameters never valid: nothing to report but zeros */
     flight = pack_outputs(&m->cache.good_spec, &m->s.state.flight, m->cache.point.battery_current);
-    for (i = FIRST_OUTPUT; i < N_VARIABLES; i++) {
-        const Variable *v = &VARIABLES[i];
-        const char *source = v->source == SOURCE_POINT ? (const char *)&m->cache.point : (const char *)&flight;
-        double x = *(const double *)(source + v->offset);
-        m->outputs[i] = v->type == TYPE_BOOLEAN ? (x != 0) : x / v->to_si;
-    }
+    write_outputs(m, &m->cache.point, &flight);
 }
 
 /* initialization ends: every problem of the parameters logged (STATUS_ERROR); the pack full to its initial state of

@@ -19,10 +19,9 @@
  * cycle's square root inverts the rotor's T ~ w^2 ~ sigma^2 about the hover; the integral takes up the rest. */
 #include <math.h>
 
+#include "frames.h"
 #include "small.h"
 
-#define PI 3.141592653589793
-#define N_MAX 8
 #define LEGS 4
 
 typedef struct {
@@ -106,14 +105,6 @@ static void normalize(double *a) {
     a[0] /= n; a[1] /= n; a[2] /= n;
 }
 
-/* columns of the rotation body to world of the quaternion (w, x, y, z) */
-static void rotation(const double *q, double r[3][3]) {
-    double w = q[0], x = q[1], y = q[2], z = q[3];
-    r[0][0] = 1 - 2 * (y * y + z * z); r[0][1] = 2 * (x * y - w * z); r[0][2] = 2 * (x * z + w * y);
-    r[1][0] = 2 * (x * y + w * z); r[1][1] = 1 - 2 * (x * x + z * z); r[1][2] = 2 * (y * z - w * x);
-    r[2][0] = 2 * (x * z - w * y); r[2][1] = 2 * (y * z + w * x); r[2][2] = 1 - 2 * (x * x + y * y);
-}
-
 /* the velocity error (into the integral) and the duty cycles at the present values */
 static void control(double *v, double t, double *velocity_error, double *throttle) {
     Reference ref;
@@ -166,15 +157,16 @@ static void control(double *v, double t, double *velocity_error, double *throttl
     total = dot(force, (double[3]){r[0][2], r[1][2], r[2][2]});
     if (!ref.motors) return;
     for (k = 0; k < n; k++) {
-        double psi = -(2.0 * k + 1.0) * PI / n;
-        sum_x2 += pow(v[VR_ARM_LENGTH] * cos(psi), 2);
-        sum_y2 += pow(v[VR_ARM_LENGTH] * sin(psi), 2);
+        double h[3];
+        hub(k, n, v[VR_ARM_LENGTH], h);
+        sum_x2 += h[0] * h[0];
+        sum_y2 += h[1] * h[1];
     }
     for (k = 0; k < n; k++) {
-        double psi = -(2.0 * k + 1.0) * PI / n, x = v[VR_ARM_LENGTH] * cos(psi), y = v[VR_ARM_LENGTH] * sin(psi);
-        double d = v[VR_ROTOR_1__DIRECTION + k];
-        double tk = total / n + y * tau[0] / sum_y2 - x * tau[1] / sum_x2 - d * tau[2] / (n * v[VR_TORQUE_PER_THRUST]);
-        double sigma = v[VR_HOVER_THROTTLE] * sqrt(fmax(tk, 0.0) / v[VR_HOVER_THRUST]);
+        double h[3], d = v[VR_ROTOR_1__DIRECTION + k], tk, sigma;
+        hub(k, n, v[VR_ARM_LENGTH], h);
+        tk = total / n + h[1] * tau[0] / sum_y2 - h[0] * tau[1] / sum_x2 - d * tau[2] / (n * v[VR_TORQUE_PER_THRUST]);
+        sigma = v[VR_HOVER_THROTTLE] * sqrt(fmax(tk, 0.0) / v[VR_HOVER_THRUST]);
         throttle[k] = fmax(v[VR_THROTTLE_MIN], fmin(1.0, sigma));
     }
 }

@@ -1,10 +1,10 @@
 /* Rigid-body dynamics of a multicopter in six degrees of freedom, for the 6-DOF example (quadrotor.ssp): the body
  * under its rotors' thrusts and reaction torques, its weight and its drag, on the ground until the thrust lifts it.
  *
- * Frames: the world's x forward (the heading at the start), y to the left, z up; the body's FLU (x forward, y left,
- * z up), the rotors' axes along its z. Rotor k (k = 1 ... n, numbered clockwise seen from above, from the front
- * right) sits at azimuth psi_k = -(2k - 1) pi / n on an arm of arm_length. The attitude is a unit quaternion q
- * (body to world); the body rates w are in the body frame.
+ * Frames (frames.h): the world's x forward (the heading at the start), y to the left, z up; the body's FLU (x
+ * forward, y left, z up), the rotors' axes along its z. Rotor k (k = 1 ... n, numbered clockwise seen from above, from
+ * the front right) sits at azimuth psi_k = -(2k - 1) pi / n on an arm of arm_length. The attitude is a unit
+ * quaternion q (body to world); the body rates w are in the body frame.
  *
  *   m dv/dt = R (0, 0, sum T_k) - (0, 0, m g) - 1/2 rho S C_d(phi) |v| v
  *   J dw/dt = sum r_k x (0, 0, T_k) + (0, 0, sum Q_k) - w x J w,   dq/dt = q (0, w) / 2
@@ -14,34 +14,18 @@
  * a fixed internal step of at most INTERNAL_STEP within each communication step; the quaternion kept at unit norm. */
 #include <math.h>
 
+#include "frames.h"
 #include "small.h"
 
 #define INTERNAL_STEP 1e-3 /* [s] */
-#define PI 3.141592653589793
-#define N_MAX 8
 
 typedef struct {
     double p[3], v[3], q[4], w[3]; /* position, velocity (world), attitude (w, x, y, z), body rates */
 } Body;
 
-static void rotation(const double *q, double r[3][3]) {
-    double w = q[0], x = q[1], y = q[2], z = q[3];
-    r[0][0] = 1 - 2 * (y * y + z * z); r[0][1] = 2 * (x * y - w * z); r[0][2] = 2 * (x * z + w * y);
-    r[1][0] = 2 * (x * y + w * z); r[1][1] = 1 - 2 * (x * x + z * z); r[1][2] = 2 * (y * z - w * x);
-    r[2][0] = 2 * (x * z - w * y); r[2][1] = 2 * (y * z + w * x); r[2][2] = 1 - 2 * (x * x + y * y);
-}
-
 static int rotors(const double *v) {
     int n = (int)v[VR_ROTOR_COUNT];
     return n < N_MAX ? n : N_MAX;
-}
-
-/* rotor k's hub in the body frame [m] */
-static void hub(const double *v, int k, double *r) {
-    double psi = -(2.0 * k + 1.0) * PI / rotors(v);
-    r[0] = v[VR_ARM_LENGTH] * cos(psi);
-    r[1] = v[VR_ARM_LENGTH] * sin(psi);
-    r[2] = 0.0;
 }
 
 /* [1] eq. (67) at the angle between the velocity u (world) and the body's plane (normal n, world) */
@@ -58,7 +42,7 @@ static void derivative(const double *v, const Body *b, Body *d) {
     rotation(q, r);
     for (k = 0; k < rotors(v); k++) {
         double t = v[VR_ROTOR_1__THRUST + k], h[3];
-        hub(v, k, h);
+        hub(k, rotors(v), v[VR_ARM_LENGTH], h);
         thrust += t;
         torque[0] += h[1] * t; /* r x (0, 0, T) */
         torque[1] -= h[0] * t;
@@ -154,7 +138,7 @@ void model_outputs(double *v, double time) {
             v[VR_ROTOR_1__AXIAL_SPEED + k] = v[VR_ROTOR_1__EDGEWISE_SPEED + k] = 0.0;
             continue;
         }
-        hub(v, k, h);
+        hub(k, rotors(v), v[VR_ARM_LENGTH], h);
         for (i = 0; i < 3; i++) body[i] = r[0][i] * b.v[0] + r[1][i] * b.v[1] + r[2][i] * b.v[2];
         u[0] = body[0] + b.w[1] * h[2] - b.w[2] * h[1];
         u[1] = body[1] + b.w[2] * h[0] - b.w[0] * h[2];

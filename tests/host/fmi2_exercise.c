@@ -20,6 +20,8 @@ static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status sta
     (void)env; (void)name; (void)status; (void)category; (void)message;
 }
 
+#define NO_VR ((fmi2ValueReference)-1) /* a "-" for the Boolean input: the FMU has none */
+
 typedef struct {
     void *lib;
     const char *guid;
@@ -51,7 +53,7 @@ static void *run(void *arg) {
         fmi2Boolean trim = (k / 100) % 2 == 0;
         CHECK(F(SetReal)(a, &job->pitch, 1, &pitch));
         CHECK(F(SetReal)(a, &job->throttle, 1, &throttle));
-        CHECK(F(SetBoolean)(a, &job->trim, 1, &trim));
+        if (job->trim != NO_VR) CHECK(F(SetBoolean)(a, &job->trim, 1, &trim));
         CHECK(F(DoStep)(a, 0.1 * k, 0.1, fmi2True));
         CHECK(F(GetReal)(a, &job->output, 1, &x));
         if (k == 500) CHECK(F(GetFMUstate)(a, &saved));
@@ -98,7 +100,7 @@ int main(int argc, char **argv) {
     if (!lib) { fprintf(stderr, "dlopen: %s\n", dlerror()); return 2; }
     for (i = 0; i < threads; i++) {
         Job job = {lib, argv[2], (fmi2ValueReference)atoi(argv[3]), (fmi2ValueReference)atoi(argv[4]),
-                   (fmi2ValueReference)atoi(argv[5]), (fmi2ValueReference)atoi(argv[6]), 0.0, 0};
+                   (strcmp(argv[5], "-") == 0 ? NO_VR : (fmi2ValueReference)atoi(argv[5])), (fmi2ValueReference)atoi(argv[6]), 0.0, 0};
         jobs[i] = job;
     }
     for (i = 0; i < threads; i++) pthread_create(&ids[i], NULL, run, &jobs[i]);
