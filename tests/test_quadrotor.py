@@ -86,3 +86,24 @@ def test_the_command_flies_it_and_says_so(package, native_fmu, capsys, tmp_path)
     out = capsys.readouterr().out
     assert "tracking error" in out and "against Problem 1" in out and "-> match" in out
     assert (tmp_path / "q.png").stat().st_size > 10000
+
+
+def test_the_body_cruises_at_the_pitch_of_eq_37(rotors_fmu, native_fmu, tmp_path):
+    """The rigid body's drag is [1] eq. (67) at the angle between the air's velocity and its plane: on a long leg's
+    steady part (120 m at 4 m/s along x) its pitch is the one at which the propulsion FMU's level flight ([1] eq.
+    (37)) is its speed. Seen: 8e-6 apart (the loop's last corrections); held to 1e-4."""
+    from validation.fmu import PropulsionFmu
+    from validation.readers.vehicles import load_vehicle
+
+    package = quadrotor.write_package(rotors_fmu, tmp_path / "long.ssp", plan_changes={"side": 120.0})
+    p = quadrotor.controller_parameters(package)
+    climbed = p["takeoff_time"] + quadrotor._trapezoid(p["cruise_altitude"], p["climb_rate"], p["accel"])[0]
+    start = climbed + p["hover_time"] + p["cruise_speed"] / p["accel"]  # the first leg's top speed begins
+    result, _ = system.simulate(package, stop_time=start + 25.0)
+    t = result["time"]
+    steady = (t >= start + 15.0) & (t < start + 25.0)
+    speed = float(np.mean(result["rigid_body.ground_speed"][steady]))
+    pitch = float(np.mean(result["rigid_body.pitch"][steady]))
+    assert speed == pytest.approx(p["cruise_speed"], rel=0.01) and pitch > 0  # nose down, forward
+    with PropulsionFmu(load_vehicle("table2").start_values(trim=True, pitch=pitch), native_fmu) as fmu:
+        assert fmu.get(["forward_speed"])["forward_speed"] == pytest.approx(speed, rel=1e-4)

@@ -36,7 +36,7 @@ CONNECTIONS += [("rotors", f"rotor[{k}].{what}", "rigid_body", f"rotor[{k}].{wha
 RECORDED = {"rotors": [f"rotor[{k}].speed" for k in range(1, N + 1)] + ["battery_current", "battery_voltage",
                                                                        "esc_voltage", "state_of_charge",
                                                                        "charge_drawn"],
-            "rigid_body": ["yaw", "on_ground", "ground_speed"],
+            "rigid_body": ["pitch", "yaw", "on_ground", "ground_speed"],
             "controller": ["x_setpoint", "y_setpoint", "altitude_setpoint", "yaw_setpoint"]}
 # How close the loop's settled hover comes to Problem 1's: the last two seconds of the hover after the climb (six
 # seconds after the climb ends, the altitude within 3 cm of the plan's and closing). Seen on the shipped package: the
@@ -63,12 +63,14 @@ def _settings(vehicle):
     return body, controller
 
 
-def write_package(rotors_fmu, dest=PACKAGE, vehicle_name=VEHICLE):
-    """Write quadrotor.ssp at ``dest`` with ``rotors_fmu`` and the rigid-body and controller FMUs built now."""
+def write_package(rotors_fmu, dest=PACKAGE, vehicle_name=VEHICLE, plan_changes=None):
+    """Write quadrotor.ssp at ``dest`` with ``rotors_fmu`` and the rigid-body and controller FMUs built now;
+    ``plan_changes`` (controller parameters: another side, speed ...) replace the plan's defaults."""
     vehicle = load_vehicle(vehicle_name)
     if int(vehicle.all_parameters().get("vehicle.rotor_count", N)) != N:
         raise ValueError(f"{vehicle.key}: the 6-DOF example flies a quadrotor (vehicle.rotor_count = {N})")
     body, controller = _settings(vehicle)
+    controller.update(plan_changes or {})
     text = (f"{vehicle.key}: take off, climb to 10 m, a square of 20 m sides at 4 m/s, a 90 degree turn, back to the "
             "start, land; the rotor-level FMU on a rigid body, flown by a cascaded flight controller")
     with tempfile.TemporaryDirectory(prefix="mcquad_") as tmp:
