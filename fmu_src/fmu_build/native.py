@@ -168,10 +168,11 @@ def _propulsion_offset(v):
     return "SOURCE_NONE", (f"offsetof(Propulsion, {member})" if v.field else "0")
 
 
-def chain_variables(fmu, guid, offset, sources=("SOURCE_POINT", "SOURCE_FLIGHT")):
-    """variables.h and variables.c of an FMU on the propulsion chain (the propulsion's, the rotors'): its table, and
-    what the chain's policy (chain.c) needs of it: interface.PARAMETERS first, in their order, then the FMU's own
-    parameters, its inputs, its outputs; ``sources`` where the policy finds an output or a field (``offset``)."""
+def chain_variables(fmu, sources=("SOURCE_POINT", "SOURCE_FLIGHT")):
+    """What the chain's policy (chain.c) needs of the variable table of an FMU on the propulsion chain (the
+    propulsion's, the rotors'), as (variables.h lines, variables.c lines) for ``variable_table``: its table holds
+    interface.PARAMETERS first, in their order, then the FMU's own parameters, its inputs, its outputs; ``sources``
+    name where the policy finds a variable (the offsets' structs)."""
     variables = fmu.variables
     assert variables[:len(interface.PARAMETERS)] == interface.PARAMETERS
     causalities = [v.causality for v in variables]
@@ -204,7 +205,7 @@ def propulsion_variables(guid):
     """variables.h and variables.c of the propulsion FMU: interface.py's table, and what policy.c needs of it."""
     assert interface.VARIABLES == interface.PARAMETERS + interface.INPUTS + interface.OUTPUTS
     fmu = native_description()
-    head, body = chain_variables(fmu, guid, _propulsion_offset)
+    head, body = chain_variables(fmu)
     point_fields = list(chain.OperatingPoint.__dataclass_fields__)
     head += [f"#define OPERATING_POINT_FIELDS {len(point_fields)}",
              "/* chain.OperatingPoint's fields, in order: the names of flight.point_problem */",

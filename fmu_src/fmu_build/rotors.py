@@ -75,8 +75,7 @@ def build(dest=None, fmi_version=2, cc=None):
     dest = Path(dest or DEFAULT_DEST[fmi_version]).resolve()
     fmu = description()
     guid = guid_of(model_description(fmu, 2))
-    head, body = native.chain_variables(fmu, guid, _offset, ("SOURCE_POINT", "SOURCE_FLIGHT", "SOURCE_ROTORS",
-                                                             "SOURCE_INPUTS"))
+    head, body = native.chain_variables(fmu, ("SOURCE_POINT", "SOURCE_FLIGHT", "SOURCE_ROTORS", "SOURCE_INPUTS"))
     header, source = native.variable_table(fmu, guid, ("model.h",), head, body, _offset)
     files = {name: (SOURCES / folder / name).read_bytes() for folder, names in FILES.items() for name in names}
     files.update({"variables.h": header, "variables.c": source, "sizes.h": native.sizes_header(),

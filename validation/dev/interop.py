@@ -318,9 +318,10 @@ def omsimulator(package, executable):
             f"{OMS_TOLERANCE['charge_drawn']:g}) -> {'match' if ok else 'MISMATCH'}"), ok
 
 
-# The 6-DOF package in OMSimulator: its master, as above, its own; every FMU stepped at the package's 0.01 s. Seen:
-# the track at most QUAD_SEEN apart; held to three times that.
-QUAD_TOLERANCE = {"track": 0.03, "charge_drawn": 1e-3}  # [m] absolute; relative
+# The 6-DOF package in OMSimulator: its master, as above, its own; every FMU stepped at the package's 0.01 s. Seen on
+# the shipped package: the flown positions 8.1 mm apart at most (3-D distance, at the same times), the charge drawn
+# over 80 s 1.3e-4 of itself. Held to three times that.
+QUAD_TOLERANCE = {"track": 0.025, "charge_drawn": 4e-4}  # [m] absolute; relative
 
 
 def omsimulator_quadrotor(package, executable):
