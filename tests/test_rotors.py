@@ -124,7 +124,8 @@ def test_a_throttle_step_settles_with_the_derived_time_constant(native_fmu, roto
     fraction = (speed - point["motor_speed"]) / (after["motor_speed"] - point["motor_speed"])
     assert np.all(np.diff(speed) >= 0)  # continuous and monotonic: no jump at the step
     measured = np.interp(1 - math.exp(-1), fraction, t)
-    assert abs(measured - tau) <= 0.02 * tau, (measured, tau)  # 2 %: a 1 % step is linear to about 1 %
+    # seen: 93.55 ms against the derived 93.50 ms (the 1 % step's nonlinearity and RK4's sub-steps); held to 0.5 %
+    assert abs(measured - tau) <= 0.005 * tau, (measured, tau)
     assert 0.05 < tau < 0.15  # the default rotor: about 90 ms
 
 
