@@ -184,3 +184,25 @@ def test_the_modelDescription_is_the_writers(rotors_fmu, rotors3_fmu):
     two = description.model_description(rotors.description())
     assert shipped(rotors_fmu) == two
     assert shipped(rotors3_fmu) == description.model_description(rotors.description(), 3, description.guid_of(two))
+
+
+def test_model_exchange_meets_co_simulation_at_the_reserve(rotors_fmu, rotors3_fmu):
+    """On a small pack on its discharge curve the reserve is a state event in Model Exchange (CVode) and a crossing
+    inside a Co-Simulation step (RK4 sub-steps): both put it at the same time and the rotors at the same speed."""
+    start = {"battery.capacity": 120.0, "battery.discharge_curve": True,
+             **{f"rotor[{k}].throttle": 0.6 for k in range(1, 5)}}
+    runs = {}
+    for fmu in (rotors_fmu, rotors3_fmu):
+        for kind, options in (("ModelExchange", dict(relative_tolerance=1e-10)), ("CoSimulation", dict(step_size=0.01))):
+            result = fmpy.simulate_fmu(str(fmu), fmi_type=kind, start_values=start, stop_time=20.0,
+                                       output_interval=0.01, output=["reserve_reached", "rotor[1].speed",
+                                                                     "charge_drawn"], **options)
+            runs[fmu, kind] = result
+    # seen: the event at 18.6292 s, the Co-Simulation flag at the next communication point (18.63 s); the speed and
+    # the charge at 20 s 4e-9 and 1.3e-9 apart (CVode's 1e-10 against RK4's 1 ms sub-steps); held to a step and 1e-7
+    reference = runs[rotors_fmu, "CoSimulation"]
+    for result in runs.values():
+        rose = result["time"][np.flatnonzero(result["reserve_reached"])[0]]
+        assert rose == pytest.approx(reference["time"][np.flatnonzero(reference["reserve_reached"])[0]], abs=0.0101)
+        assert result["rotor[1].speed"][-1] == pytest.approx(reference["rotor[1].speed"][-1], rel=1e-7)
+        assert result["charge_drawn"][-1] == pytest.approx(reference["charge_drawn"][-1], rel=1e-7)
