@@ -88,6 +88,7 @@ def test_the_rotor_example_drives_four_rotors_and_is_the_one_in_hosts_md(rotors_
 
     result = examples.four_throttles_with_fmpy(rotors_fmu)
     slow, fast = result["speed"][0], result["speed"][1]
+    # the speed follows the duty cycle nearly in proportion ([1] eq. (30)): 0.6 / 0.55 is 9 % more; seen 8.3 %
     assert result["speed"][2] == slow and result["speed"][3] == fast and fast > slow * 1.05
     assert result["battery_current"] > 1.0  # the ESCs' currents and I_control
     hosts = (Path(__file__).resolve().parent.parent / "docs" / "hosts.md").read_text()

@@ -74,6 +74,7 @@ def test_the_settled_hover_is_problem_1s_and_the_energy_near_the_missions(packag
     assert abs(hover["speed_difference"]) <= quadrotor.HOVER_TOLERANCE["speed"]
     assert abs(hover["current_difference"]) <= quadrotor.HOVER_TOLERANCE["current"]
     # the loop flies accelerations and corrections the quasi-steady plan does not: more energy, by a few per cent
+    # (seen: +4.2 %; by segment +2.7 % to +6.5 %, as `validation system` prints it), never less, and not by a tenth
     assert 0.0 < checks["energy"]["difference"] < 0.1
 
 
@@ -97,8 +98,7 @@ def test_the_body_cruises_at_the_pitch_of_eq_37(rotors_fmu, native_fmu, tmp_path
 
     package = quadrotor.write_package(rotors_fmu, tmp_path / "long.ssp", plan_changes={"side": 120.0})
     p = quadrotor.controller_parameters(package)
-    climbed = p["takeoff_time"] + quadrotor._trapezoid(p["cruise_altitude"], p["climb_rate"], p["accel"])[0]
-    start = climbed + p["hover_time"] + p["cruise_speed"] / p["accel"]  # the first leg's top speed begins
+    start = quadrotor.climbed_at(p) + p["hover_time"] + p["cruise_speed"] / p["accel"]  # the first leg's top speed
     result, _ = system.simulate(package, stop_time=start + 25.0)
     t = result["time"]
     steady = (t >= start + 15.0) & (t < start + 25.0)

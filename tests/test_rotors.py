@@ -90,7 +90,8 @@ def test_a_climb_settles_at_the_trim_of_that_climb(native_fmu, rotors_fmu):
     inflow = {f"rotor[{k}].axial_speed": 3.0 for k in range(1, 5)}
     rotor = settled(rotors_fmu, {}, trim["duty_cycle"], 4, **inflow)
     assert_steady(rotor, trim, 4, "a 3 m/s climb:")
-    # at the same throttle without the climb the rotors turn faster: the inflow is what slows them
+    # at the same throttle without the climb the rotors turn faster: the inflow is what slows them (seen: 1.8 % faster;
+    # 0.1 % is far above the settled speeds' 1e-9 and far below the effect)
     assert settled(rotors_fmu, {}, trim["duty_cycle"], 4)["rotor[1].speed"] > rotor["rotor[1].speed"] * 1.001
 
 
@@ -101,7 +102,7 @@ def test_edgewise_flow_with_forward_inflow_eases_the_rotor(rotors_fmu):
     still = settled(rotors_fmu, {"vehicle.forward_inflow": True}, 0.6, 4)
     flying = settled(rotors_fmu, {"vehicle.forward_inflow": True}, 0.6, 4, **edgewise)
     ignored = settled(rotors_fmu, {}, 0.6, 4, **edgewise)
-    assert flying["rotor[1].speed"] > still["rotor[1].speed"] * 1.001
+    assert flying["rotor[1].speed"] > still["rotor[1].speed"] * 1.001  # seen: 2.8 % faster at 10 m/s edgewise
     assert ignored["rotor[1].speed"] == still["rotor[1].speed"]
 
 
@@ -126,7 +127,7 @@ def test_a_throttle_step_settles_with_the_derived_time_constant(native_fmu, roto
     measured = np.interp(1 - math.exp(-1), fraction, t)
     # seen: 93.55 ms against the derived 93.50 ms (the 1 % step's nonlinearity and RK4's sub-steps); held to 0.5 %
     assert abs(measured - tau) <= 0.005 * tau, (measured, tau)
-    assert 0.05 < tau < 0.15  # the default rotor: about 90 ms
+    assert 0.05 < tau < 0.15  # the default rotor: 94 ms at hover by docs/hosts.md's hand figures
 
 
 def test_one_battery_for_every_rotor_and_idle_rotors_above_the_count(rotors_fmu):

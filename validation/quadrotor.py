@@ -9,9 +9,13 @@ with the same settings, its energy against ``mission`` flying the same timeline 
 """
 import math
 import tempfile
+import zipfile
 from pathlib import Path
+from xml.etree import ElementTree as ET
 
 import numpy as np
+from fmpy import read_model_description
+from fmpy.ssp.ssd import read_ssd
 
 from fmu_build import system as small_fmus
 from multicopter import flight, interface, problems
@@ -19,7 +23,7 @@ from multicopter import flight, interface, problems
 from .fmu import PropulsionFmu
 from .readers.mission_file import mission_from_dict
 from .readers.vehicles import load_vehicle, write_ssv
-from .system import write_ssp
+from .system import bound_parameters, write_ssp
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "validation" / "systems" / "quadrotor.ssp"
@@ -112,22 +116,31 @@ def plan(p):
     return segments + move("climb", p["cruise_altitude"], p["descent_rate"], -1.0)
 
 
+def _element(ssd, name):
+    return next(e for e in ssd.system.elements if e.name == name)
+
+
 def controller_parameters(package):
     """The flight controller's parameters as the package sets them (its start values, then the package's)."""
-    from fmpy import read_model_description
-    from fmpy.ssp.ssd import read_ssd
-
     ssd = read_ssd(str(package))
-    element = next(e for e in ssd.system.elements if e.name == "controller")
-    values = {p.name: float(p.value) for b in element.parameterBindings for v in b.parameterValues
-              for p in v.parameters}
+    element = _element(ssd, "controller")
     with tempfile.TemporaryDirectory(prefix="mcquad_") as tmp:
-        import zipfile
-
         with zipfile.ZipFile(package) as z:
             z.extract(element.source, tmp)
         md = read_model_description(str(Path(tmp) / element.source))
-    return {v.name: float(v.start) for v in md.modelVariables if v.causality == "parameter"} | values
+    return {v.name: float(v.start) for v in md.modelVariables if v.causality == "parameter"} | \
+        {name: float(value) for name, value in bound_parameters(element).items()}
+
+
+def package_vehicle(package):
+    """The vehicle the package's rotors fly: the stem its parameter set (resources/rotors.ssv) is named after."""
+    with zipfile.ZipFile(package) as z:
+        return load_vehicle(ET.fromstring(z.read("resources/rotors.ssv")).get("name"))
+
+
+def climbed_at(p):
+    """When the plan's climb ends [s] (``p``: the controller's parameters)."""
+    return p["takeoff_time"] + _trapezoid(p["cruise_altitude"], p["climb_rate"], p["accel"])[0]
 
 
 def summary(result):
@@ -152,8 +165,7 @@ def summary(result):
 
 def _hover_window(result, p):
     """The last HOVER_WINDOW seconds of the hover after the climb."""
-    climbed = p["takeoff_time"] + _trapezoid(p["cruise_altitude"], p["climb_rate"], p["accel"])[0]
-    end = climbed + p["hover_time"]
+    end = climbed_at(p) + p["hover_time"]
     return (result["time"] >= end - HOVER_WINDOW) & (result["time"] < end)
 
 
@@ -164,7 +176,7 @@ def checks(result, package, propulsion_fmu):
     from .planning.mission import run_mission
 
     p = controller_parameters(package)
-    vehicle = load_vehicle(VEHICLE)
+    vehicle = package_vehicle(package)
     with PropulsionFmu(vehicle.start_values(trim=True), propulsion_fmu) as fmu:
         hover = fmu.get(["motor_speed", "battery_current"])
     window = _hover_window(result, p)
@@ -173,7 +185,7 @@ def checks(result, package, propulsion_fmu):
     segments = [{"name": f"{action} {i + 1}", "action": action, "duration": duration,
                  **({"rate": value} if action == "climb" else {"speed": value} if action == "cruise" else {})}
                 for i, (action, duration, value) in enumerate(plan(p)) if duration > 0]
-    mission = mission_from_dict({"name": "quadrotor.ssp's plan", "vehicle": VEHICLE, "step": 0.01,
+    mission = mission_from_dict({"name": "quadrotor.ssp's plan", "vehicle": vehicle.key, "step": 0.01,
                                  "segment": segments})
     flown = run_mission(mission, propulsion_fmu)
     quasi_steady = sum(s.energy for s in flown.segments) * 3600  # [J]

@@ -134,14 +134,19 @@ def _ssd(name, text, fmus, ssvs, inline, connections, recorded, stop_time):
     return document(root)
 
 
-def _component(element, unzipped):
-    """One FMU of the system through the fmpy driver, its parameter bindings applied and initialized."""
-    def value(p):  # an SSV value as the FMU variable's type takes it
+def bound_parameters(element):
+    """A component's parameter values as its bindings give them (fmpy's read_ssd element), each as its FMU variable's
+    type takes it: {name: value}."""
+    def value(p):
         return {"Real": float, "Integer": int}.get(p.type, lambda text: text in (True, "true", "1", 1))(p.value)
 
-    parameters = {p.name: value(p) for binding in element.parameterBindings for values in binding.parameterValues
-                  for p in values.parameters}
-    return PropulsionFmu(parameters, Path(unzipped) / element.source, instance_name=element.name)
+    return {p.name: value(p) for binding in element.parameterBindings for values in binding.parameterValues
+            for p in values.parameters}
+
+
+def _component(element, unzipped):
+    """One FMU of the system through the fmpy driver, its parameter bindings applied and initialized."""
+    return PropulsionFmu(bound_parameters(element), Path(unzipped) / element.source, instance_name=element.name)
 
 
 def _depends(fmu, output):

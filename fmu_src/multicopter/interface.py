@@ -120,9 +120,9 @@ def _table():
     return tuple(rows)
 
 
-def _o(name, type_, description, unit="", field=None, to_si=1.0, low=None, high=None):
+def _o(name, type_, description, unit="", field=None, to_si=1.0, low=None, high=None, index=None):
     return Variable(name, type_, "output", description, unit, None, low, high,
-                    field=field or name, to_si=to_si)
+                    field=field or name, to_si=to_si, index=index)
 
 
 PARAMETERS = (
@@ -345,11 +345,6 @@ def _rotor_inputs():
     return tuple(rows)
 
 
-def _ro(name, type_, description, unit="", field=None, to_si=1.0, low=None, high=None, index=None):
-    return Variable(name, type_, "output", description, unit, None, low, high, field=field or name, to_si=to_si,
-                    index=index)
-
-
 def rotor_markdown_table():
     """docs/variables.md's table of the rotor-level FMU's own variables (its vehicle parameters are the propulsion's)."""
     return markdown_table(ROTOR_VARIABLES[len(PARAMETERS):])
@@ -359,41 +354,41 @@ def _rotor_outputs():
     rows = []
     for k in range(1, ROTORS + 1):
         i = k - 1
-        rows += [_ro(f"rotor[{k}].speed", "Real", f"Speed of rotor {k}, a continuous state (0 above "
-                     "vehicle.rotor_count)", "rpm", "speed", RPM, 0.0, index=i),
-                 _ro(f"rotor[{k}].acceleration", "Real", f"d/dt of rotor[{k}].speed: (K_T (I_m - I_m0) - M) / J",
-                     "rpm/s", "acceleration", RPM, index=i),
-                 _ro(f"rotor[{k}].thrust", "Real", f"Thrust of rotor {k} along its axis ([1] eq. 1)", "N", "thrust",
-                     low=0.0, index=i),
-                 _ro(f"rotor[{k}].torque", "Real", f"Reaction torque of rotor {k} on the body about the body's up "
-                     "axis, -direction K_T (I_m - I_m0) (the propeller's torque M in a steady state)", "N.m",
-                     "torque", index=i),
-                 _ro(f"rotor[{k}].motor_current", "Real", f"Motor current I_m of rotor {k}", "A", "motor_current",
-                     low=0.0, index=i),
-                 _ro(f"rotor[{k}].esc_current", "Real", f"ESC input current I_e = sigma I_m of rotor {k}", "A",
-                     "esc_current", low=0.0, index=i),
-                 _ro(f"rotor[{k}].motor_overcurrent", "Boolean", f"Rotor {k}'s motor_current exceeds "
-                     "motor.max_current", field="motor_overcurrent", index=i),
-                 _ro(f"rotor[{k}].esc_overcurrent", "Boolean", f"Rotor {k}'s esc_current exceeds esc.max_current",
-                     field="esc_overcurrent", index=i)]
-    rows += [_ro("total_thrust", "Real", "Thrust of all rotors", "N", low=0.0),
-             _ro("yaw_torque", "Real", "Sum of the rotors' reaction torques about the body's up axis", "N.m"),
-             _ro("battery_current", "Real", "Battery current I_b: the ESC currents and I_control ([1] eq. 17)", "A"),
-             _ro("battery_voltage", "Real", "Battery voltage U_b at the present charge (battery.voltage without the "
-                 "discharge curve)", "V", low=0.0),
-             _ro("esc_voltage", "Real", "ESC input voltage U_e = U_b - R_b I_b ([1] eq. 16)", "V"),
-             _ro("remaining_capacity", "Real", "Charge left in the battery", "mAh", to_si=MAH, low=0.0),
-             _ro("state_of_charge", "Real", "Charge left over capacity", "1", low=0.0, high=1.0),
-             _ro("remaining_endurance", "Real", "Time to the reserve at the present battery current ([1] eq. 22); inf "
-                 "when no current flows", "min", to_si=MINUTE, low=0.0),
-             _ro("charge_drawn", "Real", "Charge drawn since the start, the integral of battery_current (a "
-                 "continuous state)", "C", low=0.0),
-             _ro("battery_overcurrent", "Boolean", "battery_current exceeds battery.capacity * "
-                 "battery.max_discharge_rate ([1] eq. 23)"),
-             _ro("propeller_extrapolated", "Boolean", "A rotor's speed lies outside the speeds the propeller's "
-                 "coefficients come from"),
-             _ro("reserve_reached", "Boolean", "The charge has reached the reserve battery.reserve_fraction * "
-                 "capacity")]
+        rows += [_o(f"rotor[{k}].speed", "Real", f"Speed of rotor {k}, a continuous state (0 above "
+                    "vehicle.rotor_count)", "rpm", "speed", RPM, 0.0, index=i),
+                 _o(f"rotor[{k}].acceleration", "Real", f"d/dt of rotor[{k}].speed: (K_T (I_m - I_m0) - M) / J",
+                    "rpm/s", "acceleration", RPM, index=i),
+                 _o(f"rotor[{k}].thrust", "Real", f"Thrust of rotor {k} along its axis ([1] eq. 1)", "N", "thrust",
+                    low=0.0, index=i),
+                 _o(f"rotor[{k}].torque", "Real", f"Reaction torque of rotor {k} on the body about the body's up "
+                    "axis, -direction K_T (I_m - I_m0) (the propeller's torque M in a steady state)", "N.m",
+                    "torque", index=i),
+                 _o(f"rotor[{k}].motor_current", "Real", f"Motor current I_m of rotor {k}", "A", "motor_current",
+                    low=0.0, index=i),
+                 _o(f"rotor[{k}].esc_current", "Real", f"ESC input current I_e = sigma I_m of rotor {k}", "A",
+                    "esc_current", low=0.0, index=i),
+                 _o(f"rotor[{k}].motor_overcurrent", "Boolean", f"Rotor {k}'s motor_current exceeds "
+                    "motor.max_current", field="motor_overcurrent", index=i),
+                 _o(f"rotor[{k}].esc_overcurrent", "Boolean", f"Rotor {k}'s esc_current exceeds esc.max_current",
+                    field="esc_overcurrent", index=i)]
+    rows += [_o("total_thrust", "Real", "Thrust of all rotors", "N", low=0.0),
+             _o("yaw_torque", "Real", "Sum of the rotors' reaction torques about the body's up axis", "N.m"),
+             _o("battery_current", "Real", "Battery current I_b: the ESC currents and I_control ([1] eq. 17)", "A"),
+             _o("battery_voltage", "Real", "Battery voltage U_b at the present charge (battery.voltage without the "
+                "discharge curve)", "V", low=0.0),
+             _o("esc_voltage", "Real", "ESC input voltage U_e = U_b - R_b I_b ([1] eq. 16)", "V"),
+             _o("remaining_capacity", "Real", "Charge left in the battery", "mAh", to_si=MAH, low=0.0),
+             _o("state_of_charge", "Real", "Charge left over capacity", "1", low=0.0, high=1.0),
+             _o("remaining_endurance", "Real", "Time to the reserve at the present battery current ([1] eq. 22); inf "
+                "when no current flows", "min", to_si=MINUTE, low=0.0),
+             _o("charge_drawn", "Real", "Charge drawn since the start, the integral of battery_current (a "
+                "continuous state)", "C", low=0.0),
+             _o("battery_overcurrent", "Boolean", "battery_current exceeds battery.capacity * "
+                "battery.max_discharge_rate ([1] eq. 23)"),
+             _o("propeller_extrapolated", "Boolean", "A rotor's speed lies outside the speeds the propeller's "
+                "coefficients come from"),
+             _o("reserve_reached", "Boolean", "The charge has reached the reserve battery.reserve_fraction * "
+                "capacity")]
     return tuple(rows)
 
 

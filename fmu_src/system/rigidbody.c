@@ -106,18 +106,16 @@ static void rk4(const double *v, Body *b, double h) {
     for (i = 0; i < 4; i++) b->q[i] /= norm;
 }
 
-/* the ground holds the body up and stops it while the thrust does not lift it */
-static int grounded(const double *v, Body *b) {
+/* the ground holds the body up, and stops it while the thrust does not lift it */
+static void grounded(const double *v, Body *b) {
     double r[3][3], thrust = 0.0;
     int k, i;
-    if (b->p[2] > 0) return 0;
+    if (b->p[2] > 0) return;
     rotation(b->q, r);
     for (k = 0; k < rotors(v); k++) thrust += v[VR_ROTOR_1__THRUST + k];
     b->p[2] = 0.0;
-    if (b->v[2] < 0 || r[2][2] * thrust <= v[VR_WEIGHT]) {
+    if (b->v[2] < 0 || r[2][2] * thrust <= v[VR_WEIGHT])
         for (i = 0; i < 3; i++) b->v[i] = b->w[i] = 0.0;
-    }
-    return r[2][2] * thrust <= v[VR_WEIGHT];
 }
 
 void model_outputs(double *v, double time) {
