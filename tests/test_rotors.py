@@ -10,6 +10,7 @@ import pytest
 
 from fmu_build import rotors
 from multicopter import interface
+from multicopter.motor import back_emf_constant
 from validation.fmu import FmuError, PropulsionFmu
 from validation.readers.vehicles import shipped_vehicles
 
@@ -155,6 +156,27 @@ def test_the_rotors_start_at_rest_or_at_the_initial_speed(rotors_fmu):
         records, _ = r.fly(SETTLE, 0.01)
         speeds = [x["rotor[1].speed"] for x in records]
         assert np.all(np.diff(speeds) <= 0) and speeds[-1] == 0  # no throttle: friction and drag stop it, at rest
+
+
+def test_a_stopped_rotor_puts_no_torque_on_the_body(rotors_fmu):
+    """At rest with no drive the friction holds the rotor and no more: no torque on the body, so a parked
+    tricopter does not yaw (issue 32: K_T (I_m - I_m0) with I_m = 0 gave 5.34e-3 N.m a rotor). The friction acts
+    only while a rotor turns: coasting down, it passes the rotor's momentum to the body, +direction K_T I_m0."""
+    with PropulsionFmu({"vehicle.rotor_count": 3}, rotors_fmu) as r:
+        r.fly(1.0, 0.01)
+        out = r.get()
+    assert all(out[f"rotor[{k}].torque"] == 0 and out[f"rotor[{k}].speed"] == 0 for k in range(1, 4))
+    assert all(math.copysign(1, out[f"rotor[{k}].torque"]) == 1 for k in range(1, 4))  # 0, not -0, in a host's log
+    assert out["yaw_torque"] == 0
+    start = {n: interface.BY_NAME[f"motor.{n}"].start for n in ("kv", "no_load_current", "no_load_voltage", "resistance")}
+    friction = start["no_load_current"] * back_emf_constant(start["kv"] * interface.RPM, start["no_load_current"],
+                                                            start["no_load_voltage"], start["resistance"])
+    with PropulsionFmu({"rotor.initial_speed": 3000.0}, rotors_fmu) as r:
+        out = r.get()
+    for k in range(1, 5):
+        direction = 1 if k % 2 else -1  # the default's, X quadrotor
+        # turning at 3000 rpm with no current: the friction K_T I_m0 ([1] eq. (61)'s K_E for K_T)
+        assert out[f"rotor[{k}].torque"] == pytest.approx(direction * friction, rel=1e-12)
 
 
 @pytest.mark.parametrize("settings,says", [({"rotor[2].direction": 0}, "rotor[2].direction = 0 is no spin direction"),

@@ -3,6 +3,7 @@
 Built here from this checkout's sources into a temporary folder, with the native FMU; run by the master of
 validation/system.py over fmpy, as `python -m validation system` runs it.
 """
+import re
 import zipfile
 
 import fmpy
@@ -38,9 +39,15 @@ def test_the_package_is_an_ssp_with_the_three_fmus_and_the_vehicles_parameter_se
     expected = read_ssv(str(write_ssv(load_vehicle("table2"), tmp_path / "table2.ssv")))
     assert [(p.name, p.value) for p in bound.parameters] == [(p.name, p.value) for p in expected.parameters]
     with zipfile.ZipFile(package) as z:
-        # OMSimulator's own annotation, which it needs to add the system: a fixed-step master at the package's step
+        # OMSimulator's own annotations: the system's, which it needs to add the system (a fixed-step master at the
+        # package's step, its loops solved to its default tolerance), and the experiment's, without which it warns
+        # "Wrong/deprecated content" (issue 32: `make interop` runs the package with nothing set, and sees no warning)
         ssd_text = z.read("SystemStructure.ssd").decode()
-        assert f'<oms:FixedStepMaster description="oms-ma" stepSize="{system.STEP!r}" />' in ssd_text
+        assert (f'<oms:FixedStepMaster description="oms-ma" stepSize="{system.STEP!r}" '
+                f'relativeTolerance="{system.OMS_LOOP_TOLERANCE!r}" />') in ssd_text
+        assert re.search(r'<ssd:DefaultExperiment startTime="0.0" stopTime="[0-9.]+">\s*<ssd:Annotations>\s*'
+                         r'<ssc:Annotation type="org.openmodelica">\s*<oms:Annotations>\s*<oms:SimulationInformation '
+                         r'resultFile="altitude_hold_res.csv"', ssd_text), ssd_text[-800:]
         for name in ("VerticalDynamics.fmu", "AltitudeController.fmu"):
             (tmp_path / name).write_bytes(z.read(f"resources/{name}"))
             assert fmpy.validation.validate_fmu(str(tmp_path / name)) == [], name

@@ -88,7 +88,7 @@ def test_shipped_vehicles_all_load():
 
 @pytest.mark.parametrize("data, message", [
     ({"weight": -1}, "weight = -1"),
-    ({"weight": 14.7, "propeler": {"diameter": 0.25}}, r"\[propeler\] is not a component table"),
+    ({"weight": 14.7, "propeler": {"diameter": 0.25}}, r"\[propeler\]: no such table \(did you mean propeller\?\)"),
     ({"weight": 14.7, "motor": {"kv": "890"}}, r"\[motor\] kv = '890': a unit is required"),
     ({"weight": 14.7, "motor": {"kv": "890 m"}}, r"\[motor\] kv = '890 m': 'm' is not a unit of rpm/V"),
     ({"weight": 14.7, "vehicle": {"rotor_count": 6.9}}, r"\[vehicle\] rotor_count = 6.9: a whole number is required"),
@@ -100,11 +100,11 @@ def test_bad_vehicle_file_names_the_field(data, message):
 
 @pytest.mark.parametrize("data, message", [
     ({"weight": 14.7, "motor": {"kvv": 890}},
-     r"\[motor\] kvv: no such parameter; allowed in \[motor\]: kv, max_current, no_load_current, "
-     r"no_load_voltage, resistance \(did you mean kv\?\)"),
+     r"\[motor\] kvv: no such parameter \(did you mean kv\?\); allowed in \[motor\]: kv, max_current, "
+     r"no_load_current, no_load_voltage, resistance"),
     ({"weight": 14.7, "esc": {"loaded_supply": 1}}, r"\[esc\] loaded_supply = 1: true or false is required"),
     ({"weight": 14.7, "battery": {"voltage": True}}, r"\[battery\] voltage = True: a number \[V\]"),
-    ({"weight": 14.7, "batery": {"voltage": 12}}, r"\[batery\] is not a component table.*did you mean battery"),
+    ({"weight": 14.7, "batery": {"voltage": 12}}, r"\[batery\]: no such table \(did you mean battery\?\)"),
 ])
 def test_unknown_or_mistyped_key_is_refused_when_read(data, message):
     with pytest.raises(VehicleFileError, match=message):

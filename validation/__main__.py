@@ -9,7 +9,7 @@ from .commands import VERIFY_TOLERANCE
 from .readers.catalogues import load_sweep
 from .readers.campaign import read_campaign
 from .readers.flightlog import LogError, read_log
-from .fmu import DEFAULT_FMU, DEFAULT_NATIVE, FmuError, check_fmu2
+from .fmu import DEFAULT_FMU, DEFAULT_NATIVE, FmuError, check_fmu2, missing_fmu, shown_path
 from multicopter.problems import FLOWN
 from .readers.mission_file import MissionFileError, load_mission
 from .units import unit_option
@@ -22,7 +22,9 @@ def parser():
                                 description="Drive the multicopter propulsion FMU through the problems of "
                                             "Shi et al. (2017) and compare with the published tables.")
     common = argparse.ArgumentParser(add_help=False)
-    common.add_argument("--fmu", default=str(DEFAULT_FMU), help="the FMU to drive (default: %(default)s)")
+    common.add_argument("--fmu", default=str(DEFAULT_FMU),
+                        help=f"the MulticopterPropulsion FMU to drive, FMI 2.0 Co-Simulation (default: "
+                             f"{shown_path(DEFAULT_FMU)}, in the project)")
     sub = p.add_subparsers(dest="command", required=True)
 
     v = sub.add_parser("validate", parents=[common],
@@ -117,8 +119,10 @@ def parser():
     pp.add_argument("--out", metavar="OUTDIR", default="build")
     pp.set_defaults(run=commands.propeller, read=lambda a: None, needs_fmu=lambda a: False)
 
-    pa = sub.add_parser("parameters", parents=[common], help="the FMU parameter values a vehicle file stands for (JSON, or an SSP "
-                                           "parameter set) for any FMI host")
+    pa = sub.add_parser("parameters", parents=[common],
+                        help="the FMU parameter values a vehicle file stands for (JSON, or an SSP parameter set) for "
+                             "any FMI host; with --fmu build/native/MulticopterRotors.fmu (or build/fmi3/'s), the set "
+                             "of the rotor-level FMU")
     pa.add_argument("vehicle", help="a vehicle TOML file, or the stem of a shipped one")
     pa.add_argument("--json", action="store_true",
                     help="print every FMU parameter by name in the FMU's units, and the weight input (the default)")
@@ -143,11 +147,13 @@ def parser():
     sy.add_argument("--json", action="store_true", help="the summary as JSON")
     sy.add_argument("--propulsion-fmu", default=str(DEFAULT_NATIVE),
                     help="quadrotor.ssp: the propulsion FMU its hover and energy are checked with (default: "
-                         "%(default)s)")
+                         f"{shown_path(DEFAULT_NATIVE)}, in the project)")
     sy.set_defaults(run=commands.system, read=lambda a: None, needs_fmu=lambda a: False)
 
     native = argparse.ArgumentParser(add_help=False)
-    native.add_argument("--fmu", default=str(DEFAULT_NATIVE), help="the FMU to drive (default: %(default)s)")
+    native.add_argument("--fmu", default=str(DEFAULT_NATIVE),
+                        help=f"the MulticopterPropulsion FMU to drive, FMI 2.0 Co-Simulation (default: "
+                             f"{shown_path(DEFAULT_NATIVE)}, in the project)")
     fl = sub.add_parser("flight-log", parents=[native],
                         help="replay one flight log through the FMU: measured against predicted power and energy")
     fl.add_argument("log", help="a recording in the CMU dataset's form or the plain CSV form (.csv or .csv.gz)")
@@ -262,7 +268,7 @@ def main(argv=None):
                 print(f"warning: {warning}", file=sys.stderr)
         if getattr(args, "needs_fmu", lambda a: True)(args):
             if not Path(args.fmu).is_file():
-                print(f"error: no FMU at {args.fmu}: build it with `make fmu` (or give --fmu)", file=sys.stderr)
+                print(f"error: {missing_fmu(args.fmu)}", file=sys.stderr)
                 return 2
             check_fmu2(args.fmu)
         status = args.run(args, subject)

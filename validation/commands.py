@@ -116,10 +116,14 @@ def mission(args, mission):
     from .planning.mission import run_mission
 
     result = run_mission(mission, args.fmu, args.step)
+    flown = mission.vehicle.with_parameters(**mission.parameters)  # what the file leaves and the mission does not set
+    notes = render.defaults_notes(flown)
     if args.json:
-        print(json.dumps(budget_json(result), indent=2))
+        print(json.dumps({**budget_json(result), "defaults": flown.defaults, "notes": notes}, indent=2))
     else:
         print(budget_table(result))
+        for note in notes:
+            print(f"NOTE: {note}")
     stem = Path(args.file).stem
     if args.csv:
         print(f"written: {write_csv(result, args.csv)}", file=sys.stderr)
@@ -156,6 +160,9 @@ def uncertainty(args, vehicle):
 def sweep(args, sweep):
     from .design.sweep import pareto_plot, run, summary_text, verify
 
+    if args.problem4 and "vehicle.frontal_area" not in sweep.base.parameters:
+        raise ValueError(f"--problem4 flies [1] eq. (37), which needs vehicle.frontal_area: the base vehicle "
+                         f"{sweep.base.path.name if sweep.base.path else sweep.base.key} gives none")
     summary = run(sweep, args.out, args.problem4, args.workers, args.scheduler)
     print(summary_text(summary))
     if args.out:
@@ -236,24 +243,34 @@ def propeller(args, _):
 
 
 def parameters(args, vehicle):
+    from .fmu import model_name
     from .readers.vehicles import write_ssv
 
     if args.propeller_family:
         vehicle = vehicle.with_propeller_family(args.propeller_family)
-    settings, inputs = {}, {"weight": vehicle.weight}
+    rotors = model_name(args.fmu) == "MulticopterRotors"
+    if rotors and args.problem:
+        raise ValueError(f"--problem {args.problem}: a problem flies MulticopterPropulsion's inputs (weight, trim, "
+                         f"pitch); {Path(args.fmu).name} takes a duty cycle per rotor: leave --problem out")
+    if args.problem in ("max_speed", "max_range") and "vehicle.frontal_area" not in vehicle.parameters:
+        raise ValueError(f"--problem {args.problem} flies [1] eq. (37), which needs vehicle.frontal_area: "
+                         f"{vehicle.path or vehicle.key} gives none ([vehicle] frontal_area, or `multicopter fit-area`)")
+    settings, inputs = {}, ({} if rotors else {"weight": vehicle.weight})
+    notes = render.parameter_notes(vehicle, rotors)
     if args.problem:
         settings, inputs = problems_layer.flown(args.problem, vehicle.weight, _problem_pitch(args, vehicle), args.head_wind)
-        note = f"Problem {args.problem}'s settings and inputs: " + ", ".join(
-            f"{k} = {render.shown(v)}" for k, v in {**settings, **inputs}.items())
-    else:
+        notes.append(f"Problem {args.problem}'s settings and inputs: " + ", ".join(
+            f"{k} = {render.shown(v)}" for k, v in {**settings, **inputs}.items()))
+    elif not rotors:
         own = {k: interface.BY_NAME[k].start for k in {**problems_layer.HOVER, **problems_layer.THRUST}}
-        note = ("the FMU's own settings (" + ", ".join(f"{k} = {render.shown(v)}" for k, v in own.items())
-                + "), which no problem flies as they are: --problem " + "|".join(problems_layer.FLOWN)
-                + " gives the set each one flies")
-    values = {**vehicle.all_parameters(), **settings, **inputs}
-    print(f"note: {note}", file=sys.stderr)
+        notes.append("the FMU's own settings (" + ", ".join(f"{k} = {render.shown(v)}" for k, v in own.items())
+                     + "), which no problem flies as they are: --problem " + "|".join(problems_layer.FLOWN)
+                     + " gives the set each one flies")
+    values = {**vehicle.host_parameters(), **(vehicle.rotor_parameters() if rotors else {}), **settings, **inputs}
+    for note in notes:
+        print(f"note: {note}", file=sys.stderr)
     if args.ssv:
-        print(f"written: {write_ssv(vehicle, args.ssv, {**settings, **inputs})}", file=sys.stderr)
+        print(f"written: {write_ssv(vehicle, args.ssv, {**settings, **inputs}, rotors=rotors)}", file=sys.stderr)
     if args.json or not args.ssv:
         print(json.dumps(values, indent=2))
     return 0

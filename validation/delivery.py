@@ -19,6 +19,8 @@ from fmpy import read_model_description, simulate_fmu
 
 from multicopter import interface, problems
 
+from .fmu import input_signals
+
 START, STOP, STEP = 0.0, 20.0, 0.5  # [s]
 TOLERANCE = 1e-6  # the relative tolerance of a Model Exchange host's solver (the Co-Simulation FMU steps itself)
 # (from time [s], the inputs from then on): held between the rows, every STEP in _in.csv
@@ -55,8 +57,8 @@ def write(fmu):
     where["opt"].write_text(f"StartTime,    {START!r}\nStopTime,     {STOP!r}\nStepSize,     {STEP!r}\n"
                             f"RelTol,       {TOLERANCE!r}\n")
     outputs = [v.name for v in interface.OUTPUTS]
-    result = simulate_fmu(str(fmu), start_time=START, stop_time=STOP, output_interval=STEP, input=rows,
-                          output=outputs, fmi_type="CoSimulation")
+    result = simulate_fmu(str(fmu), start_time=START, stop_time=STOP, output_interval=STEP,
+                          input=input_signals(fmu, rows), output=outputs, fmi_type="CoSimulation")
     _write_csv(where["ref"], ("time", *outputs), [[float(r[n]) for n in ("time", *outputs)] for r in result])
     where["readme"].write_text(readme(fmu))
     return list(where.values())

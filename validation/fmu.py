@@ -87,6 +87,25 @@ def release_callbacks(callbacks):
     _LOGS.pop(callbacks.componentEnvironment, None)
 
 
+def input_signals(fmu, signals):
+    """``signals`` (a structured array: time, then some of the FMU's inputs, as fmpy's ``simulate_fmu`` takes them)
+    with every other input of ``fmu`` held at its start value: fmpy warns of each input the array lacks ("missing
+    input for variable"), though it holds them at their start values all the same."""
+    import numpy as np
+
+    def kind(v):  # FMI 2's Real, Integer, Boolean; FMI 3's Float64, Int32, ...
+        return np.bool_ if v.type == "Boolean" else float if v.type in ("Real", "Float64", "Float32") else np.int64
+
+    missing = [v for v in read_model_description(str(fmu), validate=False).modelVariables
+               if v.causality == "input" and v.name not in signals.dtype.names]
+    full = np.zeros(signals.shape, dtype=signals.dtype.descr + [(v.name, kind(v)) for v in missing])
+    for name in signals.dtype.names:
+        full[name] = signals[name]
+    for v in missing:
+        full[v.name] = str(v.start).lower() in ("true", "1") if v.type == "Boolean" else kind(v)(float(v.start))
+    return full
+
+
 class FmuError(RuntimeError):
     """An FMI call failed; ``messages`` holds what the FMU logged, ``status`` the FMI status (3 if none)."""
 
@@ -96,23 +115,56 @@ class FmuError(RuntimeError):
         self.status = status
 
 
-def check_fmu2(path):
-    """FmuError unless ``path`` is an FMI 2.0 FMU with Co-Simulation (what PropulsionFmu drives), naming what it is."""
+# The make target that builds each FMU of build/ (the Makefile's), for the message of a command that finds none.
+BUILT_BY = {DEFAULT_FMU: "make fmu", DEFAULT_NATIVE: "make native",
+            ROOT / "build" / "fmi3" / "MulticopterPropulsion.fmu": "make fmi3",
+            ROOT / "build" / "native" / "MulticopterRotors.fmu": "make rotors",
+            ROOT / "build" / "fmi3" / "MulticopterRotors.fmu": "make rotors"}
+DRIVEN = ("build/native/MulticopterPropulsion.fmu (`make native`) or build/MulticopterPropulsion.fmu (`make fmu`)")
+
+
+def shown_path(path):
+    """A path as a user reads it: relative to the project where it is inside it, e.g. build/MulticopterPropulsion.fmu."""
+    path = Path(path)
+    try:
+        return str(path.resolve().relative_to(ROOT))
+    except ValueError:
+        return str(path)
+
+
+def missing_fmu(path):
+    """The message for an FMU that is not there: the make target that builds it, or the FMUs a command drives."""
+    target = BUILT_BY.get(Path(path).resolve())
+    return (f"no FMU at {shown_path(path)}: " + (f"build it with `{target}`" if target else
+                                                  f"give --fmu an FMU that exists, e.g. {DRIVEN}"))
+
+
+def model_name(path):
+    """The modelName of the FMU at ``path``, or the file's stem where it cannot be read."""
+    try:
+        return read_model_description(str(path), validate=False).modelName
+    except Exception:  # not there, or not an FMU: its name is all there is
+        return Path(path).stem
+
+
+def check_fmu2(path, model="MulticopterPropulsion"):
+    """FmuError unless ``path`` is an FMI 2.0 FMU with Co-Simulation (what PropulsionFmu drives) of ``model`` (None:
+    any), naming what it is and what the command needs."""
     import zipfile
 
     path = Path(path)
     if not zipfile.is_zipfile(path):
-        raise FmuError(f"--fmu {path}: not an FMU (an FMU is a zip archive; `make fmu` builds "
-                       f"build/MulticopterPropulsion.fmu, `make native` build/native/MulticopterPropulsion.fmu)")
+        raise FmuError(f"--fmu {path}: not an FMU (an FMU is a zip archive); this command drives {DRIVEN}")
     try:
         md = read_model_description(str(path), validate=False)
     except Exception as exc:  # a zip without a readable modelDescription.xml
         raise FmuError(f"--fmu {path}: not an FMU: {exc}") from None
     if md.fmiVersion != "2.0" or md.coSimulation is None:
         what = f"an FMI {md.fmiVersion} FMU" + ("" if md.coSimulation else " without Co-Simulation")
-        raise FmuError(f"--fmu {path}: {what}: this command drives an FMI 2.0 Co-Simulation FMU, "
-                       f"build/MulticopterPropulsion.fmu or build/native/MulticopterPropulsion.fmu (FMI 3.0 hosts "
-                       f"take build/fmi3/, docs/hosts.md)")
+        raise FmuError(f"--fmu {path}: {what}: this command drives an FMI 2.0 Co-Simulation FMU, {DRIVEN} (FMI 3.0 "
+                       f"hosts take build/fmi3/, docs/hosts.md)")
+    if model is not None and md.modelName != model:
+        raise FmuError(f"--fmu {path} is {md.modelName}: this command drives {model}, {DRIVEN}")
 
 
 class PropulsionFmu:

@@ -73,6 +73,9 @@ def write_package(rotors_fmu, dest=PACKAGE, vehicle_name=VEHICLE, plan_changes=N
     vehicle = load_vehicle(vehicle_name)
     if int(vehicle.all_parameters().get("vehicle.rotor_count", N)) != N:
         raise ValueError(f"{vehicle.key}: the 6-DOF example flies a quadrotor (vehicle.rotor_count = {N})")
+    if "vehicle.frontal_area" not in vehicle.parameters:
+        raise ValueError(f"{vehicle.key}: the rigid body's drag ([1] eq. (37)) needs vehicle.frontal_area, which the "
+                         "file does not give")
     body, controller = _settings(vehicle)
     controller.update(plan_changes or {})
     text = (f"{vehicle.key}: take off, climb to 10 m, a square of 20 m sides at 4 m/s, a 90 degree turn, back to the "
@@ -81,7 +84,7 @@ def write_package(rotors_fmu, dest=PACKAGE, vehicle_name=VEHICLE, plan_changes=N
         work = Path(tmp)
         fmus = {"rotors": Path(rotors_fmu), "rigid_body": small_fmus.build_fmu_of("RigidBody", work),
                 "controller": small_fmus.build_fmu_of("FlightController", work)}
-        ssv = write_ssv(vehicle, work / "rotors.ssv", with_weight=False)
+        ssv = write_ssv(vehicle, work / "rotors.ssv", rotors=True)
         return write_ssp(dest, "quadrotor", text, fmus, {"rotors": ssv}, {"rigid_body": body, "controller": controller},
                          CONNECTIONS, RECORDED, STOP_TIME)
 

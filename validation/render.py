@@ -41,12 +41,7 @@ def notes(vehicle, result, head_wind, speed):
     """What the numbers leave unsaid: defaults taken, a Problem 4 that cannot be answered, no headway, figures that
     read against each other (``problems.contradictions``), an extrapolated propeller; one line each. What the
     vehicle cannot do is ``not_possible_lines``'."""
-    notes = []
-    if vehicle.defaults:
-        notes.append("defaults taken, the file having none: " + ", ".join(
-            f"{k} = {str(v).lower() if isinstance(v, bool) else f'{v:g}'}{interface.BY_NAME[k].unit_suffix}"
-            + (" (from battery.voltage at 3.7 V a cell)" if k == "battery.cell_count" else "")
-            for k, v in vehicle.defaults.items()))
+    notes = defaults_notes(vehicle)
     if "vehicle.frontal_area" not in vehicle.parameters:
         notes.append("Problem 4 (maximum speed and distance) needs vehicle.frontal_area, which the file does not "
                      "give: add it, or fit it to a known maximum speed with `python -m validation fit-area "
@@ -67,6 +62,30 @@ def notes(vehicle, result, head_wind, speed):
                             vehicle.propeller_source.startswith("measured") else
                             f"{vehicle.propeller_source or 'the propeller model'} is extrapolated there"))
     return notes
+
+
+def defaults_notes(vehicle):
+    """What the vehicle took where its file is silent: the defaults (``Vehicle.defaults``) and the weight summed
+    from its parts; a line each."""
+    notes = [vehicle.weighed] if vehicle.weighed else []
+    if vehicle.defaults:
+        notes.append("defaults taken, the file having none: " + ", ".join(
+            f"{k} = {str(v).lower() if isinstance(v, bool) else f'{v:g}'}{interface.BY_NAME[k].unit_suffix}"
+            + (" (from battery.voltage at 3.7 V a cell)" if k == "battery.cell_count" else "")
+            for k, v in vehicle.defaults.items()))
+    return notes
+
+
+def parameter_notes(vehicle, rotors=False):
+    """What a parameter set for a host (``parameters``) leaves to the FMU or took, a line each: the defaults, a
+    frontal area the file has not (left out), and for the rotor-level FMU its own parameters'."""
+    notes = defaults_notes(vehicle)
+    if not rotors and "vehicle.frontal_area" not in vehicle.parameters:  # the rotor-level FMU flies no pitch
+        var = interface.BY_NAME["vehicle.frontal_area"]
+        notes.append(f"vehicle.frontal_area is left out, the file having none: the FMU's start value "
+                     f"({var.start:g} m2, the paper's Table II vehicle) flies a pitch; give [vehicle] frontal_area "
+                     "for forward flight")
+    return notes + (vehicle.rotor_notes() if rotors else [])
 
 
 def json_value(x):

@@ -28,6 +28,7 @@ from .fmu import PropulsionFmu
 from .readers.vehicles import SSC, SSD, SSV, load_vehicle, write_ssv
 
 OMS = "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"  # OMSimulator's annotations
+OMS_LOOP_TOLERANCE = 1e-4  # OMSimulator's own default (--tolerance), which its command line sets and its API does not
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "validation" / "systems" / "altitude_hold.ssp"
 VEHICLE = "table2"  # the paper's vehicle (Tables II-V)
@@ -129,8 +130,16 @@ def _ssd(name, text, fmus, ssvs, inline, connections, recorded, stop_time):
     annotation = ET.SubElement(ET.SubElement(system, f"{{{SSD}}}Annotations"), f"{{{SSC}}}Annotation",
                                type="org.openmodelica")
     information = ET.SubElement(ET.SubElement(annotation, f"{{{OMS}}}Annotations"), f"{{{OMS}}}SimulationInformation")
-    ET.SubElement(information, f"{{{OMS}}}FixedStepMaster", description="oms-ma", stepSize=repr(STEP))
-    ET.SubElement(root, f"{{{SSD}}}DefaultExperiment", startTime="0.0", stopTime=repr(stop_time))
+    # relativeTolerance: what its algebraic loops are solved to; without it 0, which no Newton step meets
+    ET.SubElement(information, f"{{{OMS}}}FixedStepMaster", description="oms-ma", stepSize=repr(STEP),
+                  relativeTolerance=repr(OMS_LOOP_TOLERANCE))
+    experiment = ET.SubElement(root, f"{{{SSD}}}DefaultExperiment", startTime="0.0", stopTime=repr(stop_time))
+    # OMSimulator 3.0 warns "Wrong/deprecated content" at a DefaultExperiment without its vendor annotation; in it,
+    # where the run's results go (every communication point), which its scripting API then writes
+    annotation = ET.SubElement(ET.SubElement(experiment, f"{{{SSD}}}Annotations"), f"{{{SSC}}}Annotation",
+                               type="org.openmodelica")
+    ET.SubElement(ET.SubElement(annotation, f"{{{OMS}}}Annotations"), f"{{{OMS}}}SimulationInformation",
+                  resultFile=f"{name}_res.csv", loggingInterval="0.0", bufferSize="10")
     return document(root)
 
 

@@ -10,7 +10,7 @@ REGISTRY = pint.UnitRegistry()
 REGISTRY.define("Ohm = ohm")  # as datasheets (and the FMU) write it: "20 mOhm"
 # The FMU's unit names (interface.py) where pint spells them otherwise.
 PINT_NAMES = {"m2": "m**2", "Ohm": "ohm", "1/h": "1/hour", "N.m": "N*m", "min": "minute", "mAh": "mA*h", "1": "",
-              "": ""}
+              "": "", "kg.m2": "kg*m**2"}
 NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 # Datasheet spellings pint does not read as meant, by the FMU unit they are given for, each read as the unit beside
 # it: only where that unit leaves one reading (a "C" of a discharge rate is a C-rating, not a coulomb; "KV" of a

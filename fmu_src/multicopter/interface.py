@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from typing import Optional
 
 from .messages import OUT_OF_RANGE
+from .propeller import REFERENCE_INERTIA
 
 RPM = 2 * math.pi / 60  # [rad/s] per rpm
 MAH = 3.6  # [C] per mAh
@@ -312,15 +313,13 @@ OUTPUTS = (
 
 # ---- the rotor-level FMU (MulticopterRotors): the propulsion's parameters, and a command and outputs per rotor ----
 ROTORS = 8  # rotors the rotor-level FMU has variables for: up to an octocopter; those above vehicle.rotor_count are idle
-# The default vehicle's rotor inertia about its axis, an estimate (no datasheet gives it): the 10 in propeller (APC
-# 10x4.5 MR, about 20 g) as a slender rod over its diameter, m D^2 / 12 = 1.08e-4 kg.m2, and the motor's bell (about
-# 20 g at a radius of 14 mm, a 2212-size outrunner) as a ring, 3.9e-6 kg.m2: 1.1e-4 kg.m2.
-ROTOR_INERTIA = 1.1e-4  # [kg.m2]
+# The default vehicle's rotor inertia about its axis, an estimate (no datasheet gives it): propeller.REFERENCE_INERTIA.
+ROTOR_INERTIA = REFERENCE_INERTIA  # [kg.m2]
 
 
 def _rotor_parameters():
     rows = [_p("rotor.inertia", "Real", "Moment of inertia J of each rotor (motor rotor and propeller) about its axis "
-               "(default: an estimate for the default vehicle, interface.py)", "kg.m2", ROTOR_INERTIA, 1e-9, 100.0,
+               "(default: an estimate for the default vehicle, propeller.py)", "kg.m2", ROTOR_INERTIA, 1e-9, 100.0,
                field="inertia"),
             _p("rotor.initial_speed", "Real", "Speed every rotor starts at (0: at rest)", "rpm", 0.0, 0.0, 1e6,
                field="initial_speed", to_si=RPM)]
@@ -361,7 +360,8 @@ def _rotor_outputs():
                  _o(f"rotor[{k}].thrust", "Real", f"Thrust of rotor {k} along its axis ([1] eq. 1)", "N", "thrust",
                     low=0.0, index=i),
                  _o(f"rotor[{k}].torque", "Real", f"Reaction torque of rotor {k} on the body about the body's up "
-                    "axis, -direction K_T (I_m - I_m0) (the propeller's torque M in a steady state)", "N.m",
+                    "axis, -direction K_T (I_m - I_m0) (the propeller's torque M in a steady state; 0 at rest, where "
+                    "the friction K_T I_m0 only holds the rotor)", "N.m",
                     "torque", index=i),
                  _o(f"rotor[{k}].motor_current", "Real", f"Motor current I_m of rotor {k}", "A", "motor_current",
                     low=0.0, index=i),
@@ -396,6 +396,7 @@ ROTOR_PARAMETERS = PARAMETERS + _rotor_parameters()
 ROTOR_INPUTS = _rotor_inputs()
 ROTOR_OUTPUTS = _rotor_outputs()
 ROTOR_VARIABLES = ROTOR_PARAMETERS + ROTOR_INPUTS + ROTOR_OUTPUTS
+ROTOR_BY_NAME = {v.name: v for v in ROTOR_VARIABLES}
 ROTOR_DESCRIPTION = ("Rotor-level propulsion of an electric multicopter: a duty cycle per rotor, each rotor's speed a "
                      "state (J dw/dt = K_T (I_m - I_m0) - M), one shared battery; the chain of Shi, Dai, Zhang, Quan, "
                      "IEEE/ASME Trans. Mechatronics 22(3), 2017")

@@ -4,6 +4,40 @@ One piece: the propeller component, as one module per component (the motor, ESC,
 """
 import numpy as np
 
+# The default vehicle's rotor (interface.ROTOR_INERTIA), the reference an estimate scales from: the 10 in propeller
+# (APC 10x4.5 MR, about 20 g) as a slender rod over its diameter, m D^2 / 12 = 1.08e-4 kg.m2, and the motor's bell
+# (about 20 g at a radius of 14 mm, a 2212-size outrunner) as a ring, 3.9e-6 kg.m2: 1.1e-4 kg.m2.
+REFERENCE_INERTIA = 1.1e-4  # [kg.m2]
+REFERENCE_MASS = 0.020  # [kg]
+REFERENCE_DIAMETER = 0.254  # [m]
+
+
+def rotor_inertia(diameter, mass=None):
+    """Moment of inertia of a rotor (propeller and motor bell) about its axis, estimated from the reference rotor.
+
+    Parameters
+    ----------
+    diameter : float or array_like
+        Propeller diameter, D_p. [m]
+    mass : float or array_like, optional
+        Propeller mass, m_p. [kg] Without it, the reference's scaled as D_p^3 (a geometrically similar blade).
+
+    Returns
+    -------
+    float or ndarray
+        J. [kg.m2]
+
+    Notes
+    -----
+    No datasheet gives J, nor does [1]. A slender rod's J = m_p D_p^2 / 12 gives the scaling; the motor's bell is
+    taken to scale alike (3.6 % of the reference's J), which holds for motors sized to their propeller. Without the
+    mass, J scales as D_p^5: the blade of a plastic propeller. Carbon blades of the same size weigh less, so give the
+    mass (or J itself) for them.
+    """
+    diameter = np.asarray(diameter, dtype=float)
+    mass = REFERENCE_MASS * (diameter / REFERENCE_DIAMETER) ** 3 if mass is None else np.asarray(mass, dtype=float)
+    return REFERENCE_INERTIA * (mass / REFERENCE_MASS) * (diameter / REFERENCE_DIAMETER) ** 2
+
 
 def blade_angle(diameter, pitch):
     """Blade angle of a constant-pitch blade.

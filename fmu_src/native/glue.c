@@ -122,10 +122,11 @@ void start_values(Model *m) {
     m->mode = INSTANTIATED;
 }
 
-/* Errors reach the host's logger with debug logging off, as the Reference FMUs' do: a host that sees a call fail
- * gets its reason. Naming the category in fmi2SetDebugLogging / fmi3SetDebugLogging still turns it off. */
+/* Warnings, discards and errors reach the host's logger with debug logging off, errors as the Reference FMUs' do: a
+ * host that sees a call fail gets its reason, and one whose input was clamped or whose step was refused is told so,
+ * never silently. Naming the category in fmi2SetDebugLogging / fmi3SetDebugLogging still turns it off. */
 static int always_logged(int category) {
-    return category == LOG_ERROR || category == LOG_FATAL;
+    return category == LOG_WARNING || category == LOG_DISCARD || category == LOG_ERROR || category == LOG_FATAL;
 }
 
 void init_instance(Model *m, const char *instance_name, int model_exchange, int logging, Emit emit) {

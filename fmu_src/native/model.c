@@ -504,11 +504,14 @@ RotorsPoint rotors_point(const Propulsion *s, const Derived *d, const Rotors *r,
         double t, m, drive;
         rotor_load(s, d, speed[k], in->axial_speed[k], in->edgewise_speed[k], &t, &m);
         drive = ke * (current[k] - s->no_load_current); /* K_T (I_m - I_m0): the motor's torque on the rotor */
+        /* At rest the friction K_T I_m0 only holds: it meets a drive below it and no more, so a stopped rotor
+         * puts no torque on the body; it acts as K_T I_m0 only while the rotor turns. */
+        if (speed[k] <= 0 && drive < 0) drive = 0.0;
         p.speed[k] = speed[k];
         p.acceleration[k] = (drive - m) / r->inertia;
-        if (speed[k] <= 0 && p.acceleration[k] < 0) p.acceleration[k] = 0.0; /* friction holds a rotor at rest */
+        if (speed[k] <= 0 && p.acceleration[k] < 0) p.acceleration[k] = 0.0; /* nor is a rotor at rest turned back */
         p.thrust[k] = t;
-        p.torque[k] = -r->direction[k] * drive;
+        p.torque[k] = drive != 0 ? -r->direction[k] * drive : 0.0; /* no -0 from a rotor at rest */
         p.motor_current[k] = current[k];
         p.esc_current[k] = esc_current(in->throttle[k], current[k]);
         p.motor_overcurrent[k] = current[k] > s->motor_max_current;

@@ -182,6 +182,7 @@ def summary_text(summary):
              f"evaluated {s.evaluated} designs in {s.seconds:.2f} s ({s.evaluated / max(s.seconds, 1e-9):.3g} "
              f"designs/s); feasible {s.feasible} (hovers, carries the payload with the throttle at "
              f"{problems.MAX_LOAD_DUTY_CYCLE:g}, every rating respected at hover and full throttle)"]
+    lines.append(propeller_model_line(s.sweep))
     if not s.feasible:
         return "\n".join(lines + ["no feasible design"])
     header = ("#", "propeller", "motor", "ESC", "battery", "n_r", "payload [kg]", "mass [kg]", "hover [min]",
@@ -193,6 +194,21 @@ def summary_text(summary):
                      f"{b['payload']:g}", f"{b['weight'] / G:.3f}", f"{b['hover_endurance']:.2f}", f"{b['max_load']:.3f}",
                      f"{b['full_throttle_battery_current']:.1f}"))
     return "\n".join(lines + ["the ten longest hovers among them:", fixed_width(header, rows)])
+
+
+def propeller_model_line(sweep):
+    """Which propeller model the sweep's designs fly, as ``problems`` names a vehicle's: the base vehicle's own
+    propeller's, or each catalogue row's."""
+    from ..readers.vehicles import model_source
+
+    catalogue = sweep.catalogues["propeller"]
+    if not catalogue.models:
+        return f"propeller model: {sweep.base.propeller_model} (the base vehicle's propeller)"
+    shown = {m: model_source(m) or "[1] eq. (6) from the geometry" for m in catalogue.models}
+    if len(shown) == 1:
+        return f"propeller model: {next(iter(shown.values()))} (every propeller of the catalogue)"
+    return "propeller models: " + "; ".join(f"{name}: {model}" for name, model in
+                                             zip(catalogue.names, (shown[m] for m in catalogue.models)))
 
 
 def pareto_plot(summary, path):

@@ -9,7 +9,7 @@ import argparse
 import sys
 
 from ..fmu import DEFAULT_FMU, DEFAULT_NATIVE
-from .readme import DOCUMENTS, blocks, fenced, replaced
+from .readme import DOCUMENTS, blocks, fenced, replaced, same_block
 
 def validation_block(rows):
     """The validation block: report rows as Markdown, and the summary line."""
@@ -202,6 +202,21 @@ def m100_blocks(native, cross_validate=True):
     return blocks
 
 
+def write_blocks(rendered, documents=DOCUMENTS):
+    """Write the rendered blocks into the documents that hold them: (the blocks changed, the blocks found). A block
+    the tests hold as shown (``same_block``: each number to its last printed digit) is left as it is, so that a
+    checkout stays clean on a machine whose last bits differ."""
+    changed, shown = [], set()
+    for path in documents:
+        before = blocks(path.read_text())
+        mine = {n: body for n, body in rendered.items() if n in before and not same_block(before[n], body)}
+        if mine:
+            path.write_text(replaced(path.read_text(), mine))
+        changed += list(mine)
+        shown |= set(rendered) & set(before)
+    return changed, shown
+
+
 def main(argv=None):
     from . import interop
 
@@ -218,13 +233,7 @@ def main(argv=None):
             print(text, file=sys.stderr)
             return 1
         rendered["interop"] = fenced(text)
-    changed, shown = [], set()
-    for path in DOCUMENTS:
-        before = path.read_text()
-        mine = {n: body for n, body in rendered.items() if n in blocks(before)}
-        path.write_text(replaced(before, mine))
-        changed += [n for n in mine if blocks(before)[n] != mine[n]]
-        shown |= set(mine)
+    changed, shown = write_blocks(rendered)
     missing = [n for n in rendered if n not in shown]
     if missing:
         print(f"no document has the block(s) {', '.join(missing)}", file=sys.stderr)

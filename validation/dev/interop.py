@@ -275,6 +275,9 @@ def reference_replays(fmu, fmi_sim_path, omsimulator_path, launcher):
 OMS_TOLERANCE = {"altitude": 0.02, "charge_drawn": 4e-4}  # [m] absolute; relative
 
 
+AS_IS = "run with nothing set: to its DefaultExperiment's {:g} s, no warning"  # what _oms checks
+
+
 def _oms(package, executable):
     """The package in OMSimulator and in `validation system`: (ours, {column: their values at our times}), or (None,
     why not as a report line and whether that passes)."""
@@ -286,15 +289,23 @@ def _oms(package, executable):
         return None, (("OMSimulator: skipped, not found (set OMSIMULATOR or put OMSimulator on PATH; "
                        "docs/development.md)"), True)
     with tempfile.TemporaryDirectory(prefix="interop_oms_") as tmp:
-        out = Path(tmp) / "oms.csv"
+        # as a user runs it: imported and simulated with nothing set, its experiment (stop time, result file) its own
+        script = Path(tmp) / "run.lua"
+        script.write_text(f'oms_setTempDirectory("{tmp}")\nmodel = oms_importFile("{Path(package).resolve()}")\n'
+                          "oms_instantiate(model)\noms_initialize(model)\noms_simulate(model)\noms_terminate(model)\n"
+                          "oms_delete(model)\n")
+        out = Path(tmp) / f"{column_prefix(package).split('.')[0]}_res.csv"  # the package's resultFile
         ours, _ = simulate(package)
-        done = subprocess.run([str(executable), f"--resultFile={out}", f"--stopTime={float(ours['time'][-1])!r}",
-                               f"--tempDir={tmp}", str(Path(package).resolve())], capture_output=True, text=True,
-                              timeout=600, cwd=tmp)
-        if done.returncode != 0 or not out.is_file():
-            return None, (f"OMSimulator failed on {package} ({done.returncode}):\n"
-                          f"{(done.stdout + done.stderr)[-3000:]}", False)
+        done = subprocess.run([str(executable), str(script)], capture_output=True, text=True, timeout=600, cwd=tmp)
+        said = [line for line in (done.stdout + done.stderr).splitlines() if line.startswith(("warning", "error"))]
+        if done.returncode != 0 or not out.is_file() or said:
+            return None, (f"OMSimulator failed on {package} ({done.returncode}"
+                          + (f", said: {'; '.join(said)}" if said else "")
+                          + f"):\n{(done.stdout + done.stderr)[-3000:]}", False)
         theirs = read_csv(out)
+        if abs(theirs["time"][-1] - ours["time"][-1]) > 1e-9 * ours["time"][-1]:
+            return None, (f"OMSimulator ran {package} to {theirs['time'][-1]:g} s, not to its DefaultExperiment's "
+                          f"{ours['time'][-1]:g} s", False)
     prefix = f"{column_prefix(package)}."
     time = np.array(theirs["time"])
     return ours, {name: np.interp(ours["time"], time, theirs[prefix + name]) for name in ours.dtype.names
@@ -312,7 +323,8 @@ def omsimulator(package, executable):
     apart = float(np.max(np.abs(altitude - ours["vertical.altitude"])))
     drawn = abs(charge[-1] - ours["propulsion.charge_drawn"][-1]) / ours["propulsion.charge_drawn"][-1]
     ok = bool(apart <= OMS_TOLERANCE["altitude"] and drawn <= OMS_TOLERANCE["charge_drawn"])
-    return (f"{Path(package).name} in OMSimulator against `validation system`: altitude at most {apart:.3g} m apart "
+    return (f"{Path(package).name} in OMSimulator ({AS_IS.format(ours['time'][-1])}) against `validation system`: "
+            f"altitude at most {apart:.3g} m apart "
             f"(allowed {OMS_TOLERANCE['altitude']:g} m), charge drawn {charge[-1] / 3.6:.1f} mAh against "
             f"{ours['propulsion.charge_drawn'][-1] / 3.6:.1f} mAh: {drawn:.2g} of itself (allowed "
             f"{OMS_TOLERANCE['charge_drawn']:g}) -> {'match' if ok else 'MISMATCH'}"), ok
@@ -337,7 +349,8 @@ def omsimulator_quadrotor(package, executable):
     charge, mine = theirs["rotors.charge_drawn"][-1], ours["rotors.charge_drawn"][-1]
     drawn = abs(charge - mine) / mine
     ok = bool(apart <= QUAD_TOLERANCE["track"] and drawn <= QUAD_TOLERANCE["charge_drawn"])
-    return (f"{Path(package).name} in OMSimulator against `validation system`: the track at most {apart:.3g} m apart "
+    return (f"{Path(package).name} in OMSimulator ({AS_IS.format(ours['time'][-1])}) against `validation system`: "
+            f"the track at most {apart:.3g} m apart "
             f"(allowed {QUAD_TOLERANCE['track']:g} m), charge drawn {charge / 3.6:.1f} mAh against {mine / 3.6:.1f} "
             f"mAh: {drawn:.2g} of itself (allowed {QUAD_TOLERANCE['charge_drawn']:g}) -> "
             f"{'match' if ok else 'MISMATCH'}"), ok

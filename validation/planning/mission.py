@@ -76,6 +76,8 @@ def _cruise_pitch(mission, segment, weight, env, fmu):
         if not math.isfinite(theta_max):
             raise MissionFileError(f"segment {segment.name!r}: the vehicle cannot lift weight = {weight:g} N")
         theta_max = min(theta_max, PITCH_MAX)
+        if not has_frontal_area(mission):
+            return 0.0  # plan says once that no cruise can be flown without it
         pitch, reachable, top = layer.pitch_for_speed(backend, weight, segment.speed, theta_max)
     if not reachable:
         raise MissionFileError(
@@ -125,9 +127,21 @@ def plan(mission, fmu=DEFAULT_FMU):
                 problems.append(f"segment {seg.name!r}: the climb ends at altitude {top:g} m: allowed [{low:g}, "
                                 f"{high:g}] m")
             env["environment.altitude"] = top
+    cruises = [s.name for s in mission.segments if s.action == "cruise"]
+    if cruises and not has_frontal_area(mission):  # no start value stands for a vehicle's own S
+        vehicle = mission.vehicle
+        problems.append(f"segment{'s' if len(cruises) > 1 else ''} {', '.join(repr(c) for c in cruises)}: a cruise "
+                        f"flies [1] eq. (37), which needs vehicle.frontal_area: "
+                        f"{vehicle.path.name if vehicle.path else vehicle.key} gives none ([vehicle] frontal_area, or "
+                        "`multicopter fit-area`)")
     if problems:
         raise MissionFileError(f"{mission.path or mission.name}: " + "; ".join(problems))
     return steps
+
+
+def has_frontal_area(mission):
+    """Whether the vehicle file or the mission's [parameters] give vehicle.frontal_area."""
+    return "vehicle.frontal_area" in {**mission.vehicle.parameters, **mission.parameters}
 
 
 def _record(flown, seg_index):

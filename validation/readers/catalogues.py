@@ -23,9 +23,13 @@ propeller x motor x ESC x battery x rotor count x payload, in that order (the
 row order of the result); its total weight is
 G = g (frame + n_r (propeller + motor + ESC) + battery + payload).
 
-A propeller catalogue gives each design its own propeller: the base vehicle's
-measured table or calibrated model does not carry over to it (every
-propeller parameter a row has no column for takes its start value).
+A propeller catalogue gives each design its own propeller, flown with the base
+vehicle's propeller model ([1] eq. (6), the database model or a family:
+``[propeller] model``), or with its own where the row has a ``model`` column
+("paper", "database" or a family); a measured table does not carry over to
+another propeller, so a base that has one flies the catalogue with the database
+model, the default of a vehicle file that names none. The summary names the
+model of each.
 """
 import csv
 import math
@@ -39,15 +43,17 @@ from multicopter import interface
 from multicopter.problems import G
 
 from ..units import in_unit
-from .vehicles import KEYS, VehicleFileError, battery_problems, load_vehicle, parameter_value, vehicle_path
+from .propeller_data import DATABASE, family_parameters, read_calibration
+from .vehicles import KEYS, VehicleFileError, battery_problems, load_vehicle, parameter_value, vehicle_path, \
+    wrong_kind
 
 GROUPS = ("propeller", "motor", "esc", "battery")
 REQUIRED = {"propeller": ("diameter", "pitch", "blade_count"),
             "motor": ("kv", "max_current", "no_load_current", "no_load_voltage", "resistance"),
             "esc": ("max_current", "resistance"),
             "battery": ("capacity", "voltage", "resistance", "max_discharge_rate")}
-# A propeller catalogue's row is the whole propeller: a propeller.* parameter it has no column for takes its
-# start value (eq. (6) with [1]'s constants), never the base vehicle's measured table or calibrated model.
+# A propeller catalogue's row is the whole propeller: a propeller.* parameter it has no column for takes its model's
+# value (``row_model``), else its start value, never the base vehicle's measured table.
 OWN_PROPELLER = {v.name for v in interface.PARAMETERS if v.name.startswith("propeller.")}
 
 
@@ -57,12 +63,14 @@ class SweepFileError(ValueError):
 
 @dataclass(frozen=True)
 class Catalogue:
-    """One group's components: names, masses [kg] and FMU parameter values by full name."""
+    """One group's components: names, masses [kg] and FMU parameter values by full name (a propeller catalogue's:
+    every propeller parameter, its model's included, and the model of each row in ``models``)."""
 
     group: str
     names: tuple
     mass: np.ndarray
     parameters: dict
+    models: tuple = ()
 
 
 @dataclass(frozen=True)
@@ -84,9 +92,10 @@ class Sweep:
         return math.prod(self.shape)
 
 
-def read_catalogue(path, group, problems):
-    """A Catalogue from a CSV file; problems (file, row, column) are appended to ``problems``."""
-    allowed = ["name", "mass", "source", *KEYS[group]]
+def read_catalogue(path, group, problems, base_model="paper"):
+    """A Catalogue from a CSV file; problems (file, row, column) are appended to ``problems``. A propeller's row flies
+    ``base_model`` unless its ``model`` column names its own."""
+    allowed = ["name", "mass", "source", *KEYS[group], *(["model"] if group == "propeller" else [])]
     try:
         with open(path, newline="") as f:
             rows = list(csv.DictReader(line for line in f if not line.lstrip().startswith("#")))
@@ -105,7 +114,7 @@ def read_catalogue(path, group, problems):
         problems.append(f"{path}: missing column(s) {', '.join(missing)}")
     if unknown or missing:
         return None
-    values = {c: [] for c in columns if c not in ("name", "source")}
+    values = {c: [] for c in columns if c not in ("name", "source", "model")}
     derived = []  # cell counts that follow from the pack voltages, where the catalogue has none
     for number, row in enumerate(rows, 2):  # line 1 is the header
         for c in values:
@@ -126,8 +135,27 @@ def read_catalogue(path, group, problems):
         values["cell_count"] = derived
     if any(len(v) != len(rows) for v in values.values()):
         return None
-    return Catalogue(group, tuple(r["name"] for r in rows), np.array(values.pop("mass")),
-                     {f"{group}.{c}": np.array(v) for c, v in values.items()})
+    names, mass = tuple(r["name"] for r in rows), np.array(values.pop("mass"))
+    parameters = {f"{group}.{c}": np.array(v) for c, v in values.items()}
+    if group != "propeller":
+        return Catalogue(group, names, mass, parameters)
+    models = tuple((r.get("model") or "").strip() or base_model for r in rows)
+    known = ("paper", *read_calibration())
+    for number, model in enumerate(models, 2):
+        if model not in known:
+            problems.append(f"{path}: row {number} ({names[number - 2]}): model = {model!r}: allowed paper, "
+                            f"{DATABASE} or a calibrated family (`multicopter calibrate`)")
+            return None
+    return Catalogue(group, names, mass, row_model(parameters, models), models)
+
+
+def row_model(parameters, models):
+    """Every propeller parameter of a catalogue's rows (arrays): the row's own column, else its model's value
+    (``family_parameters``; none for the paper's), else the start value."""
+    own = [{} if m == "paper" else family_parameters(m) for m in models]
+    return {name: parameters[name] if name in parameters else
+            np.array([o.get(name, interface.BY_NAME[name].start) for o in own])
+            for name in sorted(OWN_PROPELLER, key=list(interface.BY_NAME).index)}
 
 
 def _cell(group, column, text):
@@ -154,6 +182,8 @@ def load_sweep(path):
         data = tomllib.loads(path.read_text())
     except (OSError, tomllib.TOMLDecodeError) as exc:
         raise SweepFileError(f"{path}: {exc}") from None
+    if wrong_kind(path, data, "sweep"):
+        raise SweepFileError(wrong_kind(path, data, "sweep"))
     problems = []
     unknown = sorted(set(data) - {"name", "base", "frame_mass", "rotor_count", "payload", "catalogues", "base_mass"})
     if unknown:
@@ -211,9 +241,11 @@ def load_sweep(path):
         if bad:
             problems.append(f"{path}: [{key}] {', '.join(bad)}: allowed {', '.join(GROUPS)}")
     catalogues = {}
+    # a measured table is one propeller's: another propeller flies the database model, a vehicle file's default
+    base_model = DATABASE if base is None or base.propeller_model_name == "measured" else base.propeller_model_name
     for group in GROUPS:
         if group in files:
-            catalogues[group] = read_catalogue(path.parent / files[group], group, problems)
+            catalogues[group] = read_catalogue(path.parent / files[group], group, problems, base_model)
         elif base is not None:  # the base vehicle's part, as one component
             mass = kg(base_mass.get(group, 0.0)) or 0.0
             params = {k: np.array([v]) for k, v in base.all_parameters().items() if k.startswith(group + ".")}
@@ -227,7 +259,7 @@ def load_sweep(path):
 def design_values(sweep, indices):
     """FMU parameter values (arrays, FMU units) and total weights [N] of the designs at flat ``indices``."""
     idx = np.unravel_index(indices, sweep.shape)
-    values = sweep.base.all_parameters() | {v.name: v.start for v in interface.PARAMETERS if v.name in OWN_PROPELLER}
+    values = sweep.base.all_parameters()
     masses = {}
     for k, group in enumerate(GROUPS):
         catalogue = sweep.catalogues[group]

@@ -288,6 +288,9 @@ def pitch_from_airspeed(airspeed, weight, parameters):
     def value(name):
         return parameters.get(name, BY_NAME[name].start)
 
+    if "vehicle.frontal_area" not in parameters:  # no start value stands for a vehicle's own S
+        raise LogError("the log has an airspeed and no tilt: its pitch is [1] eq. (37)'s at the airspeed, which needs "
+                       "vehicle.frontal_area, and the vehicle file gives none")
     density = atmosphere.air_density(value("environment.altitude"), value("environment.temperature"))
     return airframe.pitch_for_speed(np.asarray(airspeed, float), weight, density, value("vehicle.frontal_area"),
                                     value("vehicle.drag_c1"), value("vehicle.drag_c2"))

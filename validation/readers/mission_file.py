@@ -32,7 +32,8 @@ from pathlib import Path
 from multicopter.interface import PITCH_MAX
 
 from ..units import in_unit
-from .vehicles import VehicleFileError, battery_problems, load_vehicle, parameter_value, read_toml, vehicle_path
+from .vehicles import VehicleFileError, battery_problems, load_vehicle, parameter_value, read_toml, vehicle_path, \
+    wrong_kind
 
 MISSIONS = Path(__file__).resolve().parent.parent / "missions"
 ACTIONS = ("hover", "climb", "cruise", "payload")
@@ -182,6 +183,9 @@ def load_mission(path, vehicle=None):
     ``vehicle`` (a vehicle file or a shipped stem) flies the plan on another vehicle than the file names."""
     path = Path(path)
     data = read_toml(path, MissionFileError)
+    problem = wrong_kind(path, data, "mission")
+    if problem:
+        raise MissionFileError(problem)
     if vehicle is not None:
         data["vehicle"] = str(Path(vehicle).resolve()) if Path(vehicle).suffix == ".toml" else str(vehicle)
     return mission_from_dict(data, path)

@@ -16,7 +16,12 @@ paper's model constants, the conditions, the settings and I_control
 (``MAY_DEFAULT``), and the cell count, which follows from the pack voltage at
 3.7 V a cell; the extensions beyond the paper (a measured table, the discharge
 curve's points, ...) are off unless set. ``vehicle.frontal_area`` is optional:
-Problem 4 needs it.
+Problem 4 needs it, and no start value stands for it (``host_parameters``).
+
+The parts may give their masses (``MASSES``): without ``weight`` the vehicle
+flies their sum, and with it they are checked against it. A ``[rotor]`` table
+gives the rotor-level FMU's own parameters (``ROTOR_KEYS``); its inertia is
+estimated from the propeller where it is left out (``rotor_parameters``).
 
 One piece: the vehicle file's form, read and checked, and the SSP parameter set written from it.
 """
@@ -27,6 +32,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from multicopter import interface
+from multicopter.propeller import rotor_inertia
 
 from .propeller_data import DATABASE, PropellerDataError, family_parameters, read_calibration, read_static, \
     table_parameters
@@ -40,6 +46,18 @@ for _v in interface.PARAMETERS:
     KEYS.setdefault(_section, []).append(_key)
 SECTIONS = tuple(KEYS)
 TOP_LEVEL = ("name", "source", "weight", "fitted", "standard_error", "uncertainty")
+# The parts' masses [kg], which no FMU takes: summed into the take-off weight where ``weight`` is left out, as eCalc
+# sums them (G = g (frame + n_r (propeller + motor + ESC) + battery): a sweep's weight, catalogues.py), and checked
+# against it where it is given; the propeller's also gives the rotor's inertia (``rotor_inertia``).
+MASSES = ("vehicle.frame_mass", "propeller.mass", "motor.mass", "esc.mass", "battery.mass")
+MASS_KEYS = ("mass", "take_off_mass", "takeoff_mass", "total_mass")  # what a take-off mass is called elsewhere
+MASS_TOLERANCE = 0.01  # relative: a weight the parts' masses miss by more is said (scales weigh to about 1 %)
+# The rotor-level FMU's own parameters (MulticopterRotors), which the propulsion FMU has not: a [rotor] table's keys.
+ROTOR_KEYS = ("inertia", "initial_speed", "directions")
+# A lithium pack's resistance per cell times its capacity [Ohm.Ah], for the typical R_b = n_s RC / C_b the error of a
+# file without battery.resistance gives: the median of the paper's six hobby packs (Tables II, VI and X, the shipped
+# table2, test1, test2 and vehicle1-3: 10.4 to 21.3 mOhm.Ah a cell; tests/test_never_mislead.py recomputes it).
+CELL_RESISTANCE_CHARGE = 0.0153
 # What a datasheet gives and no default can stand for.
 REQUIRED = ("vehicle.rotor_count", "propeller.diameter", "propeller.pitch", "propeller.blade_count", "motor.kv",
             "motor.no_load_current", "motor.no_load_voltage", "motor.resistance", "motor.max_current",
@@ -88,6 +106,9 @@ class Vehicle:
     warnings: tuple = ()  # specs outside what a multicopter plausibly has (PLAUSIBLE), one line each
     propeller_model_name: str = "paper"  # [propeller] model: "paper", DATABASE or a family; "measured" for a table
     model_values: dict = field(default_factory=dict)  # the FMU parameters the propeller model set (not the file)
+    masses: dict = field(default_factory=dict)  # MASSES the file gives [kg]
+    rotor: dict = field(default_factory=dict)  # the rotor-level FMU's own parameters the file gives ([rotor])
+    weighed: str = ""  # how the weight was summed from the parts' masses, where the file gives no weight
 
     @property
     def propeller_model(self):
@@ -111,8 +132,9 @@ class Vehicle:
         return self.path.stem if self.path else self.name
 
     def with_parameters(self, **overrides):
-        """A copy with some FMU parameters replaced."""
-        return replace(self, parameters={**self.parameters, **overrides})
+        """A copy with some FMU parameters replaced; what they set is no longer a default taken."""
+        return replace(self, parameters={**self.parameters, **overrides},
+                       defaults={k: v for k, v in self.defaults.items() if k not in overrides})
 
     def with_propeller_family(self, family):
         """A copy whose propeller takes the model calibrated for its family (propellers.py): FMU parameters
@@ -128,6 +150,35 @@ class Vehicle:
         their start values."""
         return {v.name: v.start for v in interface.PARAMETERS} | self.parameters
 
+    def host_parameters(self):
+        """The FMU parameters a host is handed (``parameters``, the .ssv): ``all_parameters`` but
+        vehicle.frontal_area where the file has none, a vehicle's own spec that no start value stands for."""
+        return {k: v for k, v in self.all_parameters().items()
+                if k != "vehicle.frontal_area" or k in self.parameters}
+
+    def rotor_parameters(self):
+        """The rotor-level FMU's own parameters (MulticopterRotors), by name: the file's [rotor], and the rotor's
+        inertia estimated (``propeller.rotor_inertia``) where it gives none; ``rotor_notes`` says which."""
+        values = dict(self.rotor)
+        if "rotor.inertia" not in values:
+            values["rotor.inertia"] = float(rotor_inertia(self.all_parameters()["propeller.diameter"],
+                                                          self.masses.get("propeller.mass")))
+        return values
+
+    def rotor_notes(self):
+        """What ``rotor_parameters`` took where the file is silent, one line each."""
+        notes = []
+        if "rotor.inertia" not in self.rotor:
+            j = self.rotor_parameters()["rotor.inertia"]
+            notes.append(f"rotor.inertia = {j:.3g} kg.m2 estimated from the propeller's diameter and "
+                         + ("mass ([propeller] mass)" if "propeller.mass" in self.masses else
+                            "a plastic blade's mass for it (give [propeller] mass, or [rotor] inertia)")
+                         + ": propeller.rotor_inertia")
+        if not any(k.endswith(".direction") for k in self.rotor):
+            notes.append("rotor[k].direction: the FMU's default, alternating as an X quadrotor's ([rotor] directions "
+                         "to give them)")
+        return notes
+
     def start_values(self, *settings, **inputs):
         """FMU start values: the file's parameters, then each settings dict, the weight, then ``inputs``."""
         merged = dict(self.parameters)
@@ -136,14 +187,19 @@ class Vehicle:
         return {**merged, "weight": self.weight, **inputs}
 
 
+LISTED = 8  # a table with more keys than this is named by where its keys are listed, not key by key
+
+
 def unknown_key(section, key):
-    """None if ``[section] key`` names an FMU parameter, else a message with the keys allowed there."""
+    """None if ``[section] key`` names an FMU parameter, else a message under 200 characters: the nearest key, and
+    the keys allowed there (where they are few; else where they are listed)."""
     allowed = KEYS.get(section, ())
     if key in allowed:
         return None
     close = difflib.get_close_matches(key, allowed, n=1)
-    return (f"[{section}] {key}: no such parameter; allowed in [{section}]: {', '.join(allowed)}"
-            + (f" (did you mean {close[0]}?)" if close else ""))
+    listed = ", ".join(allowed) if len(allowed) <= LISTED else "docs/variables.md"
+    return (f"[{section}] {key}: no such parameter" + (f" (did you mean {close[0]}?)" if close else "")
+            + f"; allowed in [{section}]: {listed}")
 
 
 def parameter_value(name, value):
@@ -250,6 +306,31 @@ def read_toml(path, error=ValueError):
         raise error(f"{path}: not a TOML file: {why}" if not isinstance(exc, OSError) else f"{path}: {why}") from None
 
 
+def file_kind(data):
+    """What a TOML file's content is by its keys: "mission", "sweep", "vehicle", or None."""
+    if "segment" in data:
+        return "mission"
+    if "catalogues" in data or "base" in data:
+        return "sweep"
+    if any(isinstance(data.get(k), dict) for k in ("propeller", "motor", "esc", "battery")) or "weight" in data:
+        return "vehicle"
+    return None
+
+
+def wrong_kind(path, data, wanted):
+    """Why a file that is another kind than ``wanted`` ("vehicle", "mission", "sweep") is not taken, with the command
+    it fits; None where it may be one."""
+    kind = file_kind(data)
+    if kind in (None, wanted):
+        return None
+    name = Path(path).name
+    fits = {"vehicle": {"mission": f"give it as `--vehicle {name}` with a mission file (validation/missions/)",
+                        "sweep": f"a sweep names it as base = \"{name}\" (validation/sweeps/quad_candidates.toml)"},
+            "mission": {"vehicle": f"fly it with `multicopter mission {name}`"},
+            "sweep": {"vehicle": f"run it with `multicopter sweep {name}`"}}[kind].get(wanted)
+    return f"{path}: a {kind} file, not a {wanted} file" + (f": {fits}" if fits else "")
+
+
 def load_vehicle(name_or_path):
     """Read a vehicle file; raises VehicleFileError naming the file and the field."""
     path = vehicle_path(name_or_path)
@@ -258,7 +339,11 @@ def load_vehicle(name_or_path):
         raise VehicleFileError(f"{name_or_path}: no such vehicle file, nor a shipped vehicle (shipped: {shipped})")
     if path.is_dir():
         raise VehicleFileError(f"{path}: a folder, not a vehicle file")
-    return vehicle_from_dict(read_toml(path, VehicleFileError), path)
+    data = read_toml(path, VehicleFileError)
+    problem = wrong_kind(path, data, "vehicle")
+    if problem:
+        raise VehicleFileError(problem)
+    return vehicle_from_dict(data, path)
 
 
 def _propeller_data(table, path, problems):
@@ -294,17 +379,22 @@ def vehicle_from_dict(data, path=None):
     data = {k: (dict(v) if isinstance(v, dict) else v) for k, v in data.items()}  # [propeller] data is taken out
     table, source = _propeller_data(data.get("propeller"), path, problems)
     model = data["propeller"].pop("model", None) if isinstance(data.get("propeller"), dict) else None
+    masses = _masses(data, problems)
+    rotor = _rotor(data.pop("rotor", None), problems)
     for key, value in data.items():
         if key in TOP_LEVEL:
             continue
         if key not in SECTIONS or not isinstance(value, dict):
-            close = difflib.get_close_matches(key, SECTIONS + TOP_LEVEL, n=1)
-            problems.append(f"[{key}] is not a component table: allowed {', '.join(SECTIONS)}, and the keys "
-                            f"{', '.join(TOP_LEVEL)}" + (f" (did you mean {close[0]}?)" if close else ""))
+            problems.append(_not_a_table(key, value))
+            # a misspelled table's specs are not missing as well: its problem names it ("did you mean")
+            given.update(n for n in REQUIRED if n.split(".")[0] in difflib.get_close_matches(key, SECTIONS, n=1))
             continue
         for name, v in value.items():
             converted, problem = parameter_value(f"{key}.{name}", v)
             given.add(f"{key}.{name}")
+            # a misspelled spec is not missing as well: its problem names it ("did you mean")
+            if name not in KEYS[key]:
+                given.update(f"{key}.{c}" for c in difflib.get_close_matches(name, KEYS[key], n=1))
             problem = problem or impossible(f"{key}.{name}", converted, v)
             if problem:
                 problems.append(problem)
@@ -312,10 +402,14 @@ def vehicle_from_dict(data, path=None):
                 parameters[f"{key}.{name}"] = converted
                 warnings.append(implausible(f"{key}.{name}", converted, v))
     # a spec the file gives in a form refused above is not missing: its problem says what is wrong with it
-    missing = [n for n in REQUIRED if n not in given] + (["weight"] if weight is None else [])
+    missing = [n for n in REQUIRED if n not in given]
+    weight, weighed = _weight_of_parts(weight, masses, parameters.get("vehicle.rotor_count"), missing, warnings)
+    if set(data) & set(MASS_KEYS):  # a mass under another key: its problem points at weight
+        missing = [n for n in missing if not n.startswith("weight")]
     if missing:
         problems.insert(0, f"missing manufacturer spec{'s' if len(missing) > 1 else ''}: "
-                           + ", ".join(f"[{n.split('.')[0]}] {n.split('.', 1)[1]}" if "." in n else n for n in missing))
+                           + ", ".join(f"[{n.split('.')[0]}] {n.split('.', 1)[1]}" if "." in n else n for n in missing)
+                           + _typical_resistance(parameters, missing))
     uncertainty = _uncertainty(data.get("uncertainty", {}), problems)
     clash = sorted(set(table) & set(parameters))
     if clash:
@@ -333,7 +427,117 @@ def vehicle_from_dict(data, path=None):
                    fitted=dict(data.get("fitted", {})),
                    standard_errors={k: float(v) for k, v in data.get("standard_error", {}).items()}, path=Path(path) if path else None, uncertainty=uncertainty,
                    propeller_source=source, defaults=defaults, warnings=tuple(w for w in warnings if w),
-                   propeller_model_name=model, model_values=model_values)
+                   propeller_model_name=model, model_values=model_values, masses=masses, rotor=rotor,
+                   weighed=weighed)
+
+
+def _not_a_table(key, value):
+    """Why a top-level ``key`` of a vehicle file is refused, under 200 characters: the nearest table or key, and the
+    key a mass belongs in."""
+    if key in MASS_KEYS:
+        shown = f'"{value}"' if isinstance(value, str) else value
+        return f"{key}: not a key of a vehicle file: the take-off mass goes in weight (weight = {shown})"
+    close = difflib.get_close_matches(key, SECTIONS + ("rotor",) + TOP_LEVEL, n=1)
+    hint = f" (did you mean {close[0]}?)" if close else ""
+    if isinstance(value, dict):
+        return f"[{key}]: no such table" + (hint or f"; the tables: {', '.join(SECTIONS + ('rotor', 'uncertainty'))}")
+    return f"{key}: no such key" + (hint or f"; the top-level keys: {', '.join(TOP_LEVEL)}")
+
+
+def _masses(data, problems):
+    """The parts' masses the file gives (MASSES) [kg], taken out of their tables."""
+    masses = {}
+    for name in MASSES:
+        section, key = name.split(".")
+        table = data.get(section)
+        if not isinstance(table, dict) or key not in table:
+            continue
+        try:
+            masses[name] = in_unit(table.pop(key), "kg", f"[{section}] {key}")
+        except ValueError as exc:
+            problems.append(str(exc))
+            continue
+        if not masses[name] >= 0:
+            problems.append(f"[{section}] {key} = {masses.pop(name)!r}: allowed >= 0 kg")
+    return masses
+
+
+def _weight_of_parts(weight, masses, rotor_count, missing, warnings):
+    """(the weight [N], how it was summed): the file's, else G = g (frame + n_r (propeller + motor + ESC) +
+    battery) of the parts' masses; a mass the sum lacks is added to ``missing``, a sum that misses a given weight by
+    more than MASS_TOLERANCE (or parts that weigh more than it) to ``warnings``."""
+    n = rotor_count if isinstance(rotor_count, int) else None
+    each = ("propeller.mass", "motor.mass", "esc.mass")
+    total = (masses.get("vehicle.frame_mass", 0.0) + masses.get("battery.mass", 0.0)
+             + (n or 0) * sum(masses.get(k, 0.0) for k in each))
+    parts = f"frame + {n} x (propeller + motor + ESC) + battery"
+    if weight is not None:
+        heavier = masses and interface.G * total > weight * (1 + MASS_TOLERANCE)
+        missed = len(masses) == len(MASSES) and n and abs(interface.G * total - weight) > MASS_TOLERANCE * weight
+        if heavier or missed:
+            warnings.append(f"weight = {weight / interface.G:.4g} kg but the parts' masses sum to {total:.4g} kg "
+                            f"({parts}): the weight is flown")
+        return weight, ""
+    if not masses:
+        missing.append("weight")
+        return 0.0, ""
+    lacking = [k for k in MASSES if k not in masses]
+    if lacking:
+        missing.append("weight (or the parts' masses: " + ", ".join(f"[{k.split('.')[0]}] {k.split('.')[1]}"
+                                                                       for k in lacking) + ")")
+        return 0.0, ""
+    return interface.G * total, f"weight {total:.4g} kg, summed from the parts' masses: {parts}"
+
+
+def _typical_resistance(parameters, missing):
+    """For a file without battery.resistance: ' (battery.resistance: ... typically ...)', the pack's typical R_b
+    from CELL_RESISTANCE_CHARGE where its voltage and capacity are given; ''."""
+    if "battery.resistance" not in missing:
+        return ""
+    volts, capacity = parameters.get("battery.voltage"), parameters.get("battery.capacity")
+    if not volts or not capacity:
+        return f" (battery.resistance: typically {1000 * CELL_RESISTANCE_CHARGE:.3g} mOhm.Ah a cell over the capacity)"
+    cells = parameters.get("battery.cell_count") or max(1, round(volts / CELL_VOLTAGE))
+    typical = cells * CELL_RESISTANCE_CHARGE / (capacity / 1000)
+    return (f" (rarely on a datasheet: a {cells}S {capacity:g} mAh LiPo has about {1000 * typical:.2g} mOhm, "
+            f"resistance = \"{1000 * typical:.2g} mOhm\")")
+
+
+def _rotor(table, problems):
+    """The rotor-level FMU's own parameters of a [rotor] table: inertia [kg.m2], initial_speed [rpm] and
+    directions (a list of +1 or -1, rotor 1 first)."""
+    if table is None:
+        return {}
+    if not isinstance(table, dict):
+        problems.append("[rotor] must be a table: inertia, initial_speed, directions")
+        return {}
+    values = {}
+    for key, value in table.items():
+        if key not in ROTOR_KEYS:
+            close = difflib.get_close_matches(key, ROTOR_KEYS, n=1)
+            problems.append(f"[rotor] {key}: no such parameter" + (f" (did you mean {close[0]}?)" if close else "")
+                            + f"; allowed in [rotor]: {', '.join(ROTOR_KEYS)}")
+        elif key == "directions":
+            good = isinstance(value, list) and 0 < len(value) <= interface.ROTORS and all(
+                d in (-1, 1) and not isinstance(d, bool) for d in value)
+            if not good:
+                problems.append(f"[rotor] directions = {value!r}: allowed a list of 1 (counter-clockwise seen from "
+                                f"above) or -1, rotor 1 first, at most {interface.ROTORS}")
+                continue
+            values.update({f"rotor[{k}].direction": int(d) for k, d in enumerate(value, 1)})
+        else:
+            var = interface.ROTOR_BY_NAME[f"rotor.{key}"]
+            try:
+                x = in_unit(value, var.unit, f"[rotor] {key}")
+            except ValueError as exc:
+                problems.append(str(exc))
+                continue
+            problem = var.problem(x)
+            if problem:
+                problems.append(problem)
+            else:
+                values[var.name] = x
+    return values
 
 
 PAPER_CONSTANTS = tuple(n for n in MAY_DEFAULT if n.startswith("propeller."))  # [1] eq. (6)'s model constants
@@ -365,12 +569,19 @@ def _propeller_model(model, given, measured, problems):
     if constants:
         problems.append(f"[propeller] model = {model!r} and {', '.join(constants)}: the model has its own constants "
                         "(model = \"paper\" flies the file's)")
-    entry = known[model]
-    source = (f"database-calibrated (one set of constants for {entry['propellers']} UIUC propellers; whole families "
-              f"left out, {100 * entry['held_out_thrust_error']:.0f} % in C_T and "
-              f"{100 * entry['held_out_power_error']:.0f} % in C_P, 3000-6000 rpm)") if model == DATABASE else \
-        f"calibrated family {model}"
-    return model, family_parameters(model), source
+    return model, family_parameters(model), model_source(model, known)
+
+
+def model_source(model, known=None):
+    """How the answers name a calibrated propeller model (DATABASE or a family); '' for the paper's."""
+    if model == "paper":
+        return ""
+    if model != DATABASE:
+        return f"calibrated family {model}"
+    entry = (known or read_calibration())[model]
+    return (f"database-calibrated (one set of constants for {entry['propellers']} UIUC propellers; whole families "
+            f"left out, {100 * entry['held_out_thrust_error']:.0f} % in C_T and "
+            f"{100 * entry['held_out_power_error']:.0f} % in C_P, 3000-6000 rpm)")
 
 
 def _uncertainty(table, problems):
@@ -406,11 +617,11 @@ SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
 SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
 
 
-def write_ssv(vehicle, path, values=None, with_weight=True):
-    """The vehicle as an SSP 1.0 parameter set (.ssv): every FMU parameter and the weight input's start value
-    (``with_weight``: the rotor-level FMU has no weight), by FMU name, each Real with its unit (defined in the file's
-    Units, as interface.UNITS has them); ``values`` (FMU name -> value: a problem's settings and inputs) replace or add
-    to them."""
+def write_ssv(vehicle, path, values=None, rotors=False):
+    """The vehicle as an SSP 1.0 parameter set (.ssv): every FMU parameter and the weight input's start value (with
+    ``rotors``, the rotor-level FMU's: no weight, its own parameters ``Vehicle.rotor_parameters``), by FMU name, each
+    Real with its unit (defined in the file's Units, as interface.UNITS has them); ``values`` (FMU name -> value: a
+    problem's settings and inputs) replace or add to them."""
     from xml.etree import ElementTree as ET
 
     ET.register_namespace("ssv", SSV)
@@ -418,9 +629,9 @@ def write_ssv(vehicle, path, values=None, with_weight=True):
     root = ET.Element(f"{{{SSV}}}ParameterSet", version="1.0", name=vehicle.key)
     parameters = ET.SubElement(root, f"{{{SSV}}}Parameters")
     used = []
-    weight = {"weight": vehicle.weight} if with_weight else {}
-    for name, value in {**vehicle.all_parameters(), **weight, **(values or {})}.items():
-        var = interface.BY_NAME[name]
+    own = vehicle.rotor_parameters() if rotors else {"weight": vehicle.weight}
+    for name, value in {**vehicle.host_parameters(), **own, **(values or {})}.items():
+        var = interface.ROTOR_BY_NAME.get(name) or interface.BY_NAME[name]
         entry = ET.SubElement(ET.SubElement(parameters, f"{{{SSV}}}Parameter", name=name), f"{{{SSV}}}{var.type}")
         if var.type == "Boolean":
             entry.set("value", str(bool(value)).lower())
