@@ -284,7 +284,8 @@ def test_fmpy_runs_the_rotors_with_some_inputs_and_says_nothing_of_the_rest(roto
     assert "missing input" not in capfd.readouterr().out
     assert result["rotor[1].speed"][-1] > 0
     fmpy.simulate_fmu(str(rotors_fmu), fmi_type="ModelExchange", input=signals, stop_time=0.1)
-    assert capfd.readouterr().out.count("missing input") == 20  # fmpy's own, for the inputs the array lacks
+    # fmpy's own, for the inputs the array lacks: 3 per rotor for 8 rotors, less the 4 throttles given
+    assert capfd.readouterr().out.count("missing input") == 3 * interface.ROTORS - 4
 
 
 def test_the_reference_run_gives_fmpy_every_input(native_fmu, tmp_path, capfd):

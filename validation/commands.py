@@ -160,9 +160,8 @@ def uncertainty(args, vehicle):
 def sweep(args, sweep):
     from .design.sweep import pareto_plot, run, summary_text, verify
 
-    if args.problem4 and "vehicle.frontal_area" not in sweep.base.parameters:
-        raise ValueError(f"--problem4 flies [1] eq. (37), which needs vehicle.frontal_area: the base vehicle "
-                         f"{sweep.base.path.name if sweep.base.path else sweep.base.key} gives none")
+    if args.problem4 and sweep.base.frontal_area_missing("--problem4"):
+        raise ValueError(sweep.base.frontal_area_missing("--problem4", "the base vehicle "))
     summary = run(sweep, args.out, args.problem4, args.workers, args.scheduler)
     print(summary_text(summary))
     if args.out:
@@ -252,9 +251,8 @@ def parameters(args, vehicle):
     if rotors and args.problem:
         raise ValueError(f"--problem {args.problem}: a problem flies MulticopterPropulsion's inputs (weight, trim, "
                          f"pitch); {Path(args.fmu).name} takes a duty cycle per rotor: leave --problem out")
-    if args.problem in ("max_speed", "max_range") and "vehicle.frontal_area" not in vehicle.parameters:
-        raise ValueError(f"--problem {args.problem} flies [1] eq. (37), which needs vehicle.frontal_area: "
-                         f"{vehicle.path or vehicle.key} gives none ([vehicle] frontal_area, or `multicopter fit-area`)")
+    if args.problem in ("max_speed", "max_range") and vehicle.frontal_area_missing(f"--problem {args.problem}"):
+        raise ValueError(vehicle.frontal_area_missing(f"--problem {args.problem}"))
     settings, inputs = {}, ({} if rotors else {"weight": vehicle.weight})
     notes = render.parameter_notes(vehicle, rotors)
     if args.problem:

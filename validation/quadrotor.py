@@ -73,9 +73,8 @@ def write_package(rotors_fmu, dest=PACKAGE, vehicle_name=VEHICLE, plan_changes=N
     vehicle = load_vehicle(vehicle_name)
     if int(vehicle.all_parameters().get("vehicle.rotor_count", N)) != N:
         raise ValueError(f"{vehicle.key}: the 6-DOF example flies a quadrotor (vehicle.rotor_count = {N})")
-    if "vehicle.frontal_area" not in vehicle.parameters:
-        raise ValueError(f"{vehicle.key}: the rigid body's drag ([1] eq. (37)) needs vehicle.frontal_area, which the "
-                         "file does not give")
+    if vehicle.frontal_area_missing("the rigid body's drag"):
+        raise ValueError(vehicle.frontal_area_missing("the rigid body's drag"))
     body, controller = _settings(vehicle)
     controller.update(plan_changes or {})
     text = (f"{vehicle.key}: take off, climb to 10 m, a square of 20 m sides at 4 m/s, a 90 degree turn, back to the "

@@ -208,10 +208,11 @@ def write_blocks(rendered, documents=DOCUMENTS):
     checkout stays clean on a machine whose last bits differ."""
     changed, shown = [], set()
     for path in documents:
-        before = blocks(path.read_text())
+        text = path.read_text()
+        before = blocks(text)
         mine = {n: body for n, body in rendered.items() if n in before and not same_block(before[n], body)}
         if mine:
-            path.write_text(replaced(path.read_text(), mine))
+            path.write_text(replaced(text, mine))
         changed += list(mine)
         shown |= set(rendered) & set(before)
     return changed, shown

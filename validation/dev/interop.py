@@ -288,13 +288,14 @@ def _oms(package, executable):
     if not executable or not Path(executable).is_file():
         return None, (("OMSimulator: skipped, not found (set OMSIMULATOR or put OMSimulator on PATH; "
                        "docs/development.md)"), True)
+    prefix = f"{column_prefix(package)}."
     with tempfile.TemporaryDirectory(prefix="interop_oms_") as tmp:
         # as a user runs it: imported and simulated with nothing set, its experiment (stop time, result file) its own
         script = Path(tmp) / "run.lua"
         script.write_text(f'oms_setTempDirectory("{tmp}")\nmodel = oms_importFile("{Path(package).resolve()}")\n'
                           "oms_instantiate(model)\noms_initialize(model)\noms_simulate(model)\noms_terminate(model)\n"
                           "oms_delete(model)\n")
-        out = Path(tmp) / f"{column_prefix(package).split('.')[0]}_res.csv"  # the package's resultFile
+        out = Path(tmp) / f"{prefix.split('.')[0]}_res.csv"  # the package's resultFile
         ours, _ = simulate(package)
         done = subprocess.run([str(executable), str(script)], capture_output=True, text=True, timeout=600, cwd=tmp)
         said = [line for line in (done.stdout + done.stderr).splitlines() if line.startswith(("warning", "error"))]
@@ -306,7 +307,6 @@ def _oms(package, executable):
         if abs(theirs["time"][-1] - ours["time"][-1]) > 1e-9 * ours["time"][-1]:
             return None, (f"OMSimulator ran {package} to {theirs['time'][-1]:g} s, not to its DefaultExperiment's "
                           f"{ours['time'][-1]:g} s", False)
-    prefix = f"{column_prefix(package)}."
     time = np.array(theirs["time"])
     return ours, {name: np.interp(ours["time"], time, theirs[prefix + name]) for name in ours.dtype.names
                   if prefix + name in theirs}

@@ -128,12 +128,9 @@ def plan(mission, fmu=DEFAULT_FMU):
                                 f"{high:g}] m")
             env["environment.altitude"] = top
     cruises = [s.name for s in mission.segments if s.action == "cruise"]
-    if cruises and not has_frontal_area(mission):  # no start value stands for a vehicle's own S
-        vehicle = mission.vehicle
-        problems.append(f"segment{'s' if len(cruises) > 1 else ''} {', '.join(repr(c) for c in cruises)}: a cruise "
-                        f"flies [1] eq. (37), which needs vehicle.frontal_area: "
-                        f"{vehicle.path.name if vehicle.path else vehicle.key} gives none ([vehicle] frontal_area, or "
-                        "`multicopter fit-area`)")
+    if cruises and not has_frontal_area(mission):
+        problems.append(mission.vehicle.frontal_area_missing(
+            f"segment{'s' if len(cruises) > 1 else ''} {', '.join(repr(c) for c in cruises)}: a cruise"))
     if problems:
         raise MissionFileError(f"{mission.path or mission.name}: " + "; ".join(problems))
     return steps

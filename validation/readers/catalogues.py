@@ -152,7 +152,8 @@ def read_catalogue(path, group, problems, base_model="paper"):
 def row_model(parameters, models):
     """Every propeller parameter of a catalogue's rows (arrays): the row's own column, else its model's value
     (``family_parameters``; none for the paper's), else the start value."""
-    own = [{} if m == "paper" else family_parameters(m) for m in models]
+    by_model = {m: {} if m == "paper" else family_parameters(m) for m in set(models)}
+    own = [by_model[m] for m in models]
     return {name: parameters[name] if name in parameters else
             np.array([o.get(name, interface.BY_NAME[name].start) for o in own])
             for name in sorted(OWN_PROPELLER, key=list(interface.BY_NAME).index)}
@@ -182,8 +183,9 @@ def load_sweep(path):
         data = tomllib.loads(path.read_text())
     except (OSError, tomllib.TOMLDecodeError) as exc:
         raise SweepFileError(f"{path}: {exc}") from None
-    if wrong_kind(path, data, "sweep"):
-        raise SweepFileError(wrong_kind(path, data, "sweep"))
+    kind = wrong_kind(path, data, "sweep")
+    if kind:
+        raise SweepFileError(kind)
     problems = []
     unknown = sorted(set(data) - {"name", "base", "frame_mass", "rotor_count", "payload", "catalogues", "base_mass"})
     if unknown:

@@ -150,6 +150,15 @@ class Vehicle:
         their start values."""
         return {v.name: v.start for v in interface.PARAMETERS} | self.parameters
 
+    def frontal_area_missing(self, what, whose=""):
+        """None where the file gives vehicle.frontal_area, else why ``what`` cannot be flown: it is [1] eq. (37)'s,
+        and no start value stands for a vehicle's own S (``whose``: how the file is named, e.g. "the base vehicle ")."""
+        if "vehicle.frontal_area" in self.parameters:
+            return None
+        return (f"{what} flies [1] eq. (37), which needs vehicle.frontal_area: {whose}"
+                f"{self.path.name if self.path else self.key} gives none ([vehicle] frontal_area, or `multicopter "
+                "fit-area`)")
+
     def host_parameters(self):
         """The FMU parameters a host is handed (``parameters``, the .ssv): ``all_parameters`` but
         vehicle.frontal_area where the file has none, a vehicle's own spec that no start value stands for."""
