@@ -12,7 +12,10 @@ QUAD := validation/systems/quadrotor.ssp
 SSP := validation/systems/altitude_hold.ssp
 BUILDERS := $(wildcard fmu_src/fmu_build/*.py)
 SOURCES := $(wildcard fmu_src/*.py fmu_src/multicopter/*.py) $(BUILDERS)
-NATIVE_SOURCES := $(wildcard fmu_src/native/*.c fmu_src/native/*.h fmu_src/multicopter/*.py) $(BUILDERS)
+# Each native FMU: the glue, the folders it is built from (fmu_src/<folder>/), the model package and the builders.
+CHAIN_SOURCES := $(wildcard fmu_src/glue/* fmu_src/model/* fmu_src/chain/* fmu_src/multicopter/*.py) $(BUILDERS)
+NATIVE_SOURCES := $(CHAIN_SOURCES) $(wildcard fmu_src/MulticopterPropulsion/*)
+EXAMPLE_SOURCES := $(wildcard fmu_src/glue/* fmu_src/examples/*) fmu_src/fmu_build/system.py
 
 .PHONY: all validate test test-oldest kernels lock fuzz fmu native fmi3 rotors ssp bench interop docs clean
 
@@ -91,7 +94,7 @@ fmi3: $(FMI3)
 
 # The rotor-level FMU (a command per rotor, rotor dynamics, one battery) from the same C model: FMI 2.0 and FMI 3.0,
 # Co-Simulation and Model Exchange.
-ROTOR_SOURCES := $(NATIVE_SOURCES) $(wildcard fmu_src/rotors/*)
+ROTOR_SOURCES := $(CHAIN_SOURCES) $(wildcard fmu_src/MulticopterRotors/*)
 $(ROTORS): $(VENV)/.installed $(ROTOR_SOURCES)
 	$(call apt_if_root,gcc-mingw-w64-x86-64)
 	$(PY) -m fmu_build.rotors $@
@@ -103,21 +106,22 @@ $(ROTORS3): $(VENV)/.installed $(ROTOR_SOURCES)
 rotors: $(ROTORS) $(ROTORS3)
 
 # The closed-loop example: the native FMU, a vertical-dynamics and an altitude-controller FMU (C sources in
-# fmu_src/system) in an SSP 1.0 package.
-$(SSP): $(NATIVE) $(wildcard fmu_src/system/*) fmu_src/fmu_build/system.py validation/system.py
+# fmu_src/examples) in an SSP 1.0 package.
+$(SSP): $(NATIVE) $(EXAMPLE_SOURCES) validation/system.py
 	$(PY) -m validation.system $(NATIVE) $@
 
-# The 6-DOF example: the rotor-level FMU, a rigid-body and a flight-controller FMU (C sources in fmu_src/system) in an
+# The 6-DOF example: the rotor-level FMU, a rigid-body and a flight-controller FMU (C sources in fmu_src/examples) in an
 # SSP 1.0 package.
-$(QUAD): $(ROTORS) $(wildcard fmu_src/system/*) fmu_src/fmu_build/system.py validation/system.py validation/quadrotor.py
+$(QUAD): $(ROTORS) $(EXAMPLE_SOURCES) validation/system.py validation/quadrotor.py
 	$(PY) -m validation.quadrotor $(ROTORS) $@
 
 ssp: $(SSP) $(QUAD)
 
-# Beside each FMU, as the Reference FMUs ship theirs: README.md, a reference run <model>_ref.csv with its inputs
-# <model>_in.csv and options <model>_ref.opt (validation/delivery.py); make interop replays them.
-REFS := $(FMU:.fmu=_ref.csv) $(NATIVE:.fmu=_ref.csv) $(FMI3:.fmu=_ref.csv)
-%_ref.csv: %.fmu validation/delivery.py
+# Beside each FMU, as the Reference FMUs ship theirs: <model>_README.md, a reference run <model>_ref.csv with its inputs
+# <model>_in.csv and options <model>_ref.opt, from its folder's README.md and reference.toml (validation/delivery.py);
+# make interop replays them.
+REFS := $(FMU:.fmu=_ref.csv) $(NATIVE:.fmu=_ref.csv) $(FMI3:.fmu=_ref.csv) $(ROTORS:.fmu=_ref.csv) $(ROTORS3:.fmu=_ref.csv)
+%_ref.csv: %.fmu validation/delivery.py $(wildcard fmu_src/*/reference.toml fmu_src/*/README.md)
 	$(PY) -m validation.delivery $<
 
 # Build the FMUs (pythonfmu: FMI 2 CS; native: FMI 2 CS + ME, FMI 3 CS + ME) and what ships beside each, check their

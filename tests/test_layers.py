@@ -1,25 +1,27 @@
 """The project's layers point one way (docs/development.md, "Layers"): every module's imports, those inside
 functions included, go to its own layer or a lower one, and neither modules nor folders import each other in a
-circle."""
+circle; every module is placed in a layer by name; and each C file of fmu_src includes only what its folder may."""
 import ast
+import re
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-# Lowest first: a module may import its own layer and the ones before it. A module's layer is that of the longest
-# prefix of its name listed here.
+# Lowest first: a module may import its own layer and the ones before it. A module is placed by its name, or by
+# "PACKAGE.*" (the package and every module in it); a module placed nowhere fails the test until it is.
 LAYERS = (
-    ("model", ("multicopter",)),
-    ("FMU glue and builders", ("MulticopterPropulsion", "fmu_build")),
+    ("model", ("multicopter.*",)),
+    ("FMU glue and builders", ("MulticopterPropulsion", "fmu_build.*")),
     ("FMU driver", ("validation.fmu", "validation.backend")),
-    ("readers and shared helpers", ("validation.readers", "validation.units", "validation.tables", "validation.fitting")),
-    ("problems through the FMU", ("validation.paper",)),
-    ("tools: planning, design, flights, systems", ("validation.planning", "validation.design", "validation.campaign",
-                                                   "validation.logfit", "validation.system", "validation.plots",
-                                                   "validation.delivery")),
+    ("readers and shared helpers", ("validation.readers.*", "validation.units", "validation.tables",
+                                    "validation.fitting")),
+    ("problems through the FMU", ("validation.paper.*",)),
+    ("tools: planning, design, flights, systems", ("validation.planning.*", "validation.design.*",
+                                                   "validation.campaign", "validation.logfit", "validation.system",
+                                                   "validation.quadrotor", "validation.plots", "validation.delivery")),
     ("command line and developer tools", ("validation", "validation.__main__", "validation.commands",
-                                          "validation.render", "validation.dev")),
+                                          "validation.render", "validation.dev.*")),
 )
 SOURCES = {"multicopter": ROOT / "fmu_src" / "multicopter", "fmu_build": ROOT / "fmu_src" / "fmu_build",
            "validation": ROOT / "validation"}
@@ -35,13 +37,19 @@ def modules():
     return found
 
 
+def placed(module):
+    """The index in LAYERS of the layer that places ``module``, or None."""
+    for k, (_, entries) in enumerate(LAYERS):
+        for entry in entries:
+            package = entry.removesuffix(".*")
+            if module == entry or (entry.endswith(".*") and (module == package or module.startswith(package + "."))):
+                return k
+    return None
+
+
 def layer(module):
     """The index in LAYERS of a module's layer."""
-    best, index = "", None
-    for k, (_, prefixes) in enumerate(LAYERS):
-        for prefix in prefixes:
-            if (module == prefix or module.startswith(prefix + ".")) and len(prefix) > len(best):
-                best, index = prefix, k
+    index = placed(module)
     assert index is not None, f"{module} is in no layer: add it to LAYERS"
     return index
 
@@ -125,7 +133,11 @@ def graph():
 
 
 def test_every_module_is_in_a_layer(graph):
-    assert all(layer(m) is not None for m in graph)
+    assert [m for m in graph if placed(m) is None] == []
+    # a new module (here validation.newcomer) is in no layer until LAYERS places it: "validation" places only the
+    # package itself, not what is in it
+    assert placed("validation.newcomer") is None and placed("validation") == len(LAYERS) - 1
+    assert placed("validation.design.newcomer") == placed("validation.design")
 
 
 def test_the_layers_point_one_way(graph):
@@ -150,3 +162,93 @@ def test_an_upward_import_or_a_circle_is_found(graph):
     planted["validation.design.sweep"] = graph["validation.design.sweep"] | {"validation.planning.mission"}
     planted["validation.planning.budget"] = graph["validation.planning.budget"] | {"validation.design.results"}
     assert problems(planted) == ["folders in a circle: validation.design -> validation.planning -> validation.design"]
+
+
+# ---- the C sources of fmu_src -------------------------------------------------------------------------------------
+# What the C files of each folder of fmu_src may include besides their own folder's headers and the headers each
+# build generates: the glue knows no model (its config.h and variables.h are each FMU's, supplied by its build); the
+# model (the propulsion chain in C) mirrors multicopter/ alone; the policy the chain FMUs share builds on the glue and
+# the model; the examples' FMUs on the glue; and every FMU's folder (any folder not named here: a new FMU's too) on the
+# glue, the model and the chain's shared policy. A header of another FMU's folder is never included.
+C_SOURCES = ROOT / "fmu_src"
+GENERATED = {"variables.h", "sizes.h", "messages.h"}  # fmu_build.native: variable_table, sizes_header; messages.py
+STANDARD = {"fmi2Functions.h", "fmi3Functions.h"}  # the FMI standard's headers (fmpy's copy)
+C_FOLDERS = {"glue": (), "model": (), "chain": ("glue", "model"), "examples": ("glue",)}
+FMU_FOLDER = ("glue", "model", "chain")
+HOOKS = {"glue": {"config.h"}}  # included by name, each FMU's own
+
+
+def c_files():
+    """{folder name: [its .c and .h files]} of every folder of fmu_src with C in it."""
+    found = {}
+    for path in sorted(C_SOURCES.glob("*/*.[ch]")):
+        found.setdefault(path.parent.name, []).append(path)
+    return found
+
+
+def c_problems(files):
+    """Every #include "..." of ``files`` ({folder: [paths]}) that its folder may not include."""
+    owner = {}
+    for folder, paths in files.items():
+        for path in paths:
+            owner.setdefault(path.name, set()).add(folder)
+    found = []
+    for folder, paths in sorted(files.items()):
+        allowed = {folder, *C_FOLDERS.get(folder, FMU_FOLDER)}
+        for path in paths:
+            for header in re.findall(r'^\s*#\s*include\s+"([^"]+)"', path.read_text(), flags=re.M):
+                if header in GENERATED | STANDARD or header in HOOKS.get(folder, ()) or owner.get(header, set()) & allowed:
+                    continue
+                where = ", ".join(f"fmu_src/{f}/" for f in sorted(owner.get(header, ()))) or "no folder"
+                found.append(f"fmu_src/{folder}/{path.name} includes {header} (in {where}): "
+                             f"{folder}/ may include only {', '.join(sorted(allowed))}")
+    return found
+
+
+def test_each_c_file_includes_only_what_its_folder_may():
+    files = c_files()
+    assert {"glue", "model", "chain", "examples", "MulticopterPropulsion", "MulticopterRotors"} <= set(files)
+    assert c_problems(files) == []
+
+
+def test_a_cross_fmu_include_is_refused(tmp_path):
+    files = c_files()
+    planted = tmp_path / "policy.c"
+    planted.write_text((C_SOURCES / "MulticopterPropulsion" / "policy.c").read_text() + '\n#include "rotor.h"\n')
+    files["MulticopterPropulsion"] = [p for p in files["MulticopterPropulsion"] if p.name != "policy.c"] + [planted]
+    assert c_problems(files) == ["fmu_src/MulticopterPropulsion/policy.c includes rotor.h (in fmu_src/MulticopterRotors/): "
+                                 "MulticopterPropulsion/ may include only MulticopterPropulsion, chain, glue, model"]
+    glue = tmp_path / "glue.c"
+    glue.write_text('#include "model.h"\n')  # the glue knowing the model
+    files = c_files()
+    files["glue"] = [p for p in files["glue"] if p.name != "glue.c"] + [glue]
+    assert c_problems(files) == [
+        "fmu_src/glue/glue.c includes model.h (in fmu_src/model/): glue/ may include only glue"]
+
+
+def test_a_new_fmu_folder_builds(tmp_path, native_fmu):
+    """A fourth FMU as docs/development.md ("Adding an FMU") says: the propulsion's folder copied, under another
+    name, built on the glue with no other folder touched; its includes pass, and it computes what its original
+    does."""
+    import dataclasses
+    import shutil
+
+    from fmpy import simulate_fmu
+
+    from fmu_build import native
+    from fmu_build.description import guid_of, model_description
+
+    folder = tmp_path / "Scratch"
+    shutil.copytree(C_SOURCES / "MulticopterPropulsion", folder)
+    before = {p: p.read_bytes() for p in C_SOURCES.glob("*/*.[ch]")}
+    assert c_problems({**c_files(), "Scratch": sorted(folder.glob("*.[ch]"))}) == []
+    fmu = dataclasses.replace(native.native_description(), name="Scratch")
+    header, body = native.propulsion_variables(guid_of(model_description(fmu, 2)))
+    files = native.folder_sources("model", "chain", folder)
+    files.update({"variables.h": header, "variables.c": body, "sizes.h": native.sizes_header(),
+                  "messages.h": native.messages.c_header()})
+    path, _ = native.package(fmu, files, tmp_path / "Scratch.fmu")
+    ours, theirs = (simulate_fmu(str(f), stop_time=2.0, output_interval=1.0, output=["battery_current"])
+                    for f in (path, native_fmu))
+    assert ours["battery_current"][-1] == theirs["battery_current"][-1] > 0  # the same C, the same bits
+    assert {p: p.read_bytes() for p in C_SOURCES.glob("*/*.[ch]")} == before

@@ -1,64 +1,76 @@
-"""What ships beside each FMU, as the Reference FMUs and the FMI cross-check lay it out: ``README.md`` (what the FMU
-computes, its interfaces, an example start-value set), a reference run ``<model>_ref.csv`` with its inputs
+"""What ships beside each FMU, as the Reference FMUs and the FMI cross-check lay it out: ``<model>_README.md`` (what the
+FMU computes, its interfaces, an example start-value set), a reference run ``<model>_ref.csv`` with its inputs
 ``<model>_in.csv`` and options ``<model>_ref.opt`` (start, stop, step, tolerance).
 
-The reference run is the FMU's own, through fmpy as Co-Simulation: the vehicle of [1] Tables II-V at its start
-values, in trim mode, its inputs held over stretches and changed between them (a heavier vehicle, a pitch, a
-climb, a head wind, a descent), so that a host that replays ``_in.csv`` must hand each input on at the
-communication point it changes. ``make interop`` replays it in fmi-sim and OMSimulator and compares
-(``validation/dev/interop.py``).
+Each comes from the FMU's folder, ``fmu_src/<model>/``: its ``README.md`` (what it computes and its example, beside
+the interfaces written here from its variable table) and its ``reference.toml`` (the run's times and the inputs held
+over stretches, changed between them, so that a host that replays ``_in.csv`` must hand each input on at the
+communication point it changes). The reference run is the FMU's own, through fmpy as Co-Simulation, at its start
+values. ``make interop`` replays it in fmi-sim and OMSimulator and compares (``validation/dev/interop.py``).
 
 Usage: python -m validation.delivery FMU [FMU ...]
 """
 import csv
-import json
+import tomllib
+import zipfile
 from pathlib import Path
 
 import numpy as np
 from fmpy import read_model_description, simulate_fmu
 
-from multicopter import interface, problems
+from fmu_build.folders import described, folder_of
 
 from .fmu import input_signals
 
-START, STOP, STEP = 0.0, 20.0, 0.5  # [s]
-TOLERANCE = 1e-6  # the relative tolerance of a Model Exchange host's solver (the Co-Simulation FMU steps itself)
-# (from time [s], the inputs from then on): held between the rows, every STEP in _in.csv
-STRETCHES = ((0.0, {"weight": 14.7, "pitch": 0.0, "climb_rate": 0.0, "head_wind": 0.0}),
-             (4.0, {"weight": 16.0}), (8.0, {"pitch": 0.3}), (12.0, {"climb_rate": 2.0, "head_wind": 3.0}),
-             (16.0, {"climb_rate": -1.0, "pitch": 0.1}))
-INPUTS = tuple(STRETCHES[0][1])
+
+def model_of(fmu):
+    """The model identifier of an FMU (FMI 2 or 3, Co-Simulation)."""
+    return read_model_description(str(fmu), validate=False).coSimulation.modelIdentifier
 
 
-def input_rows():
-    """The inputs at every communication point: a structured array (time, then INPUTS)."""
-    times = np.arange(START, STOP + STEP / 2, STEP)
-    rows = np.zeros(len(times), dtype=[("time", float)] + [(n, float) for n in INPUTS])
+def reference(model):
+    """The reference run of ``model`` (its folder's reference.toml): {"start_time", "stop_time", "step_size",
+    "tolerance", "stretch": [{"at": time, input: value, ...}, ...]}."""
+    with open(folder_of(model) / "reference.toml", "rb") as f:
+        return tomllib.load(f)
+
+
+def input_rows(model="MulticopterPropulsion"):
+    """The inputs of ``model``'s reference run at every communication point: a structured array (time, then the
+    inputs of its first stretch)."""
+    run = reference(model)
+    names = [n for n in run["stretch"][0] if n != "at"]
+    times = np.arange(run["start_time"], run["stop_time"] + run["step_size"] / 2, run["step_size"])
+    rows = np.zeros(len(times), dtype=[("time", float)] + [(n, float) for n in names])
     rows["time"] = times
-    for start, values in STRETCHES:
-        for name, value in values.items():
-            rows[name][times >= start] = value
+    for stretch in run["stretch"]:
+        for name, value in stretch.items():
+            if name != "at":
+                rows[name][times >= stretch["at"]] = value
     return rows
 
 
 def paths(fmu):
     """{kind: path} of the files beside ``fmu``: "in", "ref", "opt", "readme"."""
     fmu = Path(fmu)
-    stem = read_model_description(str(fmu), validate=False).coSimulation.modelIdentifier
+    stem = model_of(fmu)
     return {"in": fmu.parent / f"{stem}_in.csv", "ref": fmu.parent / f"{stem}_ref.csv",
-            "opt": fmu.parent / f"{stem}_ref.opt", "readme": fmu.parent / "README.md"}
+            "opt": fmu.parent / f"{stem}_ref.opt", "readme": fmu.parent / f"{stem}_README.md"}
 
 
 def write(fmu):
     """Write the four files beside ``fmu``; their paths."""
     where = paths(fmu)
-    rows = input_rows()
+    model = model_of(fmu)
+    run = reference(model)
+    rows = input_rows(model)
     _write_csv(where["in"], rows.dtype.names, rows.tolist())
-    where["opt"].write_text(f"StartTime,    {START!r}\nStopTime,     {STOP!r}\nStepSize,     {STEP!r}\n"
-                            f"RelTol,       {TOLERANCE!r}\n")
-    outputs = [v.name for v in interface.OUTPUTS]
-    result = simulate_fmu(str(fmu), start_time=START, stop_time=STOP, output_interval=STEP,
-                          input=input_signals(fmu, rows), output=outputs, fmi_type="CoSimulation")
+    where["opt"].write_text(f"StartTime,    {run['start_time']!r}\nStopTime,     {run['stop_time']!r}\n"
+                            f"StepSize,     {run['step_size']!r}\nRelTol,       {run['tolerance']!r}\n")
+    outputs = [v.name for v in described(model).variables if v.causality == "output"]
+    result = simulate_fmu(str(fmu), start_time=run["start_time"], stop_time=run["stop_time"],
+                          output_interval=run["step_size"], input=input_signals(fmu, rows), output=outputs,
+                          fmi_type="CoSimulation")
     _write_csv(where["ref"], ("time", *outputs), [[float(r[n]) for n in ("time", *outputs)] for r in result])
     where["readme"].write_text(readme(fmu))
     return list(where.values())
@@ -72,37 +84,35 @@ def _write_csv(path, names, rows):
 
 
 def readme(fmu):
-    """README.md of an FMU: what it computes, its interfaces, its variables, an example start-value set."""
+    """<model>_README.md of an FMU: its folder's README.md (what it computes, its example start-value set) with its
+    interfaces, inputs, outputs and parameters from its variable table, and its reference run."""
     md = read_model_description(str(fmu), validate=False)
     kinds = [k for k, present in (("Co-Simulation", md.coSimulation), ("Model Exchange", md.modelExchange))
              if present]
     names = _names(fmu)
     platforms = sorted({p.split("/")[1] for p in names if p.startswith("binaries/") and p.count("/") >= 2})
     where = paths(fmu)
-    settings, inputs = problems.flown("hover", interface.BY_NAME["weight"].start)
-    example = {**settings, **inputs}
+    run = reference(md.coSimulation.modelIdentifier)
+    own = (folder_of(md.coSimulation.modelIdentifier) / "README.md").read_text()
+    intro, _, sections = own.partition("\n## ")
+    variables = described(md.coSimulation.modelIdentifier).variables
+    inputs = [v for v in variables if v.causality == "input"]
     lines = [f"# {md.modelName}", "", md.description, "",
              f"FMI {md.fmiVersion}, {' and '.join(kinds)}; binaries for {', '.join(platforms) or 'none'}"
              + (", and the C sources" if any(p.startswith("sources/") for p in names) else "") + ".",
-             "", "It answers, from the manufacturer specs of propeller, motor, ESC and battery (every one a parameter), "
-             "the propulsion chain's operating point at the inputs: in trim mode the duty cycle that holds steady "
-             "level flight at `pitch` with `weight` (Problems 1 and 4 of [1]), in throttle mode the chain at "
-             "`throttle` (Problems 2 and 3); the battery's charge integrates over the steps, and "
-             "`remaining_endurance` is [1] eq. (22) at the present current.", "",
+             "", intro.partition("\n")[2].strip(), "",
              "## Inputs", "", "| name | unit | start | range |", "|---|---|---|---|"]
     lines += [f"| `{v.name}` | {v.unit or '-'} | {_shown(v.start)} | {v.allowed() if v.type == 'Real' else '-'} |"
-              for v in interface.INPUTS]
+              for v in inputs]
     lines += ["", "## Outputs", "", "| name | unit | what |", "|---|---|---|"]
-    lines += [f"| `{v.name}` | {v.unit or '-'} | {v.description} |" for v in interface.OUTPUTS]
-    lines += ["", f"Parameters: {len(interface.PARAMETERS)}, every one with its unit and range in the "
-              "modelDescription (docs/variables.md in the project).", "",
-              "## An example start-value set", "",
-              "Problem 1's hover of the vehicle of [1] Tables II-V (the parameters' start values): "
-              "`multicopter parameters table2 --problem hover` gives it with every parameter.", "", "```json",
-              json.dumps(example, indent=2), "```", "",
-              "## The reference run", "",
-              f"`{where['ref'].name}` is this FMU's output every {STEP:g} s from {START:g} to {STOP:g} s "
-              f"(`{where['opt'].name}`) as Co-Simulation at its start values, with the inputs of "
+    lines += [f"| `{v.name}` | {v.unit or '-'} | {v.description} |" for v in variables if v.causality == "output"]
+    lines += ["", f"Parameters: {sum(v.causality == 'parameter' for v in variables)}, every one with its unit and "
+              "range in the modelDescription (docs/variables.md in the project).", ""]
+    if sections:
+        lines += ["## " + sections.strip(), ""]
+    lines += ["## The reference run", "",
+              f"`{where['ref'].name}` is this FMU's output every {run['step_size']:g} s from {run['start_time']:g} to "
+              f"{run['stop_time']:g} s (`{where['opt'].name}`) as Co-Simulation at its start values, with the inputs of "
               f"`{where['in'].name}`: each held over a stretch and changed at a communication point. "
               "A host that replays them hands each row on before the step from its time; each row of the reference "
               "is recorded at the end of the step before it, before that row's inputs are handed on (as fmpy and "
@@ -111,8 +121,6 @@ def readme(fmu):
 
 
 def _names(fmu):
-    import zipfile
-
     with zipfile.ZipFile(fmu) as z:
         return z.namelist()
 

@@ -2,7 +2,7 @@
 body, as an SSP 1.0 package (``validation/systems/quadrotor.ssp``) that ``validation system`` runs.
 
 The paper's vehicle (Tables II-V) takes off, climbs to 10 m, hovers, flies a square of 20 m sides at 4 m/s, turns
-90 degrees at its third corner, flies back to the start and lands (the plan: ``fmu_src/system/flightcontrol.c``;
+90 degrees at its third corner, flies back to the start and lands (the plan: ``fmu_src/examples/flightcontrol.c``;
 ``plan`` below gives its timeline). ``summary`` says how well it tracked the plan and what it drew from the pack;
 ``checks`` holds it to the rest of the project: its settled hover against Problem 1 through ``MulticopterPropulsion``
 with the same settings, its energy against ``mission`` flying the same timeline quasi-steadily.

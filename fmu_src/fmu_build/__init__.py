@@ -6,3 +6,4 @@ from pathlib import Path
 
 SOURCES = Path(__file__).resolve().parent.parent  # fmu_src: the model package, the slave, the C sources
 ROOT = SOURCES.parent
+

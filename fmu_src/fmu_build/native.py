@@ -1,11 +1,12 @@
 """Build build/native/MulticopterPropulsion.fmu: the propulsion chain in C, no Python at run time; and the native
 glue's FMUs in general (``package``), which ``system`` builds the closed-loop example's small FMUs with.
 
-A native FMU is its model's C files (the propulsion's: ``native/``'s ``model.c``, ``policy.c`` and ``config.h``), the
-FMI glue every native FMU shares (``GLUE``: ``instance.h``, ``glue.c``, and ``fmi2.c`` or ``fmi3.c``), a C variable
-table generated from its variables (``variable_table``: ``variables.h``, ``variables.c``) and its modelDescription
-(``description.model_description``). For the propulsion both come from ``multicopter/interface.py``, the one table of
-variables. ``package`` compiles them
+A native FMU is the C files of its folders (``fmu_src/<folder>/``; the propulsion's: ``model/``, the chain in C,
+``chain/``, the policy it shares with the rotor-level FMU, and its own ``MulticopterPropulsion/``: ``config.h``,
+``policy.c``), the FMI glue every native FMU shares (``glue/``: ``instance.h``, ``glue.c``, and ``fmi2.c`` or
+``fmi3.c``), a C variable table generated from its variables (``variable_table``: ``variables.h``, ``variables.c``) and
+its modelDescription (``description.model_description``). For the propulsion both come from
+``multicopter/interface.py``, the one table of variables. ``package`` compiles them
 
 * for linux64 with the C compiler ``$CC`` (default ``cc``);
 * for win64 with ``x86_64-w64-mingw32-gcc`` where it is installed, linked
@@ -38,11 +39,10 @@ from . import ROOT, SOURCES, propulsion, slave
 from .description import document, guid_of, model_description
 from .propulsion import IDENTIFIER
 
-NATIVE = SOURCES / "native"
-GLUE = ("instance.h", "glue.c", "fmi2.c", "fmi3.c")  # in native/: the FMI glue of every native FMU
+GLUE_DIR = SOURCES / "glue"
+GLUE = ("instance.h", "glue.c", "fmi2.c", "fmi3.c")  # in glue/: the FMI glue of every native FMU, which knows no model
 GLUE_COMPILED = {2: ("glue.c", "fmi2.c"), 3: ("glue.c", "fmi3.c")}  # by FMI version
-PROPULSION_FILES = ("model.h", "model.c", "config.h", "policy.c", "chain.h", "chain.c")  # in native/: the
-# propulsion's model and policy, and the policy it shares with the rotor-level FMU (chain.c)
+PROPULSION_FOLDERS = ("model", "chain", IDENTIFIER)  # in fmu_src/: the chain in C, the chain FMUs' shared policy, its own
 PROPULSION_COMPILED = ("model.c", "variables.c", "policy.c", "chain.c")
 DEFAULT_DEST3 = ROOT / "build" / "fmi3" / "MulticopterPropulsion.fmu"
 PLATFORMS = {2: ("linux64", "win64"), 3: ("x86_64-linux", "x86_64-windows")}  # binaries/ folders
@@ -78,6 +78,18 @@ def glue_interfaces(model_exchange):
 def glued(model_compiled):
     """The C files of a native FMU (FMI 2's SourceFiles): its model's, then the glue's."""
     return tuple(model_compiled) + GLUE_COMPILED[2]
+
+
+def folder_sources(*folders, only=None):
+    """{name: bytes} of the C files (.c, .h) of ``fmu_src/<folder>`` for each folder, or of those named in ``only``;
+    a name twice is refused (an FMU's sources are one flat folder)."""
+    files = {}
+    for folder in folders:
+        for path in sorted((SOURCES / folder).glob("*.[ch]")):
+            if only is None or path.name in only:
+                assert path.name not in files, f"{path.name} in two of {folders}"
+                files[path.name] = path.read_bytes()
+    return files
 
 
 def fmi_headers():
@@ -254,7 +266,7 @@ def package(fmu, files, dest, fmi_version=2, cc=None):
     with tempfile.TemporaryDirectory(prefix="mcnative_") as tmp:
         work = Path(tmp)
         for name in GLUE:
-            shutil.copy(NATIVE / name, work / name)
+            shutil.copy(GLUE_DIR / name, work / name)
         for name, content in files.items():
             (work / name).write_bytes(content if isinstance(content, bytes) else content.encode())
         entries = {"modelDescription.xml": md}
@@ -284,7 +296,7 @@ def build(dest=None, cc=None, fmi_version=2):
     dest = Path(dest or (DEFAULT_DEST if fmi_version == 2 else DEFAULT_DEST3)).resolve()
     fmu = native_description()
     header, body = propulsion_variables(guid_of(model_description(fmu, 2)))
-    files = {name: (NATIVE / name).read_bytes() for name in PROPULSION_FILES}
+    files = folder_sources(*PROPULSION_FOLDERS)
     files.update({"variables.h": header, "variables.c": body, "sizes.h": sizes_header(),
                   "messages.h": messages.c_header()})
     return package(fmu, files, dest, fmi_version, cc)

@@ -6,10 +6,10 @@ from multicopter import __version__, interface
 from .description import LOG_CATEGORIES, Fmu
 
 IDENTIFIER = "MulticopterPropulsion"
-# Model Exchange's continuous states, in the order of the state vector (native/policy.c's get_states), each with the
+# Model Exchange's continuous states, in the order of the state vector (MulticopterPropulsion/policy.c's get_states), each with the
 # variable that is its derivative
 STATES = (("charge_drawn", "battery_current"), ("distance", "ground_speed"))
-# the event indicators as FMI 3 exposes them (native/policy.c's event_indicators, in order)
+# the event indicators as FMI 3 exposes them (MulticopterPropulsion/policy.c's event_indicators, in order)
 INDICATORS = (("reserve_margin", "C", "Event indicator: the charge above the reserve "
                "(initial charge - charge_drawn - reserve); crosses 0 when the reserve is reached"),
               ("charge_margin", "C", "Event indicator: the charge left (initial charge - charge_drawn); "

@@ -1,4 +1,4 @@
-"""Build the rotor-level FMU, ``MulticopterRotors``: the propulsion chain's C model (``native/model.c``) per rotor, each
+"""Build the rotor-level FMU, ``MulticopterRotors``: the propulsion chain's C model (``fmu_src/model/model.c``) per rotor, each
 rotor's speed a continuous state, one shared battery; FMI 2.0 (``build/native/``) or FMI 3.0 (``build/fmi3/``),
 Co-Simulation and Model Exchange, linux64, win64 where the cross-compiler is, and the sources.
 
@@ -6,7 +6,7 @@ Its variables are ``multicopter/interface.py``'s ``ROTOR_VARIABLES``: the propul
 names, then the rotors' own (``rotor.inertia``, ``rotor.initial_speed``, ``rotor[k].direction``), a throttle, an axial
 and an edgewise speed per rotor, and each rotor's and the pack's outputs. FMI 3 has them as the same structured
 scalars (``rotor[k].speed``), not arrays: one wiring for both versions. The glue is every native FMU's (``native.py``:
-``package``); the policy is ``rotors/rotors.c`` with ``native/chain.c``, which it shares with the propulsion FMU.
+``package``); the rotor model and policy are ``fmu_src/MulticopterRotors/`` with ``fmu_src/chain/``, which it shares with the propulsion FMU.
 
 Usage: python -m fmu_build.rotors [DEST.fmu] [--fmi3]
 """
@@ -15,12 +15,11 @@ from pathlib import Path
 
 from multicopter import __version__, interface, messages
 
-from . import ROOT, SOURCES, native
+from . import ROOT, native
 from .description import LOG_CATEGORIES, Fmu, guid_of, model_description
 
 IDENTIFIER = "MulticopterRotors"
-ROTORS_DIR = SOURCES / "rotors"
-FILES = {"native": ("model.h", "model.c", "chain.h", "chain.c"), "rotors": ("config.h", "rotors.c")}
+FOLDERS = ("model", "chain", IDENTIFIER)  # in fmu_src/: the chain in C, the chain FMUs' shared policy, its own
 COMPILED = ("model.c", "variables.c", "rotors.c", "chain.c")
 DEFAULT_DEST = {2: ROOT / "build" / "native" / f"{IDENTIFIER}.fmu", 3: ROOT / "build" / "fmi3" / f"{IDENTIFIER}.fmu"}
 # Model Exchange's states, in rotors.c's order (get_states), each with the variable that is its derivative
@@ -76,8 +75,8 @@ def build(dest=None, fmi_version=2, cc=None):
     fmu = description()
     guid = guid_of(model_description(fmu, 2))
     head, body = native.chain_variables(fmu, ("SOURCE_POINT", "SOURCE_FLIGHT", "SOURCE_ROTORS", "SOURCE_INPUTS"))
-    header, source = native.variable_table(fmu, guid, ("model.h",), head, body, _offset)
-    files = {name: (SOURCES / folder / name).read_bytes() for folder, names in FILES.items() for name in names}
+    header, source = native.variable_table(fmu, guid, ("rotor.h",), head, body, _offset)
+    files = native.folder_sources(*FOLDERS)
     files.update({"variables.h": header, "variables.c": source, "sizes.h": native.sizes_header(),
                   "messages.h": messages.c_header()})
     return native.package(fmu, files, dest, fmi_version, cc)

@@ -2,8 +2,8 @@
 
 ``VerticalDynamics.fmu`` (thrust in, altitude and vertical speed out, ground contact) and
 ``AltitudeController.fmu`` (altitude and vertical speed in, throttle out) are FMI 2.0 co-simulation FMUs on the
-native propulsion FMU's glue, built by its ``native.package``: the glue (``fmu_src/native``: values, logging,
-range checks, saved and serialized states), their policy (``fmu_src/system``: ``config.h``, ``small.c``), one
+native propulsion FMU's glue, built by its ``native.package``: the glue (values, logging,
+range checks, saved and serialized states: ``fmu_src/glue``), their policy (``fmu_src/examples``: ``config.h``, ``small.c``), one
 model file each (``vertical.c``, ``controller.c``), the variable table below generated into
 ``variables.h``/``variables.c`` and the modelDescription; linux64 (and win64 where the cross-compiler is), the
 sources inside, fixed timestamps.
@@ -15,10 +15,10 @@ from pathlib import Path
 
 from multicopter import __version__, interface, messages
 
-from . import ROOT, SOURCES, native
+from . import ROOT, native
 from .description import LOG_CATEGORIES, UNBOUNDED as INF, Fmu, guid_of, model_description
 
-SYSTEM = SOURCES / "system"
+EXAMPLES = "examples"  # in fmu_src/: the examples' FMUs, one policy (small.c) and a model file each
 
 
 def _variable(name, kind, causality, start, low, high, unit, description):
@@ -181,7 +181,7 @@ UNITS = {"N": dict(kg=1, m=1, s=-2), "m/s2": dict(m=1, s=-2), "N.s2/m2": dict(kg
          "rad/s2": dict(rad=1, s=-2), "1/s": dict(s=-1), "1/s2": dict(s=-2)}
 
 
-POLICY = ("config.h", "small.h", "small.c", "frames.h")  # in fmu_src/system: the small FMUs' part of the native glue
+POLICY = ("config.h", "small.h", "small.c", "frames.h")  # in fmu_src/examples: the small FMUs' part of the native glue
 # (and the 6-DOF example's frames)
 
 
@@ -199,7 +199,7 @@ def build_fmu_of(name, folder):
     fmu = description(name)
     source = MODELS[name][0]
     header, body = native.variable_table(fmu, guid_of(model_description(fmu)))
-    files = {file: (SYSTEM / file).read_bytes() for file in (*POLICY, source)}
+    files = native.folder_sources(EXAMPLES, only=(*POLICY, source))
     files.update({"variables.h": header, "variables.c": body, "messages.h": messages.c_header()})
     path, _ = native.package(fmu, files, Path(folder) / f"{name}.fmu")
     return path

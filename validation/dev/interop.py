@@ -199,16 +199,21 @@ def handed_over(fmu, executable, launcher):
 # held to TOLERANCE. OMSimulator prints 12 significant digits (held to OMS_DIGITS) and records a communication point
 # after it has handed that point's inputs on, where fmpy (which wrote the reference) and fmi-sim record it before:
 # at the rows where an input changes, the outputs that follow the inputs at once differ, so there only the FMU's
-# states (charge_drawn, distance) are compared.
+# states (the propulsion's charge_drawn and distance, the rotors' speeds and charge_drawn) are compared.
 OMS_DIGITS = 1e-10  # relative: 12 significant digits printed
 
 
 def reference_replays(fmu, fmi_sim_path, omsimulator_path, launcher):
     """The FMU's reference run (``delivery.write``'s files beside it) replayed in fmi-sim and OMSimulator:
     (report lines, True when both match)."""
+    from fmu_build.folders import described
+
     from .. import delivery
 
     where = delivery.paths(fmu)
+    model = delivery.model_of(fmu)
+    run = delivery.reference(model)
+    start, stop, step = run["start_time"], run["stop_time"], run["step_size"]
     if not where["ref"].is_file():
         return [f"{Path(fmu)}: no {where['ref'].name} beside it (make validate writes it)"], False
     ref, inputs = read_csv(where["ref"]), read_csv(where["in"])
@@ -217,8 +222,8 @@ def reference_replays(fmu, fmi_sim_path, omsimulator_path, launcher):
     lines, ok = [], True
     with tempfile.TemporaryDirectory(prefix="interop_ref_") as tmp:
         out = Path(tmp) / "fmi-sim.csv"
-        done = fmi_sim(fmi_sim_path, readable_by_fmi_sim(fmu, tmp), out, delivery.START, delivery.STOP, launcher,
-                       {}, input_file=where["in"], interval=delivery.STEP)
+        done = fmi_sim(fmi_sim_path, readable_by_fmi_sim(fmu, tmp), out, start, stop, launcher, {},
+                       input_file=where["in"], interval=step)
         # fmi-sim 0.7.0 given an input file aborts at its exit with the pythonfmu FMU, after writing every row:
         # pythonfmu 0.7's teardown (validation/fmu.py, leave). The rows are compared, and the abort said.
         aborted = launcher and done.returncode == -6 and out.is_file()
@@ -242,9 +247,9 @@ def reference_replays(fmu, fmi_sim_path, omsimulator_path, launcher):
             'oms_addSystem("m.root", oms_system_wc)', f'oms_addSubModel("m.root.fmu", "{Path(fmu).resolve()}")',
             f'oms_addSubModel("m.root.input", "{where["in"].resolve()}")',
             *(f'oms_addConnection("m.root.input.{n}", "m.root.fmu.{n}")' for n in inputs if n != "time"),
-            f'oms_setResultFile("m", "{result}")', f'oms_setStartTime("m", {delivery.START!r})',
-            f'oms_setStopTime("m", {delivery.STOP!r})', f'oms_setFixedStepSize("m.root", {delivery.STEP!r})',
-            f'oms_setLoggingInterval("m", {delivery.STEP!r})', 'oms_instantiate("m")', 'oms_initialize("m")',
+            f'oms_setResultFile("m", "{result}")', f'oms_setStartTime("m", {start!r})',
+            f'oms_setStopTime("m", {stop!r})', f'oms_setFixedStepSize("m.root", {step!r})',
+            f'oms_setLoggingInterval("m", {step!r})', 'oms_instantiate("m")', 'oms_initialize("m")',
             'oms_simulate("m")', 'oms_terminate("m")', 'oms_delete("m")', ""]))
         command = [str(omsimulator_path), str(script)]
         done = subprocess.run([str(LAUNCHER), "--python", sys.executable, *command] if launcher else command,
@@ -255,7 +260,7 @@ def reference_replays(fmu, fmi_sim_path, omsimulator_path, launcher):
             return lines, False
         theirs = {k.removeprefix("m.root.fmu."): v for k, v in read_csv(result).items()}
     kept = [k for k, t in enumerate(ref["time"]) if t not in changes]
-    states = ("charge_drawn", "distance")
+    states = {state for state, _ in described(model).states}
     worst = max(d for name, d in compare({n: ([ref[n][k] for k in kept] if n not in states else ref[n])
                                           for n in ref},
                                          {n: ([theirs[n][k] for k in kept] if n not in states else theirs[n])
@@ -416,7 +421,8 @@ def main(argv=None):
     quad_text, quad_ok = omsimulator_quadrotor(args.quadrotor, args.omsimulator)
     print("\n" + quad_text)
     system_ok &= quad_ok
-    for fmu, launcher in ((args.fmu, True), (args.native, False), (args.fmi3, False)):
+    for fmu, launcher in ((args.fmu, True), (args.native, False), (args.fmi3, False), (args.rotors, False),
+                          (args.rotors3, False)):
         lines, replayed = reference_replays(fmu, args.fmi_sim, args.omsimulator, launcher)
         print("\n".join(lines))
         system_ok &= replayed

@@ -3,7 +3,8 @@
 #ifndef FMU_CONFIG_H
 #define FMU_CONFIG_H
 
-#include "model.h"
+#include "cache.h"
+#include "rotor.h"
 
 #define MODEL_EXCHANGE 1
 #define N_STATES (ROTORS + 1)  /* Model Exchange: rotor[k].speed [rpm] for k = 1 ... ROTORS, charge_drawn [C] */
@@ -15,19 +16,10 @@ typedef struct {
 } State;
 
 typedef struct {
-    int spec_stale;            /* a parameter changed since the spec was built */
-    Propulsion spec;
-    Derived derived;
-    Rotors rotors;
-    int dirty;                 /* a value or the state changed since the point was evaluated */
-    int good;                  /* good_* hold the spec and point at the last good values */
-    Propulsion good_spec;
-    Derived good_derived;
-    Rotors good_rotors;
+    ChainCache chain;          /* the vehicle and the problems (chain.c) */
+    Rotors rotors, good_rotors; /* the rotors' parameters: present, and at the last good values */
     RotorInputs inputs;
-    RotorsPoint point;
-    int problems;              /* how many problems the present values have; the first is kept (chain.c) */
-    char problem[MESSAGE_SIZE];
+    RotorsPoint point;         /* at the last good values */
 } Cache;
 
 #endif

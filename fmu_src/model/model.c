@@ -8,14 +8,6 @@
 #include <math.h>
 #include <string.h>
 
-#define PI 3.141592653589793 /* numpy.pi */
-
-/* numpy's maximum and minimum: NaN wins (C's fmax and fmin would drop it). */
-static double maximum(double a, double b) { return (a != a || b != b) ? a + b : (a >= b ? a : b); }
-static double minimum(double a, double b) { return (a != a || b != b) ? a + b : (a <= b ? a : b); }
-
-/* x ** 2 as numpy squares it: x * x, exactly */
-static double square(double x) { return x * x; }
 
 /* ---- atmosphere.py ------------------------------------------------------------------------ */
 #define STANDARD_PRESSURE 101325.0 /* [Pa] */
@@ -57,11 +49,11 @@ static double torque_coefficient(const Propulsion *s) {
 }
 
 /* The powers of the diameter come in precomputed (Derived): D4 = D_p^4, D5 = D_p^5. */
-static double thrust(double ct, double density, double speed, double diameter4) {
+double thrust(double ct, double density, double speed, double diameter4) {
     return ct * density * square(speed / (2 * PI)) * diameter4; /* [1] eq. (1) */
 }
 
-static double torque(double cm, double density, double speed, double diameter5) {
+double torque(double cm, double density, double speed, double diameter5) {
     return cm * density * square(speed / (2 * PI)) * diameter5; /* [1] eq. (2) */
 }
 
@@ -70,7 +62,7 @@ static double speed_for_thrust(double required, double ct, double density, doubl
 }
 
 /* propeller.climb_power: momentum theory in axial climb; hover power (0 more) in descent */
-static double climb_power(double thrust, double climb_rate, double density, double diameter) {
+double climb_power(double thrust, double climb_rate, double density, double diameter) {
     double v_h = sqrt(thrust / (2 * density * PI * square(diameter) / 4)); /* hover induced velocity [m/s] */
     double excess = climb_rate / 2 + sqrt(square(climb_rate) / 4 + square(v_h)) - v_h;
     return climb_rate > 0 ? thrust * excess : 0.0;
@@ -78,7 +70,7 @@ static double climb_power(double thrust, double climb_rate, double density, doub
 
 /* propeller.forward_flight_power: Glauert's inflow by Newton from v_h, T (v_z + v_i - v_h), the air's speed v_x in
  * the disc and v_z through it */
-static double inflow_power(double thrust, double v_x, double v_z, double density, double diameter) {
+double inflow_power(double thrust, double v_x, double v_z, double density, double diameter) {
     double v_h = sqrt(thrust / (2 * density * PI * square(diameter) / 4));
     double v = v_h, root, slope;
     int k;
@@ -145,9 +137,9 @@ static double loaded_duty_cycle(double output_voltage, double motor_curr, double
     return (disc < 0 || supply <= 0) ? INFINITY : sigma;
 }
 
-static double esc_current(double duty, double motor_curr) { return duty * motor_curr; } /* [1] eqs. (14), (19) */
+double esc_current(double duty, double motor_curr) { return duty * motor_curr; } /* [1] eqs. (14), (19) */
 
-static double esc_input_voltage(double battery_voltage, double battery_curr, double battery_resistance) {
+double esc_input_voltage(double battery_voltage, double battery_curr, double battery_resistance) {
     return battery_voltage - battery_curr * battery_resistance; /* [1] eqs. (16), (20) */
 }
 
@@ -161,7 +153,7 @@ static double endurance(double charge, double reserve, double battery_curr) {
     return usable > 0 ? usable / battery_curr : 0.0; /* [1] eq. (22) */
 }
 
-static double max_battery_current(double capacity, double max_discharge_rate) {
+double max_battery_current(double capacity, double max_discharge_rate) {
     return capacity * max_discharge_rate; /* [1] eq. (23) */
 }
 
@@ -205,7 +197,7 @@ static double ground_speed(double airspeed, double head_wind) { return airspeed 
 
 /* ---- chain.py ----------------------------------------------------------------------------- */
 /* Propulsion.coefficients: C_T and C_M at a speed */
-static void coefficients(const Propulsion *s, const Derived *d, double speed, double *ct, double *cm) {
+void coefficients(const Propulsion *s, const Derived *d, double speed, double *ct, double *cm) {
     int n = (int)s->table_points;
     double ratio;
     *ct = d->thrust_coefficient;
@@ -221,7 +213,7 @@ static void coefficients(const Propulsion *s, const Derived *d, double speed, do
 }
 
 /* Propulsion.extrapolated */
-static int extrapolated(const Propulsion *s, double speed) {
+int extrapolated(const Propulsion *s, double speed) {
     int n = (int)s->table_points;
     if (n > 0) return speed < s->table_speed[0] || speed > s->table_speed[n - 1];
     return s->data_speed_max > 0 && (speed < s->data_speed_min || speed > s->data_speed_max);
@@ -437,103 +429,4 @@ FlightOutputs pack_outputs(const Propulsion *spec, const FlightState *state, dou
     out.charge_drawn = state->used_charge;
     out.reserve_reached = state->reserve_reached;
     return out;
-}
-
-/* ---- the rotor-level model (MulticopterRotors: fmu_src/rotors) ------------------------------- */
-/* A rotor's thrust ([1] eq. (1)) at its speed, and the torque that loads it: the propeller's ([1] eq. (2)) and the
- * inflow's power over the speed, as trim_point adds a climb's: momentum theory in an axial climb (hover power in a
- * descent), and with forward_inflow the change Glauert's inflow makes of the edgewise speed, times k_f (at the axial
- * speed, held at 0 in a descent). */
-static void rotor_load(const Propulsion *s, const Derived *d, double speed, double axial, double edgewise,
-                       double *t, double *m) {
-    double ct, cm, extra;
-    coefficients(s, d, speed, &ct, &cm);
-    *t = thrust(ct, d->density, speed, d->diameter4);
-    extra = *t > 0 ? climb_power(*t, axial, d->density, s->diameter) : 0.0;
-    if (s->forward_inflow != 0 && edgewise > 0 && *t > 0) {
-        double through = maximum(axial, 0.0);
-        extra = extra + s->inflow_factor * (inflow_power(*t, edgewise, through, d->density, s->diameter)
-                                            - inflow_power(*t, 0.0, through, d->density, s->diameter));
-    }
-    *m = torque(cm, d->density, speed, d->diameter5) + (speed > 0 ? extra / speed : 0.0);
-}
-
-/* The motor currents of the rotors at their speeds w and duty cycles sigma, all on one pack at U_b: each motor's
- * equivalent circuit ([1] eqs. (10)-(12)) K_E w_k + (R_m + R_e) I_k = sigma_k U_e, with U_e = U_b - R_b I_b and I_b =
- * sum sigma_j I_j + I_control ([1] eqs. (14), (16), (17)) where loaded_supply (else U_e = U_b, [1] eq. (13)). Linear
- * in the currents: solved at once, then again without the rotors whose current would flow back (an ESC passes none:
- * I_k = 0). Returns U_e. */
-static double motor_currents(const Propulsion *s, const Derived *d, int n, const double *duty, const double *speed,
-                             double u_b, double *current) {
-    double a = s->motor_resistance + s->esc_resistance, ke = d->back_emf_constant, u_e = u_b;
-    int on[ROTORS], k, pass;
-    for (k = 0; k < n; k++) on[k] = 1;
-    for (pass = 0; pass <= n; pass++) {
-        int changed = 0;
-        if (s->loaded_supply != 0) {
-            double supply = u_b - s->battery_resistance * s->controller_current, squares = 0.0, weighted = 0.0, sum;
-            for (k = 0; k < n; k++)
-                if (on[k]) {
-                    squares += square(duty[k]);
-                    weighted += duty[k] * speed[k];
-                }
-            sum = (supply * squares - ke * weighted) / (a + s->battery_resistance * squares); /* sum sigma_j I_j */
-            u_e = supply - s->battery_resistance * sum;
-        }
-        for (k = 0; k < n; k++) {
-            current[k] = on[k] ? (duty[k] * u_e - ke * speed[k]) / a : 0.0;
-            if (current[k] < 0) {
-                on[k] = 0;
-                current[k] = 0.0;
-                changed = 1;
-            }
-        }
-        if (!changed) break;
-    }
-    return u_e;
-}
-
-RotorsPoint rotors_point(const Propulsion *s, const Derived *d, const Rotors *r, const RotorInputs *in,
-                         const double *speed, double u_b) {
-    RotorsPoint p;
-    double current[ROTORS], ke = d->back_emf_constant, esc_sum = 0.0, i_b_max;
-    int n = (int)s->rotor_count < ROTORS ? (int)s->rotor_count : ROTORS, k, extrapolated_any = 0;
-    memset(&p, 0, sizeof p);
-    motor_currents(s, d, n, in->throttle, speed, u_b, current);
-    for (k = 0; k < n; k++) {
-        double t, m, drive;
-        rotor_load(s, d, speed[k], in->axial_speed[k], in->edgewise_speed[k], &t, &m);
-        drive = ke * (current[k] - s->no_load_current); /* K_T (I_m - I_m0): the motor's torque on the rotor */
-        /* At rest the friction K_T I_m0 only holds: it meets a drive below it and no more, so a stopped rotor
-         * puts no torque on the body; it acts as K_T I_m0 only while the rotor turns. */
-        if (speed[k] <= 0 && drive < 0) drive = 0.0;
-        p.speed[k] = speed[k];
-        p.acceleration[k] = (drive - m) / r->inertia;
-        if (speed[k] <= 0 && p.acceleration[k] < 0) p.acceleration[k] = 0.0; /* nor is a rotor at rest turned back */
-        p.thrust[k] = t;
-        p.torque[k] = drive != 0 ? -r->direction[k] * drive : 0.0; /* no -0 from a rotor at rest */
-        p.motor_current[k] = current[k];
-        p.esc_current[k] = esc_current(in->throttle[k], current[k]);
-        p.motor_overcurrent[k] = current[k] > s->motor_max_current;
-        p.esc_overcurrent[k] = p.esc_current[k] > s->esc_max_current;
-        p.total_thrust += t;
-        p.yaw_torque += p.torque[k];
-        esc_sum += p.esc_current[k];
-        extrapolated_any |= d->speed_dependent && extrapolated(s, speed[k]);
-    }
-    p.battery_current = esc_sum + s->controller_current; /* [1] eq. (17), rotor by rotor */
-    p.battery_voltage = u_b;
-    p.esc_voltage = esc_input_voltage(u_b, p.battery_current, s->battery_resistance);
-    i_b_max = max_battery_current(s->capacity, s->max_discharge_rate);
-    p.battery_overcurrent = s->max_discharge_rate > 0 && p.battery_current > i_b_max;
-    p.propeller_extrapolated = extrapolated_any;
-    return p;
-}
-
-double rotor_time_constant(const Propulsion *s, const Derived *d, const Rotors *r, double speed) {
-    double ct, cm, k;
-    coefficients(s, d, speed, &ct, &cm);
-    k = cm * d->density * d->diameter5 / square(2 * PI); /* M = k w^2 */
-    /* -d(dw/dt)/dw = (K_T K_E / (R_m + R_e) + 2 k w) / J, the battery's share left out (it only slows the rotor) */
-    return r->inertia / (square(d->back_emf_constant) / (s->motor_resistance + s->esc_resistance) + 2 * k * speed);
 }

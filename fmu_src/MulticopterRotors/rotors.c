@@ -12,10 +12,111 @@
 #include <string.h>
 
 #include "chain.h"
+#include "rotor.h"
 #include "instance.h"
 #include "messages.h"
 #include "sizes.h"
 
+/* ---- the rotor-level model (rotor.h): model.c's chain per rotor ---------------------------- */
+/* A rotor's thrust ([1] eq. (1)) at its speed, and the torque that loads it: the propeller's ([1] eq. (2)) and the
+ * inflow's power over the speed, as trim_point adds a climb's: momentum theory in an axial climb (hover power in a
+ * descent), and with forward_inflow the change Glauert's inflow makes of the edgewise speed, times k_f (at the axial
+ * speed, held at 0 in a descent). */
+static void rotor_load(const Propulsion *s, const Derived *d, double speed, double axial, double edgewise,
+                       double *t, double *m) {
+    double ct, cm, extra;
+    coefficients(s, d, speed, &ct, &cm);
+    *t = thrust(ct, d->density, speed, d->diameter4);
+    extra = *t > 0 ? climb_power(*t, axial, d->density, s->diameter) : 0.0;
+    if (s->forward_inflow != 0 && edgewise > 0 && *t > 0) {
+        double through = maximum(axial, 0.0);
+        extra = extra + s->inflow_factor * (inflow_power(*t, edgewise, through, d->density, s->diameter)
+                                            - inflow_power(*t, 0.0, through, d->density, s->diameter));
+    }
+    *m = torque(cm, d->density, speed, d->diameter5) + (speed > 0 ? extra / speed : 0.0);
+}
+
+/* The motor currents of the rotors at their speeds w and duty cycles sigma, all on one pack at U_b: each motor's
+ * equivalent circuit ([1] eqs. (10)-(12)) K_E w_k + (R_m + R_e) I_k = sigma_k U_e, with U_e = U_b - R_b I_b and I_b =
+ * sum sigma_j I_j + I_control ([1] eqs. (14), (16), (17)) where loaded_supply (else U_e = U_b, [1] eq. (13)). Linear
+ * in the currents: solved at once, then again without the rotors whose current would flow back (an ESC passes none:
+ * I_k = 0). Returns U_e. */
+static double motor_currents(const Propulsion *s, const Derived *d, int n, const double *duty, const double *speed,
+                             double u_b, double *current) {
+    double a = s->motor_resistance + s->esc_resistance, ke = d->back_emf_constant, u_e = u_b;
+    int on[ROTORS], k, pass;
+    for (k = 0; k < n; k++) on[k] = 1;
+    for (pass = 0; pass <= n; pass++) {
+        int changed = 0;
+        if (s->loaded_supply != 0) {
+            double supply = u_b - s->battery_resistance * s->controller_current, squares = 0.0, weighted = 0.0, sum;
+            for (k = 0; k < n; k++)
+                if (on[k]) {
+                    squares += square(duty[k]);
+                    weighted += duty[k] * speed[k];
+                }
+            sum = (supply * squares - ke * weighted) / (a + s->battery_resistance * squares); /* sum sigma_j I_j */
+            u_e = supply - s->battery_resistance * sum;
+        }
+        for (k = 0; k < n; k++) {
+            current[k] = on[k] ? (duty[k] * u_e - ke * speed[k]) / a : 0.0;
+            if (current[k] < 0) {
+                on[k] = 0;
+                current[k] = 0.0;
+                changed = 1;
+            }
+        }
+        if (!changed) break;
+    }
+    return u_e;
+}
+
+RotorsPoint rotors_point(const Propulsion *s, const Derived *d, const Rotors *r, const RotorInputs *in,
+                         const double *speed, double u_b) {
+    RotorsPoint p;
+    double current[ROTORS], ke = d->back_emf_constant, esc_sum = 0.0, i_b_max;
+    int n = (int)s->rotor_count < ROTORS ? (int)s->rotor_count : ROTORS, k, extrapolated_any = 0;
+    memset(&p, 0, sizeof p);
+    motor_currents(s, d, n, in->throttle, speed, u_b, current);
+    for (k = 0; k < n; k++) {
+        double t, m, drive;
+        rotor_load(s, d, speed[k], in->axial_speed[k], in->edgewise_speed[k], &t, &m);
+        drive = ke * (current[k] - s->no_load_current); /* K_T (I_m - I_m0): the motor's torque on the rotor */
+        /* At rest the friction K_T I_m0 only holds: it meets a drive below it and no more, so a stopped rotor
+         * puts no torque on the body; it acts as K_T I_m0 only while the rotor turns. */
+        if (speed[k] <= 0 && drive < 0) drive = 0.0;
+        p.speed[k] = speed[k];
+        p.acceleration[k] = (drive - m) / r->inertia;
+        if (speed[k] <= 0 && p.acceleration[k] < 0) p.acceleration[k] = 0.0; /* nor is a rotor at rest turned back */
+        p.thrust[k] = t;
+        p.torque[k] = drive != 0 ? -r->direction[k] * drive : 0.0; /* no -0 from a rotor at rest */
+        p.motor_current[k] = current[k];
+        p.esc_current[k] = esc_current(in->throttle[k], current[k]);
+        p.motor_overcurrent[k] = current[k] > s->motor_max_current;
+        p.esc_overcurrent[k] = p.esc_current[k] > s->esc_max_current;
+        p.total_thrust += t;
+        p.yaw_torque += p.torque[k];
+        esc_sum += p.esc_current[k];
+        extrapolated_any |= d->speed_dependent && extrapolated(s, speed[k]);
+    }
+    p.battery_current = esc_sum + s->controller_current; /* [1] eq. (17), rotor by rotor */
+    p.battery_voltage = u_b;
+    p.esc_voltage = esc_input_voltage(u_b, p.battery_current, s->battery_resistance);
+    i_b_max = max_battery_current(s->capacity, s->max_discharge_rate);
+    p.battery_overcurrent = s->max_discharge_rate > 0 && p.battery_current > i_b_max;
+    p.propeller_extrapolated = extrapolated_any;
+    return p;
+}
+
+double rotor_time_constant(const Propulsion *s, const Derived *d, const Rotors *r, double speed) {
+    double ct, cm, k;
+    coefficients(s, d, speed, &ct, &cm);
+    k = cm * d->density * d->diameter5 / square(2 * PI); /* M = k w^2 */
+    /* -d(dw/dt)/dw = (K_T K_E / (R_m + R_e) + 2 k w) / J, the battery's share left out (it only slows the rotor) */
+    return r->inertia / (square(d->back_emf_constant) / (s->motor_resistance + s->esc_resistance) + 2 * k * speed);
+}
+
+/* ---- the policy ------------------------------------------------------------------------------ */
 #define MAX_SUBSTEP 1e-3   /* [s] */
 #define TAU_FRACTION 0.25  /* of the fastest rotor's time constant */
 
@@ -36,11 +137,11 @@ static void from_values(const double *values, int source, char *into) {
 }
 
 /* ---- evaluating --------------------------------------------------------------------------- */
-static void build_spec(Model *m, int log_all) {
+/* past the vehicle's checks (chain.c): the rotor count, the directions, a resistance to limit the currents */
+void check_own_parameters(Model *m, int log_all) {
     char text[MESSAGE_SIZE], a[64], b[64];
     const double *v = m->s.values;
     int i;
-    check_parameters(m, log_all, &m->cache.spec, &m->cache.derived);
     if (v[VR_VEHICLE__ROTOR_COUNT] > ROTORS) {
         snprintf(a, sizeof a, "%d", (int)v[VR_VEHICLE__ROTOR_COUNT]);
         snprintf(b, sizeof b, "%d", ROTORS);
@@ -54,7 +155,6 @@ static void build_spec(Model *m, int log_all) {
         }
     if (!(v[VR_MOTOR__RESISTANCE] + v[VR_ESC__RESISTANCE] > 0)) note_problem(m, log_all, MSG_NO_RESISTANCE);
     from_values(v, SOURCE_ROTORS, (char *)&m->cache.rotors);
-    m->cache.spec_stale = m->cache.problems > 0;
 }
 
 /* the point at the present speeds and charge */
@@ -64,20 +164,14 @@ static RotorsPoint point_now(const Propulsion *spec, const Derived *d, const Rot
     return rotors_point(spec, d, r, in, speed, battery_voltage(spec, &flight));
 }
 
-static void evaluate(Model *m, int log_all) {
+void evaluate(Model *m, int log_all) {
     char text[MESSAGE_SIZE], names[512] = "", a[64];
-    const double *v = m->s.values;
     const double *field;
     RotorsPoint point;
     int i;
-    m->cache.dirty = 0;
-    m->cache.problems = 0;
-    if (m->cache.spec_stale) build_spec(m, log_all);
-    for (i = FIRST_INPUT; i < FIRST_OUTPUT; i++)
-        if (range_problem(text, sizeof text, &VARIABLES[i], v[i])) note_problem(m, log_all, text);
-    if (m->cache.problems) return;
-    from_values(v, SOURCE_INPUTS, (char *)&m->cache.inputs);
-    point = point_now(&m->cache.spec, &m->cache.derived, &m->cache.rotors, &m->cache.inputs, m->s.state.speed,
+    if (!inputs_checked(m, log_all)) return;
+    from_values(m->s.values, SOURCE_INPUTS, (char *)&m->cache.inputs);
+    point = point_now(&m->cache.chain.spec, &m->cache.chain.derived, &m->cache.rotors, &m->cache.inputs, m->s.state.speed,
                       m->s.state.flight.used_charge, m->s.state.flight);
     field = (const double *)&point;
     for (i = 0; i < (int)(sizeof point / sizeof(double)); i++)
@@ -90,21 +184,15 @@ static void evaluate(Model *m, int log_all) {
         note_problem(m, log_all, text);
         return;
     }
-    m->cache.good = 1;
-    m->cache.good_spec = m->cache.spec;
-    m->cache.good_derived = m->cache.derived;
+    keep_good(m);
     m->cache.good_rotors = m->cache.rotors;
     m->cache.point = point;
 }
 
 void refresh_outputs(Model *m) {
     FlightOutputs flight;
-    if (m->outputs_fresh) return;
-    if (m->cache.dirty && !m->s.refusal[0]) evaluate(m, 0);
-    memset(m->outputs, 0, sizeof m->outputs);
-    m->outputs_fresh = 1;
-    if (!m->cache.good) return; /* parameters never valid: nothing to report but zeros */
-    flight = pack_outputs(&m->cache.good_spec, &m->s.state.flight, m->cache.point.battery_current);
+    if (!outputs_due(m)) return;
+    flight = pack_outputs(&m->cache.chain.good_spec, &m->s.state.flight, m->cache.point.battery_current);
     write_outputs(m, &m->cache.point, &flight);
 }
 
@@ -112,16 +200,10 @@ void refresh_outputs(Model *m) {
  * charge, the rotors at rotor.initial_speed */
 Status initialize(Model *m) {
     int k;
-    m->s.refusal[0] = '\0';
-    evaluate(m, 1);
-    m->outputs_fresh = 0;
-    if (m->cache.problems) {
-        m->cache.good = 0;
-        return STATUS_ERROR;
-    }
-    m->s.state.flight = initial_state(&m->cache.spec);
+    if (parameters_checked(m) != STATUS_OK) return STATUS_ERROR;
+    m->s.state.flight = initial_state(&m->cache.chain.spec);
     for (k = 0; k < ROTORS; k++)
-        m->s.state.speed[k] = k < rotor_count(&m->cache.spec)
+        m->s.state.speed[k] = k < rotor_count(&m->cache.chain.spec)
                                   ? m->s.values[VR_ROTOR__INITIAL_SPEED] * VARIABLES[VR_ROTOR__INITIAL_SPEED].to_si
                                   : 0.0;
     evaluate(m, 0);
@@ -134,9 +216,9 @@ static double rates(const Model *m, const double *w, double used, double *dw) {
     const Cache *c = &m->cache;
     double held[ROTORS];
     RotorsPoint p;
-    int k, n = rotor_count(&c->good_spec);
+    int k, n = rotor_count(&c->chain.good_spec);
     for (k = 0; k < ROTORS; k++) held[k] = w[k] > 0 ? w[k] : 0.0;
-    p = point_now(&c->good_spec, &c->good_derived, &c->good_rotors, &c->inputs, held, used, m->s.state.flight);
+    p = point_now(&c->chain.good_spec, &c->chain.good_derived, &c->good_rotors, &c->inputs, held, used, m->s.state.flight);
     for (k = 0; k < ROTORS; k++) dw[k] = k < n ? p.acceleration[k] : 0.0;
     return p.battery_current;
 }
@@ -162,9 +244,9 @@ static void rk4(const Model *m, double *w, double *used, double h) {
 static int substeps(const Model *m, double h) {
     const Cache *c = &m->cache;
     double longest = MAX_SUBSTEP;
-    int k, n = rotor_count(&c->good_spec);
+    int k, n = rotor_count(&c->chain.good_spec);
     for (k = 0; k < n; k++) {
-        double tau = rotor_time_constant(&c->good_spec, &c->good_derived, &c->good_rotors, m->s.state.speed[k]);
+        double tau = rotor_time_constant(&c->chain.good_spec, &c->chain.good_derived, &c->good_rotors, m->s.state.speed[k]);
         if (TAU_FRACTION * tau < longest) longest = TAU_FRACTION * tau;
     }
     return (int)ceil(h / longest);
@@ -172,21 +254,12 @@ static int substeps(const Model *m, double h) {
 
 /* refused (STATUS_DISCARD) on bad inputs or an empty battery, stopped (STATUS_DISCARD) where the battery empties */
 Status step(Model *m, double time, double step_size) {
-    char t[64], amps[64];
     FlightState *f = &m->s.state.flight;
     double initial, reserve, h;
     int n, j;
-    if (f->empty) {
-        log_message(m, STATUS_DISCARD, MSG_EMPTY, g(t, sizeof t, time));
-        return STATUS_DISCARD;
-    }
-    if (m->cache.dirty) evaluate(m, 0);
-    if (m->cache.problems) {
-        log_message(m, STATUS_DISCARD, MSG_INPUT_REFUSED, g(t, sizeof t, time), m->cache.problem);
-        return STATUS_DISCARD;
-    }
-    initial = initial_charge(&m->cache.good_spec);
-    reserve = reserve_charge(&m->cache.good_spec);
+    if (step_allowed(m, f, time) != STATUS_OK) return STATUS_DISCARD;
+    initial = initial_charge(&m->cache.chain.good_spec);
+    reserve = reserve_charge(&m->cache.chain.good_spec);
     n = substeps(m, step_size);
     h = step_size / n;
     for (j = 0; j < n; j++) {
@@ -197,20 +270,15 @@ Status step(Model *m, double time, double step_size) {
             double when = at + h * (initial - before) / (f->used_charge - before);
             f->used_charge = initial;
             f->empty = f->reserve_reached = 1;
-            m->cache.dirty = 1;
-            m->last_successful_time = when;
-            snprintf(t, sizeof t, "%.6g", when);
-            snprintf(amps, sizeof amps, "%.4g", m->cache.point.battery_current);
-            log_message(m, STATUS_DISCARD, MSG_EMPTIED, t, amps);
-            return STATUS_DISCARD;
+            m->cache.chain.dirty = 1;
+            return emptied(m, when, m->cache.point.battery_current);
         }
         if (!f->reserve_reached && initial - f->used_charge <= reserve && f->used_charge > before) {
             f->reserve_reached = 1;
-            snprintf(t, sizeof t, "%.6g", at + h * (initial - reserve - before) / (f->used_charge - before));
-            log_message(m, STATUS_WARNING, MSG_RESERVE, t);
+            reserve_reached(m, at + h * (initial - reserve - before) / (f->used_charge - before));
         }
     }
-    m->cache.dirty = 1; /* the speeds and the charge moved */
+    m->cache.chain.dirty = 1; /* the speeds and the charge moved */
     m->last_successful_time = time + step_size;
     return STATUS_OK;
 }
@@ -219,17 +287,9 @@ Status step(Model *m, double time, double step_size) {
 static double rpm(void) { return VARIABLES[VR_ROTOR_1__SPEED].to_si; } /* [rad/s] per rpm */
 
 Status derivatives(Model *m, double *dx) {
-    char t[64];
     int k, empty = m->s.state.flight.empty;
-    if (m->s.refusal[0]) {
-        log_message(m, STATUS_ERROR, MSG_STEP_REFUSED, g(t, sizeof t, m->time), m->s.refusal);
-        return STATUS_ERROR;
-    }
-    if (m->cache.dirty) evaluate(m, 0);
-    if (m->cache.problems) {
-        log_message(m, STATUS_DISCARD, MSG_INPUT_REFUSED, g(t, sizeof t, m->time), m->cache.problem);
-        return STATUS_DISCARD;
-    }
+    Status status = derivatives_allowed(m);
+    if (status != STATUS_OK) return status;
     for (k = 0; k < ROTORS; k++) dx[k] = empty ? 0.0 : m->cache.point.acceleration[k] / rpm();
     dx[ROTORS] = empty ? 0.0 : m->cache.point.battery_current;
     return STATUS_OK;
@@ -248,7 +308,7 @@ void set_states(Model *m, const double *x) {
     for (k = 0; k < ROTORS; k++) m->s.state.speed[k] = x[k] > 0 ? x[k] * rpm() : 0.0;
     m->s.state.flight.used_charge = x[ROTORS];
     m->outputs_fresh = 0;
-    m->cache.dirty = 1;
+    m->cache.chain.dirty = 1;
 }
 
 /* The nominal sizes of the states, for the solver's error control: the motor's no-load speed K_V0 U_b [rpm], the
@@ -260,8 +320,8 @@ void state_nominals(const Model *m, double *nominal) {
 }
 
 int event_update(Model *m, int *changed) {
-    int empty = charge_event_update(m, &m->s.state.flight, m->cache.good ? m->cache.point.battery_current : 0.0,
+    int empty = charge_event_update(m, &m->s.state.flight, m->cache.chain.good ? m->cache.point.battery_current : 0.0,
                                     changed);
-    m->cache.dirty = 1;
+    m->cache.chain.dirty = 1;
     return empty;
 }

@@ -107,32 +107,27 @@ StepEvents advance(const Propulsion *spec, FlightState *state, const OperatingPo
 FlightOutputs flight_outputs(const Propulsion *spec, const FlightState *state, const OperatingPoint *point);
 FlightOutputs pack_outputs(const Propulsion *spec, const FlightState *state, double battery_current);
 
-/* ---- the rotor-level model (MulticopterRotors) ---- */
-/* the rotors' own parameters, in SI units */
-typedef struct {
-    double inertia;             /* J [kg.m2] */
-    double direction[ROTORS];   /* +1 counter-clockwise seen from above, -1 clockwise */
-} Rotors;
+/* ---- what other C models build on (the rotor-level model: fmu_src/MulticopterRotors/rotors.c) ---- */
+#define PI 3.141592653589793 /* numpy.pi */
 
-/* what drives each rotor: the duty cycle, the air's speed along its axis (up positive: a climb) and in its disc */
-typedef struct {
-    double throttle[ROTORS], axial_speed[ROTORS], edgewise_speed[ROTORS]; /* [1], [m/s], [m/s] */
-} RotorInputs;
+/* numpy's maximum and minimum: NaN wins (C's fmax and fmin would drop it). */
+static inline double maximum(double a, double b) { return (a != a || b != b) ? a + b : (a >= b ? a : b); }
+static inline double minimum(double a, double b) { return (a != a || b != b) ? a + b : (a <= b ? a : b); }
+/* x ** 2 as numpy squares it: x * x, exactly */
+static inline double square(double x) { return x * x; }
 
-/* the rotors at their speeds and the pack; rotors above rotor_count all 0; the flags 0 or 1 */
-typedef struct {
-    double speed[ROTORS], acceleration[ROTORS];       /* [rad/s], [rad/s2] */
-    double thrust[ROTORS], torque[ROTORS];            /* [N], reaction torque on the body about its up axis [N.m] */
-    double motor_current[ROTORS], esc_current[ROTORS]; /* [A] */
-    double motor_overcurrent[ROTORS], esc_overcurrent[ROTORS];
-    double total_thrust, yaw_torque, battery_current, battery_voltage, esc_voltage; /* [N], [N.m], [A], [V], [V] */
-    double battery_overcurrent, propeller_extrapolated;
-} RotorsPoint;
-
-/* the rotors at speeds (rad/s) on a pack at the voltage u_b [V] */
-RotorsPoint rotors_point(const Propulsion *spec, const Derived *d, const Rotors *rotors, const RotorInputs *inputs,
-                         const double *speed, double u_b);
-/* a rotor's time constant at a speed [s]: J over the damping of its speed's equation */
-double rotor_time_constant(const Propulsion *spec, const Derived *d, const Rotors *rotors, double speed);
+/* propeller.thrust, propeller.torque ([1] eqs. (1), (2)) */
+double thrust(double ct, double density, double speed, double diameter4);
+double torque(double cm, double density, double speed, double diameter5);
+/* propeller.climb_power, propeller.inflow_power: momentum theory in a climb, Glauert's inflow in forward flight */
+double climb_power(double thrust, double climb_rate, double density, double diameter);
+double inflow_power(double thrust, double v_x, double v_z, double density, double diameter);
+/* esc.esc_current, esc.esc_input_voltage, battery.max_battery_current ([1] eqs. (14), (16), (19)) */
+double esc_current(double duty, double motor_curr);
+double esc_input_voltage(double battery_voltage, double battery_curr, double battery_resistance);
+double max_battery_current(double capacity, double max_discharge_rate);
+/* Propulsion.coefficients (C_T and C_M at a speed) and Propulsion.extrapolated */
+void coefficients(const Propulsion *s, const Derived *d, double speed, double *ct, double *cm);
+int extrapolated(const Propulsion *s, double speed);
 
 #endif

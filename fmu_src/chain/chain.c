@@ -1,8 +1,8 @@
 /* What the policies of the FMUs on the propulsion chain share (the propulsion's policy.c, the rotors' rotors.c): the
- * checks of the vehicle's parameters (flight.checked_propulsion), the problems they note, and the pack's charge
- * events. Compiled with each FMU's config.h, whose Cache has `problems` (how many the present values have) and
- * `problem` (the first's message); the parameters come first in each FMU's table, interface.PARAMETERS' in its
- * order (variables.h: FIRST_INPUT).
+ * checks of the vehicle's parameters (flight.checked_propulsion), the problems they note, the beginnings of their
+ * evaluate, refresh_outputs, initialize, step and derivatives, the messages of a step's end, and the pack's charge
+ * events. Compiled with each FMU's config.h, whose Cache has the ChainCache `chain` (cache.h); the parameters come
+ * first in each FMU's table, interface.PARAMETERS' in its order (variables.h: FIRST_INPUT).
  * One piece: the policy both chain FMUs have alike. */
 #include <math.h>
 #include <stdio.h>
@@ -14,10 +14,10 @@
 
 /* what changed, for the cache: an input only re-evaluates the point; a parameter rebuilds the spec */
 void invalidate(Model *m, Change change) {
-    m->cache.dirty = 1;
+    m->cache.chain.dirty = 1;
     if (change == CHANGED_INPUT) return;
-    m->cache.spec_stale = 1;
-    if (change == CHANGED_ALL) m->cache.good = m->cache.problems = 0;
+    m->cache.chain.spec_stale = 1;
+    if (change == CHANGED_ALL) m->cache.chain.good = m->cache.chain.problems = 0;
 }
 
 /* outputs[] in the FMU's units from the policy's point (SOURCE_POINT) and the pack's outputs (SOURCE_FLIGHT) */
@@ -32,14 +32,14 @@ void write_outputs(Model *m, const void *point, const FlightOutputs *flight) {
 }
 
 void note_problem(Model *m, int log_all, const char *text) {
-    if (m->cache.problems++ == 0) {
-        strncpy(m->cache.problem, text, sizeof m->cache.problem - 1);
-        m->cache.problem[sizeof m->cache.problem - 1] = '\0';
+    if (m->cache.chain.problems++ == 0) {
+        strncpy(m->cache.chain.problem, text, sizeof m->cache.chain.problem - 1);
+        m->cache.chain.problem[sizeof m->cache.chain.problem - 1] = '\0';
     }
     if (log_all) {
         size_t used = strlen(m->s.refusal);
         log_message(m, STATUS_ERROR, "%s", text);
-        snprintf(m->s.refusal + used, sizeof m->s.refusal - used, "%s%s", m->cache.problems == 1 ?
+        snprintf(m->s.refusal + used, sizeof m->s.refusal - used, "%s%s", m->cache.chain.problems == 1 ?
                  MSG_PARAMETERS_REFUSED : "; ", text);
     }
 }
@@ -71,13 +71,17 @@ static void table_problems(Model *m, int log_all) {
             }
 }
 
-void check_parameters(Model *m, int log_all, Propulsion *spec, Derived *d) {
+/* every parameter in its range, then the vehicle they make (the cache's spec and derived) checked: each problem
+ * noted */
+static void check_parameters(Model *m, int log_all) {
     char text[MESSAGE_SIZE], a[64], b[64], c[64];
     const double *v = m->s.values;
+    Propulsion *spec = &m->cache.chain.spec;
+    Derived *d = &m->cache.chain.derived;
     int i;
     for (i = 0; i < FIRST_INPUT; i++)
         if (range_problem(text, sizeof text, &VARIABLES[i], v[i])) note_problem(m, log_all, text);
-    if (m->cache.problems) return;
+    if (m->cache.chain.problems) return;
     propulsion_from_values(v, spec);
     *d = derived(spec);
     if (!(d->back_emf_constant > 0)) {
@@ -114,6 +118,92 @@ void check_parameters(Model *m, int log_all, Propulsion *spec, Derived *d) {
         }
     }
     table_problems(m, log_all);
+}
+
+int inputs_checked(Model *m, int log_all) {
+    char text[MESSAGE_SIZE];
+    ChainCache *c = &m->cache.chain;
+    int i;
+    c->dirty = 0;
+    c->problems = 0;
+    if (c->spec_stale) {
+        check_parameters(m, log_all);
+        check_own_parameters(m, log_all);
+        c->spec_stale = c->problems > 0;
+    }
+    for (i = FIRST_INPUT; i < FIRST_OUTPUT; i++)
+        if (range_problem(text, sizeof text, &VARIABLES[i], m->s.values[i])) note_problem(m, log_all, text);
+    return c->problems == 0;
+}
+
+void keep_good(Model *m) {
+    ChainCache *c = &m->cache.chain;
+    c->good = 1;
+    c->good_spec = c->spec;
+    c->good_derived = c->derived;
+}
+
+int outputs_due(Model *m) {
+    if (m->outputs_fresh) return 0;
+    if (m->cache.chain.dirty && !m->s.refusal[0]) evaluate(m, 0);
+    memset(m->outputs, 0, sizeof m->outputs);
+    m->outputs_fresh = 1;
+    return m->cache.chain.good; /* parameters never valid: nothing to report but zeros */
+}
+
+Status parameters_checked(Model *m) {
+    m->s.refusal[0] = '\0';
+    evaluate(m, 1);
+    m->outputs_fresh = 0;
+    if (m->cache.chain.problems) {
+        m->cache.chain.good = 0;
+        return STATUS_ERROR;
+    }
+    return STATUS_OK;
+}
+
+/* the present inputs evaluated where they changed; STATUS_DISCARD, said, on a problem at `time` */
+static Status inputs_allowed(Model *m, double time) {
+    char t[64];
+    if (m->cache.chain.dirty) evaluate(m, 0);
+    if (m->cache.chain.problems) {
+        log_message(m, STATUS_DISCARD, MSG_INPUT_REFUSED, g(t, sizeof t, time), m->cache.chain.problem);
+        return STATUS_DISCARD;
+    }
+    return STATUS_OK;
+}
+
+Status step_allowed(Model *m, const FlightState *flight, double time) {
+    char t[64];
+    if (flight->empty) {
+        log_message(m, STATUS_DISCARD, MSG_EMPTY, g(t, sizeof t, time));
+        return STATUS_DISCARD;
+    }
+    return inputs_allowed(m, time);
+}
+
+Status derivatives_allowed(Model *m) {
+    char t[64];
+    if (m->s.refusal[0]) {
+        log_message(m, STATUS_ERROR, MSG_STEP_REFUSED, g(t, sizeof t, m->time), m->s.refusal);
+        return STATUS_ERROR;
+    }
+    return inputs_allowed(m, m->time);
+}
+
+Status emptied(Model *m, double when, double current) {
+    char t[64], amps[64];
+    m->last_successful_time = when;
+    snprintf(t, sizeof t, "%.6g", when);
+    snprintf(amps, sizeof amps, "%.4g", current);
+    log_message(m, STATUS_DISCARD, MSG_EMPTIED, t, amps);
+    return STATUS_DISCARD;
+}
+
+void reserve_reached(Model *m, double when) {
+    char t[64];
+    snprintf(t, sizeof t, "%.6g", when);
+    log_message(m, STATUS_WARNING, MSG_RESERVE, t);
 }
 
 /* The charge above the reserve and the charge left [C], unclamped: each crosses zero from above at its

@@ -20,10 +20,8 @@
 int terminated(const Model *m) { return m->s.state.empty != 0; }
 
 /* ---- evaluating (flight.checked_propulsion, flight.input_problems, the slave's _evaluate) ----- */
-static void build_spec(Model *m, int log_all) {
-    check_parameters(m, log_all, &m->cache.spec, &m->cache.derived);
-    m->cache.spec_stale = m->cache.problems > 0;
-}
+/* the vehicle's checks are all the propulsion's (chain.c) */
+void check_own_parameters(Model *m, int log_all) { (void)m; (void)log_all; }
 
 /* flight.point_problem: 1 and the message when a field of the operating point is not finite */
 static int point_problem(char *buffer, size_t size, const OperatingPoint *p, const double *values) {
@@ -42,25 +40,19 @@ static int point_problem(char *buffer, size_t size, const OperatingPoint *p, con
     return 1;
 }
 
-static void evaluate(Model *m, int log_all) {
+void evaluate(Model *m, int log_all) {
     char text[MESSAGE_SIZE], a[64], b[64];
     const double *v = m->s.values;
     OperatingPoint point;
     Inputs inputs;
-    int i;
-    m->cache.dirty = 0;
-    m->cache.problems = 0;
-    if (m->cache.spec_stale) build_spec(m, log_all);
-    for (i = FIRST_INPUT; i < FIRST_OUTPUT; i++)
-        if (range_problem(text, sizeof text, &VARIABLES[i], v[i])) note_problem(m, log_all, text);
-    if (m->cache.problems) return;
+    if (!inputs_checked(m, log_all)) return;
     inputs.trim = v[VR_TRIM] != 0;
     inputs.throttle = v[VR_THROTTLE];
     inputs.weight = v[VR_WEIGHT];
     inputs.pitch = v[VR_PITCH];
     inputs.climb_rate = v[VR_CLIMB_RATE];
     inputs.head_wind = v[VR_HEAD_WIND];
-    point = operating_point(&m->cache.spec, &m->cache.derived, &m->s.state, &inputs);
+    point = operating_point(&m->cache.chain.spec, &m->cache.chain.derived, &m->s.state, &inputs);
     if (point_problem(text, sizeof text, &point, v)) {
         note_problem(m, log_all, text);
         return;
@@ -71,36 +63,24 @@ static void evaluate(Model *m, int log_all) {
         log_message(m, STATUS_WARNING, MSG_SATURATED, g(a, sizeof a, v[VR_WEIGHT]), g(b, sizeof b, v[VR_PITCH]), thrust);
     }
     m->s.state.saturated = point.throttle_saturated != 0;
-    m->cache.good = 1;
-    m->cache.good_spec = m->cache.spec;
-    m->cache.good_derived = m->cache.derived;
+    keep_good(m);
     m->cache.point = point;
 }
 
 /* flight.outputs, in the FMU's units */
 void refresh_outputs(Model *m) {
     FlightOutputs flight;
-    if (m->outputs_fresh) return;
-    if (m->cache.dirty && !m->s.refusal[0]) evaluate(m, 0);
-    memset(m->outputs, 0, sizeof m->outputs);
-    m->outputs_fresh = 1;
-    if (!m->cache.good) return; /* parameters never valid: nothing to report but zeros */
-    flight = flight_outputs(&m->cache.good_spec, &m->s.state, &m->cache.point);
+    if (!outputs_due(m)) return;
+    flight = flight_outputs(&m->cache.chain.good_spec, &m->s.state, &m->cache.point);
     write_outputs(m, &m->cache.point, &flight);
 }
 
 /* the slave's exit_initialization_mode: every problem of the parameters logged, and STATUS_ERROR */
 Status initialize(Model *m) {
     int saturated;
-    m->s.refusal[0] = '\0';
-    evaluate(m, 1);
-    m->outputs_fresh = 0;
-    if (m->cache.problems) {
-        m->cache.good = 0;
-        return STATUS_ERROR;
-    }
+    if (parameters_checked(m) != STATUS_OK) return STATUS_ERROR;
     saturated = m->s.state.saturated;
-    m->s.state = initial_state(&m->cache.spec);
+    m->s.state = initial_state(&m->cache.chain.spec);
     m->s.state.saturated = saturated;
     return STATUS_OK;
 }
@@ -108,32 +88,13 @@ Status initialize(Model *m) {
 /* the slave's do_step, past the glue's checks (do_step): refused (STATUS_DISCARD) on bad inputs or an empty battery,
  * stopped (STATUS_DISCARD) where the battery empties */
 Status step(Model *m, double time, double step_size) {
-    char t[64]; /* the time as messages give it, formatted only for one */
     StepEvents events;
-    if (m->s.state.empty) {
-        log_message(m, STATUS_DISCARD, MSG_EMPTY, g(t, sizeof t, time));
-        return STATUS_DISCARD;
-    }
-    if (m->cache.dirty) evaluate(m, 0);
-    if (m->cache.problems) {
-        log_message(m, STATUS_DISCARD, MSG_INPUT_REFUSED, g(t, sizeof t, time), m->cache.problem);
-        return STATUS_DISCARD;
-    }
-    events = advance(&m->cache.good_spec, &m->s.state, &m->cache.point, step_size, time);
-    if (m->cache.good_spec.discharge_curve != 0) m->cache.dirty = 1; /* the battery voltage follows the charge */
-    if (!isnan(events.empty_at)) {
-        char current[64];
-        m->last_successful_time = events.empty_at;
-        snprintf(t, sizeof t, "%.6g", events.empty_at);
-        snprintf(current, sizeof current, "%.4g", m->cache.point.battery_current);
-        log_message(m, STATUS_DISCARD, MSG_EMPTIED, t, current);
-        return STATUS_DISCARD;
-    }
+    if (step_allowed(m, &m->s.state, time) != STATUS_OK) return STATUS_DISCARD;
+    events = advance(&m->cache.chain.good_spec, &m->s.state, &m->cache.point, step_size, time);
+    if (m->cache.chain.good_spec.discharge_curve != 0) m->cache.chain.dirty = 1; /* the battery voltage follows the charge */
+    if (!isnan(events.empty_at)) return emptied(m, events.empty_at, m->cache.point.battery_current);
     m->last_successful_time = time + step_size;
-    if (!isnan(events.reserve_at)) {
-        snprintf(t, sizeof t, "%.6g", events.reserve_at);
-        log_message(m, STATUS_WARNING, MSG_RESERVE, t);
-    }
+    if (!isnan(events.reserve_at)) reserve_reached(m, events.reserve_at);
     return STATUS_OK;
 }
 
@@ -143,16 +104,8 @@ Status step(Model *m, double time, double step_size) {
  * once the battery is empty (the flight is over). Refused as a step is: STATUS_ERROR after bad parameters,
  * STATUS_DISCARD on bad inputs. */
 Status derivatives(Model *m, double *dx) {
-    char t[64];
-    if (m->s.refusal[0]) {
-        log_message(m, STATUS_ERROR, MSG_STEP_REFUSED, g(t, sizeof t, m->time), m->s.refusal);
-        return STATUS_ERROR;
-    }
-    if (m->cache.dirty) evaluate(m, 0);
-    if (m->cache.problems) {
-        log_message(m, STATUS_DISCARD, MSG_INPUT_REFUSED, g(t, sizeof t, m->time), m->cache.problem);
-        return STATUS_DISCARD;
-    }
+    Status status = derivatives_allowed(m);
+    if (status != STATUS_OK) return status;
     dx[0] = m->s.state.empty ? 0.0 : m->cache.point.battery_current;
     dx[1] = m->s.state.empty ? 0.0 : m->cache.point.ground_speed;
     return STATUS_OK;
@@ -169,7 +122,7 @@ void set_states(Model *m, const double *x) {
     m->s.state.used_charge = x[0];
     m->s.state.distance = x[1];
     m->outputs_fresh = 0;
-    if (m->s.values[VR_BATTERY__DISCHARGE_CURVE] != 0) m->cache.dirty = 1; /* the battery voltage follows the charge */
+    if (m->s.values[VR_BATTERY__DISCHARGE_CURVE] != 0) m->cache.chain.dirty = 1; /* the battery voltage follows the charge */
 }
 
 /* The nominal sizes of the states, for the solver's error control: the capacity [C], a kilometre. */
@@ -181,7 +134,7 @@ void state_nominals(const Model *m, double *nominal) {
 /* Event mode: the reserve and the empty battery latched and said (chain.c); the battery voltage follows a changed
  * charge */
 int event_update(Model *m, int *changed) {
-    int empty = charge_event_update(m, &m->s.state, m->cache.good ? m->cache.point.battery_current : 0.0, changed);
-    if (*changed && m->s.values[VR_BATTERY__DISCHARGE_CURVE] != 0) m->cache.dirty = 1;
+    int empty = charge_event_update(m, &m->s.state, m->cache.chain.good ? m->cache.point.battery_current : 0.0, changed);
+    if (*changed && m->s.values[VR_BATTERY__DISCHARGE_CURVE] != 0) m->cache.chain.dirty = 1;
     return empty;
 }

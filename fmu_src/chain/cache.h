@@ -1,0 +1,21 @@
+/* What the Cache of every FMU on the propulsion chain holds (its config.h: the Cache's member `chain`): the vehicle of
+ * the present parameters and of the last good values, and the present values' problems. chain.c keeps it. */
+#ifndef FMU_CHAIN_CACHE_H
+#define FMU_CHAIN_CACHE_H
+
+#include "messages.h"
+#include "model.h"
+
+typedef struct {
+    int spec_stale;            /* a parameter changed since the spec was built */
+    Propulsion spec;
+    Derived derived;
+    int dirty;                 /* a value (or a state) changed since the point was evaluated */
+    int good;                  /* good_* hold the spec and point at the last good values */
+    Propulsion good_spec;
+    Derived good_derived;
+    int problems;              /* how many problems the present values have; the first is kept */
+    char problem[MESSAGE_SIZE];
+} ChainCache;
+
+#endif
