@@ -15,7 +15,7 @@ SOURCES := $(wildcard fmu_src/*.py fmu_src/multicopter/*.py) $(BUILDERS)
 # Each native FMU: the glue, the folders it is built from (fmu_src/<folder>/), the model package and the builders.
 CHAIN_SOURCES := $(wildcard fmu_src/glue/* fmu_src/model/* fmu_src/chain/* fmu_src/multicopter/*.py) $(BUILDERS)
 NATIVE_SOURCES := $(CHAIN_SOURCES) $(wildcard fmu_src/MulticopterPropulsion/*)
-EXAMPLE_SOURCES := $(wildcard fmu_src/glue/* fmu_src/examples/*) fmu_src/fmu_build/system.py
+EXAMPLE_SOURCES := $(wildcard fmu_src/glue/* fmu_src/fmu_examples/*) fmu_src/fmu_build/system.py
 
 .PHONY: all validate test test-oldest kernels lock fuzz fmu native fmi3 rotors ssp bench interop docs clean
 
@@ -106,14 +106,15 @@ $(ROTORS3): $(VENV)/.installed $(ROTOR_SOURCES)
 rotors: $(ROTORS) $(ROTORS3)
 
 # The closed-loop example: the native FMU, a vertical-dynamics and an altitude-controller FMU (C sources in
-# fmu_src/examples) in an SSP 1.0 package.
-$(SSP): $(NATIVE) $(EXAMPLE_SOURCES) validation/system.py
-	$(PY) -m validation.system $(NATIVE) $@
+# fmu_src/fmu_examples) in an SSP 1.0 package.
+CLOSED_LOOP := $(wildcard validation/closed_loop/*.py validation/ssp/*.py)
+$(SSP): $(NATIVE) $(EXAMPLE_SOURCES) $(CLOSED_LOOP)
+	$(PY) -m validation.closed_loop altitude_hold $(NATIVE) $@
 
-# The 6-DOF example: the rotor-level FMU, a rigid-body and a flight-controller FMU (C sources in fmu_src/examples) in an
+# The 6-DOF example: the rotor-level FMU, a rigid-body and a flight-controller FMU (C sources in fmu_src/fmu_examples) in an
 # SSP 1.0 package.
-$(QUAD): $(ROTORS) $(EXAMPLE_SOURCES) validation/system.py validation/quadrotor.py
-	$(PY) -m validation.quadrotor $(ROTORS) $@
+$(QUAD): $(ROTORS) $(EXAMPLE_SOURCES) $(CLOSED_LOOP)
+	$(PY) -m validation.closed_loop quadrotor $(ROTORS) $@
 
 ssp: $(SSP) $(QUAD)
 

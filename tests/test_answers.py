@@ -14,7 +14,9 @@ import pytest
 
 from multicopter import problems
 from validation.__main__ import main
-from validation.readers.flightlog import LogError, fmu_inputs, read_log
+from validation.log_inputs import fmu_inputs
+from validation.readers.flightlog import read_log
+from validation.readers.log_record import LogError
 from validation.readers.mission_file import mission_from_dict
 from validation.readers.vehicles import VEHICLES, VehicleFileError, load_vehicle, vehicle_from_dict
 from validation.units import in_unit

@@ -88,7 +88,7 @@ def test_a_command_given_what_is_not_an_fmi2_fmu_says_so_in_one_line(fmi3_fmu, c
     assert "table2.toml: not an SSP package (a zip archive holding SystemStructure.ssd" in err and err.count("\n") == 1
 
 
-@pytest.mark.parametrize("builder", ["fmu_build.slave", "fmu_build.native", "fmu_build.system", "validation.system"])
+@pytest.mark.parametrize("builder", ["fmu_build.slave", "fmu_build.native", "fmu_build.rotors", "fmu_build.system", "validation.closed_loop"])
 def test_the_builders_answer_help(builder, tmp_path):
     done = subprocess.run([sys.executable, "-m", builder, "--help"], capture_output=True, text=True, cwd=tmp_path,
                           timeout=60)

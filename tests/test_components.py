@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from multicopter import airframe, atmosphere, battery, chain, esc, motor, propeller
+from multicopter import airframe, atmosphere, battery, esc, motor, powertrain, propeller
 
 RPM = 2 * math.pi / 60
 D, H = 10 * 0.0254, 4.5 * 0.0254  # Table II propeller: 10 x 4.5 in
@@ -127,7 +127,7 @@ def test_airframe_load_and_pitch():
 
 def test_chain_trim_point_table_ii():
     # Problem 1 end to end: the hand values above, chained.
-    p = chain.trim_point(chain.Propulsion(loaded_supply=False), 14.7)
+    p = powertrain.trim_point(powertrain.Propulsion(loaded_supply=False), 14.7)
     assert p.total_thrust == pytest.approx(14.7, rel=1e-12)
     assert p.motor_speed / RPM == pytest.approx(5223.918, rel=1e-6)
     assert p.duty_cycle == pytest.approx(0.546001, rel=1e-4)
@@ -136,40 +136,40 @@ def test_chain_trim_point_table_ii():
 
 def test_chain_throttle_point_solves_eq_30():
     # At sigma the loaded chain satisfies sigma U_e = U_m + I_m R_e with U_e = U_b - I_b R_b.
-    spec = chain.Propulsion(loaded_supply=True, controller_current=1.0, battery_resistance=0.05)
+    spec = powertrain.Propulsion(loaded_supply=True, controller_current=1.0, battery_resistance=0.05)
     for duty in (0.3, 0.8, 1.0):
-        p = chain.throttle_point(spec, duty, 14.7)
+        p = powertrain.throttle_point(spec, duty, 14.7)
         assert duty * p.esc_voltage == pytest.approx(p.motor_voltage + p.motor_current * spec.esc_resistance,
                                                      rel=1e-12)
-    nominal = chain.Propulsion(loaded_supply=False)
-    p = chain.throttle_point(nominal, 0.7, 14.7)
+    nominal = powertrain.Propulsion(loaded_supply=False)
+    p = powertrain.throttle_point(nominal, 0.7, 14.7)
     assert 0.7 * nominal.battery_voltage == pytest.approx(p.motor_voltage + p.motor_current * 0.008, rel=1e-12)
 
 
 def test_chain_trim_and_throttle_agree():
     # Commanding the trim's duty cycle gives back the trim's thrust.
-    spec = chain.Propulsion(loaded_supply=True)
-    trim = chain.trim_point(spec, 20.0, 0.4)
-    again = chain.throttle_point(spec, trim.duty_cycle, 20.0, 0.4)
+    spec = powertrain.Propulsion(loaded_supply=True)
+    trim = powertrain.trim_point(spec, 20.0, 0.4)
+    again = powertrain.throttle_point(spec, trim.duty_cycle, 20.0, 0.4)
     assert again.total_thrust == pytest.approx(20.0 / math.cos(0.4), rel=1e-9)
 
 
 def test_chain_saturates_an_impossible_trim():
-    spec = chain.Propulsion()
-    p = chain.trim_point(spec, 100.0)
+    spec = powertrain.Propulsion()
+    p = powertrain.trim_point(spec, 100.0)
     assert p.throttle_saturated and p.duty_cycle == 1.0
-    assert p.total_thrust == pytest.approx(chain.throttle_point(spec, 1.0, 100.0).total_thrust)
+    assert p.total_thrust == pytest.approx(powertrain.throttle_point(spec, 1.0, 100.0).total_thrust)
     assert p.total_thrust < 100.0
 
 
 def test_chain_arrays_match_floats():
-    spec = chain.Propulsion()
+    spec = powertrain.Propulsion()
     weights, pitches = np.array([10.0, 14.7, 20.0]), np.array([0.0, 0.3, 0.6])
-    batch = chain.trim_point(spec, weights, pitches)
+    batch = powertrain.trim_point(spec, weights, pitches)
     for i, (w, t) in enumerate(zip(weights, pitches)):
-        one = chain.trim_point(spec, w, t)
+        one = powertrain.trim_point(spec, w, t)
         assert batch.battery_current[i] == pytest.approx(float(one.battery_current), rel=1e-14)
         assert batch.forward_speed[i] == pytest.approx(float(one.forward_speed), rel=1e-14)
     duties = np.linspace(0, 1, 6)
-    speeds = chain.throttle_point(spec, duties, 14.7).motor_speed
+    speeds = powertrain.throttle_point(spec, duties, 14.7).motor_speed
     assert speeds[0] == 0.0 and np.all(np.diff(speeds) > 0)

@@ -15,7 +15,7 @@ from multicopter import problems as layer
 from validation.__main__ import main
 from validation.backend import FmuBackend
 from validation.dev import docs, readme
-from validation.paper import problems
+from validation.paper import fmu_problems
 from validation.readers.vehicles import REQUIRED, VEHICLES, VehicleFileError, load_vehicle, vehicle_from_dict
 
 from conftest import write_vehicle
@@ -46,7 +46,7 @@ def test_datasheet_units_give_the_numbers_of_si(fmu):
     assert written.weight == pytest.approx(si.weight, rel=1e-15)
     for name, value in si.parameters.items():
         assert written.parameters[name] == pytest.approx(value, rel=1e-14), name
-    a, b = problems.all_problems(written, fmu, speed=8.0), problems.all_problems(si, fmu, speed=8.0)
+    a, b = fmu_problems.all_problems(written, fmu, speed=8.0), fmu_problems.all_problems(si, fmu, speed=8.0)
     for name, x in b.items():
         if isinstance(x, float):  # the pitch of a flat maximum moves with the inputs' last bits: to 1e-4 deg
             assert a[name] == (pytest.approx(x, abs=1e-4) if name == "max_distance_pitch" else
@@ -74,7 +74,7 @@ def test_the_cell_count_follows_the_pack_or_must_agree_with_it(tmp_path):
 
 def test_the_figures_designers_compare_by(fmu):
     v = load_vehicle("table2")
-    r = problems.all_problems(v, fmu, speed=8.0)
+    r = fmu_problems.all_problems(v, fmu, speed=8.0)
     assert r["hover_power"] == pytest.approx(r["hover_battery_voltage"] * r["hover_battery_current"], rel=1e-12)
     assert r["hover_specific_thrust"] == pytest.approx(v.weight / 9.8 * 1000 / r["hover_power"], rel=1e-12)
     assert 0 < r["hover_shaft_power"] < r["hover_power"]

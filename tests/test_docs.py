@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 from fmpy import read_model_description
 
-from validation.dev import readme
+from validation.dev import docs, readme
 from validation.dev import examples
 
 from conftest import README
@@ -52,7 +52,8 @@ def test_example_units(fmu):
 def test_readme_variable_table_is_the_interface_table():
     from multicopter import interface
 
-    stale = readme.stale({"variables": interface.markdown_table(), "rotor-variables": interface.rotor_markdown_table()})
+    stale = readme.stale({"variables": docs.variables_table(interface.VARIABLES),
+                          "rotor-variables": docs.rotor_variables_table()})
     assert stale is None, stale
 
 

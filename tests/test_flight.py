@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from multicopter import chain, flight, interface
+from multicopter import flight, interface, powertrain
 
 SPEC = flight.propulsion({v.name: v.start for v in interface.PARAMETERS})  # Tables II-V
 CAPACITY = SPEC.capacity  # [C]
@@ -12,8 +12,8 @@ CAPACITY = SPEC.capacity  # [C]
 
 def _point(current, speed):
     """An operating point with the battery current [A] and forward speed [m/s] that advance uses."""
-    fields = {f: 0.0 for f in chain.OperatingPoint.__dataclass_fields__}
-    return chain.OperatingPoint(**{**fields, "battery_current": current, "forward_speed": speed,
+    fields = {f: 0.0 for f in powertrain.OperatingPoint.__dataclass_fields__}
+    return powertrain.OperatingPoint(**{**fields, "battery_current": current, "forward_speed": speed,
                                    "ground_speed": speed})
 
 

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from multicopter import airframe, battery, chain, flight, interface, propeller
+from multicopter import airframe, battery, constants, flight, interface, powertrain, propeller
 from multicopter import problems as layer
 from validation.dev import examples
-from validation.paper import problems
+from validation.paper import fmu_problems
 from validation.__main__ import main
 from validation.fmu import PropulsionFmu
 from validation.planning.mission import run_mission
@@ -68,7 +68,7 @@ def test_battery_voltage_follows_the_charge_drawn_from_the_initial_state():
     assert flight.battery_voltage(spec, state) == pytest.approx(3 * _cell(0.6), rel=1e-15)
     empty = flight.FlightState(used_charge=0.5 * spec.capacity)
     assert flight.battery_voltage(spec, empty) == 0.0  # no negative voltage
-    assert flight.battery_voltage(chain.Propulsion(), empty) == 12.0  # the paper's constant U_b without the curve
+    assert flight.battery_voltage(powertrain.Propulsion(), empty) == 12.0  # the paper's constant U_b without the curve
 
 
 def test_climb_power_against_hand_values():
@@ -86,9 +86,9 @@ def test_the_fmu_flies_the_climb_at_its_momentum_theory_power(fmu):
         hover = p.get()
         p.set(climb_rate=2.0)
         climb = p.get()
-    speed = climb["motor_speed"] * interface.RPM  # [rad/s]
+    speed = climb["motor_speed"] * constants.RPM  # [rad/s]
     assert climb["motor_speed"] == hover["motor_speed"] and climb["thrust"] == hover["thrust"]  # thrust kept
-    rho = chain.Propulsion().density
+    rho = powertrain.Propulsion().density
     expected = float(propeller.climb_power(hover["thrust"], 2.0, rho, 0.254))  # [W] per rotor
     assert (climb["torque"] - hover["torque"]) * speed == pytest.approx(expected, rel=1e-12)
     assert climb["battery_current"] > hover["battery_current"]
@@ -125,7 +125,7 @@ def test_the_co_simulated_hover_is_the_ode_of_the_charge(fmu):
         return flight.remaining_charge(spec, flight.FlightState(used_charge=float(q[0]))) - flight.reserve_charge(spec)
     reserve.terminal = True
     ode = solve_ivp(current, (0.0, 3600.0), [0.0], events=reserve, rtol=1e-10, atol=1e-6)
-    flown = problems.hover(vehicle, fmu)["hover_endurance"] * 60  # [s]
+    flown = fmu_problems.hover(vehicle, fmu)["hover_endurance"] * 60  # [s]
     assert flown == pytest.approx(ode.t_events[0][0], rel=1e-3)
 
 
@@ -179,10 +179,10 @@ def test_problems_at_a_state_of_charge(fmu, capsys):
 
 def test_problem_4_over_the_ground_in_a_head_wind(fmu):
     vehicle = load_vehicle("table2")
-    still, windy = (problems.forward_flight(vehicle, fmu, head_wind=w) for w in (0.0, 5.0))
+    still, windy = (fmu_problems.forward_flight(vehicle, fmu, head_wind=w) for w in (0.0, 5.0))
     assert windy["max_speed"] == still["max_speed"]  # through the air
     assert windy["max_distance"] < still["max_distance"] and windy["max_distance_pitch"] > still["max_distance_pitch"]
-    z = problems.flight_sweep(vehicle, [math.radians(windy["max_distance_pitch"])], fmu, head_wind=5.0)["distance"]
+    z = fmu_problems.flight_sweep(vehicle, [math.radians(windy["max_distance_pitch"])], fmu, head_wind=5.0)["distance"]
     assert windy["max_distance"] == pytest.approx(z[0], rel=1e-9)
 
 

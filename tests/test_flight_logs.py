@@ -13,20 +13,21 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from multicopter import airframe, battery, chain, flight, propeller
-from validation import campaign, logfit
-from validation.readers import campaign as reader
+from multicopter import airframe, battery, flight, powertrain, propeller
+from validation import logfit, replay
+from validation.readers import campaign
 from validation.__main__ import main
-from validation.readers.flightlog import LogError, read_log
+from validation.readers.flightlog import read_log
+from validation.readers.log_record import LogError
 from validation.readers.vehicles import VEHICLES, load_vehicle, vehicle_from_dict
 
-SHIPPED = reader.SHIPPED
+SHIPPED = campaign.SHIPPED
 GOAL_MEAN, GOAL_WORST = logfit.GOAL_MEAN, logfit.GOAL_WORST  # issue 15's, stated once in logfit
 
 
 @pytest.fixture(scope="module")
 def recordings():
-    return reader.read_campaign(SHIPPED)
+    return campaign.read_campaign(SHIPPED)
 
 
 @pytest.fixture(scope="module")
@@ -44,7 +45,7 @@ def write_plain(path, time, current, voltage, **columns):
 
 def hover_log(tmp_path, vehicle, duration=60.0, step=0.2):
     """A hover at the model's own hover current and loaded voltage: the replay must predict exactly it."""
-    point = chain.trim_point(flight.propulsion(vehicle.all_parameters()), vehicle.weight)  # [1] Problem 1's hover
+    point = powertrain.trim_point(flight.propulsion(vehicle.all_parameters()), vehicle.weight)  # [1] Problem 1's hover
     current, voltage = float(point.battery_current), float(point.esc_voltage)
     time = np.arange(0.0, duration + step / 2, step)
     n = len(time)
@@ -55,7 +56,7 @@ def hover_log(tmp_path, vehicle, duration=60.0, step=0.2):
 def test_a_constant_current_hover_is_replayed_to_its_known_answer(tmp_path, native_fmu):
     vehicle = load_vehicle("table2")
     path, current, voltage = hover_log(tmp_path, vehicle)
-    report = campaign.replay(read_log(path), vehicle, 0.0, native_fmu).report()
+    report = replay.replay(read_log(path), vehicle, 0.0, native_fmu).report()
     assert report["measured_energy_Wh"] == pytest.approx(voltage * current * 60.0 / 3600, rel=1e-12)
     assert report["predicted_energy_Wh"] == pytest.approx(report["measured_energy_Wh"], rel=1e-9)
     assert report["predicted_charge_mAh"] == pytest.approx(current * 60.0 / 3.6, rel=1e-9)
@@ -68,7 +69,7 @@ def test_the_measured_integrals_are_the_trapezoid_rule(tmp_path, native_fmu):
     time = np.linspace(0.0, 100.0, 51)
     path = write_plain(tmp_path / "ramp.csv", time, 0.3 * time, np.full(51, 12.0), altitude=np.zeros(51),
                        tilt=np.zeros(51))
-    report = campaign.replay(read_log(path), load_vehicle("table2"), 0.0, native_fmu).report()
+    report = replay.replay(read_log(path), load_vehicle("table2"), 0.0, native_fmu).report()
     assert report["measured_charge_mAh"] == pytest.approx(1500.0 / 3.6, rel=1e-12)
     assert report["measured_energy_Wh"] == pytest.approx(18000.0 / 3600, rel=1e-12)
 
@@ -78,7 +79,7 @@ def test_motors_off_draw_the_controller_current_only(tmp_path, native_fmu):
     n = 11
     path = write_plain(tmp_path / "ground.csv", np.arange(n, dtype=float), np.zeros(n), np.full(n, 12.0),
                        vertical_speed=np.zeros(n), tilt=np.zeros(n), airborne=np.zeros(n))
-    replayed = campaign.replay(read_log(path), vehicle, 0.0, native_fmu)
+    replayed = replay.replay(read_log(path), vehicle, 0.0, native_fmu)
     assert np.all(replayed.predicted_current == vehicle.all_parameters()["vehicle.controller_current"])
 
 
@@ -117,7 +118,7 @@ def test_the_fmu_replays_what_the_vectorised_model_predicts(recordings, native_f
     for key, tolerance in (("matrice100", 1e-9), ("matrice100_calibrated", 1e-3)):
         vehicle = load_vehicle(key)
         vectorised = logfit.model_replay(some, vehicle)
-        for (r, power, current), (_, fmu) in zip(vectorised, campaign.fly_campaign(some, vehicle, native_fmu)):
+        for (r, power, current), (_, fmu) in zip(vectorised, replay.fly_campaign(some, vehicle, native_fmu)):
             energy = np.trapezoid(power, r.log.time)
             assert fmu.energies()[1] == pytest.approx(energy, rel=tolerance), (key, r.flight)
             if tolerance == 1e-9:  # a constant voltage: the current too, row by row
@@ -128,15 +129,15 @@ def test_both_fmus_replay_a_flight_alike(recordings, python_fmu, native_fmu):
     flight = [r for r in recordings if r.flight == "155"]  # 500 g at 12 m/s, on the curve, with the forward inflow
     vehicle = load_vehicle("matrice100_calibrated").with_parameters(**{"vehicle.forward_inflow": True,
                                                                        "vehicle.inflow_factor": 1.0})
-    (_, a), = campaign.fly_campaign(flight, vehicle, python_fmu)
-    (_, b), = campaign.fly_campaign(flight, vehicle, native_fmu)
+    (_, a), = replay.fly_campaign(flight, vehicle, python_fmu)
+    (_, b), = replay.fly_campaign(flight, vehicle, native_fmu)
     assert np.allclose(a.predicted_power, b.predicted_power, rtol=1e-12, atol=0)
     assert np.allclose(a.predicted_current, b.predicted_current, rtol=1e-12, atol=0)
 
 
 def test_the_calibrated_vehicle_meets_the_goal_on_the_shipped_recordings(recordings, native_fmu):
-    rows = campaign.flight_rows(campaign.fly_campaign(recordings, load_vehicle("matrice100_calibrated"), native_fmu))
-    summary = campaign.error_summary(rows)["flying"]
+    rows = replay.flight_rows(replay.fly_campaign(recordings, load_vehicle("matrice100_calibrated"), native_fmu))
+    summary = replay.error_summary(rows)["flying"]
     assert summary["recordings"] == 125  # 121 route flights and 4 hovers; the 9 ground recordings not counted
     assert summary["mean_abs_energy_error"] <= GOAL_MEAN
     assert abs(summary["worst_energy_error"]) <= GOAL_WORST
@@ -146,7 +147,7 @@ def test_the_calibrated_vehicle_meets_the_goal_on_the_shipped_recordings(recordi
     def specs(model):
         data = tomllib.loads((VEHICLES / "matrice100.toml").read_text())
         data["propeller"]["model"] = model
-        return campaign.error_summary(campaign.flight_rows(campaign.fly_campaign(
+        return replay.error_summary(replay.flight_rows(replay.fly_campaign(
             recordings, vehicle_from_dict(data, VEHICLES / "matrice100.toml"), native_fmu)))["flying"]
 
     assert 0.10 < specs("paper")["mean_energy_error"] < 0.25
@@ -240,7 +241,7 @@ def test_a_bad_gzip_log_and_a_campaign_without_parameters(tmp_path, capsys):
 
 def test_a_dataset_recording_replays_from_its_csv(tmp_path, recordings, capsys, native_fmu):
     # the dataset's own form, as `flight-log` reads it, written back from the shipped columns
-    from validation.readers.flightlog import DATASET_COLUMNS
+    from validation.readers.cmu_dataset import DATASET_COLUMNS
 
     with np.load(SHIPPED / "flights.npz") as stored:
         columns = {c: stored[f"8/{c}"].astype(np.float64) for c in DATASET_COLUMNS}
@@ -250,7 +251,7 @@ def test_a_dataset_recording_replays_from_its_csv(tmp_path, recordings, capsys, 
     assert main(["flight-log", str(path), "--vehicle", "matrice100_calibrated", "--json", "--fmu",
                  str(native_fmu), "--plot", str(tmp_path / "p.png")]) == 0
     out = json.loads(capsys.readouterr().out)
-    (_, shipped), = campaign.fly_campaign([r for r in recordings if r.flight == "8"],
+    (_, shipped), = replay.fly_campaign([r for r in recordings if r.flight == "8"],
                                           load_vehicle("matrice100_calibrated"), native_fmu)
     assert out["predicted_energy_Wh"] == pytest.approx(shipped.energies()[1] / 3600, rel=1e-12)
     # the trapezoid of battery_voltage x battery_current read from the dataset's own 8.csv.gz
@@ -286,12 +287,12 @@ def test_a_campaign_with_altitude_sequences_counts_every_cruise_route(tmp_path):
     picked[1][3], picked[1][6] = "25-50-100-25", "R7"
     picked[2][6] = "R2"
     (tmp_path / "parameters.csv").write_text(header + "\n" + "\n".join(",".join(r) for r in picked) + "\n")
-    recordings = reader.read_campaign(tmp_path)
+    recordings = campaign.read_campaign(tmp_path)
     assert [r.cruise_altitude for r in recordings][:2] == [float(picked[0][3]), "25-50-100-25"]
     rows = [{"flight": r.flight, "route": r.route, "payload_g": r.payload_g, "speed_m_s": r.speed,
              "altitude_m": r.cruise_altitude, "energy_error": 0.01 * k, "predicted_charge_mAh": 1.0,
              "measured_charge_mAh": 1.0, "power_rms_error_W": 1.0} for k, r in enumerate(recordings)]
-    summary = campaign.error_summary(rows)
+    summary = replay.error_summary(rows)
     assert summary["flying"]["recordings"] == 3 and summary["not_counted"] == ["A1"]
     from validation.render import summary_text
 
@@ -299,7 +300,7 @@ def test_a_campaign_with_altitude_sequences_counts_every_cruise_route(tmp_path):
     assert "flying (R1-R7, H)   3 recordings" in text and "not counted: route A1 (on the ground" in text
     (tmp_path / "parameters.csv").write_text(header + "\n" + ",".join(picked[0][:3] + ["high"] + picked[0][4:]) + "\n")
     with pytest.raises(LogError, match=r"row 1: altitude 'high' must be a number \[m\] or a sequence"):
-        reader.read_campaign(tmp_path)
+        campaign.read_campaign(tmp_path)
 
 
 def _plain_campaign(folder, recordings, airspeed=True):
@@ -320,9 +321,9 @@ def _plain_campaign(folder, recordings, airspeed=True):
 def test_a_vehicle_is_fitted_from_plain_logs_to_the_campaign_fit(tmp_path, recordings, fresh_fit):
     """Issue 25, item 6: the campaign's flying recordings written as plain logs with a parameters file of payloads
     give the campaign fit's constants, each within its stated standard error."""
-    flying = [r for r in recordings if r.route in reader.FLYING_ROUTES]
-    plain = reader.read_campaign(_plain_campaign(tmp_path / "mine", flying))
-    assert [r.route for r in plain] == [""] * len(flying) and all(reader.flies(r.route) for r in plain)
+    flying = [r for r in recordings if r.route in campaign.FLYING_ROUTES]
+    plain = campaign.read_campaign(_plain_campaign(tmp_path / "mine", flying))
+    assert [r.route for r in plain] == [""] * len(flying) and all(campaign.flies(r.route) for r in plain)
     _, fit = logfit.fit_vehicle(load_vehicle("matrice100"), plain)
     _, campaign_fit = fresh_fit
     assert fit["left"] == {} and set(fit["values"]) == set(campaign_fit["values"])
@@ -333,7 +334,7 @@ def test_a_vehicle_is_fitted_from_plain_logs_to_the_campaign_fit(tmp_path, recor
 def test_plain_logs_without_an_airspeed_leave_the_frontal_area_saying_why(tmp_path, recordings, capsys):
     hovers = [r for r in recordings if r.route == "H"][:4]
     folder = _plain_campaign(tmp_path / "hovers", hovers, airspeed=False)
-    fitted, fit = logfit.fit_vehicle(load_vehicle("matrice100"), reader.read_campaign(folder))
+    fitted, fit = logfit.fit_vehicle(load_vehicle("matrice100"), campaign.read_campaign(folder))
     assert list(fit["left"]) == ["vehicle.frontal_area"]
     assert fit["left"]["vehicle.frontal_area"].startswith("no airspeed column in 4 of the 4 logs")
     assert "vehicle.frontal_area" not in fit["values"] and "propeller.power_coefficient" in fit["values"]

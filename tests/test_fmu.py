@@ -48,6 +48,7 @@ def test_build_is_reproducible(python_fmu, native_fmu, tmp_path):
 def test_every_modelDescription_is_the_one_writers(python_fmu, native_fmu, fmi3_fmu, tmp_path):
     """Each FMU the project builds carries what description.model_description writes of its builder's Fmu, byte for
     byte: no builder writes or completes a modelDescription of its own."""
+    import fmu_examples
     from fmu_build import description, native, slave, system
 
     def shipped(fmu):
@@ -58,7 +59,7 @@ def test_every_modelDescription_is_the_one_writers(python_fmu, native_fmu, fmi3_
     assert shipped(fmi3_fmu) == description.model_description(native.native_description(), 3,
                                                               token=description.guid_of(two))
     assert shipped(python_fmu) == description.model_description(slave.slave_description())
-    for name in system.MODELS:
+    for name in fmu_examples.MODELS:
         assert shipped(system.build_fmu_of(name, tmp_path)) == description.model_description(system.description(name))
 
 
@@ -80,7 +81,7 @@ def test_bundled_modules_are_versioned(python_fmu):
     from fmu_build import slave
 
     tag = slave.source_tag()
-    assert f"resources/multicopter_{tag}/chain.py" in names
+    assert f"resources/multicopter_{tag}/powertrain.py" in names
     assert f"resources/MulticopterPropulsion_{tag}.py" in names
     assert not any(n.startswith("resources/multicopter/") for n in names)
 

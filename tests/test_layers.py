@@ -12,24 +12,29 @@ ROOT = Path(__file__).resolve().parent.parent
 # "PACKAGE.*" (the package and every module in it); a module placed nowhere fails the test until it is.
 LAYERS = (
     ("model", ("multicopter.*",)),
-    ("FMU glue and builders", ("MulticopterPropulsion", "fmu_build.*")),
+    ("each FMU's folder: its variables, the pythonfmu slave", ("MulticopterPropulsion.*", "MulticopterRotors.*",
+                                                               "fmu_examples.*")),
+    ("FMU builders", ("fmu_build.*",)),
     ("FMU driver", ("validation.fmu", "validation.backend")),
     ("readers and shared helpers", ("validation.readers.*", "validation.units", "validation.tables",
                                     "validation.fitting")),
+    ("SSP packages: writing and running them", ("validation.ssp.*",)),
     ("problems through the FMU", ("validation.paper.*",)),
-    ("tools: planning, design, flights, systems", ("validation.planning.*", "validation.design.*",
-                                                   "validation.campaign", "validation.logfit", "validation.system",
-                                                   "validation.quadrotor", "validation.plots", "validation.delivery")),
+    ("tools: planning, design, flights, the closed-loop examples", ("validation.planning.*", "validation.design.*",
+                                                                    "validation.log_inputs", "validation.replay",
+                                                                    "validation.logfit", "validation.closed_loop.*",
+                                                                    "validation.plots", "validation.delivery")),
     ("command line and developer tools", ("validation", "validation.__main__", "validation.commands",
                                           "validation.render", "validation.dev.*")),
 )
-SOURCES = {"multicopter": ROOT / "fmu_src" / "multicopter", "fmu_build": ROOT / "fmu_src" / "fmu_build",
+SOURCES = {**{name: ROOT / "fmu_src" / name for name in ("multicopter", "MulticopterPropulsion", "MulticopterRotors",
+                                                          "fmu_examples", "fmu_build")},
            "validation": ROOT / "validation"}
 
 
 def modules():
     """{module name: path} of every module of the project (the tests aside)."""
-    found = {"MulticopterPropulsion": ROOT / "fmu_src" / "MulticopterPropulsion.py"}
+    found = {}
     for package, folder in SOURCES.items():
         for path in folder.rglob("*.py"):
             parts = [package, *path.relative_to(folder).with_suffix("").parts]
@@ -173,7 +178,7 @@ def test_an_upward_import_or_a_circle_is_found(graph):
 C_SOURCES = ROOT / "fmu_src"
 GENERATED = {"variables.h", "sizes.h", "messages.h"}  # fmu_build.native: variable_table, sizes_header; messages.py
 STANDARD = {"fmi2Functions.h", "fmi3Functions.h"}  # the FMI standard's headers (fmpy's copy)
-C_FOLDERS = {"glue": (), "model": (), "chain": ("glue", "model"), "examples": ("glue",)}
+C_FOLDERS = {"glue": (), "model": (), "chain": ("glue", "model"), "fmu_examples": ("glue",)}
 FMU_FOLDER = ("glue", "model", "chain")
 HOOKS = {"glue": {"config.h"}}  # included by name, each FMU's own
 
@@ -207,7 +212,7 @@ def c_problems(files):
 
 def test_each_c_file_includes_only_what_its_folder_may():
     files = c_files()
-    assert {"glue", "model", "chain", "examples", "MulticopterPropulsion", "MulticopterRotors"} <= set(files)
+    assert {"glue", "model", "chain", "fmu_examples", "MulticopterPropulsion", "MulticopterRotors"} <= set(files)
     assert c_problems(files) == []
 
 

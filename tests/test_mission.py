@@ -7,7 +7,7 @@ import pytest
 
 from multicopter import interface
 from validation.dev import bench
-from validation.paper import problems
+from validation.paper import fmu_problems
 from validation.__main__ import main
 from validation.planning.mission import run_mission
 from validation.readers.mission_file import MISSIONS, MissionFileError, load_mission, mission_from_dict
@@ -26,14 +26,14 @@ def flown(fmu):
 @pytest.mark.parametrize("step", [1.0, 0.25])
 def test_hover_until_reserve_lasts_the_problem_1_endurance(fmu, step):
     r = run_mission(mission({"action": "hover", "until": "reserve"}), fmu, step=step)
-    expected = problems.hover(load_vehicle("table2"), fmu)["hover_endurance"] * 60  # [s], Table II: 15.8 min
+    expected = fmu_problems.hover(load_vehicle("table2"), fmu)["hover_endurance"] * 60  # [s], Table II: 15.8 min
     assert 0 <= r.segments[0].duration - expected < step
 
 
 def test_cruise_until_reserve_covers_z_of_problem_4(fmu):
     pitch = 0.4
     r = run_mission(mission({"action": "cruise", "pitch": pitch, "until": "reserve"}), fmu, step=1.0)
-    z = problems.flight_sweep(load_vehicle("table2"), [pitch], fmu)["distance"][0]  # [1] eq. (41)
+    z = fmu_problems.flight_sweep(load_vehicle("table2"), [pitch], fmu)["distance"][0]  # [1] eq. (41)
     v = r.records[0]["forward_speed"]
     assert 0 <= r.segments[0].distance - z < v * 1.0
 
@@ -171,7 +171,7 @@ def test_validation_plots(fmu, tmp_path):
     from validation.plots import validation_plots
 
     v = load_vehicle("table2")
-    results = problems.all_problems(v, fmu)
+    results = fmu_problems.all_problems(v, fmu)
     paths = validation_plots({"table2": v}, {"table2": results}, tmp_path, fmu)
     assert paths["table2"].read_bytes()[:4] == b"\x89PNG"
 

@@ -15,7 +15,7 @@ from fmpy.fmi2 import FMU2Model
 from fmpy.fmi3 import FMU3Model
 from scipy.integrate import solve_ivp
 
-from multicopter import flight, interface
+from multicopter import constants, flight, interface
 from validation.fmu import PropulsionFmu
 
 CURVE = {"battery.discharge_curve": True}
@@ -76,7 +76,7 @@ def test_model_exchange_finds_the_reserve_and_the_empty_battery_at_the_exact_tim
     # the empty battery ends the simulation (terminateSimulation), at the event, the charge all drawn
     assert result["time"][-1] == pytest.approx(exact[1], rel=EVENT_TOLERANCE)
     assert result["state_of_charge"][-1] == 0.0
-    assert result["charge_drawn"][-1] == pytest.approx(5000 * interface.MAH, rel=1e-12)
+    assert result["charge_drawn"][-1] == pytest.approx(5000 * constants.MAH, rel=1e-12)
 
 
 def test_reserve_times_of_euler_model_exchange_and_solve_ivp(native_fmu, exact):

@@ -13,13 +13,14 @@ import fmpy
 import numpy as np
 import pytest
 
-from multicopter import interface, problems
+from multicopter import constants, interface, problems
 from multicopter.propeller import REFERENCE_INERTIA, rotor_inertia
 from validation.__main__ import main, parser
 from validation.fmu import ROOT, FmuError, check_fmu2, input_signals, missing_fmu
 from validation.readers.catalogues import SweepFileError, load_sweep
 from validation.readers.mission_file import MISSIONS, MissionFileError, load_mission
 from validation.readers.vehicles import CELL_RESISTANCE_CHARGE, VehicleFileError, load_vehicle, shipped_vehicles
+import MulticopterRotors
 
 F450 = """name = "F450"
 weight = "1.35 kg"
@@ -91,7 +92,7 @@ def test_parameters_leave_out_a_frontal_area_the_file_lacks_and_say_so(f450, nat
     assert main(["parameters", str(f450), "--json"]) == 0
     captured = capsys.readouterr()
     values = json.loads(captured.out)
-    assert "vehicle.frontal_area" not in values and values["weight"] == pytest.approx(1.35 * interface.G)
+    assert "vehicle.frontal_area" not in values and values["weight"] == pytest.approx(1.35 * constants.G)
     assert "vehicle.frontal_area is left out, the file having none" in captured.err
     assert "defaults taken, the file having none: propeller.downwash_factor = 0.85" in captured.err
     said = error_of(["parameters", str(f450), "--problem", "max_speed", "--fmu", str(native_fmu)], capsys)
@@ -99,7 +100,8 @@ def test_parameters_leave_out_a_frontal_area_the_file_lacks_and_say_so(f450, nat
 
 
 def test_a_log_with_an_airspeed_and_no_tilt_needs_the_frontal_area():
-    from validation.readers.flightlog import LogError, pitch_from_airspeed
+    from validation.log_inputs import pitch_from_airspeed
+    from validation.readers.log_record import LogError
 
     with pytest.raises(LogError, match="needs vehicle.frontal_area, and the vehicle file gives none"):
         pitch_from_airspeed(np.array([5.0]), 13.23, {})
@@ -111,7 +113,7 @@ def test_parameters_for_the_rotor_fmu_are_its_variables_and_fmpy_takes_them(f450
     assert main(["parameters", str(f450), "--fmu", str(rotors_fmu), "--json"]) == 0
     captured = capsys.readouterr()
     values = json.loads(captured.out)
-    names = {v.name for v in interface.ROTOR_VARIABLES}
+    names = {v.name for v in MulticopterRotors.VARIABLES}
     assert set(values) <= names and "weight" not in values
     # the 10 in propeller of the reference rotor, its mass not given: the reference's J
     assert values["rotor.inertia"] == pytest.approx(REFERENCE_INERTIA, rel=1e-12)
@@ -125,7 +127,7 @@ def test_parameters_for_the_rotor_fmu_are_its_variables_and_fmpy_takes_them(f450
 
 
 def test_a_vehicle_file_gives_the_rotors_inertia_and_directions(tmp_path, rotors_fmu):
-    from validation.readers.vehicles import write_ssv
+    from validation.ssp.writer import write_ssv
 
     path = edited(tmp_path, "rotor.toml", "[propeller]\n",
                   '[rotor]\ninertia = "1.5e-4 kg m^2"\ndirections = [1, -1, 1, -1]\n[propeller]\n')
@@ -144,7 +146,7 @@ def test_a_vehicle_file_gives_the_rotors_inertia_and_directions(tmp_path, rotors
 
 
 def test_the_rotor_inertia_scales_from_the_reference_rotor():
-    assert rotor_inertia(0.254) == pytest.approx(REFERENCE_INERTIA, rel=1e-15)  # interface.ROTOR_INERTIA's rotor
+    assert rotor_inertia(0.254) == pytest.approx(REFERENCE_INERTIA, rel=1e-15)  # MulticopterRotors.INERTIA's rotor
     # a slender rod: J = m D^2 / 12 scales with the mass and the square of the diameter
     assert rotor_inertia(0.254, 0.010) == pytest.approx(REFERENCE_INERTIA / 2, rel=1e-12)
     assert rotor_inertia(0.508, 0.020) == pytest.approx(4 * REFERENCE_INERTIA, rel=1e-12)
@@ -277,7 +279,7 @@ def test_fmpy_runs_the_rotors_with_some_inputs_and_says_nothing_of_the_rest(roto
     for k in range(1, 5):
         signals[f"rotor[{k}].throttle"] = 0.6
     full = input_signals(rotors_fmu, signals)
-    assert len(full.dtype.names) == 1 + 3 * interface.ROTORS  # time, and the 24 inputs
+    assert len(full.dtype.names) == 1 + 3 * constants.ROTORS  # time, and the 24 inputs
     assert np.all(full["rotor[5].throttle"] == 0) and np.all(full["rotor[1].edgewise_speed"] == 0)
     capfd.readouterr()
     result = fmpy.simulate_fmu(str(rotors_fmu), fmi_type="ModelExchange", input=full, stop_time=0.1)
@@ -285,7 +287,7 @@ def test_fmpy_runs_the_rotors_with_some_inputs_and_says_nothing_of_the_rest(roto
     assert result["rotor[1].speed"][-1] > 0
     fmpy.simulate_fmu(str(rotors_fmu), fmi_type="ModelExchange", input=signals, stop_time=0.1)
     # fmpy's own, for the inputs the array lacks: 3 per rotor for 8 rotors, less the 4 throttles given
-    assert capfd.readouterr().out.count("missing input") == 3 * interface.ROTORS - 4
+    assert capfd.readouterr().out.count("missing input") == 3 * constants.ROTORS - 4
 
 
 def test_the_reference_run_gives_fmpy_every_input(native_fmu, tmp_path, capfd):
@@ -352,7 +354,7 @@ def with_parts(tmp_path, weight):
 def test_the_parts_masses_sum_to_the_weight_when_it_is_left_out(tmp_path, native_fmu, capsys):
     vehicle = load_vehicle(with_parts(tmp_path, ""))
     total = 0.600 + 4 * (0.012 + 0.055 + 0.025) + 0.400  # kg
-    assert vehicle.weight == pytest.approx(total * interface.G, rel=1e-12)
+    assert vehicle.weight == pytest.approx(total * constants.G, rel=1e-12)
     assert vehicle.weighed.startswith("weight 1.368 kg, summed from the parts' masses")
     assert main(["problems", str(with_parts(tmp_path, "")), "--fmu", str(native_fmu)]) == 0
     assert "NOTE: weight 1.368 kg, summed from the parts' masses" in capsys.readouterr().out
@@ -360,7 +362,7 @@ def test_the_parts_masses_sum_to_the_weight_when_it_is_left_out(tmp_path, native
 
 def test_a_weight_the_parts_contradict_is_flown_with_a_warning(tmp_path):
     vehicle = load_vehicle(with_parts(tmp_path, 'weight = "1.2 kg"\n'))
-    assert vehicle.weight == pytest.approx(1.2 * interface.G)
+    assert vehicle.weight == pytest.approx(1.2 * constants.G)
     assert any("weight = 1.2 kg but the parts' masses sum to 1.368 kg" in w for w in vehicle.warnings)
     assert not load_vehicle(with_parts(tmp_path, 'weight = "1.37 kg"\n')).warnings  # within 1 %
 

@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from multicopter import chain
+from multicopter import powertrain
 from multicopter import problems as layer
-from validation.paper import problems
+from validation.paper import fmu_problems
 from validation.readers import propeller_data as D
 from validation.design import calibration as calibration_report, propellers as P
 from validation.__main__ import main
@@ -23,7 +23,7 @@ def test_given_coefficients_replace_eq_6_exactly(fmu):
                         "propeller.thrust_coefficient": ct, "propeller.power_coefficient": cp}, fmu) as p:
         out = p.get()
     n = out["motor_speed"] / 60  # [rev/s]
-    rho, d = chain.Propulsion().density, 0.254
+    rho, d = powertrain.Propulsion().density, 0.254
     assert out["thrust"] == pytest.approx(ct * rho * n ** 2 * d ** 4, rel=1e-12)  # T = C_T rho n^2 D^4
     assert out["torque"] == pytest.approx(cp / (2 * math.pi) * rho * n ** 2 * d ** 5, rel=1e-12)  # M = C_P/2pi ..
 
@@ -58,12 +58,12 @@ def test_static_data_is_read_and_interpolated(tmp_path):
 def test_the_fmu_settles_at_the_measured_coefficients_of_its_own_speed(fmu):
     vehicle = load_vehicle(MEASURED)
     data = D.read_static(MEASURED.parent / "mas_10x5_static.txt")
-    hover = problems.hover(vehicle, fmu)
+    hover = fmu_problems.hover(vehicle, fmu)
     ct, cp, outside = at(data, hover["hover_motor_speed"])
-    n, rho, d = hover["hover_motor_speed"] / 60, chain.Propulsion().density, 0.254
+    n, rho, d = hover["hover_motor_speed"] / 60, powertrain.Propulsion().density, 0.254
     assert ct * rho * n ** 2 * d ** 4 == pytest.approx(vehicle.weight / 4, rel=1e-12)  # the hover thrust, [1] eq. (24)
     assert not outside and hover["hover_propeller_extrapolated"] is False
-    full = problems.full_throttle(vehicle, fmu)
+    full = fmu_problems.full_throttle(vehicle, fmu)
     assert full["full_throttle_propeller_extrapolated"] == (full["full_throttle_motor_speed"] > data.rpm[-1])
     # at full throttle the torque is the table's C_P at the settled speed: M = C_P / (2 pi) rho n^2 D^5
     with PropulsionFmu(vehicle.start_values(layer.THRUST, trim=False, throttle=1.0), fmu) as p:
@@ -78,7 +78,7 @@ def test_a_calibrated_family_is_the_fmus_model(fmu):
     with PropulsionFmu(vehicle.start_values(layer.HOVER, trim=True), fmu) as p:
         out = p.get()
     ct, _ = D.predict(D.family_constants("apcsf"), 0.254, 0.1143, 2, out["motor_speed"])
-    n, rho = out["motor_speed"] / 60, chain.Propulsion().density
+    n, rho = out["motor_speed"] / 60, powertrain.Propulsion().density
     assert out["thrust"] == pytest.approx(ct * rho * n ** 2 * 0.254 ** 4, rel=1e-12)
 
 
@@ -234,7 +234,7 @@ def test_a_host_given_the_vehicles_parameters_reproduces_problems(fmu, tmp_path,
     assert "note: Problem hover's settings and inputs: esc.loaded_supply = false, trim = true" in captured.err
     values = json.loads(captured.out)
     assert values["propeller.table_points"] == 16 and values["propeller.table[16].speed"] == 6617.0
-    expected = problems.hover(load_vehicle(MEASURED), fmu)["hover_battery_current"]
+    expected = fmu_problems.hover(load_vehicle(MEASURED), fmu)["hover_battery_current"]
     ssv = {p.name: (float(p.value) if p.type == "Real" else int(p.value) if p.type == "Integer" else
                     p.value == "true") for p in read_ssv(str(tmp_path / "v.ssv")).parameters}  # validated on reading
     assert ssv == values
@@ -254,7 +254,7 @@ def test_parameters_of_a_problem_fly_what_problems_reports(fmu, problem, capsys)
     values = json.loads(capsys.readouterr().out)
     out = simulate_fmu(str(fmu), start_values=values, stop_time=1.0, output_interval=1.0)[0]
     vehicle = load_vehicle("table2")
-    answer = problems.all_problems(vehicle, fmu)
+    answer = fmu_problems.all_problems(vehicle, fmu)
     got, want = {"hover": (out["battery_current"], answer["hover_battery_current"]),
                  "full_throttle": (out["battery_current"], answer["full_throttle_battery_current"]),
                  "max_load": ((out["total_thrust"] - vehicle.weight) / layer.G, answer["max_load"]),  # [1] eq. (35)

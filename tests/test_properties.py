@@ -184,7 +184,7 @@ def test_speed_rises_with_throttle_and_efficiency_is_a_fraction(fmu, unzipped, p
             if out["motor_speed"] * out["torque"] > 0:
                 assert out["efficiency"] > 0
     # With the loaded supply, past the maximum-power point (U_e < U_b / 2) more duty cycle gives less
-    # motor voltage: speed rises with throttle up to there (chain.throttle_speed, Notes).
+    # motor voltage: speed rises with throttle up to there (powertrain.throttle_speed, Notes).
     half = parameters["battery.voltage"] / 2 if parameters["esc.loaded_supply"] else -math.inf
     speeds = [q["motor_speed"] for q in points if q["esc_voltage"] >= half]
     assert all(b >= a * (1 - ROUND_OFF) for a, b in zip(speeds, speeds[1:]))

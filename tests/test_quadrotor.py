@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 from fmpy.ssp.ssd import read_ssd
 
-from validation import quadrotor, system
+from validation.closed_loop import quadrotor
+from validation.ssp import master
 from validation.__main__ import main
 
 # How closely the loop flies the plan: the flown position against the plan's at each communication point while
@@ -26,7 +27,7 @@ def package(rotors_fmu, tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def run(package):
-    return system.simulate(package)
+    return master.simulate(package)
 
 
 def test_the_package_holds_the_three_fmus_each_valid(package, tmp_path):
@@ -99,7 +100,7 @@ def test_the_body_cruises_at_the_pitch_of_eq_37(rotors_fmu, native_fmu, tmp_path
     package = quadrotor.write_package(rotors_fmu, tmp_path / "long.ssp", plan_changes={"side": 120.0})
     p = quadrotor.controller_parameters(package)
     start = quadrotor.climbed_at(p) + p["hover_time"] + p["cruise_speed"] / p["accel"]  # the first leg's top speed
-    result, _ = system.simulate(package, stop_time=start + 25.0)
+    result, _ = master.simulate(package, stop_time=start + 25.0)
     t = result["time"]
     steady = (t >= start + 15.0) & (t < start + 25.0)
     speed = float(np.mean(result["rigid_body.ground_speed"][steady]))

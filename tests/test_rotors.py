@@ -9,17 +9,18 @@ import numpy as np
 import pytest
 
 from fmu_build import rotors
-from multicopter import interface
+from multicopter import constants, interface
 from multicopter.motor import back_emf_constant
 from validation.fmu import FmuError, PropulsionFmu
 from validation.readers.vehicles import shipped_vehicles
+import MulticopterRotors
 
 # Relative, issue 24's bar: a settled rotor is the propulsion FMU's operating point. Both solve the same equations
 # (the speed as a root of the rotor's torque balance, the propulsion's in closed form or by its fixed point), so they
 # meet to rounding: 1e-13 seen; 1e-9 leaves room for CVode's last steps in Model Exchange.
 STEADY_TOLERANCE = 1e-9
 SETTLE = 10.0  # [s]: over 60 time constants of the default rotor (about 0.09 s at hover)
-ROTOR_NAMES = {v.name for v in interface.ROTOR_VARIABLES}
+ROTOR_NAMES = {v.name for v in MulticopterRotors.VARIABLES}
 COMPARED = {"speed": "motor_speed", "thrust": "thrust", "motor_current": "motor_current",
             "esc_current": "esc_current"}
 
@@ -112,8 +113,8 @@ def test_a_throttle_step_settles_with_the_derived_time_constant(native_fmu, roto
     with R = R_m + R_e + n_r sigma^2 R_b (docs/hosts.md), K_E from the motor's voltage, M / w^2 from its torque."""
     point = propulsion_point(native_fmu, {}, trim=False, throttle=0.6)
     after = propulsion_point(native_fmu, {}, trim=False, throttle=0.606)
-    w = point["motor_speed"] * interface.RPM
-    values = {v.name: v.start for v in interface.ROTOR_PARAMETERS}
+    w = point["motor_speed"] * constants.RPM
+    values = {v.name: v.start for v in MulticopterRotors.PARAMETERS}
     resistance = values["motor.resistance"] + values["esc.resistance"] + 4 * 0.6 ** 2 * values["battery.resistance"]
     ke = (point["motor_voltage"] - point["motor_current"] * values["motor.resistance"]) / w
     tau = values["rotor.inertia"] / (ke ** 2 / resistance + 2 * point["torque"] / w)
@@ -139,7 +140,7 @@ def test_one_battery_for_every_rotor_and_idle_rotors_above_the_count(rotors_fmu)
         out = r.get()
     speeds = [out[f"rotor[{k}].speed"] for k in range(1, 5)]
     assert speeds[0] > speeds[2] > speeds[1] > speeds[3] > 0
-    for k in range(5, interface.ROTORS + 1):  # vehicle.rotor_count = 4: the others idle, whatever their throttle
+    for k in range(5, constants.ROTORS + 1):  # vehicle.rotor_count = 4: the others idle, whatever their throttle
         assert out[f"rotor[{k}].speed"] == out[f"rotor[{k}].thrust"] == out[f"rotor[{k}].esc_current"] == 0
     esc = sum(out[f"rotor[{k}].esc_current"] for k in range(1, 5))
     assert out["battery_current"] == pytest.approx(esc + 1.0, rel=1e-15)  # I_control = 1 A
@@ -169,7 +170,7 @@ def test_a_stopped_rotor_puts_no_torque_on_the_body(rotors_fmu):
     assert all(math.copysign(1, out[f"rotor[{k}].torque"]) == 1 for k in range(1, 4))  # 0, not -0, in a host's log
     assert out["yaw_torque"] == 0
     start = {n: interface.BY_NAME[f"motor.{n}"].start for n in ("kv", "no_load_current", "no_load_voltage", "resistance")}
-    friction = start["no_load_current"] * back_emf_constant(start["kv"] * interface.RPM, start["no_load_current"],
+    friction = start["no_load_current"] * back_emf_constant(start["kv"] * constants.RPM, start["no_load_current"],
                                                             start["no_load_voltage"], start["resistance"])
     with PropulsionFmu({"rotor.initial_speed": 3000.0}, rotors_fmu) as r:
         out = r.get()

@@ -8,7 +8,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from multicopter import problems as layer
-from validation.paper import problems
+from validation.paper import fmu_problems
 from validation.design import sweep as sweeps
 from validation.design import uncertainty
 from validation.__main__ import main
@@ -54,7 +54,7 @@ def test_the_vectorised_problems_are_the_fmus(fmu, vehicle, state_of_charge):
     if state_of_charge:
         v = v.with_parameters(**{"battery.discharge_curve": True, "battery.initial_state_of_charge": state_of_charge})
     ours = layer.all_problems(layer.Model(v.all_parameters()), v.weight, problem4=True)
-    theirs = problems.all_problems(v, fmu)
+    theirs = fmu_problems.all_problems(v, fmu)
     assert ours.keys() == theirs.keys()
     for name, x in theirs.items():
         if isinstance(x, bool) or x is None:
@@ -70,7 +70,7 @@ def test_a_sweep_on_a_measured_propeller_is_the_fmus(fmu, tmp_path):
     sweep = catalogues.load_sweep(tmp_path / "s.toml")
     columns = sweeps.evaluate(sweep, 0, sweep.size)
     assert columns["weight"][0] == pytest.approx(14.7, rel=1e-15)  # frame_mass 1.5 kg, the base's parts weigh 0
-    assert columns["hover_endurance"][0] == pytest.approx(problems.hover(load_vehicle(MEASURED), fmu)
+    assert columns["hover_endurance"][0] == pytest.approx(fmu_problems.hover(load_vehicle(MEASURED), fmu)
                                                           ["hover_endurance"], rel=1e-12)
     worst, quantity, design, flags = sweeps.verify(sweep, 2, fmu, problem4=True)
     assert worst <= VERIFY_TOLERANCE and flags == 0, (quantity, design)
@@ -168,7 +168,7 @@ def test_uncertainty_band_brackets_the_nominal(fmu):
     summary, draws, drawn = uncertainty.band(v, 4000, seed=1)
     assert drawn == uncertainty.PAPER_RANGES
     hover = summary["hover_endurance"]
-    assert hover["nominal"] == pytest.approx(problems.hover(v, fmu)["hover_endurance"], rel=1e-9)  # the FMU's
+    assert hover["nominal"] == pytest.approx(fmu_problems.hover(v, fmu)["hover_endurance"], rel=1e-9)  # the FMU's
     assert hover["p5"] < hover["nominal"] < hover["p95"] and hover["p5"] < hover["p50"] < hover["p95"]
     assert summary == uncertainty.band(v, 4000, seed=1)[0]  # reproducible by seed
     narrow = vehicle_from_dict({"weight": 14.7, **{s: dict(t) for s, t in _sections(v).items()},
@@ -192,7 +192,7 @@ def test_the_uncertainty_nominal_is_the_problems_answer(fmu, state_of_charge):
     if state_of_charge:
         args += ["--state-of-charge", str(state_of_charge)]
         v = v.with_parameters(**{"battery.discharge_curve": True, "battery.initial_state_of_charge": state_of_charge})
-    theirs = problems.all_problems(v, fmu, head_wind=2.0)
+    theirs = fmu_problems.all_problems(v, fmu, head_wind=2.0)
     summary = uncertainty.band(v, 200, head_wind=2.0)[0]
     for name, s in summary.items():
         assert s["nominal"] == pytest.approx(theirs[name], rel=1e-9), name

@@ -1,7 +1,7 @@
 """The closed-loop example (validation/systems/altitude_hold.ssp): the propulsion FMU in a system of FMUs.
 
 Built here from this checkout's sources into a temporary folder, with the native FMU; run by the master of
-validation/system.py over fmpy, as `python -m validation system` runs it.
+validation/ssp/master.py over fmpy, as `python -m validation system` runs it.
 """
 import re
 import zipfile
@@ -13,21 +13,23 @@ import pytest
 from fmpy.ssp.ssd import read_ssd, read_ssv
 
 from multicopter import problems
-from validation import system
+from validation.closed_loop import altitude_hold
+from validation.ssp import master, writer
 from validation.__main__ import main
-from validation.readers.vehicles import load_vehicle, write_ssv
+from validation.readers.vehicles import load_vehicle
+from validation.ssp.writer import write_ssv
 
 HOLD_TOLERANCE = 0.5  # [m]: issue 16's "holds its altitude within 0.5 m after its settling time"
 
 
 @pytest.fixture(scope="module")
 def package(native_fmu, tmp_path_factory):
-    return system.write_package(native_fmu, tmp_path_factory.mktemp("ssp") / "altitude_hold.ssp")
+    return altitude_hold.write_package(native_fmu, tmp_path_factory.mktemp("ssp") / "altitude_hold.ssp")
 
 
 @pytest.fixture(scope="module")
 def run(package):
-    return system.simulate(package)
+    return master.simulate(package)
 
 
 def test_the_package_is_an_ssp_with_the_three_fmus_and_the_vehicles_parameter_set(package, tmp_path):
@@ -43,8 +45,8 @@ def test_the_package_is_an_ssp_with_the_three_fmus_and_the_vehicles_parameter_se
         # package's step, its loops solved to its default tolerance), and the experiment's, without which it warns
         # "Wrong/deprecated content" (issue 32: `make interop` runs the package with nothing set, and sees no warning)
         ssd_text = z.read("SystemStructure.ssd").decode()
-        assert (f'<oms:FixedStepMaster description="oms-ma" stepSize="{system.STEP!r}" '
-                f'relativeTolerance="{system.OMS_LOOP_TOLERANCE!r}" />') in ssd_text
+        assert (f'<oms:FixedStepMaster description="oms-ma" stepSize="{writer.STEP!r}" '
+                f'relativeTolerance="{writer.OMS_LOOP_TOLERANCE!r}" />') in ssd_text
         assert re.search(r'<ssd:DefaultExperiment startTime="0.0" stopTime="[0-9.]+">\s*<ssd:Annotations>\s*'
                          r'<ssc:Annotation type="org.openmodelica">\s*<oms:Annotations>\s*<oms:SimulationInformation '
                          r'resultFile="altitude_hold_res.csv"', ssd_text), ssd_text[-800:]
@@ -55,7 +57,7 @@ def test_the_package_is_an_ssp_with_the_three_fmus_and_the_vehicles_parameter_se
 
 def test_the_loop_takes_off_holds_its_altitude_and_lands(run):
     result, messages = run
-    s = system.summary(result)
+    s = altitude_hold.summary(result)
     assert s["target_altitude"] == 10.0
     assert s["hold_error"] <= HOLD_TOLERANCE and s["settling_time"] < 5.0
     assert 10.0 < s["max_altitude"] < 10.0 + HOLD_TOLERANCE
@@ -68,7 +70,7 @@ def test_the_energy_is_the_propulsion_fmus_own_integral(run):
     """Without the discharge curve U_b is battery.voltage: the master's integral of U_b I_b over its
     communication steps is U_b times the charge the FMU drew."""
     result, _ = run
-    s = system.summary(result)
+    s = altitude_hold.summary(result)
     voltage = load_vehicle("table2").all_parameters()["battery.voltage"]
     assert s["energy"] == pytest.approx(voltage * s["charge_drawn"], rel=1e-12)
     # and it is what hovering costs: Problem 1's hover current for table2 (15.27 A, `problems table2`) at 12 V over
@@ -87,8 +89,8 @@ def test_direct_feedthrough_is_resolved_without_a_steps_delay(run):
 
 def test_an_algebraic_loop_is_refused_naming_it():
     feedthrough = {("a", "y"): ["u"], ("b", "z"): ["v"]}  # a.y depends on a.u at once, b.z on b.v
-    with pytest.raises(system.PackageError, match="a.y -> b.v, b.z -> a.u form an algebraic loop"):
-        system._order(lambda name, output: feedthrough[name, output], [("a", "y", "b", "v"), ("b", "z", "a", "u")])
+    with pytest.raises(master.PackageError, match="a.y -> b.v, b.z -> a.u form an algebraic loop"):
+        master._order(lambda name, output: feedthrough[name, output], [("a", "y", "b", "v"), ("b", "z", "a", "u")])
 
 
 def test_the_command_runs_the_package_and_refuses_a_missing_one(package, tmp_path, capsys):

@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from validation.paper import problems
+from validation.paper import fmu_problems
 
 from validation.paper import report
 from validation.__main__ import main
@@ -64,18 +64,18 @@ def test_fitted_frontal_area_matches_the_vehicle_file(fmu, vehicle, max_speed):
     # Tables V and VII: S in the file is the fit to V_max, rounded to 4 digits.
     v = load_vehicle(vehicle)
     assert "vehicle.frontal_area" in v.fitted
-    assert problems.fit_frontal_area(v, max_speed, fmu) == pytest.approx(v.parameters["vehicle.frontal_area"],
+    assert fmu_problems.fit_frontal_area(v, max_speed, fmu) == pytest.approx(v.parameters["vehicle.frontal_area"],
                                                                          rel=1e-3)
 
 
 def test_problem_4_maxima_are_maxima(fmu):
     v = load_vehicle("table2")
-    r = problems.forward_flight(v, fmu)
-    theta_max = problems.max_load_and_pitch(v, fmu)["max_pitch"]
+    r = fmu_problems.forward_flight(v, fmu)
+    theta_max = fmu_problems.max_load_and_pitch(v, fmu)["max_pitch"]
     assert r["max_speed_pitch"] == pytest.approx(theta_max, abs=1e-4)  # V rises up to theta_max
     assert 0 < r["max_distance_pitch"] < theta_max
     best = math.radians(r["max_distance_pitch"])
-    narrower = problems.forward_flight(v, fmu, max_pitch=best - 0.01)
+    narrower = fmu_problems.forward_flight(v, fmu, max_pitch=best - 0.01)
     assert narrower["max_distance"] < r["max_distance"]
 
 
@@ -156,7 +156,7 @@ def test_readme_shows_the_validation_table_of_this_code(rows):
 
 def test_table2_vehicle_file_holds_the_fmu_defaults():
     # one source of every default: the FMU's start values (interface.py) are the vehicle of Tables II-V
-    from multicopter import chain, interface
+    from multicopter import interface, powertrain
 
     table2 = load_vehicle("table2")
     starts = {v.name: v.start for v in interface.PARAMETERS + interface.INPUTS}
@@ -170,7 +170,7 @@ def test_table2_vehicle_file_holds_the_fmu_defaults():
         v.index is not None or "coefficient" in v.name or "reynolds" in v.name or "data_speed" in v.name
         or v.name == "propeller.table_points")}  # the paper: eq. (6), constant coefficients, no curve
     assert missing <= {"esc.loaded_supply"} | beyond, missing  # loaded_supply: set per problem
-    default = chain.Propulsion()
+    default = powertrain.Propulsion()
     assert default.frontal_area == table2.parameters["vehicle.frontal_area"]  # chain's defaults are the FMU's
 
 

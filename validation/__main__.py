@@ -1,14 +1,16 @@
-"""Command line: ``python -m validation COMMAND ...``; ``--help`` on each. The commands are ``commands.py``'s."""
+"""Command line: ``python -m validation COMMAND ...``; ``--help`` on each. The commands are ``commands.py``'s, the text
+they print ``render.py``'s."""
 import argparse
 import os
 import sys
 from pathlib import Path
 
-from . import commands
+from . import commands, render
 from .commands import VERIFY_TOLERANCE
 from .readers.catalogues import load_sweep
 from .readers.campaign import read_campaign
-from .readers.flightlog import LogError, read_log
+from .readers.flightlog import read_log
+from .readers.log_record import LogError
 from .fmu import DEFAULT_FMU, DEFAULT_NATIVE, FmuError, check_fmu2, missing_fmu, shown_path
 from multicopter.problems import FLOWN
 from .readers.mission_file import MissionFileError, load_mission
@@ -271,7 +273,12 @@ def main(argv=None):
                 print(f"error: {missing_fmu(args.fmu)}", file=sys.stderr)
                 return 2
             check_fmu2(args.fmu)
-        status = args.run(args, subject)
+        status, answer = args.run(args, subject)
+        out, err = getattr(render, args.run.__name__)(answer, args)  # each command's text: its namesake's in render
+        for line in out:
+            print(line)
+        for line in err:
+            print(line, file=sys.stderr)
         sys.stdout.flush()  # a closed pipe shows here, not at the interpreter's exit
         return status
     except BrokenPipeError:

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from multicopter import interface
+from multicopter import constants
 
 from .fmu import DEFAULT_FMU, PropulsionFmu
 
@@ -54,13 +54,13 @@ class FmuBackend:
         """Flown through a fresh instance, as a host would: steps of ``step`` until the reserve is within the
         next, where [1] eq. (22) at that step's current (the FMU's own explicit Euler) gives the rest. [min]"""
         def within_a_step(record):
-            left = interface.MINUTE * record["remaining_endurance"]  # [s]
+            left = constants.MINUTE * record["remaining_endurance"]  # [s]
             return not math.isfinite(left) or left <= step
 
         with PropulsionFmu({**self.vehicle.start_values(settings), **inputs}, self.fmu) as p:
             records, _ = p.fly(math.inf, step, until=within_a_step)
         last = records[-1]
-        return (last["time"] + interface.MINUTE * last["remaining_endurance"]) / interface.MINUTE
+        return (last["time"] + constants.MINUTE * last["remaining_endurance"]) / constants.MINUTE
 
     def close(self):
         for p in self._instances.values():

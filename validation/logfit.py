@@ -32,14 +32,14 @@ import numpy as np
 from scipy.integrate import cumulative_trapezoid
 from scipy.optimize import least_squares
 
-from multicopter import airframe, atmosphere, chain, flight, interface
+from multicopter import airframe, atmosphere, flight, interface, powertrain
 from multicopter.battery import cell_voltage
-from multicopter.interface import MAH
+from multicopter.constants import MAH
 
 from . import fitting
-from .campaign import opening_state_of_charge, opening_voltage, replay_parameters
+from .replay import opening_state_of_charge, opening_voltage, replay_parameters
 from .readers.campaign import FLYING_ROUTES, flies
-from .readers.flightlog import fmu_inputs, vehicle_weight
+from .log_inputs import fmu_inputs, vehicle_weight
 
 FITTED = ("vehicle.controller_current", "vehicle.frontal_area", "propeller.power_coefficient", "vehicle.inflow_factor",
           "battery.cell_full_voltage", "battery.cell_exponential_voltage", "battery.cell_nominal_voltage",
@@ -70,7 +70,7 @@ def model_replay(recordings, vehicle, rows=None):
     recordings : list of readers.campaign.Recording
     vehicle : vehicles.Vehicle
         The vehicle. Every row is independent of the others at a constant battery voltage; on the discharge curve
-        each flight is held at its opening voltage (``campaign.opening_voltage``), where the FMU follows the
+        each flight is held at its opening voltage (``replay.opening_voltage``), where the FMU follows the
         charge. The terminal power U_e I_b = n_r U_eo I_m + I_control U_e ([1] eqs. (14)-(18), with the loaded
         supply) depends on the voltage through the controller's term only: the energies agree with the FMU's
         to I_control times the voltage's fall over a flight (under 0.1 %); the currents do not.
@@ -91,8 +91,8 @@ def model_replay(recordings, vehicle, rows=None):
                               "battery.discharge_curve": False})
     on = inputs["trim"]
     with np.errstate(all="ignore"):
-        trimmed = chain.trim_point(spec, inputs["weight"], inputs["pitch"], inputs["climb_rate"])
-        off = chain.throttle_point(spec, np.zeros(on.shape), inputs["weight"])
+        trimmed = powertrain.trim_point(spec, inputs["weight"], inputs["pitch"], inputs["climb_rate"])
+        off = powertrain.throttle_point(spec, np.zeros(on.shape), inputs["weight"])
     current = np.where(on, trimmed.battery_current, off.battery_current)
     power = np.where(on, trimmed.esc_voltage * trimmed.battery_current, off.esc_voltage * off.battery_current)
     out, start = [], 0
@@ -247,7 +247,7 @@ def fit_battery(vehicle, recordings, start=None):
 
     The curve's voltages V_full, V_exp, V_nom (``battery.cell_voltage``; its charges f_exp, f_nom kept) and R_b,
     by least squares on the measured voltage of every row: U = n_s E(q) - I R_b, the charge drawn q from the
-    state of charge at the start (``campaign.opening_state_of_charge`` on the trial curve) and the measured
+    state of charge at the start (``replay.opening_state_of_charge`` on the trial curve) and the measured
     current's integral. Each row is weighted by its time.
 
     Returns

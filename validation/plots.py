@@ -12,7 +12,7 @@ import numpy as np  # noqa: E402
 
 from .readers.campaign import flies  # noqa: E402
 from .fmu import DEFAULT_FMU  # noqa: E402
-from .paper.problems import flight_sweep, throttle_sweep  # noqa: E402
+from .paper.fmu_problems import flight_sweep, throttle_sweep  # noqa: E402
 
 MISSION_SERIES = (("state_of_charge", "state of charge [1]"), ("battery_voltage", "battery voltage [V]"),
                   ("battery_current", "battery current [A]"),

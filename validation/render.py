@@ -1,12 +1,16 @@
-"""The command line's text: what each command prints, rendered from the results it computed (``commands``)."""
+"""The command line's text: every line a command prints, rendered from what it returned (``commands``): one function
+per command, of the same name, giving (stdout lines, stderr lines); and the pieces they share."""
+import json
+import math
+from pathlib import Path
+
 from multicopter import interface
-from multicopter import problems as problems_layer
+from multicopter.problems import UNITS, contradictions, rating_rows
 
 from . import logfit
 from .design.uncertainty import held_out_spread, nominal_position
 from .tables import fixed_width
 
-UNITS = problems_layer.UNITS
 
 
 PART_NAMES = {"motor": "motor", "esc": "ESC", "battery": "battery"}
@@ -18,7 +22,7 @@ def rating_report(result):
     lines = ["ratings (Problem 2 is there to check them):",
              f"  {'case':14s}{'part':9s}{'current [A]':>12s}{'rating [A]':>12s}{'margin [A]':>12s}"]
     warnings = []
-    for case, part, current, rating, margin, exceeded in problems_layer.rating_rows(result):
+    for case, part, current, rating, margin, exceeded in rating_rows(result):
         label = case.replace("_", " ")
         shown = ("not rated", "") if rating is None else (f"{rating:.4g}", f"{margin:+.4g}")
         lines.append(f"  {label:14s}{PART_NAMES[part]:9s}{current:12.4g}{shown[0]:>12s}{shown[1]:>12s}"
@@ -53,7 +57,7 @@ def notes(vehicle, result, head_wind, speed):
         notes.append(f"--speed {speed:g} m/s is above the vehicle's maximum speed {result['max_speed']:.3g} m/s")
     elif result.get("cruise_no_headway"):
         notes.append(f"--speed {speed:g} m/s into a head wind of {head_wind:g} m/s: no headway, no range")
-    notes += problems_layer.contradictions(result)
+    notes += contradictions(result)
     for key, outside in result.items():
         if key.endswith("_propeller_extrapolated") and outside:
             case = key.removesuffix("_propeller_extrapolated").replace("_", " ")
@@ -155,3 +159,254 @@ def cross_validation_text(cv):
                  f"{100 * logfit.GOAL_WORST:g} %, on recordings not fitted to): "
                  f"{'met' if logfit.goal_met(cv) else 'NOT met'}")
     return "\n".join(lines)
+
+
+# ---- each command's text: (stdout lines, stderr lines) from what it returned (``commands``) -------------------------
+def _written(answer):
+    return [f"written: {path}" for path in answer["written"]]
+
+
+def _json(value, **kwargs):
+    return json.dumps(value, indent=2, **kwargs)
+
+
+def validate(answer, args):
+    from .paper import report
+
+    rows = answer["rows"]
+    out = [report.text_table(rows), "", report.summary(rows), report.PROPELLER_NOTE,
+           "written: " + ", ".join(str(p) for p in answer["written"])]
+    err = [f"OUT OF TOLERANCE: Table {r.table} {r.vehicle} {r.quantity}: published {r.published:g}, ours {r.ours:.4g}"
+           for r in answer["failures"]]
+    return out, err
+
+
+def problems(answer, args):
+    vehicle, result, margins, band = answer["vehicle"], answer["result"], answer["margins"], answer["band"]
+    conditions = {"state_of_charge": args.state_of_charge, "head_wind": args.head_wind, "speed": args.speed}
+    found = notes(vehicle, result, args.head_wind, args.speed)
+    if args.json:
+        quantities = {k: json_value(v) for k, v in {**result, **margins}.items()}
+        return [_json({"vehicle": vehicle.name, "propeller_model": vehicle.propeller_model, **conditions,
+                       "not_possible": answer["not_possible"], **quantities,
+                       **({"uncertainty": band[0]} if band else {}),
+                       "units": {**answer["units"], "head_wind": "m/s", "speed": "m/s", "state_of_charge": "1"},
+                       "defaults": vehicle.defaults, "warnings": list(vehicle.warnings), "notes": found})], \
+            _written(answer)
+    shown_unit = {"state_of_charge": "", "head_wind": " m/s", "speed": " m/s"}
+    out = [vehicle.name + "".join(f", {k.replace('_', ' ')} {v:g}{shown_unit[k]}" for k, v in conditions.items() if v),
+           f"  propeller model: {vehicle.propeller_model}" + (", at each problem's own speed (in the FMU)"
+                                                               if vehicle.propeller_source else "")]
+    out += not_possible_lines(answer["not_possible"])
+    out += [f"  {k:32s} {'n/a' if v != v else f'{v:.5g}':>12s}  {UNITS.get(k, '')}" for k, v in result.items()
+            if not isinstance(v, bool) and v is not None]
+    out.append("\n".join(rating_report(result)))
+    out += [f"NOTE: {note}" for note in found]
+    if band:
+        summary, _, drawn = band
+        out += ["uncertainty band over the propeller constants (the FMU's answer is 'nominal'):",
+                band_text(vehicle, summary, drawn, args.uncertainty)]
+    return out, _written(answer)
+
+
+def mission(answer, args):
+    from .planning.budget import budget_json, budget_table
+
+    result, found = answer["result"], defaults_notes(answer["vehicle"])
+    if args.json:
+        out = [_json({**budget_json(result), "defaults": answer["vehicle"].defaults, "notes": found})]
+    else:
+        out = [budget_table(result)] + [f"NOTE: {note}" for note in found]
+    return out, _written(answer)
+
+
+def uncertainty(answer, args):
+    vehicle, summary, drawn, spread = answer["vehicle"], answer["summary"], answer["drawn"], answer["spread"]
+    if args.json:
+        out = [_json({**summary, "vehicle": vehicle.name, "propeller_model": vehicle.propeller_model,
+                      "samples": args.samples, "seed": args.seed, "state_of_charge": args.state_of_charge,
+                      "head_wind": args.head_wind, "ranges": {k: list(v) for k, v in drawn.items()},
+                      **({"log_sigma": {"propeller.thrust_coefficient": spread[0],
+                                        "propeller.power_coefficient": spread[1]}} if spread else {})})]
+    else:
+        out = [band_text(vehicle, summary, drawn, args.samples)]
+    return out, _written(answer)
+
+
+def sweep(answer, args):
+    from .design.sweep import summary_text as sweep_summary_text
+
+    out = [sweep_summary_text(answer["summary"])]
+    v = answer["verified"]
+    if v:
+        out.append(f"verified {v['designs']} random designs through {Path(args.fmu).name} ({args.fmu}): largest "
+                   f"relative deviation {v['worst']:.3g}" + (f" ({v['quantity']}, design {v['design']})"
+                                                             if v["quantity"] else "")
+                   + f"; flags that differ: {v['flags']}")
+    return out, _written(answer)
+
+
+def calibrate(answer, args):
+    from .design import calibration, propellers
+
+    out = [calibration.text(answer["reports"]), calibration.database_line(answer["database"])]
+    err = ["written: " + ", ".join(str(p) for p in answer["written"])]
+    if answer["shipped"]:
+        return out + [f"written: {answer['shipped']}"], err
+    problems_found, prediction, constant = answer["check"]
+    out.append(f"the shipped calibration ({propellers.CALIBRATION.name}) is {'NOT ' if problems_found else ''}"
+               f"reproduced: C_T, C_P at the data within {prediction:.2g} of the refit tolerance (sqrt(ftol) |r|), "
+               f"every constant within {constant:.2g} of its standard error (docs/validation.md)")
+    out += [f"  {problem}" for problem in problems_found]
+    return out, err
+
+
+def propeller(answer, args):
+    rows, errors = answer["rows"], answer["errors"]
+    if args.json:
+        def band(ct, cp):
+            if not errors:
+                return {}
+            return {"band": {"propeller.thrust_coefficient": [ct * (1 - errors[0]), ct * (1 + errors[0])],
+                             "propeller.power_coefficient": [cp * (1 - errors[1]), cp * (1 + errors[1])]}}
+
+        return [_json([{"rpm": n, "propeller.thrust_coefficient": ct, "propeller.power_coefficient": cp,
+                        **band(ct, cp)} for n, ct, cp, _ in rows])], _written(answer)
+    if args.data:
+        label = f"measured {args.data}"
+    else:
+        model = "the database model" if answer["database"] else f"family {answer['model']}"
+        label = (f"{model}, {args.diameter:g} x "
+                 f"{args.pitch:g} in, {args.blades} blades; held out "
+                 f"({'whole families' if answer['database'] else 'one propeller at a time'}), its mean |error| "
+                 f"3000-6000 rpm: C_T {100 * errors[0]:.1f} %, C_P {100 * errors[1]:.1f} %")
+    out = [label, f"  {'rpm':>8s} {'C_T':>10s} {'C_P':>10s}"]
+    out += [f"  {n:8.0f} {ct:10.5f} {cp:10.5f}" + ("  (outside the data)" if outside else "")
+            for n, ct, cp, outside in rows]
+    return out, _written(answer)
+
+
+def parameters(answer, args):
+    vehicle, rotors = answer["vehicle"], answer["rotors"]
+    found = parameter_notes(vehicle, rotors)
+    if args.problem:
+        found.append(f"Problem {args.problem}'s settings and inputs: " + ", ".join(
+            f"{k} = {shown(v)}" for k, v in answer["flown"].items()))
+    elif answer["own"]:
+        found.append("the FMU's own settings (" + ", ".join(f"{k} = {shown(v)}" for k, v in answer["own"].items())
+                     + "), which no problem flies as they are: --problem " + "|".join(answer["problems"])
+                     + " gives the set each one flies")
+    err = [f"note: {note}" for note in found] + _written(answer)
+    return ([_json(answer["values"])] if args.json or not args.ssv else []), err
+
+
+def system(answer, args):
+    result, summary, messages = answer["result"], answer["summary"], answer["messages"]
+    if answer["example"] == "quadrotor":
+        return _quadrotor(answer, args)
+    if args.json:
+        return [_json({"summary": summary, "messages": messages})], _written(answer)
+    out = [f"{args.package}: {len(result)} communication points, every {args.step:g} s, to {result['time'][-1]:g} s",
+           f"target altitude {summary['target_altitude']:g} m held from {summary['hold_start']:g} s to "
+           f"{summary['hold_end']:g} s: settled within 0.5 m after {summary['settling_time']:.2f} s, then within "
+           f"{summary['hold_error']:.3f} m; highest {summary['max_altitude']:.2f} m",
+           f"landed at {summary['landed_at']:.2f} s; energy {summary['energy'] / 3600:.3f} Wh, charge drawn "
+           f"{summary['charge_drawn'] / 3.6:.1f} mAh, state of charge at the end {summary['final_state_of_charge']:.4f}"]
+    return out + messages, _written(answer)
+
+
+def _quadrotor(answer, args):
+    """The 6-DOF package's answer: its flight, and the checks against Problem 1 and ``mission``."""
+    from .closed_loop.quadrotor import HOVER_TOLERANCE
+
+    result, summary, checks, messages = answer["result"], answer["summary"], answer["checks"], answer["messages"]
+    if args.json:
+        return [_json({"summary": summary, "checks": checks, "messages": messages}, default=float)], _written(answer)
+    hover, energy = checks["hover"], checks["energy"]
+    out = [f"{args.package}: {len(result)} communication points, every {args.step:g} s, to {result['time'][-1]:g} s",
+           f"took off at {summary['took_off_at']:.2f} s, highest {summary['max_altitude']:.2f} m, turned to "
+           f"{math.degrees(summary['max_yaw']):.1f} deg; tracking error (flown against planned position, airborne) at "
+           f"most {summary['max_tracking_error']:.3f} m, mean {summary['mean_tracking_error']:.3f} m",
+           f"landed at {summary['landed_at']:.2f} s, {summary['landed_from_start']:.3f} m from the start; energy "
+           f"{summary['energy'] / 3600:.3f} Wh, charge drawn {summary['charge_drawn'] / 3.6:.1f} mAh, state of charge "
+           f"at the end {summary['final_state_of_charge']:.4f}",
+           f"settled hover against Problem 1 (MulticopterPropulsion, the same vehicle): rotor speed "
+           f"{hover['loop_speed']:.2f} rpm against {hover['problem1_speed']:.2f} rpm ({hover['speed_difference']:+.2e}), "
+           f"battery current {hover['loop_current']:.4f} A against {hover['problem1_current']:.4f} A "
+           f"({hover['current_difference']:+.2e}); allowed {HOVER_TOLERANCE['speed']:g} and "
+           f"{HOVER_TOLERANCE['current']:g} -> {'match' if hover['within'] else 'MISMATCH'}",
+           f"energy over the plan's {energy['mission_duration']:.1f} s: {energy['loop'] / 3600:.3f} Wh in the loop, "
+           f"{energy['mission'] / 3600:.3f} Wh flown quasi-steadily by `mission` ({energy['difference']:+.1%}); by "
+           "segment: " + ", ".join(f"{action} {d['loop'] / 3600:.3f} against {d['mission'] / 3600:.3f} Wh "
+                                   f"({d['difference']:+.1%})" for action, d in energy["by_action"].items()),
+           "  (the loop flies what the quasi-steady plan does not: the accelerations at each leg's ends, which "
+           "`mission` flies as hovers, the control effort, the body's drag in the climb, and on the legs the rotors' "
+           "axial inflow V sin(theta) of the tilted discs, which momentum theory charges as a climb)"]
+    return out + messages, _written(answer)
+
+
+def fit_area(answer, args):
+    area, speed, relative = answer["area"], answer["speed"], answer["relative"]
+    # S ~ V_max^-2 ([1] eq. (37)): one figure fits S exactly, to twice the figure's relative rounding error
+    return [f"vehicle.frontal_area = {area:.6g} +- {2 * relative * area:.2g}  # m2, fitted to V_max = {speed:g} m/s "
+            f"(the error: V_max's rounding to its last digit, S ~ V_max^-2)"], []
+
+
+def flight_log(answer, args):
+    vehicle, log, report = answer["vehicle"], answer["log"], answer["report"]
+    if args.json:
+        return [_json({"log": str(args.log), "vehicle": vehicle.key, "payload_kg": args.payload, **report})], \
+            _written(answer)
+    out = [f"{args.log}: {len(log.time)} rows over {report['duration_s']:.1f} s, motors on for "
+           f"{report['motors_on_s']:.1f} s; {vehicle.name} with {args.payload:g} kg, through {Path(args.fmu).name}",
+           f"  {'':32s}{'measured':>12s}{'predicted':>12s}{'error':>10s}"]
+    for label, key, unit in (("mean current over the log", "mean_current_A", "A"),
+                             ("mean power, motors on", "mean_power_motors_on_W", "W"),
+                             ("charge", "charge_mAh", "mAh"), ("energy", "energy_Wh", "Wh")):
+        m, p = report[f"measured_{key}"], report[f"predicted_{key}"]
+        out.append(f"  {label + ' [' + unit + ']':32s}{m:12.4g}{p:12.4g}{percent((p - m) / m if m else None):>10s}")
+    out.append(f"  power RMS error {report['power_rms_error_W']:.1f} W")
+    return out, _written(answer)
+
+
+def flights(answer, args):
+    from .replay import error_table
+
+    vehicle, rows, summary = answer["vehicle"], answer["rows"], answer["summary"]
+    if args.json:
+        return [_json({"vehicle": vehicle.key, "fmu": str(args.fmu), "flights": rows, "summary": summary})], \
+            _written(answer)
+    return [f"{args.directory}: {len(rows)} recordings replayed through {Path(args.fmu).name} with {vehicle.name}",
+            summary_text(summary), "",
+            "mean energy error (predicted - measured) / measured, by payload and commanded speed (recordings):",
+            error_table(rows)], _written(answer)
+
+
+def fit_vehicle(answer, args):
+    vehicle, fitted, fit = answer["vehicle"], answer["fitted"], answer["fit"]
+    out = [f"{vehicle.name} fitted to {fit['rows']} rows of {args.logs} ({fit['motors_on_rows']} with the motors on, "
+           f"{fit['cruise_rows']} cruise rows); power RMS error {fit['power_rms_W']:.1f} W"]
+    for name in fitted.fitted:
+        var = interface.BY_NAME[name]
+        before = vehicle.all_parameters()[name]
+        was = f"the {vehicle.propeller_model_name} model's" if name.startswith("propeller.") and before == 0 else \
+            (f"{before:g}" if name in vehicle.parameters else f"{before:g}, the FMU's default")
+        out.append(f"  {name:32s} {fitted.parameters[name]:10.6g} +- {fit['standard_errors'][name]:<8.2g}"
+                   f"{var.unit_suffix:4s}  (specifications: {was}; {fitted.fitted[name]})")
+    out += [f"  {name:32s} left at the specifications: {why}" for name, why in fit["left"].items()]
+    for label, errors in answer["energy_errors"].items():
+        out.append(f"  energy error of the {label:14s} vehicle on the {len(errors)} recordings it is fitted to: mean "
+                   f"|error| {100 * sum(map(abs, errors)) / len(errors):.1f} %, worst {percent(max(errors, key=abs))}")
+    cv = answer["cross_validation"]
+    if cv is not None:
+        out.append(cross_validation_text(cv))
+        if not logfit.goal_met(cv):
+            out.append(f"the cross-validated error misses the goal (mean |energy error| <= {100 * logfit.GOAL_MEAN:g} "
+                       f"%, none above {100 * logfit.GOAL_WORST:g} %)")
+    if answer["check"] is not None:
+        problems_found, energy, constant = answer["check"]
+        out.append(f"the shipped calibrated vehicle ({Path(args.check).name}) is {'NOT ' if problems_found else ''}"
+                   f"reproduced: each flight's predicted energy within {energy:.2g} of the fit's tolerance (sqrt(T "
+                   f"ftol) |r|), every parameter within {constant:.2g} of its standard error (docs/validation.md)")
+        out += [f"  {problem}" for problem in problems_found]
+    return out, _written(answer)

@@ -4,7 +4,7 @@ import re
 
 import pint
 
-from multicopter.interface import G
+from multicopter.constants import G
 
 REGISTRY = pint.UnitRegistry()
 REGISTRY.define("Ohm = ohm")  # as datasheets (and the FMU) write it: "20 mOhm"

@@ -7,8 +7,9 @@ import uuid
 from typing import Optional
 from xml.etree import ElementTree as ET
 
+from multicopter.interface import UNBOUNDED
+
 BASE_UNITS = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
-UNBOUNDED = 1e300  # a bound at or beyond this is none: no min or max is written
 FMI3_TYPES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}
 # the log categories of every FMU the project builds: pythonfmu's own, and the native glue's (instance.h: LOG_WARNING
 # ... LOG_ALL, in this order); "fmi2" in a description becomes the FMI version's

@@ -1,48 +1,27 @@
-"""Build the rotor-level FMU, ``MulticopterRotors``: the propulsion chain's C model (``fmu_src/model/model.c``) per rotor, each
-rotor's speed a continuous state, one shared battery; FMI 2.0 (``build/native/``) or FMI 3.0 (``build/fmi3/``),
+"""Build the rotor-level FMU, ``MulticopterRotors``: the propulsion chain's C model (``fmu_src/model/model.c``) per rotor,
+each rotor's speed a continuous state, one shared battery; FMI 2.0 (``build/native/``) or FMI 3.0 (``build/fmi3/``),
 Co-Simulation and Model Exchange, linux64, win64 where the cross-compiler is, and the sources.
 
-Its variables are ``multicopter/interface.py``'s ``ROTOR_VARIABLES``: the propulsion FMU's parameters under the same
-names, then the rotors' own (``rotor.inertia``, ``rotor.initial_speed``, ``rotor[k].direction``), a throttle, an axial
-and an edgewise speed per rotor, and each rotor's and the pack's outputs. FMI 3 has them as the same structured
-scalars (``rotor[k].speed``), not arrays: one wiring for both versions. The glue is every native FMU's (``native.py``:
-``package``); the rotor model and policy are ``fmu_src/MulticopterRotors/`` with ``fmu_src/chain/``, which it shares with the propulsion FMU.
+Its variables, states and dependencies are its folder's (``fmu_src/MulticopterRotors/__init__.py``): the propulsion
+FMU's parameters under the same names, then the rotors' own, a throttle, an axial and an edgewise speed per rotor,
+and each rotor's and the pack's outputs. The glue is every native FMU's (``native.py``: ``package``); the rotor model
+and policy are ``fmu_src/MulticopterRotors/`` with ``fmu_src/chain/``, which it shares with the propulsion FMU.
 
 Usage: python -m fmu_build.rotors [DEST.fmu] [--fmi3]
 """
 import sys
 from pathlib import Path
 
+import MulticopterRotors
 from multicopter import __version__, interface, messages
 
 from . import ROOT, native
 from .description import LOG_CATEGORIES, Fmu, guid_of, model_description
 
-IDENTIFIER = "MulticopterRotors"
+IDENTIFIER = MulticopterRotors.IDENTIFIER
 FOLDERS = ("model", "chain", IDENTIFIER)  # in fmu_src/: the chain in C, the chain FMUs' shared policy, its own
 COMPILED = ("model.c", "variables.c", "rotors.c", "chain.c")
 DEFAULT_DEST = {2: ROOT / "build" / "native" / f"{IDENTIFIER}.fmu", 3: ROOT / "build" / "fmi3" / f"{IDENTIFIER}.fmu"}
-# Model Exchange's states, in rotors.c's order (get_states), each with the variable that is its derivative
-STATES = tuple((f"rotor[{k}].speed", f"rotor[{k}].acceleration") for k in range(1, interface.ROTORS + 1)) + \
-    (("charge_drawn", "battery_current"),)
-INDICATORS = (("reserve_margin", "C", "Event indicator: the charge above the reserve "
-               "(initial charge - charge_drawn - reserve); crosses 0 when the reserve is reached"),
-              ("charge_margin", "C", "Event indicator: the charge left (initial charge - charge_drawn); "
-               "crosses 0 when the battery is empty"))
-
-
-def feedthrough():
-    """What each output depends on at once: the currents on every throttle (one battery feeds every ESC), a rotor's
-    acceleration on its own inflow as well; the speeds, thrusts and the charge are states' (none)."""
-    throttles = [f"rotor[{k}].throttle" for k in range(1, interface.ROTORS + 1)]
-    shared = ("torque", "motor_current", "esc_current", "motor_overcurrent", "esc_overcurrent")
-    depends = {}
-    for k in range(1, interface.ROTORS + 1):
-        depends.update({f"rotor[{k}].{name}": throttles for name in shared})
-        depends[f"rotor[{k}].acceleration"] = throttles + [f"rotor[{k}].axial_speed", f"rotor[{k}].edgewise_speed"]
-    depends.update({name: throttles for name in ("yaw_torque", "battery_current", "esc_voltage",
-                                                 "remaining_endurance", "battery_overcurrent")})
-    return depends
 
 
 def _offset(v):
@@ -62,11 +41,11 @@ def _offset(v):
 
 def description():
     """The rotor-level FMU as its modelDescription says it."""
-    return Fmu(IDENTIFIER, interface.ROTOR_DESCRIPTION, "multicopter-fmu fmu_build.rotors",
-               interface.ROTOR_VARIABLES, interface.UNITS, native.glue_interfaces(model_exchange=True),
+    return Fmu(IDENTIFIER, MulticopterRotors.DESCRIPTION, "multicopter-fmu fmu_build.rotors",
+               MulticopterRotors.VARIABLES, interface.UNITS, native.glue_interfaces(model_exchange=True),
                author=interface.AUTHOR, version=__version__, sources=native.glued(COMPILED),
-               log_categories=LOG_CATEGORIES, experiment=interface.ROTOR_EXPERIMENT, states=STATES,
-               indicators=INDICATORS, feedthrough=feedthrough())
+               log_categories=LOG_CATEGORIES, experiment=MulticopterRotors.EXPERIMENT, states=MulticopterRotors.STATES,
+               indicators=interface.INDICATORS, feedthrough=MulticopterRotors.feedthrough())
 
 
 def build(dest=None, fmi_version=2, cc=None):

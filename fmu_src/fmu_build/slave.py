@@ -30,7 +30,7 @@ from . import ROOT, SOURCES, propulsion
 from .description import model_description
 
 PACKAGE = SOURCES / "multicopter"
-SLAVE = SOURCES / "MulticopterPropulsion.py"
+SLAVE = SOURCES / "MulticopterPropulsion" / "pythonfmu_slave.py"
 DEFAULT_DEST = ROOT / "build" / "MulticopterPropulsion.fmu"
 ZIP_DATE = (1980, 1, 1, 0, 0, 0)
 
@@ -87,7 +87,7 @@ def model_description_for(raw):
     md = model_description(slave_description())
     if registered_variables(raw) != registered_variables(md):
         raise RuntimeError("the slave registers other variables than interface.py declares: "
-                           "fmu_src/MulticopterPropulsion.py must register interface.VARIABLES, in order")
+                           "fmu_src/MulticopterPropulsion/pythonfmu_slave.py must register interface.VARIABLES, in order")
     return md
 
 

@@ -1,7 +1,7 @@
 """Airframe in steady level flight: thrust, drag, forward speed and distance ([1] eqs. (35)-(37), (41), App. C)."""
 import numpy as np
 
-from .interface import PITCH_MAX
+from .constants import PITCH_MAX
 from .roots import bisect
 
 

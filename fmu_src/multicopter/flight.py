@@ -5,7 +5,7 @@ module) hold the variable values and a :class:`FlightState`; everything they
 report and integrate comes from here:
 
 * :func:`propulsion` maps FMU parameter values (the units of ``interface.py``)
-  to a :class:`~.chain.Propulsion` in SI units;
+  to a :class:`~.powertrain.Propulsion` in SI units;
 * :func:`checked_propulsion` and :func:`input_problems` say what is wrong
   with the values, naming the variable, its value and the allowed range;
 * :func:`operating_point` evaluates the chain at the inputs;
@@ -25,10 +25,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import battery, chain, interface, messages
+from . import battery, constants, interface, messages, powertrain
 
 # The chain's outputs that the operating point gives directly; the rest follow the flight state.
-POINT_OUTPUTS = tuple(v for v in interface.OUTPUTS if v.field in {f.name for f in fields(chain.OperatingPoint)})
+POINT_OUTPUTS = tuple(v for v in interface.OUTPUTS if v.field in {f.name for f in fields(powertrain.OperatingPoint)})
 
 
 def propulsion(values):
@@ -43,7 +43,7 @@ def propulsion(values):
 
     Returns
     -------
-    chain.Propulsion
+    powertrain.Propulsion
         In SI units. Reals are numpy floats, so that a degenerate parameter
         set gives inf or nan (see :func:`point_problem`) rather than raising.
         An indexed parameter's elements (``propeller.table[k].speed``, ...)
@@ -57,7 +57,7 @@ def propulsion(values):
         if any(v.name in values for v in elements):
             fields[field] = np.stack(np.broadcast_arrays(*(si(v, values.get(v.name, v.start)) for v in elements)),
                                      axis=-1)
-    return chain.Propulsion(**fields)
+    return powertrain.Propulsion(**fields)
 
 
 # The indexed parameters' elements, in order, by Propulsion field.
@@ -77,7 +77,7 @@ def checked_propulsion(values):
 
     Returns
     -------
-    (chain.Propulsion or None, list of str)
+    (powertrain.Propulsion or None, list of str)
         The vehicle, or None with every problem as a message naming the
         variable, its value and the allowed range. Out-of-range values come
         first; when there are none, the two conditions that involve several
@@ -142,7 +142,7 @@ def battery_voltage(spec, state):
 
     Parameters
     ----------
-    spec : chain.Propulsion
+    spec : powertrain.Propulsion
         The vehicle.
     state : FlightState
         The flight so far.
@@ -172,7 +172,7 @@ def operating_point(spec, state, inputs):
 
     Parameters
     ----------
-    spec : chain.Propulsion
+    spec : powertrain.Propulsion
         The vehicle.
     state : FlightState
         The flight so far (the battery voltage follows its charge).
@@ -184,7 +184,7 @@ def operating_point(spec, state, inputs):
 
     Returns
     -------
-    chain.OperatingPoint
+    powertrain.OperatingPoint
         Possibly not finite where the parameters are beyond what the model
         can evaluate: see :func:`point_problem`. A single point holds plain
         floats and bools, which the per-step arithmetic handles fastest.
@@ -194,12 +194,12 @@ def operating_point(spec, state, inputs):
     weight, pitch, wind = inputs["weight"], inputs["pitch"], inputs["head_wind"]
     with np.errstate(all="ignore"):
         if inputs["trim"]:
-            point = chain.trim_point(spec, weight, pitch, inputs["climb_rate"], wind)
+            point = powertrain.trim_point(spec, weight, pitch, inputs["climb_rate"], wind)
         else:
-            point = chain.throttle_point(spec, inputs["throttle"], weight, pitch, wind)
-    if chain.is_array(point.battery_current):
+            point = powertrain.throttle_point(spec, inputs["throttle"], weight, pitch, wind)
+    if powertrain.is_array(point.battery_current):
         return point
-    return chain.OperatingPoint(**{k: chain.plain(v) for k, v in point.as_dict().items()})
+    return powertrain.OperatingPoint(**{k: powertrain.plain(v) for k, v in point.as_dict().items()})
 
 
 def point_problem(point, values):
@@ -249,7 +249,7 @@ NOTHING = StepEvents()  # a step in which nothing happened (the same object ever
 
 def _maximum(a, b):
     """max(a, b) as the FMU has always taken it (NaN in ``a`` kept); elementwise for arrays."""
-    return np.maximum(a, b) if chain.is_array(a) else max(a, b)
+    return np.maximum(a, b) if powertrain.is_array(a) else max(a, b)
 
 
 def initial_charge(spec):
@@ -269,7 +269,7 @@ def remaining_charge(spec, state):
 
 def initial_state(spec):
     """The state at the start of a flight: nothing drawn, the reserve flag as the initial charge says."""
-    return FlightState(reserve_reached=chain.plain(remaining_charge(spec, FlightState()) <= reserve_charge(spec)))
+    return FlightState(reserve_reached=powertrain.plain(remaining_charge(spec, FlightState()) <= reserve_charge(spec)))
 
 
 def advance(spec, state, point, step, time=0.0):
@@ -277,11 +277,11 @@ def advance(spec, state, point, step, time=0.0):
 
     Parameters
     ----------
-    spec : chain.Propulsion
+    spec : powertrain.Propulsion
         The vehicle.
     state : FlightState
         The state at the step's start.
-    point : chain.OperatingPoint
+    point : powertrain.OperatingPoint
         The operating point through the step.
     step : float or array_like
         Step size. [s]
@@ -303,7 +303,7 @@ def advance(spec, state, point, step, time=0.0):
     """
     current, speed = point.battery_current, point.ground_speed
     initial, reserve, _ = spec.charges
-    if not (chain.is_array(current) or chain.is_array(state.used_charge) or chain.is_array(step)):  # one flight: only the branch taken
+    if not (powertrain.is_array(current) or powertrain.is_array(state.used_charge) or powertrain.is_array(step)):  # one flight: only the branch taken
         remaining = max(initial - state.used_charge, 0.0)
         if current * step >= remaining and current > 0:
             flown = remaining / current  # [s] until empty
@@ -331,7 +331,7 @@ def point_outputs(point):
 
     Parameters
     ----------
-    point : chain.OperatingPoint
+    point : powertrain.OperatingPoint
         The present operating point.
 
     Returns
@@ -349,11 +349,11 @@ def state_outputs(spec, state, point):
 
     Parameters
     ----------
-    spec : chain.Propulsion
+    spec : powertrain.Propulsion
         The vehicle.
     state : FlightState
         The flight so far.
-    point : chain.OperatingPoint
+    point : powertrain.OperatingPoint
         The present operating point.
 
     Returns
@@ -364,15 +364,15 @@ def state_outputs(spec, state, point):
     """
     initial, reserve, capacity = spec.charges
     current = point.battery_current
-    if not (chain.is_array(current) or chain.is_array(state.used_charge)):  # one flight: the same arithmetic in floats
+    if not (powertrain.is_array(current) or powertrain.is_array(state.used_charge)):  # one flight: the same arithmetic in floats
         remaining = max(initial - state.used_charge, 0.0)
         usable = max(remaining - reserve, 0.0)
         endurance = (usable / current if current else math.copysign(math.inf, float(current))) if usable > 0 else 0.0
     else:
         remaining = remaining_charge(spec, state)
         endurance = battery.endurance(remaining, reserve, current)  # [1] eq. (22)
-    return {"remaining_capacity": remaining / interface.MAH, "state_of_charge": remaining / capacity,
-            "remaining_endurance": endurance / interface.MINUTE, "distance": state.distance,
+    return {"remaining_capacity": remaining / constants.MAH, "state_of_charge": remaining / capacity,
+            "remaining_endurance": endurance / constants.MINUTE, "distance": state.distance,
             "charge_drawn": state.used_charge, "reserve_reached": state.reserve_reached}
 
 
@@ -381,11 +381,11 @@ def outputs(spec, state, point):
 
     Parameters
     ----------
-    spec : chain.Propulsion
+    spec : powertrain.Propulsion
         The vehicle.
     state : FlightState
         The flight so far.
-    point : chain.OperatingPoint
+    point : powertrain.OperatingPoint
         The present operating point.
 
     Returns

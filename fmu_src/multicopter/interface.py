@@ -1,4 +1,6 @@
-"""The FMU's variables: names, units, ranges and defaults, in one table.
+"""The propulsion FMU's variables (both its builds', MulticopterPropulsion): names, units, ranges and defaults, in
+one table; the model's parameters by the same names (``flight``, ``problems``), which the rotor-level FMU shares
+(its own rows: ``fmu_src/MulticopterRotors``).
 
 The defaults are the vehicle of [1] Tables II-V. The ranges are physical
 bounds, wide enough for any multicopter; lower bounds stay well clear of zero
@@ -9,30 +11,24 @@ here (those of the paper's tables, e.g. rpm/V, mAh) and the SI units of the
 model (the factor ``to_si``). The build adds the units, descriptions and
 ranges to the modelDescription.xml from this table too. No FMI code here.
 
-One piece: the one table every FMU, document and check is generated from.
+One piece: the one table the propulsion FMUs, their documents and checks are generated from.
 """
-import math
 from dataclasses import dataclass
 from typing import Optional
 
+from .constants import CLIMB_RATE_MAX, MAH, MINUTE, PER_HOUR, PITCH_MAX, RPM
 from .messages import OUT_OF_RANGE
-from .propeller import REFERENCE_INERTIA
 
-RPM = 2 * math.pi / 60  # [rad/s] per rpm
-MAH = 3.6  # [C] per mAh
-PER_HOUR = 1 / 3600  # [1/s] per 1/h
-MINUTE = 60.0  # [s] per min
-G = 9.8  # [m/s2]: the paper's g: a mass given for a weight, and its kg of maximum load (reproduces Table IV)
-PITCH_MAX = 1.5  # [rad]: the pitch input is clamped to [0, PITCH_MAX], short of pi/2
-CLIMB_RATE_MAX = 50.0  # [m/s]: climb_rate is allowed in [-CLIMB_RATE_MAX, CLIMB_RATE_MAX]
+
+UNBOUNDED = 1e300  # a Variable's bound at or beyond this is none: no min or max is written for it
 
 
 @dataclass(frozen=True)
 class Variable:
     """One FMU variable.
 
-    ``field`` names the :class:`~.chain.Propulsion` attribute (parameters) or
-    the :class:`~.chain.OperatingPoint` attribute (outputs) it maps to;
+    ``field`` names the :class:`~.powertrain.Propulsion` attribute (parameters) or
+    the :class:`~.powertrain.OperatingPoint` attribute (outputs) it maps to;
     ``to_si`` multiplies the FMU value to give the model's SI value.
     ``low``/``high`` bound the allowed values, open where ``low_open`` or
     ``high_open``.
@@ -89,8 +85,9 @@ class Variable:
         return None
 
 
-def _p(name, type_, description, unit, start, low=None, high=None, low_open=False,
-       high_open=False, field=None, to_si=1.0, tunable=False, index=None, least_nonzero=None):
+def parameter(name, type_, description, unit, start, low=None, high=None, low_open=False,
+              high_open=False, field=None, to_si=1.0, tunable=False, index=None, least_nonzero=None):
+    """A parameter's row of a variable table (this one, and the rotor-level FMU's)."""
     return Variable(name, type_, "parameter", description, unit, start, low, high, low_open,
                     high_open, field, to_si, tunable, index=index, least_nonzero=least_nonzero)
 
@@ -109,147 +106,148 @@ def _table():
     for k in range(TABLE_POINTS):
         name = f"propeller.table[{k + 1}]"
         rows += [
-            _p(f"{name}.speed", "Real", f"Speed of point {k + 1} of the measured propeller table (used when "
+            parameter(f"{name}.speed", "Real", f"Speed of point {k + 1} of the measured propeller table (used when "
                f"k <= propeller.table_points; rising); tunable", "rpm", 0.0, 0.0, 1e6, field="table_speed",
                to_si=RPM, tunable=True, index=k),
-            _p(f"{name}.thrust_coefficient", "Real", f"C_T of T = C_T rho n^2 D_p^4 at point {k + 1}; tunable",
+            parameter(f"{name}.thrust_coefficient", "Real", f"C_T of T = C_T rho n^2 D_p^4 at point {k + 1}; tunable",
                "1", 0.0, 0.0, 1.0, field="table_thrust", tunable=True, index=k, least_nonzero=LEAST_COEFFICIENT),
-            _p(f"{name}.power_coefficient", "Real", f"C_P of M = C_P / (2 pi) rho n^2 D_p^5 at point {k + 1}; "
+            parameter(f"{name}.power_coefficient", "Real", f"C_P of M = C_P / (2 pi) rho n^2 D_p^5 at point {k + 1}; "
                f"tunable", "1", 0.0, 0.0, 1.0, field="table_power", tunable=True, index=k,
                least_nonzero=LEAST_COEFFICIENT),
         ]
     return tuple(rows)
 
 
-def _o(name, type_, description, unit="", field=None, to_si=1.0, low=None, high=None, index=None):
+def output(name, type_, description, unit="", field=None, to_si=1.0, low=None, high=None, index=None):
+    """An output's row of a variable table: ``field`` (default: its name) is the point's field it reads."""
     return Variable(name, type_, "output", description, unit, None, low, high,
                     field=field or name, to_si=to_si, index=index)
 
 
 PARAMETERS = (
-    _p("environment.altitude", "Real", "Flight altitude above sea level, h ([1] eq. 4); tunable", "m", 10.0,
+    parameter("environment.altitude", "Real", "Flight altitude above sea level, h ([1] eq. 4); tunable", "m", 10.0,
        -500.0, 11000.0, field="altitude", tunable=True),
-    _p("environment.temperature", "Real", "Air temperature, T_t ([1] eq. 3); tunable", "degC", 25.0,
+    parameter("environment.temperature", "Real", "Air temperature, T_t ([1] eq. 3); tunable", "degC", 25.0,
        -60.0, 60.0, field="temperature", tunable=True),
-    _p("vehicle.rotor_count", "Integer", "Number of rotors (and ESCs), n_r", "", 4, 1, 64,
+    parameter("vehicle.rotor_count", "Integer", "Number of rotors (and ESCs), n_r", "", 4, 1, 64,
        field="rotor_count"),
-    _p("vehicle.frontal_area", "Real",
+    parameter("vehicle.frontal_area", "Real",
        "Maximum cross-sectional area S of [1] eq. 37 (not published; the default is fitted to Table V's V_max)",
        "m2", 0.1005, 1e-4, 100.0, field="frontal_area"),
-    _p("vehicle.drag_c1", "Real", "Airframe drag parameter C_1 of [1] eq. 67", "1", 3.0, 0.0, 100.0,
+    parameter("vehicle.drag_c1", "Real", "Airframe drag parameter C_1 of [1] eq. 67", "1", 3.0, 0.0, 100.0,
        field="drag_c1"),
-    _p("vehicle.drag_c2", "Real", "Airframe drag parameter C_2 of [1] eq. 67", "1", 1.5, 1e-3, 100.0,
+    parameter("vehicle.drag_c2", "Real", "Airframe drag parameter C_2 of [1] eq. 67", "1", 1.5, 1e-3, 100.0,
        field="drag_c2"),
-    _p("vehicle.controller_current", "Real", "Flight-controller current, I_control ([1] eq. 17)", "A", 1.0,
+    parameter("vehicle.controller_current", "Real", "Flight-controller current, I_control ([1] eq. 17)", "A", 1.0,
        0.0, 1000.0, field="controller_current"),
-    _p("vehicle.forward_inflow", "Boolean",
+    parameter("vehicle.forward_inflow", "Boolean",
        "true: a trim in forward flight adds the rotors' power change from momentum theory (Glauert's inflow at the "
        "airspeed of [1] eq. 37) times vehicle.inflow_factor; false: the hover power at the thrust, as [1]", "", False,
        field="forward_inflow"),
-    _p("vehicle.inflow_factor", "Real",
+    parameter("vehicle.inflow_factor", "Real",
        "k_f: the share of the momentum-theory power change in forward flight that the vehicle realises "
        "(1: isolated ideal rotors; fitted to flight logs, it takes up the rotors' interference)", "1", 1.0, 0.0, 2.0,
        field="inflow_factor"),
-    _p("propeller.diameter", "Real", "Propeller diameter, D_p", "m", 0.254, 0.01, 10.0,
+    parameter("propeller.diameter", "Real", "Propeller diameter, D_p", "m", 0.254, 0.01, 10.0,
        field="diameter"),
-    _p("propeller.pitch", "Real", "Propeller geometric pitch, H_p", "m", 0.1143, 0.001, 10.0,
+    parameter("propeller.pitch", "Real", "Propeller geometric pitch, H_p", "m", 0.1143, 0.001, 10.0,
        field="pitch"),
-    _p("propeller.blade_count", "Integer", "Number of blades, B_p", "", 2, 1, 12, field="blade_count"),
-    _p("propeller.aspect_ratio", "Real", "Blade aspect ratio A = D_p / c_p ([1] eq. 8: 5 to 8)", "1", 5.0,
+    parameter("propeller.blade_count", "Integer", "Number of blades, B_p", "", 2, 1, 12, field="blade_count"),
+    parameter("propeller.aspect_ratio", "Real", "Blade aspect ratio A = D_p / c_p ([1] eq. 8: 5 to 8)", "1", 5.0,
        0.1, 100.0, field="aspect_ratio"),
-    _p("propeller.downwash_factor", "Real", "Downwash correction factor epsilon ([1] eq. 8: 0.85 to 0.95)",
+    parameter("propeller.downwash_factor", "Real", "Downwash correction factor epsilon ([1] eq. 8: 0.85 to 0.95)",
        "1", 0.85, 0.01, 1.0, field="downwash_factor"),
-    _p("propeller.area_correction", "Real",
+    parameter("propeller.area_correction", "Real",
        "Correction coefficient of the blade airfoil area lambda ([1] eq. 8: 0.7 to 0.9)", "1", 0.75,
        0.01, 1.0, field="area_correction"),
-    _p("propeller.position_coefficient", "Real",
+    parameter("propeller.position_coefficient", "Real",
        "Position coefficient zeta of the mean blade airspeed ([1] eq. 8: 0.4 to 0.7)", "1", 0.5,
        0.01, 1.0, field="position_coefficient"),
     # up to 2, as the calibration fits it (validation/readers/propeller_data.FITTED): a fitted e above 1 is less
     # induced drag than [1] eq. (6) gives, which families and the database model need
-    _p("propeller.oswald_factor", "Real", "Oswald factor e ([1] eq. 8: 0.7 to 0.9; calibrated up to 2)", "1", 0.83,
+    parameter("propeller.oswald_factor", "Real", "Oswald factor e ([1] eq. 8: 0.7 to 0.9; calibrated up to 2)", "1", 0.83,
        0.01, 2.0, field="oswald_factor"),
-    _p("propeller.zero_lift_drag", "Real", "Zero-lift drag coefficient C_fd ([1] eq. 8: 0.015)", "1", 0.015,
+    parameter("propeller.zero_lift_drag", "Real", "Zero-lift drag coefficient C_fd ([1] eq. 8: 0.015)", "1", 0.015,
        0.0, 1.0, field="zero_lift_drag"),
-    _p("propeller.zero_lift_angle", "Real", "Zero-lift angle of attack alpha_0 ([1] eq. 8: -pi/36 to 0)",
+    parameter("propeller.zero_lift_angle", "Real", "Zero-lift angle of attack alpha_0 ([1] eq. 8: -pi/36 to 0)",
        "rad", 0.0, -0.5, 0.5, field="zero_lift_angle"),
-    _p("propeller.lift_slope", "Real", "Slope of the lift curve K_0 ([1] eq. 8: 6.11)", "1/rad", 6.11,
+    parameter("propeller.lift_slope", "Real", "Slope of the lift curve K_0 ([1] eq. 8: 6.11)", "1/rad", 6.11,
        0.1, 20.0, field="lift_slope"),
-    _p("propeller.thrust_coefficient", "Real",
+    parameter("propeller.thrust_coefficient", "Real",
        "Thrust coefficient C_T of T = C_T rho n^2 D_p^4 (measured or calibrated); 0 = [1] eq. 6; tunable", "1", 0.0,
        0.0, 1.0, field="given_thrust_coefficient", tunable=True),
-    _p("propeller.power_coefficient", "Real",
+    parameter("propeller.power_coefficient", "Real",
        "Power coefficient C_P of M = C_P / (2 pi) rho n^2 D_p^5 (measured or calibrated); 0 = [1] eq. 6; tunable",
        "1", 0.0, 0.0, 1.0, field="given_power_coefficient", tunable=True, least_nonzero=LEAST_COEFFICIENT),
-    _p("propeller.table_points", "Integer",
+    parameter("propeller.table_points", "Integer",
        "Points of the measured C_T, C_P table in use, linear in the speed and held beyond its ends; 0 = no "
        "table; tunable", "", 0, 0, TABLE_POINTS, field="table_points", tunable=True),
-    _p("propeller.reynolds_thrust_exponent", "Real",
+    parameter("propeller.reynolds_thrust_exponent", "Real",
        "Exponent r_T of the Reynolds factor (n D_p^2 / (n_ref D_ref^2))^r_T on C_T (a calibrated family); "
        "0 = none; tunable", "1", 0.0, -1.0, 1.0, field="reynolds_thrust", tunable=True),
-    _p("propeller.reynolds_power_exponent", "Real",
+    parameter("propeller.reynolds_power_exponent", "Real",
        "Exponent r_P of the Reynolds factor on C_P (a calibrated family); 0 = none; tunable", "1", 0.0, -1.0,
        1.0, field="reynolds_power", tunable=True),
-    _p("propeller.reynolds_reference_speed", "Real", "n_ref of the Reynolds factor; tunable", "rpm", 4000.0,
+    parameter("propeller.reynolds_reference_speed", "Real", "n_ref of the Reynolds factor; tunable", "rpm", 4000.0,
        1.0, 1e6, field="reynolds_speed", to_si=RPM, tunable=True),
-    _p("propeller.reynolds_reference_diameter", "Real", "D_ref of the Reynolds factor; tunable", "m", 0.254,
+    parameter("propeller.reynolds_reference_diameter", "Real", "D_ref of the Reynolds factor; tunable", "m", 0.254,
        0.01, 10.0, field="reynolds_diameter", tunable=True),
-    _p("propeller.data_speed_min", "Real",
+    parameter("propeller.data_speed_min", "Real",
        "Lowest speed of the data the coefficients come from (a calibrated family; a table's are its own "
        "ends); below it propeller_extrapolated; tunable", "rpm", 0.0, 0.0, 1e6, field="data_speed_min",
        to_si=RPM, tunable=True),
-    _p("propeller.data_speed_max", "Real",
+    parameter("propeller.data_speed_max", "Real",
        "Highest speed of that data; above it propeller_extrapolated; 0 = no limit; tunable", "rpm", 0.0, 0.0,
        1e6, field="data_speed_max", to_si=RPM, tunable=True),
     *_table(),
-    _p("motor.kv", "Real", "Nominal no-load motor constant, K_V0", "rpm/V", 890.0, 1.0, 1e5,
+    parameter("motor.kv", "Real", "Nominal no-load motor constant, K_V0", "rpm/V", 890.0, 1.0, 1e5,
        field="kv", to_si=RPM),
-    _p("motor.max_current", "Real", "Maximum motor current, I_mMax", "A", 19.0, 0.0, 1e4, low_open=True,
+    parameter("motor.max_current", "Real", "Maximum motor current, I_mMax", "A", 19.0, 0.0, 1e4, low_open=True,
        field="motor_max_current"),
-    _p("motor.no_load_current", "Real", "Nominal no-load current, I_m0", "A", 0.5, 0.0, 1e3,
+    parameter("motor.no_load_current", "Real", "Nominal no-load current, I_m0", "A", 0.5, 0.0, 1e3,
        field="no_load_current"),
-    _p("motor.no_load_voltage", "Real", "Nominal no-load voltage, U_m0", "V", 10.0, 0.1, 1e4,
+    parameter("motor.no_load_voltage", "Real", "Nominal no-load voltage, U_m0", "V", 10.0, 0.1, 1e4,
        field="no_load_voltage"),
-    _p("motor.resistance", "Real", "Motor resistance, R_m", "Ohm", 0.101, 0.0, 100.0,
+    parameter("motor.resistance", "Real", "Motor resistance, R_m", "Ohm", 0.101, 0.0, 100.0,
        field="motor_resistance"),
-    _p("esc.max_current", "Real", "Maximum ESC current, I_eMax", "A", 30.0, 0.0, 1e4, low_open=True,
+    parameter("esc.max_current", "Real", "Maximum ESC current, I_eMax", "A", 30.0, 0.0, 1e4, low_open=True,
        field="esc_max_current"),
-    _p("esc.resistance", "Real", "ESC resistance, R_e", "Ohm", 0.008, 0.0, 100.0, field="esc_resistance"),
-    _p("esc.loaded_supply", "Boolean",
+    parameter("esc.resistance", "Real", "ESC resistance, R_e", "Ohm", 0.008, 0.0, 100.0, field="esc_resistance"),
+    parameter("esc.loaded_supply", "Boolean",
        "true: the duty cycle is taken against the loaded ESC input U_e = U_b - I_b R_b; "
        "false: against U_b, the approximation of [1] eq. 13", "", True, field="loaded_supply"),
-    _p("battery.capacity", "Real", "Battery capacity, C_b", "mAh", 5000.0, 1.0, 1e7,
+    parameter("battery.capacity", "Real", "Battery capacity, C_b", "mAh", 5000.0, 1.0, 1e7,
        field="capacity", to_si=MAH),
-    _p("battery.voltage", "Real", "Battery voltage, U_b", "V", 12.0, 0.1, 1e4,
+    parameter("battery.voltage", "Real", "Battery voltage, U_b", "V", 12.0, 0.1, 1e4,
        field="battery_voltage"),
-    _p("battery.resistance", "Real", "Battery resistance, R_b", "Ohm", 0.01, 0.0, 100.0,
+    parameter("battery.resistance", "Real", "Battery resistance, R_b", "Ohm", 0.01, 0.0, 100.0,
        field="battery_resistance"),
-    _p("battery.max_discharge_rate", "Real",
+    parameter("battery.max_discharge_rate", "Real",
        "Maximum discharge rate K_b (the 'C' rating); 0 = not rated, no over-current check", "1/h", 45.0,
        0.0, 1e4, field="max_discharge_rate", to_si=PER_HOUR),
-    _p("battery.reserve_fraction", "Real", "Reserve C_min / C_b kept at the end of a flight ([1] eq. 22)", "1",
+    parameter("battery.reserve_fraction", "Real", "Reserve C_min / C_b kept at the end of a flight ([1] eq. 22)", "1",
        0.2, 0.0, 1.0, high_open=True, field="reserve_fraction"),
-    _p("battery.initial_state_of_charge", "Real", "State of charge at the start", "1", 1.0, 0.0, 1.0,
+    parameter("battery.initial_state_of_charge", "Real", "State of charge at the start", "1", 1.0, 0.0, 1.0,
        low_open=True, field="initial_state_of_charge"),
     # The discharge curve of Tremblay & Dessaint (2009); the defaults are a LiPo cell read from ArduPilot's
     # SITL table of resting voltage against state of charge (README, "Battery voltage").
-    _p("battery.discharge_curve", "Boolean",
+    parameter("battery.discharge_curve", "Boolean",
        "true: U_b follows the charge on the discharge curve of the cell_* points; false: the constant "
        "battery.voltage of [1]", "", False, field="discharge_curve"),
-    _p("battery.cell_count", "Integer", "Cells in series, n_s (with the discharge curve)", "", 3, 1, 100,
+    parameter("battery.cell_count", "Integer", "Cells in series, n_s (with the discharge curve)", "", 3, 1, 100,
        field="cell_count"),
-    _p("battery.cell_full_voltage", "Real", "Voltage of a full cell, V_full (discharge curve)", "V", 4.173,
+    parameter("battery.cell_full_voltage", "Real", "Voltage of a full cell, V_full (discharge curve)", "V", 4.173,
        0.1, 10.0, field="cell_full_voltage"),
-    _p("battery.cell_exponential_voltage", "Real",
+    parameter("battery.cell_exponential_voltage", "Real",
        "Cell voltage at the end of the exponential zone, V_exp (discharge curve)", "V", 4.085, 0.1, 10.0,
        field="cell_exponential_voltage"),
-    _p("battery.cell_exponential_charge", "Real",
+    parameter("battery.cell_exponential_charge", "Real",
        "Fraction of the capacity drawn at V_exp, f_exp (discharge curve)", "1", 0.0769, 0.0, 1.0,
        low_open=True, high_open=True, field="cell_exponential_charge"),
-    _p("battery.cell_nominal_voltage", "Real",
+    parameter("battery.cell_nominal_voltage", "Real",
        "Cell voltage at the end of the nominal zone, V_nom (discharge curve)", "V", 3.462, 0.1, 10.0,
        field="cell_nominal_voltage"),
-    _p("battery.cell_nominal_charge", "Real",
+    parameter("battery.cell_nominal_charge", "Real",
        "Fraction of the capacity drawn at V_nom, f_nom (discharge curve)", "1", 0.7692, 0.0, 1.0,
        low_open=True, high_open=True, field="cell_nominal_charge"),
 )
@@ -275,132 +273,41 @@ INPUTS = (
 )
 
 OUTPUTS = (
-    _o("motor_speed", "Real", "Motor speed N", "rpm", to_si=RPM, low=0.0),
-    _o("thrust", "Real", "Thrust of one rotor T ([1] eq. 1)", "N", low=0.0),
-    _o("total_thrust", "Real", "Thrust of all rotors n_r T", "N", low=0.0),
-    _o("torque", "Real", "Propeller torque M ([1] eq. 2)", "N.m", low=0.0),
-    _o("motor_voltage", "Real", "Equivalent motor voltage U_m ([1] eq. 10)", "V"),
-    _o("motor_current", "Real", "Equivalent motor current I_m ([1] eq. 10)", "A"),
-    _o("duty_cycle", "Real", "ESC duty cycle sigma applied ([1] eq. 13)", "1", low=0.0, high=1.0),
-    _o("esc_voltage", "Real", "ESC input voltage U_e ([1] eq. 16)", "V"),
-    _o("esc_current", "Real", "ESC input current I_e of one rotor ([1] eq. 14)", "A"),
-    _o("battery_current", "Real", "Battery current I_b ([1] eq. 17)", "A"),
-    _o("battery_voltage", "Real", "Battery voltage U_b at the present charge (battery.voltage without the "
+    output("motor_speed", "Real", "Motor speed N", "rpm", to_si=RPM, low=0.0),
+    output("thrust", "Real", "Thrust of one rotor T ([1] eq. 1)", "N", low=0.0),
+    output("total_thrust", "Real", "Thrust of all rotors n_r T", "N", low=0.0),
+    output("torque", "Real", "Propeller torque M ([1] eq. 2)", "N.m", low=0.0),
+    output("motor_voltage", "Real", "Equivalent motor voltage U_m ([1] eq. 10)", "V"),
+    output("motor_current", "Real", "Equivalent motor current I_m ([1] eq. 10)", "A"),
+    output("duty_cycle", "Real", "ESC duty cycle sigma applied ([1] eq. 13)", "1", low=0.0, high=1.0),
+    output("esc_voltage", "Real", "ESC input voltage U_e ([1] eq. 16)", "V"),
+    output("esc_current", "Real", "ESC input current I_e of one rotor ([1] eq. 14)", "A"),
+    output("battery_current", "Real", "Battery current I_b ([1] eq. 17)", "A"),
+    output("battery_voltage", "Real", "Battery voltage U_b at the present charge (battery.voltage without the "
        "discharge curve)", "V", low=0.0),
-    _o("efficiency", "Real", "System efficiency eta, propeller power over battery power ([1] eq. 32)", "1"),
-    _o("forward_speed", "Real", "Steady level-flight speed V at the pitch ([1] eq. 37)", "m/s", low=0.0),
-    _o("ground_speed", "Real", "Speed over the ground, forward_speed - head_wind", "m/s"),
-    _o("remaining_capacity", "Real", "Charge left in the battery", "mAh", to_si=MAH, low=0.0),
-    _o("state_of_charge", "Real", "Charge left over capacity", "1", low=0.0, high=1.0),
-    _o("remaining_endurance", "Real",
+    output("efficiency", "Real", "System efficiency eta, propeller power over battery power ([1] eq. 32)", "1"),
+    output("forward_speed", "Real", "Steady level-flight speed V at the pitch ([1] eq. 37)", "m/s", low=0.0),
+    output("ground_speed", "Real", "Speed over the ground, forward_speed - head_wind", "m/s"),
+    output("remaining_capacity", "Real", "Charge left in the battery", "mAh", to_si=MAH, low=0.0),
+    output("state_of_charge", "Real", "Charge left over capacity", "1", low=0.0, high=1.0),
+    output("remaining_endurance", "Real",
        "Time to the reserve at the present battery current ([1] eq. 22 on the remaining charge); "
        "inf when no current flows", "min",
        to_si=MINUTE, low=0.0),
-    _o("distance", "Real", "Distance flown over the ground, the integral of ground_speed (a continuous state "
+    output("distance", "Real", "Distance flown over the ground, the integral of ground_speed (a continuous state "
        "in Model Exchange)", "m"),
-    _o("charge_drawn", "Real", "Charge drawn from the battery since the start, the integral of battery_current "
+    output("charge_drawn", "Real", "Charge drawn from the battery since the start, the integral of battery_current "
        "(a continuous state in Model Exchange)", "C", low=0.0),
-    _o("motor_overcurrent", "Boolean", "motor_current exceeds motor.max_current ([1] eq. 57)"),
-    _o("esc_overcurrent", "Boolean", "esc_current exceeds esc.max_current ([1] eq. 15)"),
-    _o("battery_overcurrent", "Boolean",
+    output("motor_overcurrent", "Boolean", "motor_current exceeds motor.max_current ([1] eq. 57)"),
+    output("esc_overcurrent", "Boolean", "esc_current exceeds esc.max_current ([1] eq. 15)"),
+    output("battery_overcurrent", "Boolean",
        "battery_current exceeds battery.capacity * battery.max_discharge_rate ([1] eq. 23)"),
-    _o("throttle_saturated", "Boolean", "The trim needs a duty cycle above 1; 1 is applied"),
-    _o("propeller_extrapolated", "Boolean",
+    output("throttle_saturated", "Boolean", "The trim needs a duty cycle above 1; 1 is applied"),
+    output("propeller_extrapolated", "Boolean",
        "The motor speed lies outside the speeds the propeller's coefficients come from (the table's ends, "
        "or propeller.data_speed_min/max): the table's end is held, the calibrated model extrapolated"),
-    _o("reserve_reached", "Boolean", "The charge has reached the reserve battery.reserve_fraction * capacity"),
+    output("reserve_reached", "Boolean", "The charge has reached the reserve battery.reserve_fraction * capacity"),
 )
-
-# ---- the rotor-level FMU (MulticopterRotors): the propulsion's parameters, and a command and outputs per rotor ----
-ROTORS = 8  # rotors the rotor-level FMU has variables for: up to an octocopter; those above vehicle.rotor_count are idle
-# The default vehicle's rotor inertia about its axis, an estimate (no datasheet gives it): propeller.REFERENCE_INERTIA.
-ROTOR_INERTIA = REFERENCE_INERTIA  # [kg.m2]
-
-
-def _rotor_parameters():
-    rows = [_p("rotor.inertia", "Real", "Moment of inertia J of each rotor (motor rotor and propeller) about its axis "
-               "(default: an estimate for the default vehicle, propeller.py)", "kg.m2", ROTOR_INERTIA, 1e-9, 100.0,
-               field="inertia"),
-            _p("rotor.initial_speed", "Real", "Speed every rotor starts at (0: at rest)", "rpm", 0.0, 0.0, 1e6,
-               field="initial_speed", to_si=RPM)]
-    rows += [_p(f"rotor[{k}].direction", "Integer", f"Spin direction of rotor {k}: 1 counter-clockwise seen from "
-                f"above (about the body's up axis), -1 clockwise; the default alternates as an X quadrotor's, rotors "
-                f"numbered clockwise from the front right", "", 1 if k % 2 else -1, -1, 1, field="direction",
-                index=k - 1) for k in range(1, ROTORS + 1)]
-    return tuple(rows)
-
-
-def _rotor_inputs():
-    rows = []
-    for k in range(1, ROTORS + 1):
-        rows += [Variable(f"rotor[{k}].throttle", "Real", "input", f"Duty cycle sigma commanded to rotor {k}'s ESC; "
-                          "clamped to [0, 1]", "1", 0.0, 0.0, 1.0, clamped=True, field="throttle", index=k - 1),
-                 Variable(f"rotor[{k}].axial_speed", "Real", "input", f"The air's speed along rotor {k}'s axis "
-                          "relative to its disc, positive in a climb (momentum theory; descent at hover power)", "m/s",
-                          0.0, -CLIMB_RATE_MAX, CLIMB_RATE_MAX, field="axial_speed", index=k - 1),
-                 Variable(f"rotor[{k}].edgewise_speed", "Real", "input", f"The air's speed in rotor {k}'s disc plane "
-                          "(used with vehicle.forward_inflow: Glauert's inflow)", "m/s", 0.0, 0.0, 100.0,
-                          field="edgewise_speed", index=k - 1)]
-    return tuple(rows)
-
-
-def rotor_markdown_table():
-    """docs/variables.md's table of the rotor-level FMU's own variables (its vehicle parameters are the propulsion's)."""
-    return markdown_table(ROTOR_VARIABLES[len(PARAMETERS):])
-
-
-def _rotor_outputs():
-    rows = []
-    for k in range(1, ROTORS + 1):
-        i = k - 1
-        rows += [_o(f"rotor[{k}].speed", "Real", f"Speed of rotor {k}, a continuous state (0 above "
-                    "vehicle.rotor_count)", "rpm", "speed", RPM, 0.0, index=i),
-                 _o(f"rotor[{k}].acceleration", "Real", f"d/dt of rotor[{k}].speed: (K_T (I_m - I_m0) - M) / J",
-                    "rpm/s", "acceleration", RPM, index=i),
-                 _o(f"rotor[{k}].thrust", "Real", f"Thrust of rotor {k} along its axis ([1] eq. 1)", "N", "thrust",
-                    low=0.0, index=i),
-                 _o(f"rotor[{k}].torque", "Real", f"Reaction torque of rotor {k} on the body about the body's up "
-                    "axis, -direction K_T (I_m - I_m0) (the propeller's torque M in a steady state; 0 at rest, where "
-                    "the friction K_T I_m0 only holds the rotor)", "N.m",
-                    "torque", index=i),
-                 _o(f"rotor[{k}].motor_current", "Real", f"Motor current I_m of rotor {k}", "A", "motor_current",
-                    low=0.0, index=i),
-                 _o(f"rotor[{k}].esc_current", "Real", f"ESC input current I_e = sigma I_m of rotor {k}", "A",
-                    "esc_current", low=0.0, index=i),
-                 _o(f"rotor[{k}].motor_overcurrent", "Boolean", f"Rotor {k}'s motor_current exceeds "
-                    "motor.max_current", field="motor_overcurrent", index=i),
-                 _o(f"rotor[{k}].esc_overcurrent", "Boolean", f"Rotor {k}'s esc_current exceeds esc.max_current",
-                    field="esc_overcurrent", index=i)]
-    rows += [_o("total_thrust", "Real", "Thrust of all rotors", "N", low=0.0),
-             _o("yaw_torque", "Real", "Sum of the rotors' reaction torques about the body's up axis", "N.m"),
-             _o("battery_current", "Real", "Battery current I_b: the ESC currents and I_control ([1] eq. 17)", "A"),
-             _o("battery_voltage", "Real", "Battery voltage U_b at the present charge (battery.voltage without the "
-                "discharge curve)", "V", low=0.0),
-             _o("esc_voltage", "Real", "ESC input voltage U_e = U_b - R_b I_b ([1] eq. 16)", "V"),
-             _o("remaining_capacity", "Real", "Charge left in the battery", "mAh", to_si=MAH, low=0.0),
-             _o("state_of_charge", "Real", "Charge left over capacity", "1", low=0.0, high=1.0),
-             _o("remaining_endurance", "Real", "Time to the reserve at the present battery current ([1] eq. 22); inf "
-                "when no current flows", "min", to_si=MINUTE, low=0.0),
-             _o("charge_drawn", "Real", "Charge drawn since the start, the integral of battery_current (a "
-                "continuous state)", "C", low=0.0),
-             _o("battery_overcurrent", "Boolean", "battery_current exceeds battery.capacity * "
-                "battery.max_discharge_rate ([1] eq. 23)"),
-             _o("propeller_extrapolated", "Boolean", "A rotor's speed lies outside the speeds the propeller's "
-                "coefficients come from"),
-             _o("reserve_reached", "Boolean", "The charge has reached the reserve battery.reserve_fraction * "
-                "capacity")]
-    return tuple(rows)
-
-
-ROTOR_PARAMETERS = PARAMETERS + _rotor_parameters()
-ROTOR_INPUTS = _rotor_inputs()
-ROTOR_OUTPUTS = _rotor_outputs()
-ROTOR_VARIABLES = ROTOR_PARAMETERS + ROTOR_INPUTS + ROTOR_OUTPUTS
-ROTOR_BY_NAME = {v.name: v for v in ROTOR_VARIABLES}
-ROTOR_DESCRIPTION = ("Rotor-level propulsion of an electric multicopter: a duty cycle per rotor, each rotor's speed a "
-                     "state (J dw/dt = K_T (I_m - I_m0) - M), one shared battery; the chain of Shi, Dai, Zhang, Quan, "
-                     "IEEE/ASME Trans. Mechatronics 22(3), 2017")
-ROTOR_EXPERIMENT = {"start_time": 0.0, "stop_time": 10.0, "step_size": 0.01}
 
 # The experiment both FMUs suggest to a host that asks (a modelDescription's DefaultExperiment): half an hour,
 # longer than any shipped vehicle hovers (27 min at most), at the 1 s step Problem 1 flies the discharge curve
@@ -414,27 +321,12 @@ DEFAULT_EXPERIMENT = {"start_time": 0.0, "stop_time": 1800.0, "step_size": 1.0}
 
 VARIABLES = PARAMETERS + INPUTS + OUTPUTS
 BY_NAME = {v.name: v for v in VARIABLES}
-
-
-def markdown_table(variables=None):
-    """The variables (default: the propulsion FMU's) as docs/variables.md's table: name, causality, type, unit, default,
-    allowed range, description; an indexed variable in one row for every k."""
-    rows = ["| name | causality | type | unit | default | allowed | description |",
-            "|---|---|---|---|---|---|---|"]
-    for v in VARIABLES if variables is None else variables:
-        if v.index is not None:  # one row per indexed variable, for every k
-            if v.index > 0:
-                continue
-            description = (v.description.replace("point 1", f"point k (k = 1 ... {TABLE_POINTS})")
-                           .replace("rotor[1]", "rotor[k]").replace("otor 1", "otor k"))
-            v = Variable(v.name.replace("[1]", "[k]"), v.type, v.causality, description, v.unit, v.start, v.low,
-                         v.high, v.low_open, v.high_open, least_nonzero=v.least_nonzero)
-        default = "" if v.start is None else (str(v.start).lower() if isinstance(v.start, bool) else f"{v.start:g}")
-        ranged = v.type != "Boolean" and (v.low is not None or v.high is not None)
-        allowed = v.allowed().removesuffix(v.unit_suffix) if ranged else ""
-        rows.append(f"| `{v.name}` | {v.causality} | {v.type} | {v.unit or '-'} | {default} | {allowed} | "
-                    f"{v.description} |")
-    return "\n".join(rows) + "\n"
+# The event indicators of both FMUs on the chain (fmu_src/chain/chain.c: charge_indicators, in order), as FMI 3 exposes
+# them: (name, unit, description).
+INDICATORS = (("reserve_margin", "C", "Event indicator: the charge above the reserve "
+               "(initial charge - charge_drawn - reserve); crosses 0 when the reserve is reached"),
+              ("charge_margin", "C", "Event indicator: the charge left (initial charge - charge_drawn); "
+               "crosses 0 when the battery is empty"))
 
 
 # Each unit of the table, in SI base units (kg, m, s, A, K, rad) and factor

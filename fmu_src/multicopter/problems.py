@@ -28,8 +28,8 @@ import math
 
 import numpy as np
 
-from . import airframe, battery, chain, flight, interface, motor
-from .interface import G
+from . import airframe, battery, constants, flight, interface, motor, powertrain
+from .constants import G
 from .roots import bisect
 
 HOVER = {"esc.loaded_supply": False}
@@ -137,9 +137,9 @@ class Model:
         with np.errstate(all="ignore"):
             while not np.all(done):
                 point = flight.operating_point(spec, state, inputs)
-                left = interface.MINUTE * flight.state_outputs(spec, state, point)["remaining_endurance"]  # [s]
+                left = constants.MINUTE * flight.state_outputs(spec, state, point)["remaining_endurance"]  # [s]
                 finish = ~done & (left <= step)
-                result = np.where(finish, (time + left) / interface.MINUTE, result)
+                result = np.where(finish, (time + left) / constants.MINUTE, result)
                 done = done | finish | ~np.isfinite(left)
                 if np.all(done):
                     break
@@ -157,7 +157,7 @@ def _currents(out, prefix):
 
 def _flag(x):
     """A bool for one vehicle, an array for many."""
-    return chain.plain(np.asarray(x, dtype=bool))
+    return powertrain.plain(np.asarray(x, dtype=bool))
 
 
 def speed_dependent(backend):
@@ -215,7 +215,7 @@ def hover(backend, weight):
                   "hover_battery_current": out["battery_current"], "hover_motor_speed": out["motor_speed"],
                   "hover_battery_voltage": out["battery_voltage"], **_currents(out, "hover"),
                   "hover_power": power,
-                  "hover_shaft_power": rotors * out["torque"] * out["motor_speed"] * interface.RPM,  # n_r M w [W]
+                  "hover_shaft_power": rotors * out["torque"] * out["motor_speed"] * constants.RPM,  # n_r M w [W]
                   "hover_specific_thrust": np.asarray(weight) / G * 1000 / power,  # [gram-force / W]
                   "motor_best_efficiency_current": motor.best_efficiency_current(out["motor_voltage"], no_load,
                                                                                  resistance),
@@ -263,7 +263,7 @@ def max_load_and_pitch(backend, weight):
 
 def _number(x):
     """A float for one vehicle, an array for many."""
-    return chain.plain(np.asarray(x, dtype=float))
+    return powertrain.plain(np.asarray(x, dtype=float))
 
 
 def flight_curve(backend, weight, pitch, head_wind=0.0):
@@ -271,7 +271,7 @@ def flight_curve(backend, weight, pitch, head_wind=0.0):
     settings ([1] eqs. (37)-(41))."""
     out = backend.start(*flown("max_speed", weight, pitch, head_wind))
     return out["forward_speed"], airframe.flight_distance(out["ground_speed"],
-                                                          interface.MINUTE * out["remaining_endurance"])
+                                                          constants.MINUTE * out["remaining_endurance"])
 
 
 def throttle_curve(backend, weight, throttle):
@@ -401,7 +401,7 @@ def cruise(backend, weight, speed, max_pitch, head_wind=0.0):
     ground = target - np.asarray(head_wind, dtype=float)
     endurance = out["remaining_endurance"]
     with np.errstate(invalid="ignore"):
-        distance = airframe.flight_distance(ground, interface.MINUTE * endurance)
+        distance = airframe.flight_distance(ground, constants.MINUTE * endurance)
 
     def where(x):
         return _number(np.where(reachable, x, np.nan))
@@ -439,8 +439,8 @@ def ratings(backend):
         rating (K_b = 0).
     """
     rate = np.asarray(backend.parameter("battery.max_discharge_rate"), dtype=float)
-    pack = battery.max_battery_current(np.asarray(backend.parameter("battery.capacity")) * interface.MAH,
-                                       rate * interface.PER_HOUR)
+    pack = battery.max_battery_current(np.asarray(backend.parameter("battery.capacity")) * constants.MAH,
+                                       rate * constants.PER_HOUR)
     pack = np.where(rate > 0, pack, np.nan)
     return {"motor_max_current": _number(backend.parameter("motor.max_current")),
             "esc_max_current": _number(backend.parameter("esc.max_current")),

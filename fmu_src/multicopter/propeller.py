@@ -4,7 +4,7 @@ One piece: the propeller component, as one module per component (the motor, ESC,
 """
 import numpy as np
 
-# The default vehicle's rotor (interface.ROTOR_INERTIA), the reference an estimate scales from: the 10 in propeller
+# The default vehicle's rotor (the rotor-level FMU's rotor.inertia), the reference an estimate scales from: the 10 in propeller
 # (APC 10x4.5 MR, about 20 g) as a slender rod over its diameter, m D^2 / 12 = 1.08e-4 kg.m2, and the motor's bell
 # (about 20 g at a radius of 14 mm, a 2212-size outrunner) as a ring, 3.9e-6 kg.m2: 1.1e-4 kg.m2.
 REFERENCE_INERTIA = 1.1e-4  # [kg.m2]

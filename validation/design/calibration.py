@@ -2,7 +2,7 @@
 import numpy as np
 
 from ..tables import fixed_width, markdown
-from ..readers import propeller_data as D
+from ..readers import propeller_data
 from ..readers.propeller_data import INCH
 from .propellers import BAND, pooled
 
@@ -69,13 +69,13 @@ def constant_rows(reports):
     determined by the data, held at [1]'s value; "bound": held at its bound)."""
     def cell(r, k):
         if k in r.fit.fixed:
-            return f"{D.PAPER[k]:.4g} fixed"
+            return f"{propeller_data.PAPER[k]:.4g} fixed"
         error = r.fit.errors[k]
         return f"{r.constants[k]:.4g} bound" if error != error else f"{r.constants[k]:.4g} +- {error:.2g}"
-    return [(r.family, *(cell(r, k) for k in D.FITTED)) for r in reports]
+    return [(r.family, *(cell(r, k) for k in propeller_data.FITTED)) for r in reports]
 
 
-CONSTANT_COLUMNS = ("family", *D.FITTED)
+CONSTANT_COLUMNS = ("family", *propeller_data.FITTED)
 
 
 def text(reports):
@@ -127,9 +127,9 @@ def propeller_plot(family, diameter_in, pitch_in, blades, rpm, path):
 
     d, h = diameter_in * INCH, pitch_in * INCH
     speeds = np.linspace(min(list(rpm) + [2000]), max(list(rpm) + [8000]), 100)
-    ours = D.predict(D.family_constants(family), d, h, blades, speeds)
-    generic = D.predict({}, d, h, blades, speeds)
-    database, _ = D.load_database()
+    ours = propeller_data.predict(propeller_data.family_constants(family), d, h, blades, speeds)
+    generic = propeller_data.predict({}, d, h, blades, speeds)
+    database, _ = propeller_data.load_database()
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     for ax, k, name in ((axes[0], 0, "C_T"), (axes[1], 1, "C_P")):
         ax.plot(speeds, ours[k], label=f"calibrated ({family})")

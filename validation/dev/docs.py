@@ -27,11 +27,11 @@ def budget_block(result):
 
 def calibration_block(reports):
     """The calibration block: the leave-one-out table in the speed band, and the pooled figures."""
-    from ..design import calibration as C, propellers as P
+    from ..design import calibration, propellers
     from ..tables import fixed_width
 
-    return (fenced(fixed_width(C.REPORT_COLUMNS, C.report_rows(reports, P.BAND))) + "\n"
-            + "".join(f"- {line}\n" for line in C.summary_lines(reports)))
+    return (fenced(fixed_width(calibration.REPORT_COLUMNS, calibration.report_rows(reports, propellers.BAND))) + "\n"
+            + "".join(f"- {line}\n" for line in calibration.summary_lines(reports)))
 
 
 def hover_block(flown):
@@ -57,16 +57,16 @@ def hexacopter_block(fmu):
 
 
 def m100_flights_block(results):
-    """The campaign's energy errors: {vehicle key: (recording, Replay) pairs} of campaign.fly_campaign."""
-    from .. import campaign
+    """The campaign's energy errors: {vehicle key: (recording, Replay) pairs} of replay.fly_campaign."""
+    from .. import replay
     from ..render import summary_text
 
     text = []
     for key, pairs in results.items():
-        rows = campaign.flight_rows(pairs)
-        text += [f"**{key}**", "", fenced(summary_text(campaign.error_summary(rows))),
+        rows = replay.flight_rows(pairs)
+        text += [f"**{key}**", "", fenced(summary_text(replay.error_summary(rows))),
                  "Mean energy error (predicted - measured) / measured by payload and commanded speed (recordings):", "",
-                 campaign.error_table(rows)]
+                 replay.error_table(rows)]
     return "\n".join(text)
 
 
@@ -96,16 +96,16 @@ def m100_extensions_block(refits):
     """What the extensions remove: the energy error by commanded speed, and the charge error, of the paper's model
     refitted alone (no forward inflow, constant voltage), with the pack's curve, and with both (the calibrated
     vehicle): {label: (recording, Replay) pairs}."""
-    from .. import campaign
+    from .. import replay
 
-    lines = ["| model, refitted to the recordings | " + " | ".join(f"{s:g} m/s" for s in campaign.SPEEDS) +
+    lines = ["| model, refitted to the recordings | " + " | ".join(f"{s:g} m/s" for s in replay.SPEEDS) +
              " | hover (H) | mean abs. energy error | mean abs. charge error |",
-             "|---|" + "---|" * (len(campaign.SPEEDS) + 3)]
+             "|---|" + "---|" * (len(replay.SPEEDS) + 3)]
     for label, pairs in refits.items():
-        rows = campaign.flight_rows(pairs)
-        by = campaign.mean_error_by_speed(rows)
-        summary = campaign.error_summary(rows)["flying"]
-        lines.append(f"| {label} | " + " | ".join(f"{100 * by[s]:+.1f} %" for s in campaign.SPEEDS) +
+        rows = replay.flight_rows(pairs)
+        by = replay.mean_error_by_speed(rows)
+        summary = replay.error_summary(rows)["flying"]
+        lines.append(f"| {label} | " + " | ".join(f"{100 * by[s]:+.1f} %" for s in replay.SPEEDS) +
                      f" | {100 * by['H']:+.1f} % | {100 * summary['mean_abs_energy_error']:.1f} % | "
                      f"{100 * summary['mean_abs_charge_error']:.1f} % |")
     return "\n".join(lines) + "\n"
@@ -132,16 +132,16 @@ def m100_mission_block(native):
 
 def m100_results(native):
     """What the Matrice 100 blocks need: the campaign, the fits, the replays."""
-    from .. import campaign, logfit
+    from .. import logfit, replay
     from ..readers.campaign import SHIPPED, read_campaign
     from ..readers.vehicles import load_vehicle
 
     recordings = read_campaign(SHIPPED)
     specs = load_vehicle("matrice100")
     fitted, fit = logfit.fit_vehicle(specs, recordings)
-    replays = {key: campaign.fly_campaign(recordings, v, native) for key, v in (
+    replays = {key: replay.fly_campaign(recordings, v, native) for key, v in (
         ("matrice100", specs), ("matrice100_calibrated", load_vehicle("matrice100_calibrated")))}
-    refits = {label: replays["matrice100_calibrated"] if extensions == logfit.EXTENSIONS else campaign.fly_campaign(
+    refits = {label: replays["matrice100_calibrated"] if extensions == logfit.EXTENSIONS else replay.fly_campaign(
         recordings, logfit.fit_vehicle(specs, recordings, extensions=extensions)[0], native)
         for label, extensions in REFITS.items()}
     return recordings, specs, fitted, fit, replays, refits
@@ -151,6 +151,36 @@ def m100_results(native):
 REFITS = {"[1] alone (C_P, I_control, S fitted)": (),
           "with the pack's discharge curve and resistance: the calibrated vehicle": ("discharge_curve",),
           "and the forward inflow (k_f fitted too)": ("discharge_curve", "forward_inflow")}
+
+
+def variables_table(variables):
+    """FMU variables as docs/variables.md's table: name, causality, type, unit, default, allowed range, description;
+    an indexed variable in one row for every k."""
+    from multicopter.interface import TABLE_POINTS, Variable
+
+    rows = ["| name | causality | type | unit | default | allowed | description |",
+            "|---|---|---|---|---|---|---|"]
+    for v in variables:
+        if v.index is not None:  # one row per indexed variable, for every k
+            if v.index > 0:
+                continue
+            description = (v.description.replace("point 1", f"point k (k = 1 ... {TABLE_POINTS})")
+                           .replace("rotor[1]", "rotor[k]").replace("otor 1", "otor k"))
+            v = Variable(v.name.replace("[1]", "[k]"), v.type, v.causality, description, v.unit, v.start, v.low,
+                         v.high, v.low_open, v.high_open, least_nonzero=v.least_nonzero)
+        default = "" if v.start is None else (str(v.start).lower() if isinstance(v.start, bool) else f"{v.start:g}")
+        ranged = v.type != "Boolean" and (v.low is not None or v.high is not None)
+        allowed = v.allowed().removesuffix(v.unit_suffix) if ranged else ""
+        rows.append(f"| `{v.name}` | {v.causality} | {v.type} | {v.unit or '-'} | {default} | {allowed} | "
+                    f"{v.description} |")
+    return "\n".join(rows) + "\n"
+
+
+def rotor_variables_table():
+    """docs/variables.md's table of the rotor-level FMU's own variables (its vehicle parameters are the propulsion's)."""
+    import MulticopterRotors
+
+    return variables_table(MulticopterRotors.OWN_PARAMETERS + MulticopterRotors.INPUTS + MulticopterRotors.OUTPUTS)
 
 
 def render(fmu=DEFAULT_FMU, native=DEFAULT_NATIVE):
@@ -173,8 +203,8 @@ def render(fmu=DEFAULT_FMU, native=DEFAULT_NATIVE):
         unzipped = extract(str(path))
         answers[kind] = [bad_inputs.run_case(path, unzipped, *c) for c in bad_inputs.CASES]
     return {
-        "variables": interface.markdown_table(),
-        "rotor-variables": interface.rotor_markdown_table(),
+        "variables": variables_table(interface.VARIABLES),
+        "rotor-variables": rotor_variables_table(),
         "hexacopter": hexacopter_block(native),
         "bad-inputs": bad_inputs.render_table(answers),
         "validation": validation_block(report.compare(fmu)),

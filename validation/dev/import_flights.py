@@ -2,7 +2,7 @@
 
 ``python -m validation.dev.import_flights SRC DEST`` reads a directory in the dataset's layout (``parameters.csv``,
 ``flights/<flight>.csv.gz``) and writes ``DEST/flights.npz``: for every recording, the columns the replay reads
-(``flightlog.DATASET_COLUMNS``), each as ``<flight>/<column>``, float32 where every value of the column is a float32
+(``cmu_dataset.DATASET_COLUMNS``), each as ``<flight>/<column>``, float32 where every value of the column is a float32
 (most of the sensor channels were recorded as such) and float64 elsewhere, so that every value reads back exactly as
 the CSV's text parses. It then reads the archive back and compares value for value, and copies ``parameters.csv``.
 The columns the replay does not read (``position_x/y``, ``angular_*``, ``linear_acceleration_*``) are left out; the
@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..readers.flightlog import DATASET_COLUMNS, read_dataset_csv
+from ..readers.cmu_dataset import DATASET_COLUMNS, read_dataset_csv
 
 
 def narrowest(values):

@@ -174,7 +174,7 @@ def handed_over(fmu, executable, launcher):
     setting: its battery current at t = 0 against `problems`' hover current; (report line, True when equal)."""
     from multicopter.problems import flown
 
-    from ..paper.problems import hover
+    from ..paper.fmu_problems import hover
     from ..readers.vehicles import VEHICLES, load_vehicle
 
     vehicle = load_vehicle(VEHICLES / f"{HANDED}.toml")
@@ -288,7 +288,7 @@ def _oms(package, executable):
     why not as a report line and whether that passes)."""
     import numpy as np
 
-    from ..system import simulate
+    from ..ssp.master import simulate
 
     if not executable or not Path(executable).is_file():
         return None, (("OMSimulator: skipped, not found (set OMSIMULATOR or put OMSimulator on PATH; "

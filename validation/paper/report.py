@@ -9,7 +9,7 @@ from pathlib import Path
 
 from ..fmu import DEFAULT_FMU, ROOT
 from ..tables import fixed_width, markdown
-from .problems import all_problems
+from .fmu_problems import all_problems
 from ..readers.vehicles import load_vehicle
 
 PUBLISHED = Path(__file__).resolve().parent.parent / "data" / "published.toml"

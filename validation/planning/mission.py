@@ -13,8 +13,9 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from multicopter import problems as layer
-from multicopter.interface import BY_NAME, MAH, PITCH_MAX
+from multicopter import problems
+from multicopter.constants import MAH, PITCH_MAX
+from multicopter.interface import BY_NAME
 from multicopter.problems import HOVER
 
 from ..fmu import DEFAULT_FMU, PropulsionFmu
@@ -72,13 +73,13 @@ def _cruise_pitch(mission, segment, weight, env, fmu):
     (``multicopter.problems.pitch_for_speed``)."""
     vehicle = replace(mission.vehicle.with_parameters(**mission.parameters, **env), weight=weight)
     with FmuBackend(vehicle, fmu) as backend:
-        theta_max = layer.max_load_and_pitch(backend, weight)["max_pitch_rad"]
+        theta_max = problems.max_load_and_pitch(backend, weight)["max_pitch_rad"]
         if not math.isfinite(theta_max):
             raise MissionFileError(f"segment {segment.name!r}: the vehicle cannot lift weight = {weight:g} N")
         theta_max = min(theta_max, PITCH_MAX)
         if not has_frontal_area(mission):
             return 0.0  # plan says once that no cruise can be flown without it
-        pitch, reachable, top = layer.pitch_for_speed(backend, weight, segment.speed, theta_max)
+        pitch, reachable, top = problems.pitch_for_speed(backend, weight, segment.speed, theta_max)
     if not reachable:
         raise MissionFileError(
             f"segment {segment.name!r}: speed = {segment.speed:g} m/s: allowed up to V(theta_max) = "
@@ -101,7 +102,7 @@ def plan(mission, fmu=DEFAULT_FMU):
     altitude = mission.vehicle.start_values(mission.parameters).get("environment.altitude",
                                                                       BY_NAME["environment.altitude"].start)
     env = {"environment.altitude": altitude}
-    steps, problems = [], []
+    steps, refusals = [], []
     low, high = BY_NAME["environment.altitude"].low, BY_NAME["environment.altitude"].high
     for seg in mission.segments:
         weight += seg.weight_change
@@ -110,7 +111,7 @@ def plan(mission, fmu=DEFAULT_FMU):
         if seg.temperature is not None:
             env["environment.temperature"] = seg.temperature
         if weight <= 0:
-            problems.append(f"segment {seg.name!r}: weight_change = {seg.weight_change:g} N leaves weight = "
+            refusals.append(f"segment {seg.name!r}: weight_change = {seg.weight_change:g} N leaves weight = "
                             f"{weight:g} N: allowed > 0")
             steps.append(None)
             continue
@@ -119,20 +120,20 @@ def plan(mission, fmu=DEFAULT_FMU):
             try:
                 pitch = _cruise_pitch(mission, seg, weight, env, fmu)
             except MissionFileError as exc:
-                problems.append(str(exc))
+                refusals.append(str(exc))
         steps.append((weight, pitch, dict(env)))
         if seg.action == "climb":
             top = env["environment.altitude"] + seg.rate * climb_duration(seg)
             if not low <= top <= high:
-                problems.append(f"segment {seg.name!r}: the climb ends at altitude {top:g} m: allowed [{low:g}, "
+                refusals.append(f"segment {seg.name!r}: the climb ends at altitude {top:g} m: allowed [{low:g}, "
                                 f"{high:g}] m")
             env["environment.altitude"] = top
     cruises = [s.name for s in mission.segments if s.action == "cruise"]
     if cruises and not has_frontal_area(mission):
-        problems.append(mission.vehicle.frontal_area_missing(
+        refusals.append(mission.vehicle.frontal_area_missing(
             f"segment{'s' if len(cruises) > 1 else ''} {', '.join(repr(c) for c in cruises)}: a cruise"))
-    if problems:
-        raise MissionFileError(f"{mission.path or mission.name}: " + "; ".join(problems))
+    if refusals:
+        raise MissionFileError(f"{mission.path or mission.name}: " + "; ".join(refusals))
     return steps
 
 

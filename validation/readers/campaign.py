@@ -13,7 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .flightlog import DATASET_COLUMNS, LogError, check_time, from_dataset, read_log
+from .cmu_dataset import DATASET_COLUMNS, from_dataset
+from .flightlog import read_log
+from .log_record import LogError, check_time
 
 SHIPPED = Path(__file__).resolve().parent.parent / "data" / "cmu-m100"
 CAMPAIGN_COLUMNS = ("flight", "payload")  # required; the dataset's have OPTIONAL_COLUMNS too

@@ -29,7 +29,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from multicopter.interface import PITCH_MAX
+from multicopter.constants import PITCH_MAX
 
 from ..units import in_unit
 from .vehicles import VehicleFileError, battery_problems, load_vehicle, parameter_value, read_toml, vehicle_path, \

@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from multicopter import flight, interface, propeller
-from multicopter.interface import RPM
+from multicopter.constants import RPM
 
 DATA = Path(__file__).resolve().parent.parent / "data"
 UIUC = DATA / "uiuc"

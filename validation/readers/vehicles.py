@@ -31,12 +31,13 @@ import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from multicopter import interface
+from multicopter import constants, interface
 from multicopter.propeller import rotor_inertia
 
 from .propeller_data import DATABASE, PropellerDataError, family_parameters, read_calibration, read_static, \
     table_parameters
 from ..units import NUMBER, in_unit
+import MulticopterRotors
 
 VEHICLES = Path(__file__).resolve().parent.parent / "vehicles"
 # Each component table's keys: the FMU parameter names below that prefix.
@@ -481,10 +482,10 @@ def _weight_of_parts(weight, masses, rotor_count, missing, warnings):
              + (n or 0) * sum(masses.get(k, 0.0) for k in each))
     parts = f"frame + {n} x (propeller + motor + ESC) + battery"
     if weight is not None:
-        heavier = masses and interface.G * total > weight * (1 + MASS_TOLERANCE)
-        missed = len(masses) == len(MASSES) and n and abs(interface.G * total - weight) > MASS_TOLERANCE * weight
+        heavier = masses and constants.G * total > weight * (1 + MASS_TOLERANCE)
+        missed = len(masses) == len(MASSES) and n and abs(constants.G * total - weight) > MASS_TOLERANCE * weight
         if heavier or missed:
-            warnings.append(f"weight = {weight / interface.G:.4g} kg but the parts' masses sum to {total:.4g} kg "
+            warnings.append(f"weight = {weight / constants.G:.4g} kg but the parts' masses sum to {total:.4g} kg "
                             f"({parts}): the weight is flown")
         return weight, ""
     if not masses:
@@ -495,7 +496,7 @@ def _weight_of_parts(weight, masses, rotor_count, missing, warnings):
         missing.append("weight (or the parts' masses: " + ", ".join(f"[{k.split('.')[0]}] {k.split('.')[1]}"
                                                                        for k in lacking) + ")")
         return 0.0, ""
-    return interface.G * total, f"weight {total:.4g} kg, summed from the parts' masses: {parts}"
+    return constants.G * total, f"weight {total:.4g} kg, summed from the parts' masses: {parts}"
 
 
 def _typical_resistance(parameters, missing):
@@ -527,15 +528,15 @@ def _rotor(table, problems):
             problems.append(f"[rotor] {key}: no such parameter" + (f" (did you mean {close[0]}?)" if close else "")
                             + f"; allowed in [rotor]: {', '.join(ROTOR_KEYS)}")
         elif key == "directions":
-            good = isinstance(value, list) and 0 < len(value) <= interface.ROTORS and all(
+            good = isinstance(value, list) and 0 < len(value) <= constants.ROTORS and all(
                 d in (-1, 1) and not isinstance(d, bool) for d in value)
             if not good:
                 problems.append(f"[rotor] directions = {value!r}: allowed a list of 1 (counter-clockwise seen from "
-                                f"above) or -1, rotor 1 first, at most {interface.ROTORS}")
+                                f"above) or -1, rotor 1 first, at most {constants.ROTORS}")
                 continue
             values.update({f"rotor[{k}].direction": int(d) for k, d in enumerate(value, 1)})
         else:
-            var = interface.ROTOR_BY_NAME[f"rotor.{key}"]
+            var = MulticopterRotors.BY_NAME[f"rotor.{key}"]
             try:
                 x = in_unit(value, var.unit, f"[rotor] {key}")
             except ValueError as exc:
@@ -618,45 +619,3 @@ def _uncertainty(table, problems):
 def shipped_vehicles():
     """Every vehicle file shipped in validation/vehicles, by stem."""
     return {p.stem: load_vehicle(p) for p in sorted(VEHICLES.glob("*.toml"))}
-
-
-# SSP 1.0's namespaces (validation/system.py writes the SSD with them too)
-SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
-SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
-SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
-
-
-def write_ssv(vehicle, path, values=None, rotors=False):
-    """The vehicle as an SSP 1.0 parameter set (.ssv): every FMU parameter and the weight input's start value (with
-    ``rotors``, the rotor-level FMU's: no weight, its own parameters ``Vehicle.rotor_parameters``), by FMU name, each
-    Real with its unit (defined in the file's Units, as interface.UNITS has them); ``values`` (FMU name -> value: a
-    problem's settings and inputs) replace or add to them."""
-    from xml.etree import ElementTree as ET
-
-    ET.register_namespace("ssv", SSV)
-    ET.register_namespace("ssc", SSC)
-    root = ET.Element(f"{{{SSV}}}ParameterSet", version="1.0", name=vehicle.key)
-    parameters = ET.SubElement(root, f"{{{SSV}}}Parameters")
-    used = []
-    own = vehicle.rotor_parameters() if rotors else {"weight": vehicle.weight}
-    for name, value in {**vehicle.host_parameters(), **own, **(values or {})}.items():
-        var = interface.ROTOR_BY_NAME.get(name) or interface.BY_NAME[name]
-        entry = ET.SubElement(ET.SubElement(parameters, f"{{{SSV}}}Parameter", name=name), f"{{{SSV}}}{var.type}")
-        if var.type == "Boolean":
-            entry.set("value", str(bool(value)).lower())
-        elif var.type == "Integer":
-            entry.set("value", str(int(value)))
-        else:
-            entry.set("value", repr(float(value)))
-            if var.unit:
-                entry.set("unit", var.unit)
-                used.append(var.unit)
-    units = ET.SubElement(root, f"{{{SSV}}}Units")
-    for unit in dict.fromkeys(used):
-        base = dict(interface.UNITS[unit])
-        ET.SubElement(ET.SubElement(units, f"{{{SSC}}}Unit", name=unit), f"{{{SSC}}}BaseUnit",
-                      {k: repr(float(v)) if k in ("factor", "offset") else str(v) for k, v in base.items()})
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    ET.ElementTree(root).write(path, encoding="UTF-8", xml_declaration=True)
-    return path

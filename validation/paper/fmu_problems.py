@@ -9,7 +9,7 @@ import math
 import numpy as np
 
 from multicopter import interface
-from multicopter import problems as layer
+from multicopter import problems
 
 from ..backend import FmuBackend
 from ..fmu import DEFAULT_FMU
@@ -22,48 +22,48 @@ def _ask(question, vehicle, fmu, *args, **kwargs):
 
 def hover(vehicle, fmu=DEFAULT_FMU):
     """Problem 1 through the FMU: ``multicopter.problems.hover``."""
-    return _ask(layer.hover, vehicle, fmu)
+    return _ask(problems.hover, vehicle, fmu)
 
 
 def full_throttle(vehicle, fmu=DEFAULT_FMU):
     """Problem 2 through the FMU: ``multicopter.problems.full_throttle``."""
-    return _ask(layer.full_throttle, vehicle, fmu)
+    return _ask(problems.full_throttle, vehicle, fmu)
 
 
 def max_load_and_pitch(vehicle, fmu=DEFAULT_FMU):
     """Problem 3 through the FMU: ``multicopter.problems.max_load_and_pitch``."""
-    return _ask(layer.max_load_and_pitch, vehicle, fmu)
+    return _ask(problems.max_load_and_pitch, vehicle, fmu)
 
 
 def forward_flight(vehicle, fmu=DEFAULT_FMU, max_pitch=None, head_wind=0.0):
     """Problem 4 through the FMU over [0, theta_max] (by default Problem 3's): ``multicopter.problems``."""
     with FmuBackend(vehicle, fmu) as backend:
         if max_pitch is None:
-            max_pitch = layer.max_load_and_pitch(backend, vehicle.weight)["max_pitch_rad"]
-        return layer.forward_flight(backend, vehicle.weight, max_pitch, head_wind)
+            max_pitch = problems.max_load_and_pitch(backend, vehicle.weight)["max_pitch_rad"]
+        return problems.forward_flight(backend, vehicle.weight, max_pitch, head_wind)
 
 
 def all_problems(vehicle, fmu=DEFAULT_FMU, head_wind=0.0, speed=None):
     """Problems 1-3, and 4 (and the cruise at ``speed`` [m/s]) when the vehicle has a frontal area, and the
     ratings, through the FMU."""
-    return _ask(layer.all_problems, vehicle, fmu, problem4="vehicle.frontal_area" in vehicle.parameters,
+    return _ask(problems.all_problems, vehicle, fmu, problem4="vehicle.frontal_area" in vehicle.parameters,
                 head_wind=head_wind, speed=speed)
 
 
 def ratings(vehicle, fmu=DEFAULT_FMU):
     """The current ratings the FMU holds for the vehicle's motor, ESC and battery."""
     with FmuBackend(vehicle, fmu) as backend:
-        return layer.ratings(backend)
+        return problems.ratings(backend)
 
 
 def throttle_sweep(vehicle, throttles, fmu=DEFAULT_FMU):
     """Motor speed [rpm], thrust of one rotor [N] and ESC current [A] at each throttle ([1] Figs. 7-8)."""
-    return _ask(layer.throttle_curve, vehicle, fmu, np.asarray(throttles, dtype=float))
+    return _ask(problems.throttle_curve, vehicle, fmu, np.asarray(throttles, dtype=float))
 
 
 def flight_sweep(vehicle, pitches, fmu=DEFAULT_FMU, head_wind=0.0):
     """V(theta) [m/s] and Z(theta) [m], over the ground in a head wind [m/s], at each pitch [rad]."""
-    speed, distance = _ask(layer.flight_curve, vehicle, fmu, np.asarray(pitches, dtype=float), head_wind)
+    speed, distance = _ask(problems.flight_curve, vehicle, fmu, np.asarray(pitches, dtype=float), head_wind)
     return {"speed": speed, "distance": distance}
 
 

@@ -2,7 +2,7 @@
 body, as an SSP 1.0 package (``validation/systems/quadrotor.ssp``) that ``validation system`` runs.
 
 The paper's vehicle (Tables II-V) takes off, climbs to 10 m, hovers, flies a square of 20 m sides at 4 m/s, turns
-90 degrees at its third corner, flies back to the start and lands (the plan: ``fmu_src/examples/flightcontrol.c``;
+90 degrees at its third corner, flies back to the start and lands (the plan: ``fmu_src/fmu_examples/flightcontrol.c``;
 ``plan`` below gives its timeline). ``summary`` says how well it tracked the plan and what it drew from the pack;
 ``checks`` holds it to the rest of the project: its settled hover against Problem 1 through ``MulticopterPropulsion``
 with the same settings, its energy against ``mission`` flying the same timeline quasi-steadily.
@@ -17,20 +17,22 @@ import numpy as np
 from fmpy import read_model_description
 from fmpy.ssp.ssd import read_ssd
 
-from fmu_build import system as small_fmus
+import fmu_examples
+from fmu_build import system
 from multicopter import flight, interface, problems
 
-from .fmu import PropulsionFmu
-from .readers.mission_file import mission_from_dict
-from .readers.vehicles import load_vehicle, write_ssv
-from .system import bound_parameters, write_ssp
+from ..fmu import PropulsionFmu
+from ..readers.mission_file import mission_from_dict
+from ..readers.vehicles import load_vehicle
+from ..ssp.master import bound_parameters
+from ..ssp.writer import write_ssp, write_ssv
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parent.parent.parent
 PACKAGE = ROOT / "validation" / "systems" / "quadrotor.ssp"
 VEHICLE = "table2"
 STOP_TIME = 80.0  # [s]: the plan lands at about 75 s (``plan``)
 N = 4  # rotors
-STATE = small_fmus.STATE
+STATE = fmu_examples.STATE
 CONNECTIONS = [("rigid_body", name, "controller", name) for name in STATE]
 CONNECTIONS += [("controller", f"rotor[{k}].throttle", "rotors", f"rotor[{k}].throttle") for k in range(1, N + 1)]
 CONNECTIONS += [("rigid_body", f"rotor[{k}].{what}_speed", "rotors", f"rotor[{k}].{what}_speed")
@@ -81,8 +83,8 @@ def write_package(rotors_fmu, dest=PACKAGE, vehicle_name=VEHICLE, plan_changes=N
             "start, land; the rotor-level FMU on a rigid body, flown by a cascaded flight controller")
     with tempfile.TemporaryDirectory(prefix="mcquad_") as tmp:
         work = Path(tmp)
-        fmus = {"rotors": Path(rotors_fmu), "rigid_body": small_fmus.build_fmu_of("RigidBody", work),
-                "controller": small_fmus.build_fmu_of("FlightController", work)}
+        fmus = {"rotors": Path(rotors_fmu), "rigid_body": system.build_fmu_of("RigidBody", work),
+                "controller": system.build_fmu_of("FlightController", work)}
         ssv = write_ssv(vehicle, work / "rotors.ssv", rotors=True)
         return write_ssp(dest, "quadrotor", text, fmus, {"rotors": ssv}, {"rigid_body": body, "controller": controller},
                          CONNECTIONS, RECORDED, STOP_TIME)
@@ -175,7 +177,7 @@ def checks(result, package, propulsion_fmu):
     """The loop against the rest of the project: its settled hover against Problem 1 through the propulsion FMU
     (``propulsion_fmu``) with the package's vehicle, and its energy against ``mission`` flying the same plan
     quasi-steadily. Returns {name: figures}."""
-    from .planning.mission import run_mission
+    from ..planning.mission import run_mission
 
     p = controller_parameters(package)
     vehicle = package_vehicle(package)
@@ -224,7 +226,7 @@ def _airborne_energy(result, p, start=None, end=None):
 
 def plot(result, path):
     """The track (plan and flight), the altitude, the rotors' speeds, the pack's voltage and state of charge."""
-    from .plots import plt, save
+    from ..plots import plt, save
 
     t = result["time"]
     fig = plt.figure(figsize=(10, 8))
@@ -257,17 +259,3 @@ def plot(result, path):
     soc.set_ylabel("state of charge [1]")
     fig.suptitle("quadrotor.ssp: rotor-level FMU, rigid body, flight controller")
     return save(fig, path)
-
-
-if __name__ == "__main__":
-    import argparse
-
-    cli = argparse.ArgumentParser(prog="python -m validation.quadrotor",
-                                  description="Write the 6-DOF SSP package: the rotor-level FMU given, the rigid-body "
-                                              "and flight-controller FMUs built now.")
-    cli.add_argument("rotors", help="the rotor-level FMU (FMI 2.0, e.g. build/native/MulticopterRotors.fmu)")
-    cli.add_argument("dest", nargs="?", default=str(PACKAGE), help="the package to write (default: %(default)s)")
-    args = cli.parse_args()
-    if not Path(args.rotors).is_file():
-        cli.error(f"rotors: no file {args.rotors} (make rotors builds build/native/MulticopterRotors.fmu)")
-    print(write_package(Path(args.rotors), Path(args.dest)))

@@ -7,11 +7,11 @@ import numpy as np
 from fmpy import extract
 
 from multicopter.battery import fraction_drawn_at
-from multicopter.interface import MAH
+from multicopter.constants import MAH
 
 from .fmu import PropulsionFmu
 from .readers.campaign import CRUISE_ROUTES, GROUND_REASON, flies
-from .readers.flightlog import fmu_inputs, vehicle_weight
+from .log_inputs import fmu_inputs, motors_on, vehicle_weight
 
 OUTPUTS = ("battery_current", "esc_voltage", "battery_voltage")
 WH = 3600.0  # [J] per Wh
@@ -76,7 +76,7 @@ def replay_parameters(vehicle, log):
     ``OPENING`` seconds (U + I R_b: the pack at rest) on the vehicle's curve.
     """
     parameters = vehicle.all_parameters()
-    on = log.motors_on()
+    on = motors_on(log)
     if log.altitude is not None and np.any(on):
         parameters["environment.altitude"] = float(np.median(log.altitude[on]))
     if parameters["battery.discharge_curve"]:
