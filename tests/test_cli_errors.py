@@ -94,3 +94,16 @@ def test_the_builders_answer_help(builder, tmp_path):
                           timeout=60)
     assert done.returncode == 0 and done.stdout.startswith("usage: ") and not done.stderr, done.stderr
     assert list(tmp_path.iterdir()) == []  # nothing built, nothing named --help
+
+
+def test_the_closed_loop_examples_have_one_command_line(tmp_path, capsys):
+    """python -m validation.closed_loop writes either example's package, and names the make target of a missing FMU."""
+    from validation.closed_loop.__main__ import main as closed_loop
+
+    for example, target in (("altitude_hold", "make native"), ("quadrotor", "make rotors")):
+        with pytest.raises(SystemExit) as exit_:
+            closed_loop([example, str(tmp_path / "none.fmu"), str(tmp_path / "x.ssp")])
+        assert exit_.value.code == 2
+        err = capsys.readouterr().err
+        assert f"fmu: no file {tmp_path / 'none.fmu'} ({target} builds" in err
+    assert not (tmp_path / "x.ssp").exists()

@@ -10,8 +10,7 @@ import numpy as np
 import pytest
 from fmpy import read_model_description
 
-from multicopter import interface, motor
-from multicopter import problems as layer
+from multicopter import interface, motor, problems
 from validation.__main__ import main
 from validation.backend import FmuBackend
 from validation.dev import docs, readme
@@ -68,7 +67,7 @@ def test_the_cell_count_follows_the_pack_or_must_agree_with_it(tmp_path):
         load_vehicle(write_vehicle(tmp_path / "bad.toml", **{"battery.voltage": 22.2, "battery.cell_count": 3}))
     # the issue's case: a 6S pack on the discharge curve from full gives about 6 x 4.17 V, not 3 cells' 12.5 V
     curve = six.with_parameters(**{"battery.discharge_curve": True, "battery.initial_state_of_charge": 1.0})
-    assert layer.Model(curve.all_parameters()).start(layer.HOVER, layer.inputs(six.weight, True))[
+    assert problems.Model(curve.all_parameters()).start(problems.HOVER, problems.inputs(six.weight, True))[
         "battery_voltage"] == pytest.approx(6 * 4.173, rel=1e-3)
 
 
@@ -79,8 +78,8 @@ def test_the_figures_designers_compare_by(fmu):
     assert r["hover_specific_thrust"] == pytest.approx(v.weight / 9.8 * 1000 / r["hover_power"], rel=1e-12)
     assert 0 < r["hover_shaft_power"] < r["hover_power"]
     with FmuBackend(v, fmu) as b:
-        full = b.start(layer.THRUST, layer.inputs(v.weight, False, throttle=1.0))
-        hover = b.start(layer.HOVER, layer.inputs(v.weight, True))
+        full = b.start(problems.THRUST, problems.inputs(v.weight, False, throttle=1.0))
+        hover = b.start(problems.HOVER, problems.inputs(v.weight, True))
     assert r["full_throttle_thrust_to_weight"] == pytest.approx(full["total_thrust"] / v.weight, rel=1e-12)
     # the best-efficiency point is the maximum of the motor model's efficiency at the hover voltage
     u, i0, rm = hover["motor_voltage"], v.parameters["motor.no_load_current"], v.parameters["motor.resistance"]
@@ -91,7 +90,7 @@ def test_the_figures_designers_compare_by(fmu):
     assert motor.best_efficiency(u, i0, rm) == r["motor_best_efficiency"]
     # at a chosen airspeed: V(theta) of that pitch is the speed, the range is speed x endurance
     with FmuBackend(v, fmu) as b:
-        at = b.start(layer.HOVER, layer.inputs(v.weight, True, pitch=math.radians(r["cruise_pitch"])))
+        at = b.start(problems.HOVER, problems.inputs(v.weight, True, pitch=math.radians(r["cruise_pitch"])))
     assert at["forward_speed"] == pytest.approx(8.0, rel=1e-9)
     assert r["cruise_range"] == pytest.approx(8.0 * 60 * r["cruise_endurance"], rel=1e-12)
 

@@ -9,8 +9,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from multicopter import airframe, battery, constants, flight, interface, powertrain, propeller
-from multicopter import problems as layer
+from multicopter import airframe, battery, constants, flight, interface, powertrain, problems, propeller
 from validation.dev import examples
 from validation.paper import fmu_problems
 from validation.__main__ import main
@@ -113,7 +112,7 @@ def test_the_co_simulated_hover_is_the_ode_of_the_charge(fmu):
     # dq/dt = I_b(U_b(q)) from full to the reserve, solved by scipy, against the FMU flown at 1 s steps
     vehicle = load_vehicle("table2").with_parameters(**{"battery.discharge_curve": True})
     spec = flight.propulsion({v.name: v.start for v in interface.PARAMETERS} |
-                             vehicle.start_values(layer.HOVER))
+                             vehicle.start_values(problems.HOVER))
 
     def current(t, q):
         state = flight.FlightState(used_charge=float(q[0]))

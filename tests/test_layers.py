@@ -257,3 +257,26 @@ def test_a_new_fmu_folder_builds(tmp_path, native_fmu):
                     for f in (path, native_fmu))
     assert ours["battery_current"][-1] == theirs["battery_current"][-1] > 0  # the same C, the same bits
     assert {p: p.read_bytes() for p in C_SOURCES.glob("*/*.[ch]")} == before
+
+
+def test_the_commands_return_data_and_render_writes_the_text():
+    """commands.py prints nothing and writes no text (issue 33): each subcommand returns (status, its results), and
+    render has the function of the same name that writes its lines."""
+    from validation import commands, render
+
+    source = (ROOT / "validation" / "commands.py").read_text()
+    calls = {node.func.id for node in ast.walk(ast.parse(source))
+             if isinstance(node, ast.Call) and isinstance(node.func, ast.Name)}
+    assert "print" not in calls and "sys.std" not in source
+    run = {a.get_default("run") for a in _subparsers()}
+    assert run and all(callable(getattr(render, r.__name__, None)) for r in run)
+    assert {r.__name__ for r in run} == {name for name, f in vars(commands).items()
+                                         if callable(f) and getattr(f, "__module__", "") == commands.__name__
+                                         and not name.startswith("_")}
+
+
+def _subparsers():
+    from validation.__main__ import parser
+
+    actions = [a for a in parser()._actions if a.__class__.__name__ == "_SubParsersAction"]
+    return list(actions[0].choices.values())

@@ -17,8 +17,7 @@ from fmpy import extract
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from multicopter import interface
-from multicopter import problems as layer
+from multicopter import interface, problems
 from test_properties import accepted_parameters, values
 from validation.fmu import FmuError, PropulsionFmu
 from validation.readers.vehicles import shipped_vehicles
@@ -47,8 +46,8 @@ def both(python_fmu, native_fmu):
 @pytest.mark.parametrize("vehicle", sorted(shipped_vehicles()))
 def test_published_vehicles_at_every_problems_settings(both, vehicle):
     v = shipped_vehicles()[vehicle]
-    cases = [(layer.HOVER, {"trim": True, "pitch": p}) for p in (0.0, 0.2, 0.5, 0.9, 1.2)]
-    cases += [(layer.THRUST, {"trim": False, "throttle": t}) for t in (0.05, 0.3, 0.8, 1.0)]
+    cases = [(problems.HOVER, {"trim": True, "pitch": p}) for p in (0.0, 0.2, 0.5, 0.9, 1.2)]
+    cases += [(problems.THRUST, {"trim": False, "throttle": t}) for t in (0.05, 0.3, 0.8, 1.0)]
     for settings_, inputs in cases:
         runs = []
         for fmu, unzipped in both:

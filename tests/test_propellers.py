@@ -5,11 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from multicopter import powertrain
-from multicopter import problems as layer
+from multicopter import constants, powertrain, problems
 from validation.paper import fmu_problems
-from validation.readers import propeller_data as D
-from validation.design import calibration as calibration_report, propellers as P
+from validation.readers import propeller_data
+from validation.design import calibration as calibration_report, propellers
 from validation.__main__ import main
 from validation.fmu import PropulsionFmu
 from validation.readers.vehicles import VEHICLES, load_vehicle
@@ -37,27 +36,27 @@ def test_zero_coefficients_are_the_papers_model(fmu):
 
 def at(data, rpm):
     """(C_T, C_P, extrapolated) of measured data at one speed, as the FMU's table evaluates it."""
-    ct, cp, out = D.coefficients_at(D.table_parameters(data), [rpm])
+    ct, cp, out = propeller_data.coefficients_at(propeller_data.table_parameters(data), [rpm])
     return float(ct[0]), float(cp[0]), bool(out[0])
 
 
 def test_static_data_is_read_and_interpolated(tmp_path):
-    data = D.read_static(MEASURED.parent / "mas_10x5_static.txt")  # UIUC format
+    data = propeller_data.read_static(MEASURED.parent / "mas_10x5_static.txt")  # UIUC format
     assert data.rpm[0] == 2389 and at(data, 2389) == pytest.approx((0.0789, 0.0464, False), rel=1e-14)
     mid = (data.rpm[0] + data.rpm[1]) / 2
     assert at(data, mid)[0] == pytest.approx((data.ct[0] + data.ct[1]) / 2, rel=1e-12)
     assert at(data, 100.0) == (data.ct[0], data.cp[0], True) and at(data, 1e5)[2]  # held at the ends, flagged
-    assert np.allclose(D.coefficients_at(D.table_parameters(data), data.rpm)[0], data.ct, rtol=1e-14)
+    assert np.allclose(propeller_data.coefficients_at(propeller_data.table_parameters(data), data.rpm)[0], data.ct, rtol=1e-14)
     (tmp_path / "p.csv").write_text("rpm,ct,cp\n3000,0.1,0.05\n5000,0.12,0.055\n")
-    assert at(D.read_static(tmp_path / "p.csv"), 4000)[:2] == pytest.approx((0.11, 0.0525), rel=1e-12)
+    assert at(propeller_data.read_static(tmp_path / "p.csv"), 4000)[:2] == pytest.approx((0.11, 0.0525), rel=1e-12)
     (tmp_path / "bad.txt").write_text("RPM CT CP\n3000 0.1\n")
-    with pytest.raises(D.PropellerDataError, match=r"bad.txt: line 2: '3000 0.1': three numbers"):
-        D.read_static(tmp_path / "bad.txt")
+    with pytest.raises(propeller_data.PropellerDataError, match=r"bad.txt: line 2: '3000 0.1': three numbers"):
+        propeller_data.read_static(tmp_path / "bad.txt")
 
 
 def test_the_fmu_settles_at_the_measured_coefficients_of_its_own_speed(fmu):
     vehicle = load_vehicle(MEASURED)
-    data = D.read_static(MEASURED.parent / "mas_10x5_static.txt")
+    data = propeller_data.read_static(MEASURED.parent / "mas_10x5_static.txt")
     hover = fmu_problems.hover(vehicle, fmu)
     ct, cp, outside = at(data, hover["hover_motor_speed"])
     n, rho, d = hover["hover_motor_speed"] / 60, powertrain.Propulsion().density, 0.254
@@ -66,7 +65,7 @@ def test_the_fmu_settles_at_the_measured_coefficients_of_its_own_speed(fmu):
     full = fmu_problems.full_throttle(vehicle, fmu)
     assert full["full_throttle_propeller_extrapolated"] == (full["full_throttle_motor_speed"] > data.rpm[-1])
     # at full throttle the torque is the table's C_P at the settled speed: M = C_P / (2 pi) rho n^2 D^5
-    with PropulsionFmu(vehicle.start_values(layer.THRUST, trim=False, throttle=1.0), fmu) as p:
+    with PropulsionFmu(vehicle.start_values(problems.THRUST, trim=False, throttle=1.0), fmu) as p:
         out = p.get()
     n = out["motor_speed"] / 60
     _, cp, _ = at(data, out["motor_speed"])
@@ -75,9 +74,9 @@ def test_the_fmu_settles_at_the_measured_coefficients_of_its_own_speed(fmu):
 
 def test_a_calibrated_family_is_the_fmus_model(fmu):
     vehicle = load_vehicle("table2").with_propeller_family("apcsf")
-    with PropulsionFmu(vehicle.start_values(layer.HOVER, trim=True), fmu) as p:
+    with PropulsionFmu(vehicle.start_values(problems.HOVER, trim=True), fmu) as p:
         out = p.get()
-    ct, _ = D.predict(D.family_constants("apcsf"), 0.254, 0.1143, 2, out["motor_speed"])
+    ct, _ = propeller_data.predict(propeller_data.family_constants("apcsf"), 0.254, 0.1143, 2, out["motor_speed"])
     n, rho = out["motor_speed"] / 60, powertrain.Propulsion().density
     assert out["thrust"] == pytest.approx(ct * rho * n ** 2 * 0.254 ** 4, rel=1e-12)
 
@@ -90,39 +89,39 @@ def test_bad_data_file_in_a_vehicle_is_named(tmp_path):
 
 @pytest.fixture(scope="module")
 def calibration():
-    return P.calibrate()
+    return propellers.calibrate()
 
 
 @pytest.fixture(scope="module")
 def database():
-    return P.database_report()
+    return propellers.database_report()
 
 
 @pytest.mark.kernels
 def test_a_fresh_clone_reproduces_the_shipped_calibration(calibration, database):
-    problems, prediction, constant = P.calibration_check(calibration + [database])
-    assert problems == [] and prediction <= 1 and constant <= 1
-    shipped = D.read_calibration()
-    assert {r.family for r in calibration} | {D.DATABASE} == set(shipped)
-    assert all(r.propellers >= P.MIN_PROPELLERS for r in calibration)
+    found, prediction, constant = propellers.calibration_check(calibration + [database])
+    assert found == [] and prediction <= 1 and constant <= 1
+    shipped = propeller_data.read_calibration()
+    assert {r.family for r in calibration} | {propeller_data.DATABASE} == set(shipped)
+    assert all(r.propellers >= propellers.MIN_PROPELLERS for r in calibration)
 
 
 def test_the_database_model_beats_the_generic_one_on_families_it_never_saw(database):
     """Issue 25: one set of constants for every propeller, each family predicted by a fit without it. Its figures are
     the shipped calibration's (what `propeller` and every answer report), and they more than halve the generic
     model's errors; the issue's goal of 10 % each is not met (13.1 % and 15.4 %, docs/validation.md)."""
-    ct, _, cp, _ = database.figures("calibrated", P.BAND)
-    generic_ct, _, generic_cp, _ = database.figures("generic", P.BAND)
+    ct, _, cp, _ = database.figures("calibrated", propellers.BAND)
+    generic_ct, _, generic_cp, _ = database.figures("generic", propellers.BAND)
     assert ct < generic_ct / 2 and cp < generic_cp / 2
-    shipped = D.read_calibration()[D.DATABASE]
-    assert shipped["propellers"] == database.propellers == sum(len(v) for v in D.load_database()[0].values())
+    shipped = propeller_data.read_calibration()[propeller_data.DATABASE]
+    assert shipped["propellers"] == database.propellers == sum(len(v) for v in propeller_data.load_database()[0].values())
     assert (shipped["held_out_thrust_error"], shipped["held_out_power_error"]) == pytest.approx((ct, cp), rel=1e-6)
 
 
 def _planted(tmp_path, family, constant, sigmas):
     """The shipped calibration with one constant moved by ``sigmas`` of its standard error."""
-    text = D.CALIBRATION.read_text()
-    shipped = D.read_calibration()[family]
+    text = propeller_data.CALIBRATION.read_text()
+    shipped = propeller_data.read_calibration()[family]
     old = f"[{family}]\n"
     head, tail = text.split(old)
     line = f"{constant} = {shipped[constant]!r}\n"
@@ -134,16 +133,16 @@ def _planted(tmp_path, family, constant, sigmas):
 
 @pytest.mark.kernels
 def test_the_reproduction_check_fails_on_a_constant_moved_by_its_error(calibration, database, tmp_path):
-    problems, _, constant = P.calibration_check(calibration + [database], _planted(tmp_path, "apcsf",
-                                                                                 "area_correction", 1.5))
+    found, _, constant = propellers.calibration_check(calibration + [database],
+                                                      _planted(tmp_path, "apcsf", "area_correction", 1.5))
     assert constant == pytest.approx(1.5, rel=1e-6)
-    assert any(p.startswith("apcsf.area_correction: fresh") for p in problems)
+    assert any(p.startswith("apcsf.area_correction: fresh") for p in found)
     # a third of its error: the constant passes, but C_T, C_P at the data move far more than a refit may (by hand:
     # 0.3 x 0.012 on lambda = 0.72 moves C_T by ~5e-3 in log, against a refit tolerance of ~5e-7)
-    problems, prediction, _ = P.calibration_check(calibration + [database], _planted(tmp_path, "apcsf",
-                                                                                      "area_correction", 0.3))
-    assert prediction > 1e3 and problems == [p for p in problems if p.startswith("apcsf: log C_T, C_P at the data")]
-    assert len(problems) == 1
+    found, prediction, _ = propellers.calibration_check(calibration + [database],
+                                                        _planted(tmp_path, "apcsf", "area_correction", 0.3))
+    assert prediction > 1e3 and found == [p for p in found if p.startswith("apcsf: log C_T, C_P at the data")]
+    assert len(found) == 1
 
 
 @pytest.mark.kernels
@@ -153,16 +152,16 @@ def test_every_constant_reported_is_determined_by_its_data(calibration):
             error = r.fit.errors[k]
             assert error != error or error < abs(v), (r.family, k)  # nan: held at its bound
         # C_T, C_P of eq. (6) do not change along a curve of the downwash factor and the others: one is held
-        assert "downwash_factor" in r.fit.fixed or r.constants["downwash_factor"] == D.FITTED["downwash_factor"][1]
+        assert "downwash_factor" in r.fit.fixed or r.constants["downwash_factor"] == propeller_data.FITTED["downwash_factor"][1]
     da4022 = next(r for r in calibration if r.family == "da4022")  # one pitch ratio (0.75) in all six propellers
     assert {"downwash_factor", "oswald_factor"} <= set(da4022.fit.fixed)
 
 
 @pytest.mark.kernels
 def test_calibrated_beats_generic_on_propellers_left_out(calibration):
-    generic, calibrated = (P.pooled(calibration, level, P.BAND) for level in ("generic", "calibrated"))
+    generic, calibrated = (propellers.pooled(calibration, level, propellers.BAND) for level in ("generic", "calibrated"))
     assert calibrated[0] < generic[0] / 3 and calibrated[2] < generic[2] / 3  # mean |C_T|, |C_P| errors
-    better = sum(r.figures("calibrated", P.BAND)[0] < r.figures("generic", P.BAND)[0] for r in calibration)
+    better = sum(r.figures("calibrated", propellers.BAND)[0] < r.figures("generic", propellers.BAND)[0] for r in calibration)
     assert better >= len(calibration) - 2
 
 
@@ -170,11 +169,11 @@ def test_the_report_prints_its_own_numbers(calibration, tmp_path, capsys):
     assert main(["calibrate", "--out", str(tmp_path)]) == 0
     text = capsys.readouterr().out
     for level, label in (("generic", "generic model"), ("calibrated", "(calibrated)")):
-        mean_ct, _, mean_cp, _ = P.pooled(calibration, level, P.BAND)
+        mean_ct, _, mean_cp, _ = propellers.pooled(calibration, level, propellers.BAND)
         line = next(x for x in text.splitlines() if label in x)
         assert f"mean |C_T error| {100 * mean_ct:.1f} %, |C_P error| {100 * mean_cp:.1f} %" in line
-    rows = {r[0]: r for r in calibration_report.report_rows(calibration, P.BAND)}
-    assert f"{100 * calibration[0].figures('calibrated', P.BAND)[0]:.1f}" == rows[calibration[0].family][8]
+    rows = {r[0]: r for r in calibration_report.report_rows(calibration, propellers.BAND)}
+    assert f"{100 * calibration[0].figures('calibrated', propellers.BAND)[0]:.1f}" == rows[calibration[0].family][8]
     assert (tmp_path / "calibration.md").read_text().count("| apcsf |") == 3  # two error tables, the constants
     from validation.dev import docs, readme
 
@@ -187,8 +186,8 @@ def test_cli_propeller_without_a_family_is_the_database_model_with_its_band(caps
     """Issue 25's first check: `propeller --diameter D --pitch H --rpm N --json` with no family."""
     assert main(["propeller", "--diameter", "13", "--pitch", "4.5", "--rpm", "3000", "--json"]) == 0
     row = json.loads(capsys.readouterr().out)[0]
-    shipped = D.read_calibration()[D.DATABASE]
-    expected = D.predict(D.family_constants(D.DATABASE), 13 * D.INCH, 4.5 * D.INCH, 2, np.array([3000.0]))
+    shipped = propeller_data.read_calibration()[propeller_data.DATABASE]
+    expected = propeller_data.predict(propeller_data.family_constants(propeller_data.DATABASE), 13 * propeller_data.INCH, 4.5 * propeller_data.INCH, 2, np.array([3000.0]))
     assert row["propeller.thrust_coefficient"] == pytest.approx(float(expected[0][0]), rel=1e-14)
     low, high = row["band"]["propeller.power_coefficient"]
     assert (low, high) == pytest.approx((row["propeller.power_coefficient"] * (1 - shipped["held_out_power_error"]),
@@ -199,7 +198,7 @@ def test_cli_propeller(tmp_path, capsys):
     assert main(["propeller", "--family", "apcsf", "--diameter", "10", "--pitch", "4.7", "--rpm", "3000", "6000",
                  "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    expected = D.predict(D.family_constants("apcsf"), 10 * D.INCH, 4.7 * D.INCH, 2, np.array([3000.0, 6000.0]))
+    expected = propeller_data.predict(propeller_data.family_constants("apcsf"), 10 * propeller_data.INCH, 4.7 * propeller_data.INCH, 2, np.array([3000.0, 6000.0]))
     assert [r["rpm"] for r in out] == [3000.0, 6000.0]
     assert [r["propeller.thrust_coefficient"] for r in out] == pytest.approx(list(expected[0]), rel=1e-14)
     assert out[1]["propeller.thrust_coefficient"] > out[0]["propeller.thrust_coefficient"]  # Reynolds: C_T rises
@@ -246,7 +245,7 @@ def test_a_host_given_the_vehicles_parameters_reproduces_problems(fmu, tmp_path,
     assert abs(expected - 15.2) > 1.0
 
 
-@pytest.mark.parametrize("problem", layer.FLOWN)
+@pytest.mark.parametrize("problem", problems.FLOWN)
 def test_parameters_of_a_problem_fly_what_problems_reports(fmu, problem, capsys):
     from fmpy import simulate_fmu
 
@@ -257,7 +256,7 @@ def test_parameters_of_a_problem_fly_what_problems_reports(fmu, problem, capsys)
     answer = fmu_problems.all_problems(vehicle, fmu)
     got, want = {"hover": (out["battery_current"], answer["hover_battery_current"]),
                  "full_throttle": (out["battery_current"], answer["full_throttle_battery_current"]),
-                 "max_load": ((out["total_thrust"] - vehicle.weight) / layer.G, answer["max_load"]),  # [1] eq. (35)
+                 "max_load": ((out["total_thrust"] - vehicle.weight) / constants.G, answer["max_load"]),  # [1] eq. (35)
                  "max_speed": (out["forward_speed"], answer["max_speed"]),
                  "max_range": (out["ground_speed"] * 60 * out["remaining_endurance"], answer["max_distance"]),
                  }[problem]  # Z = V T, [1] eq. (41)

@@ -7,7 +7,7 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-from multicopter import problems as layer
+from multicopter import problems
 from validation.paper import fmu_problems
 from validation.design import sweep as sweeps
 from validation.design import uncertainty
@@ -53,7 +53,7 @@ def test_the_vectorised_problems_are_the_fmus(fmu, vehicle, state_of_charge):
     v = load_vehicle(vehicle)
     if state_of_charge:
         v = v.with_parameters(**{"battery.discharge_curve": True, "battery.initial_state_of_charge": state_of_charge})
-    ours = layer.all_problems(layer.Model(v.all_parameters()), v.weight, problem4=True)
+    ours = problems.all_problems(problems.Model(v.all_parameters()), v.weight, problem4=True)
     theirs = fmu_problems.all_problems(v, fmu)
     assert ours.keys() == theirs.keys()
     for name, x in theirs.items():

@@ -35,7 +35,7 @@ def reference(model):
         return tomllib.load(f)
 
 
-def input_rows(model="MulticopterPropulsion"):
+def input_rows(model):
     """The inputs of ``model``'s reference run at every communication point: a structured array (time, then the
     inputs of its first stretch)."""
     run = reference(model)

@@ -1,4 +1,4 @@
-/* The model's own policy in the native propulsion FMU, as the pythonfmu slave's (fmu_src/MulticopterPropulsion.py)
+/* The model's own policy in the native propulsion FMU, as the pythonfmu slave's (pythonfmu_slave.py beside it)
  * and flight.py have it: the checks of parameters and inputs, when the chain is evaluated, the
  * outputs, and what a step does and says; the native glue (glue.c, fmi2.c, fmi3.c) calls it through instance.h.
  * The words are messages.py's (messages.h, generated).

@@ -1,20 +1,22 @@
-/* The rotor-level FMU's policy on the native glue (instance.h): the propulsion chain of model.c per rotor, each
- * rotor's speed a continuous state, one shared battery. The checks of the vehicle's parameters are the propulsion's
- * (chain.c); what this file adds: the rotors' own parameters checked, the rotors' point evaluated at the present
- * speeds, a Co-Simulation step integrated, and the states, derivatives and events of Model Exchange.
+/* The rotor-level FMU, MulticopterRotors, on the native glue (instance.h): its model (rotor.h: the propulsion chain of
+ * model.c per rotor, each rotor's speed a continuous state, one shared battery) and its policy. The checks of the
+ * vehicle's parameters are the propulsion's (chain.c); what the policy adds: the rotors' own parameters checked, the
+ * rotors' point evaluated at the present speeds, a Co-Simulation step integrated, and the states, derivatives and
+ * events of Model Exchange.
  *
  * A Co-Simulation step is integrated by the classical Runge-Kutta method (RK4) in equal sub-steps, none longer than
- * MAX_SUBSTEP nor than TAU_FRACTION of the fastest rotor's time constant at the step's start (model.c:
- * rotor_time_constant): the step is stable and accurate for any host step, and its error does not grow with it.
- * One piece: the rotor-level FMU's policy, from its checks to its states. */
+ * MAX_SUBSTEP nor than TAU_FRACTION of the fastest rotor's time constant at the step's start (rotor_time_constant):
+ * the step is stable and accurate for any host step, and its error does not grow with it.
+ * One piece: the rotor-level FMU's model and policy, from its checks to its states; its model mirrors no Python module
+ * (the tests hold it to the propulsion FMU's chain at a steady state). */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "chain.h"
-#include "rotor.h"
 #include "instance.h"
 #include "messages.h"
+#include "rotor.h"
 #include "sizes.h"
 
 /* ---- the rotor-level model (rotor.h): model.c's chain per rotor ---------------------------- */
@@ -116,11 +118,9 @@ double rotor_time_constant(const Propulsion *s, const Derived *d, const Rotors *
     return r->inertia / (square(d->back_emf_constant) / (s->motor_resistance + s->esc_resistance) + 2 * k * speed);
 }
 
-/* ---- the policy ------------------------------------------------------------------------------ */
+/* ---- the policy (the cache's invalidate: chain.c) ----------------------------------------- */
 #define MAX_SUBSTEP 1e-3   /* [s] */
 #define TAU_FRACTION 0.25  /* of the fastest rotor's time constant */
-
-/* ---- the cache (invalidate: chain.c) ------------------------------------------------------ */
 
 /* an empty battery ends the flight */
 int terminated(const Model *m) { return m->s.state.flight.empty != 0; }

@@ -1,12 +1,11 @@
-/* FMI 2.0 glue of every native FMU, Co-Simulation and (where the model's config.h has MODEL_EXCHANGE) Model
- * Exchange in one binary: for the propulsion (policy.c over model.c), the native twin of
- * fmu_src/MulticopterPropulsion.py (which is Co-Simulation only: pythonfmu has no Model Exchange); for the
- * closed-loop example's small FMUs (small.c).
+/* FMI 2.0 glue of every native FMU, Co-Simulation and (where the FMU's config.h has MODEL_EXCHANGE) Model
+ * Exchange in one binary, over the FMU's policy (instance.h). It knows no model: each FMU's folder of fmu_src brings
+ * its config.h and policy, its build the variable table.
  *
  * FMI 2 handling only: instances with the host's callbacks, modes, the calls by value reference, saved
  * and serialized states; what both standards' glue does alike is glue.c's, and what is checked and said,
  * what a step does and what the derivatives and events are is the model's policy. What differs from the
- * pythonfmu slave is what pythonfmu could not do: fmi2ExitInitializationMode returns fmi2Error for bad
+ * propulsion's pythonfmu slave is what pythonfmu could not do: fmi2ExitInitializationMode returns fmi2Error for bad
  * parameters, fixed parameters refuse a change after initialization, Model Exchange, and there is no Python.
  * One piece: one standard's glue, every call of it in one file, as the Reference FMUs keep theirs. */
 #include <stdio.h>

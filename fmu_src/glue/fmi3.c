@@ -1,4 +1,4 @@
-/* FMI 3.0 glue of the native FMUs (the propulsion's: over model.c and policy.c), Co-Simulation and Model
+/* FMI 3.0 glue of the native FMUs, over each FMU's policy (instance.h), Co-Simulation and Model
  * Exchange in one binary, from the same variable table as the FMI 2 glue (fmi2.c) and with the same value
  * references; FMI 3 adds variables after them: the independent variable time, and the event indicators (FMI 3
  * exposes them as variables). Integers are Int32; the other types FMI 3 adds (Float32, Int8 ... UInt64,

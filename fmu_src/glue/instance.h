@@ -1,9 +1,8 @@
 /* One instance of a native FMU (Model): its values, what its model keeps between steps and its evaluation cache,
  * shared by the FMI glue of each standard (fmi2.c, fmi3.c), the generic handling both share (glue.c: values,
- * logging, range checks, saved states) and the model's own policy (the propulsion's policy.c, the small FMUs'
- * small.c: what is checked, when the model is evaluated, what a step does and says). Every native FMU the project
- * builds has this glue; what differs is its config.h and its policy, as the Reference FMUs' models differ by
- * their config.h and model.c.
+ * logging, range checks, saved states) and the FMU's own policy (what is checked, when the model is evaluated, what a
+ * step does and says), which its folder of fmu_src brings. Every native FMU the project builds has this glue; what
+ * differs is its config.h and its policy, as the Reference FMUs' models differ by their config.h and model.c.
  *
  * A model's config.h gives the glue
  *   State        what evolves beside the values, saved with them (a struct of fixed-width fields, no padding);

@@ -195,7 +195,7 @@ static double forward_speed(double weight, const Attitude *a, double density, do
 
 static double ground_speed(double airspeed, double head_wind) { return airspeed - head_wind; }
 
-/* ---- chain.py ----------------------------------------------------------------------------- */
+/* ---- powertrain.py ------------------------------------------------------------------------ */
 /* Propulsion.coefficients: C_T and C_M at a speed */
 void coefficients(const Propulsion *s, const Derived *d, double speed, double *ct, double *cm) {
     int n = (int)s->table_points;
@@ -219,7 +219,7 @@ int extrapolated(const Propulsion *s, double speed) {
     return s->data_speed_max > 0 && (speed < s->data_speed_min || speed > s->data_speed_max);
 }
 
-/* chain.settled_speed: the fixed point w = speed_at(C_T(w), C_M(w)); NaN where it does not settle */
+/* powertrain.settled_speed: the fixed point w = speed_at(C_T(w), C_M(w)); NaN where it does not settle */
 typedef double (*SpeedAt)(const Propulsion *s, const Derived *d, double parameter, double ct, double cm);
 
 static double settled_speed(const Propulsion *s, const Derived *d, SpeedAt speed_at, double parameter,
@@ -241,7 +241,7 @@ static double settled_speed(const Propulsion *s, const Derived *d, SpeedAt speed
 Derived derived(const Propulsion *spec) {
     Derived d;
     d.density = air_density(spec->altitude, spec->temperature);
-    /* chain.Propulsion: a given C_T, or C_P (as C_M = C_P / (2 pi)), replaces eq. (6) where set */
+    /* powertrain.Propulsion: a given C_T, or C_P (as C_M = C_P / (2 pi)), replaces eq. (6) where set */
     d.thrust_coefficient = spec->given_thrust_coefficient > 0 ? spec->given_thrust_coefficient : thrust_coefficient(spec);
     d.torque_coefficient = spec->given_power_coefficient > 0 ? spec->given_power_coefficient / (2 * PI)
                                                              : torque_coefficient(spec);
@@ -289,7 +289,7 @@ static OperatingPoint point_at(const Propulsion *s, const Derived *d, double spe
     return p;
 }
 
-/* K_E w + R I_m(w) = sigma U, a quadratic in w ([1] eqs. (30), (33); chain._throttle_speed), C_M held. */
+/* K_E w + R I_m(w) = sigma U, a quadratic in w ([1] eqs. (30), (33); powertrain._throttle_speed), C_M held. */
 static double throttle_speed_at(const Propulsion *s, const Derived *d, double duty, double ct, double cm) {
     double ke = d->back_emf_constant;
     double k = d->density * d->diameter5 * cm / pow(2 * PI, 2);
@@ -306,7 +306,7 @@ static double throttle_speed_at(const Propulsion *s, const Derived *d, double du
     return 2 * drive / (ke + sqrt(square(ke) + 4 * a * drive));
 }
 
-/* chain.throttle_speed */
+/* powertrain.throttle_speed */
 static double throttle_speed(const Propulsion *s, const Derived *d, double duty) {
     double speed = throttle_speed_at(s, d, duty, d->thrust_coefficient, d->torque_coefficient);
     return d->speed_dependent ? settled_speed(s, d, throttle_speed_at, duty, speed) : speed;
@@ -324,8 +324,8 @@ OperatingPoint throttle_point(const Propulsion *spec, const Derived *d, double d
     return point_at(spec, d, throttle_speed(spec, d, duty), duty, weight, &a, 0, 0.0, head_wind);
 }
 
-/* chain.trim_point: a climb (and, with forward_inflow, the forward flight) keeps the thrust and adds Delta P / w to
- * the torque (chain.trim_duty_cycle) */
+/* powertrain.trim_point: a climb (and, with forward_inflow, the forward flight) keeps the thrust and adds Delta P / w to
+ * the torque (powertrain.trim_duty_cycle) */
 OperatingPoint trim_point(const Propulsion *s, const Derived *d, double weight, double pitch, double climb_rate,
                           double head_wind) {
     Attitude a = attitude(pitch);

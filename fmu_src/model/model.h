@@ -13,7 +13,7 @@
 
 #include "sizes.h" /* generated: TABLE_POINTS and the like, from interface.py */
 
-/* The vehicle: chain.Propulsion. Integer and Boolean parameters are held as doubles (0 or 1 for
+/* The vehicle: powertrain.Propulsion. Integer and Boolean parameters are held as doubles (0 or 1 for
  * Booleans), so that the variable table can map every parameter by its offset. */
 typedef struct {
     double altitude, temperature;                      /* h [m], T_t [degC] */
@@ -49,7 +49,7 @@ typedef struct {
     double diameter4, diameter5; /* D_p^4 [m4], D_p^5 [m5] */
 } Derived;
 
-/* chain.OperatingPoint, its fields in the same order; the four flags are 0 or 1. */
+/* powertrain.OperatingPoint, its fields in the same order; the four flags are 0 or 1. */
 typedef struct {
     double motor_speed, thrust, total_thrust, torque, motor_voltage, motor_current, duty_cycle;
     double esc_voltage, esc_current, battery_current, battery_voltage, efficiency, forward_speed, ground_speed;
@@ -79,10 +79,10 @@ typedef struct {
     double reserve_at, empty_at;
 } StepEvents;
 
-/* chain.Propulsion's properties */
+/* powertrain.Propulsion's properties */
 Derived derived(const Propulsion *spec);
 
-/* chain.trim_point and chain.throttle_point */
+/* powertrain.trim_point and powertrain.throttle_point */
 OperatingPoint trim_point(const Propulsion *spec, const Derived *d, double weight, double pitch, double climb_rate,
                           double head_wind);
 OperatingPoint throttle_point(const Propulsion *spec, const Derived *d, double duty, double weight, double pitch,

@@ -1,7 +1,7 @@
 """Propulsion-chain model of Shi, Dai, Zhang and Quan (2017).
 
 Pure numerical functions, one module per physical component, and
-:mod:`.chain`, which ties them into an operating point.  Everything is in SI
+:mod:`.powertrain`, which ties them into an operating point.  Everything is in SI
 units (speeds in rad/s, charge in coulombs, time in seconds); the FMU adapter
 converts to the paper's units (rpm, mAh, minutes) at its edge.
 

@@ -72,7 +72,7 @@ def loaded_duty_cycle(output_voltage, motor_curr, rotor_count, battery_voltage,
     Notes
     -----
     [1] uses sigma = U_eo / U_b for hover and forward flight; this is the
-    exact reading of eq. (13), selectable in :mod:`.chain`.
+    exact reading of eq. (13), selectable in :mod:`.powertrain`.
     """
     supply = battery_voltage - battery_resistance * controller_current
     quad = battery_resistance * rotor_count * motor_curr

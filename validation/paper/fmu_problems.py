@@ -8,8 +8,7 @@ import math
 
 import numpy as np
 
-from multicopter import interface
-from multicopter import problems
+from multicopter import interface, problems
 
 from ..backend import FmuBackend
 from ..fmu import DEFAULT_FMU
