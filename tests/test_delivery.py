@@ -69,3 +69,21 @@ def test_the_propulsion_readme_example_is_problem_1s_hover():
     shown = json.loads(text.split("```json\n")[1].split("\n```")[0])
     settings, inputs = problems.flown("hover", interface.BY_NAME["weight"].start)
     assert shown == {**settings, **inputs}
+
+
+def test_a_reference_run_naming_no_input_is_refused(monkeypatch, tmp_path):
+    """A stretch of reference.toml naming what the FMU has no input for, or an input the first stretch leaves out,
+    gets one line naming the file, the stretch and the name."""
+    folder = tmp_path / "MulticopterPropulsion"
+    folder.mkdir()
+    monkeypatch.setattr(delivery, "folder_of", lambda model: folder)
+    base = "start_time = 0.0\nstop_time = 1.0\nstep_size = 0.5\ntolerance = 1e-6\n[[stretch]]\nat = 0.0\nweight = 14.7\n"
+    (folder / "reference.toml").write_text(base + "[[stretch]]\nat = 0.5\nwieght = 16.0\n")
+    with pytest.raises(ValueError, match=r"reference.toml: stretch 2: 'wieght' is no input of MulticopterPropulsion "
+                                         r"\(its inputs: throttle, pitch, weight,"):
+        delivery.input_rows("MulticopterPropulsion")
+    (folder / "reference.toml").write_text(base + "[[stretch]]\nat = 0.5\npitch = 0.1\n")
+    with pytest.raises(ValueError, match="stretch 2: 'pitch' is not in the first stretch"):
+        delivery.input_rows("MulticopterPropulsion")
+    (folder / "reference.toml").write_text(base)
+    assert delivery.input_rows("MulticopterPropulsion")["weight"].tolist() == [14.7] * 3

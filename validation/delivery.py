@@ -40,6 +40,14 @@ def input_rows(model):
     inputs of its first stretch)."""
     run = reference(model)
     names = [n for n in run["stretch"][0] if n != "at"]
+    inputs = [v.name for v in described(model).variables if v.causality == "input"]
+    where = folder_of(model) / "reference.toml"
+    for k, stretch in enumerate(run["stretch"], 1):
+        for name in stretch:
+            if name != "at" and (name not in inputs or name not in names):
+                raise ValueError(f"{where}: stretch {k}: {name!r} is " + (
+                    f"no input of {model} (its inputs: {', '.join(inputs)})" if name not in inputs else
+                    "not in the first stretch, which names every input _in.csv holds"))
     times = np.arange(run["start_time"], run["stop_time"] + run["step_size"] / 2, run["step_size"])
     rows = np.zeros(len(times), dtype=[("time", float)] + [(n, float) for n in names])
     rows["time"] = times

@@ -11,6 +11,7 @@ import sys
 from ..fmu import DEFAULT_FMU, DEFAULT_NATIVE
 from .readme import DOCUMENTS, blocks, fenced, replaced, same_block
 
+
 def validation_block(rows):
     """The validation block: report rows as Markdown, and the summary line."""
     from ..paper import report

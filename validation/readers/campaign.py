@@ -34,6 +34,7 @@ def flies(route):
     H; a user's log without a route ('')."""
     return route in FLYING_ROUTES or route == ""
 
+
 @dataclass(frozen=True)
 class Recording:
     """One recording of a campaign and its row of parameters.csv."""

@@ -9,6 +9,7 @@ DATASET_COLUMNS = ("time", "wind_speed", "wind_angle", "battery_voltage", "batte
                    "orientation_x", "orientation_y", "orientation_z", "orientation_w", "velocity_x", "velocity_y",
                    "velocity_z")
 
+
 def read_dataset_csv(path):
     """A recording in the CMU dataset's form, its columns as float64 arrays (``DATASET_COLUMNS`` at least)."""
     return read_columns(path, required=DATASET_COLUMNS)

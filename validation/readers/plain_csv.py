@@ -10,6 +10,7 @@ PLAIN_REQUIRED = ("time", "battery_voltage", "battery_current")
 PLAIN_EITHER = (("vertical_speed", "altitude"), ("tilt", "airspeed"))
 PLAIN_OPTIONAL = ("airborne", "ground_speed")
 
+
 def from_plain(columns, path):
     """A FlightLog from the plain CSV form's columns (module docstring)."""
     vertical = columns["vertical_speed"] if "vertical_speed" in columns else \
