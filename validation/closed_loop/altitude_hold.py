@@ -3,16 +3,14 @@ SSP 1.0 package (``validation/systems/altitude_hold.ssp``), run by ``validation.
 
 ``write_package`` builds the package; ``summary`` and ``plot`` say what a run of it did.
 """
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
-from fmu_build import system
 from multicopter import problems
 
 from ..readers.vehicles import load_vehicle
-from ..ssp.writer import write_ssp, write_ssv
+from . import write_example
 
 ROOT = Path(__file__).resolve().parent.parent.parent
 PACKAGE = ROOT / "validation" / "systems" / "altitude_hold.ssp"
@@ -45,13 +43,9 @@ def write_package(propulsion_fmu, dest=PACKAGE, vehicle_name=VEHICLE):
               "controller": {"hover_throttle": hover_throttle}}
     text = (f"{vehicle.key}: take off, climb to the controller's target altitude, hold it, descend and land; the "
             "propulsion FMU in throttle mode")
-    with tempfile.TemporaryDirectory(prefix="mcssp_") as tmp:
-        work = Path(tmp)
-        fmus = {"propulsion": Path(propulsion_fmu), "vertical": system.build_fmu_of("VerticalDynamics", work),
-                "controller": system.build_fmu_of("AltitudeController", work)}
-        ssv = write_ssv(vehicle, work / "propulsion.ssv")
-        return write_ssp(dest, "altitude_hold", text, fmus, {"propulsion": ssv}, inline, CONNECTIONS, RECORDED,
-                         STOP_TIME)
+    return write_example(dest, "altitude_hold", text, vehicle, {"propulsion": propulsion_fmu},
+                         {"vertical": "VerticalDynamics", "controller": "AltitudeController"}, inline, CONNECTIONS,
+                         RECORDED, STOP_TIME)
 
 
 def summary(result, tolerance=0.5):

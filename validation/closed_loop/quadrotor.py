@@ -18,14 +18,13 @@ from fmpy import read_model_description
 from fmpy.ssp.ssd import read_ssd
 
 import fmu_examples
-from fmu_build import system
 from multicopter import flight, interface, problems
 
 from ..fmu import PropulsionFmu
 from ..readers.mission_file import mission_from_dict
 from ..readers.vehicles import load_vehicle
 from ..ssp.master import bound_parameters
-from ..ssp.writer import write_ssp, write_ssv
+from . import write_example
 
 ROOT = Path(__file__).resolve().parent.parent.parent
 PACKAGE = ROOT / "validation" / "systems" / "quadrotor.ssp"
@@ -81,13 +80,9 @@ def write_package(rotors_fmu, dest=PACKAGE, vehicle_name=VEHICLE, plan_changes=N
     controller.update(plan_changes or {})
     text = (f"{vehicle.key}: take off, climb to 10 m, a square of 20 m sides at 4 m/s, a 90 degree turn, back to the "
             "start, land; the rotor-level FMU on a rigid body, flown by a cascaded flight controller")
-    with tempfile.TemporaryDirectory(prefix="mcquad_") as tmp:
-        work = Path(tmp)
-        fmus = {"rotors": Path(rotors_fmu), "rigid_body": system.build_fmu_of("RigidBody", work),
-                "controller": system.build_fmu_of("FlightController", work)}
-        ssv = write_ssv(vehicle, work / "rotors.ssv", rotors=True)
-        return write_ssp(dest, "quadrotor", text, fmus, {"rotors": ssv}, {"rigid_body": body, "controller": controller},
-                         CONNECTIONS, RECORDED, STOP_TIME)
+    return write_example(dest, "quadrotor", text, vehicle, {"rotors": rotors_fmu},
+                         {"rigid_body": "RigidBody", "controller": "FlightController"},
+                         {"rigid_body": body, "controller": controller}, CONNECTIONS, RECORDED, STOP_TIME, rotors=True)
 
 
 def is_quadrotor(result):
