@@ -46,9 +46,10 @@ def test_the_files_beside_an_fmu_are_the_cross_checks(shipped):
     else:
         assert list(inputs) == ["time", *(f"rotor[{k}].{n}" for k in range(1, 5)
                                           for n in ("throttle", "axial_speed", "edgewise_speed"))]
-        # at 8 s rotors 1 and 3 get 0.6, 2 and 4 0.5: the yaw torque, nil while all four spin alike, follows
+        # at 8 s rotors 1 and 3 get 0.6, 2 and 4 0.5: the yaw torque, exactly 0 while the four spin alike (equal
+        # torques of alternating sign), follows (seen: -0.0434 N.m a row after the change, -0.0424 N.m the next)
         assert inputs["rotor[1].throttle"][at - 1:at + 1] == [0.65, 0.6]
-        assert abs(ref["yaw_torque"][at - 1]) < 1e-12 < abs(ref["yaw_torque"][at + 2])
+        assert ref["yaw_torque"][at - 1] == 0.0 and ref["yaw_torque"][at + 2] < -0.01
         assert ref["rotor[5].speed"] == [0.0] * 41  # above vehicle.rotor_count: idle
         assert "| `rotor[1].throttle` | 1 | 0 | [0, 1] |" in text
 

@@ -294,9 +294,9 @@ def test_a_campaign_with_altitude_sequences_counts_every_cruise_route(tmp_path):
              "measured_charge_mAh": 1.0, "power_rms_error_W": 1.0} for k, r in enumerate(recordings)]
     summary = replay.error_summary(rows)
     assert summary["flying"]["recordings"] == 3 and summary["not_counted"] == ["A1"]
-    from validation.render import summary_text
+    from validation.render import energy_summary_text
 
-    text = summary_text(summary)
+    text = energy_summary_text(summary)
     assert "flying (R1-R7, H)   3 recordings" in text and "not counted: route A1 (on the ground" in text
     (tmp_path / "parameters.csv").write_text(header + "\n" + ",".join(picked[0][:3] + ["high"] + picked[0][4:]) + "\n")
     with pytest.raises(LogError, match=r"row 1: altitude 'high' must be a number \[m\] or a sequence"):

@@ -242,6 +242,7 @@ def test_a_new_fmu_folder_builds(tmp_path, native_fmu):
 
     from fmu_build import native
     from fmu_build.description import guid_of, model_description
+    from multicopter import messages
 
     folder = tmp_path / "Scratch"
     shutil.copytree(C_SOURCES / "MulticopterPropulsion", folder)
@@ -251,7 +252,7 @@ def test_a_new_fmu_folder_builds(tmp_path, native_fmu):
     header, body = native.propulsion_variables(guid_of(model_description(fmu, 2)))
     files = native.folder_sources("model", "chain", folder)
     files.update({"variables.h": header, "variables.c": body, "sizes.h": native.sizes_header(),
-                  "messages.h": native.messages.c_header()})
+                  "messages.h": messages.c_header()})
     path, _ = native.package(fmu, files, tmp_path / "Scratch.fmu")
     ours, theirs = (simulate_fmu(str(f), stop_time=2.0, output_interval=1.0, output=["battery_current"])
                     for f in (path, native_fmu))

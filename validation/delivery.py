@@ -20,12 +20,7 @@ from fmpy import read_model_description, simulate_fmu
 
 from fmu_build.folders import described, folder_of
 
-from .fmu import input_signals
-
-
-def model_of(fmu):
-    """The model identifier of an FMU (FMI 2 or 3, Co-Simulation)."""
-    return read_model_description(str(fmu), validate=False).coSimulation.modelIdentifier
+from .fmu import input_signals, model_name
 
 
 def reference(model):
@@ -35,10 +30,10 @@ def reference(model):
         return tomllib.load(f)
 
 
-def input_rows(model):
-    """The inputs of ``model``'s reference run at every communication point: a structured array (time, then the
-    inputs of its first stretch)."""
-    run = reference(model)
+def input_rows(model, run=None):
+    """The inputs of ``model``'s reference run (``run``: its ``reference``, read when not given) at every communication
+    point: a structured array (time, then the inputs of its first stretch)."""
+    run = run or reference(model)
     names = [n for n in run["stretch"][0] if n != "at"]
     inputs = [v.name for v in described(model).variables if v.causality == "input"]
     where = folder_of(model) / "reference.toml"
@@ -61,7 +56,7 @@ def input_rows(model):
 def paths(fmu):
     """{kind: path} of the files beside ``fmu``: "in", "ref", "opt", "readme"."""
     fmu = Path(fmu)
-    stem = model_of(fmu)
+    stem = model_name(fmu)
     return {"in": fmu.parent / f"{stem}_in.csv", "ref": fmu.parent / f"{stem}_ref.csv",
             "opt": fmu.parent / f"{stem}_ref.opt", "readme": fmu.parent / f"{stem}_README.md"}
 
@@ -69,9 +64,9 @@ def paths(fmu):
 def write(fmu):
     """Write the four files beside ``fmu``; their paths."""
     where = paths(fmu)
-    model = model_of(fmu)
+    model = model_name(fmu)
     run = reference(model)
-    rows = input_rows(model)
+    rows = input_rows(model, run)
     _write_csv(where["in"], rows.dtype.names, rows.tolist())
     where["opt"].write_text(f"StartTime,    {run['start_time']!r}\nStopTime,     {run['stop_time']!r}\n"
                             f"StepSize,     {run['step_size']!r}\nRelTol,       {run['tolerance']!r}\n")
@@ -80,7 +75,7 @@ def write(fmu):
                           output_interval=run["step_size"], input=input_signals(fmu, rows), output=outputs,
                           fmi_type="CoSimulation")
     _write_csv(where["ref"], ("time", *outputs), [[float(r[n]) for n in ("time", *outputs)] for r in result])
-    where["readme"].write_text(readme(fmu))
+    where["readme"].write_text(readme(fmu, run))
     return list(where.values())
 
 
@@ -91,19 +86,18 @@ def _write_csv(path, names, rows):
         writer.writerows([[repr(float(x)) for x in row] for row in rows])  # repr: the doubles exactly
 
 
-def readme(fmu):
+def readme(fmu, run):
     """<model>_README.md of an FMU: its folder's README.md (what it computes, its example start-value set) with its
-    interfaces, inputs, outputs and parameters from its variable table, and its reference run."""
+    interfaces, inputs, outputs and parameters from its variable table, and its reference run ``run``."""
     md = read_model_description(str(fmu), validate=False)
     kinds = [k for k, present in (("Co-Simulation", md.coSimulation), ("Model Exchange", md.modelExchange))
              if present]
     names = _names(fmu)
     platforms = sorted({p.split("/")[1] for p in names if p.startswith("binaries/") and p.count("/") >= 2})
     where = paths(fmu)
-    run = reference(md.coSimulation.modelIdentifier)
-    own = (folder_of(md.coSimulation.modelIdentifier) / "README.md").read_text()
+    own = (folder_of(md.modelName) / "README.md").read_text()
     intro, _, sections = own.partition("\n## ")
-    variables = described(md.coSimulation.modelIdentifier).variables
+    variables = described(md.modelName).variables
     inputs = [v for v in variables if v.causality == "input"]
     lines = [f"# {md.modelName}", "", md.description, "",
              f"FMI {md.fmiVersion}, {' and '.join(kinds)}; binaries for {', '.join(platforms) or 'none'}"

@@ -5,7 +5,6 @@ import numpy as np
 
 from multicopter import airframe, atmosphere, constants, interface
 from multicopter.constants import G
-from multicopter.interface import BY_NAME
 
 from .readers.log_record import LogError
 
@@ -96,7 +95,7 @@ def fmu_inputs(log, weight, vehicle_parameters=None):
 def pitch_from_airspeed(airspeed, weight, parameters):
     """The pitch at which [1] eq. (37) gives the airspeed (the vehicle's frontal area and drag parameters)."""
     def value(name):
-        return parameters.get(name, BY_NAME[name].start)
+        return parameters.get(name, interface.BY_NAME[name].start)
 
     if "vehicle.frontal_area" not in parameters:  # no start value stands for a vehicle's own S
         raise LogError("the log has an airspeed and no tilt: its pitch is [1] eq. (37)'s at the airspeed, which needs "

@@ -130,7 +130,7 @@ def percent(x):
     return "-" if x is None or x != x else f"{100 * x:+.1f} %"
 
 
-def summary_text(summary):
+def energy_summary_text(summary):
     """The energy errors of a campaign, one line per group."""
     def line(label, s):
         if not s["recordings"]:
@@ -234,9 +234,9 @@ def uncertainty(answer, args):
 
 
 def sweep(answer, args):
-    from .design.sweep import summary_text as sweep_summary_text
+    from .design.sweep import summary_text
 
-    out = [sweep_summary_text(answer["summary"])]
+    out = [summary_text(answer["summary"])]
     v = answer["verified"]
     if v:
         out.append(f"verified {v['designs']} random designs through {Path(args.fmu).name} ({args.fmu}): largest "
@@ -377,7 +377,7 @@ def flights(answer, args):
         return [_json({"vehicle": vehicle.key, "fmu": str(args.fmu), "flights": rows, "summary": summary})], \
             _written(answer)
     return [f"{args.directory}: {len(rows)} recordings replayed through {Path(args.fmu).name} with {vehicle.name}",
-            summary_text(summary), "",
+            energy_summary_text(summary), "",
             "mean energy error (predicted - measured) / measured, by payload and commanded speed (recordings):",
             error_table(rows)], _written(answer)
 

@@ -10,12 +10,12 @@ from fmu_build import system
 from ..ssp.writer import write_ssp, write_ssv
 
 
-def write_example(dest, name, text, vehicle, given, built, inline, connections, recorded, stop_time, rotors=False):
-    """An example's package at ``dest``: the FMU on the chain ``given`` ({component: path}), its parameter set the
+def write_example(dest, name, text, vehicle, component, fmu, built, inline, connections, recorded, stop_time,
+                  rotors=False):
+    """An example's package at ``dest``: the FMU on the chain ``fmu`` as ``component``, its parameter set the
     vehicle's (``resources/<component>.ssv``; with ``rotors``, the rotor-level FMU's), beside the small FMUs ``built``
     now ({component: FMU name}), with the ``inline`` parameter values, the connections, the connectors recorded and
     the stop time."""
-    (component, fmu), = given.items()
     with tempfile.TemporaryDirectory(prefix=f"mc{name}_") as tmp:
         work = Path(tmp)
         fmus = {component: Path(fmu), **{c: system.build_fmu_of(n, work) for c, n in built.items()}}

@@ -43,7 +43,7 @@ def write_package(propulsion_fmu, dest=PACKAGE, vehicle_name=VEHICLE):
               "controller": {"hover_throttle": hover_throttle}}
     text = (f"{vehicle.key}: take off, climb to the controller's target altitude, hold it, descend and land; the "
             "propulsion FMU in throttle mode")
-    return write_example(dest, "altitude_hold", text, vehicle, {"propulsion": propulsion_fmu},
+    return write_example(dest, "altitude_hold", text, vehicle, "propulsion", propulsion_fmu,
                          {"vertical": "VerticalDynamics", "controller": "AltitudeController"}, inline, CONNECTIONS,
                          RECORDED, STOP_TIME)
 

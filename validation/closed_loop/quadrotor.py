@@ -80,7 +80,7 @@ def write_package(rotors_fmu, dest=PACKAGE, vehicle_name=VEHICLE, plan_changes=N
     controller.update(plan_changes or {})
     text = (f"{vehicle.key}: take off, climb to 10 m, a square of 20 m sides at 4 m/s, a 90 degree turn, back to the "
             "start, land; the rotor-level FMU on a rigid body, flown by a cascaded flight controller")
-    return write_example(dest, "quadrotor", text, vehicle, {"rotors": rotors_fmu},
+    return write_example(dest, "quadrotor", text, vehicle, "rotors", rotors_fmu,
                          {"rigid_body": "RigidBody", "controller": "FlightController"},
                          {"rigid_body": body, "controller": controller}, CONNECTIONS, RECORDED, STOP_TIME, rotors=True)
 

@@ -60,12 +60,12 @@ def hexacopter_block(fmu):
 def m100_flights_block(results):
     """The campaign's energy errors: {vehicle key: (recording, Replay) pairs} of replay.fly_campaign."""
     from .. import replay
-    from ..render import summary_text
+    from ..render import energy_summary_text
 
     text = []
     for key, pairs in results.items():
         rows = replay.flight_rows(pairs)
-        text += [f"**{key}**", "", fenced(summary_text(replay.error_summary(rows))),
+        text += [f"**{key}**", "", fenced(energy_summary_text(replay.error_summary(rows))),
                  "Mean energy error (predicted - measured) / measured by payload and commanded speed (recordings):", "",
                  replay.error_table(rows)]
     return "\n".join(text)

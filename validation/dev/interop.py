@@ -33,7 +33,7 @@ import tempfile
 import zipfile
 from pathlib import Path
 
-from ..fmu import DEFAULT_FMU, DEFAULT_NATIVE, ROOT, PropulsionFmu
+from ..fmu import DEFAULT_FMU, DEFAULT_NATIVE, ROOT, PropulsionFmu, model_name
 
 DEFAULT_FMI3 = ROOT / "build" / "fmi3" / "MulticopterPropulsion.fmu"
 
@@ -211,7 +211,7 @@ def reference_replays(fmu, fmi_sim_path, omsimulator_path, launcher):
     from .. import delivery
 
     where = delivery.paths(fmu)
-    model = delivery.model_of(fmu)
+    model = model_name(fmu)
     run = delivery.reference(model)
     start, stop, step = run["start_time"], run["stop_time"], run["step_size"]
     if not where["ref"].is_file():
