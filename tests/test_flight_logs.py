@@ -233,8 +233,14 @@ def test_a_bad_gzip_log_and_a_campaign_without_parameters(tmp_path, capsys):
     (tmp_path / "bad.csv.gz").write_bytes(b"not gzip")
     assert main(["flight-log", str(tmp_path / "bad.csv.gz"), "--vehicle", "table2"]) == 2
     assert "not a gzip file" in capsys.readouterr().err
+    # a directory of logs without parameters.csv is a campaign; with no log that reads, it says each one's reason
     assert main(["flights", str(tmp_path), "--vehicle", "table2"]) == 2
-    assert "no parameters.csv" in capsys.readouterr().err
+    err = capsys.readouterr().err.splitlines()
+    assert err[0] == f"error: {tmp_path}: no log could be replayed (1 left out)", err
+    assert err[1].startswith(f"  bad: {tmp_path / 'bad.csv.gz'}: not a gzip file") and len(err) == 2, err
+    (tmp_path / "bad.csv.gz").unlink()
+    assert main(["flights", str(tmp_path), "--vehicle", "table2"]) == 2
+    assert "no parameters.csv and no logs" in capsys.readouterr().err
     with pytest.raises(LogError, match="no such file"):
         read_log(tmp_path / "none.csv")
 
@@ -326,7 +332,8 @@ def test_a_vehicle_is_fitted_from_plain_logs_to_the_campaign_fit(tmp_path, recor
     assert [r.route for r in plain] == [""] * len(flying) and all(campaign.flies(r.route) for r in plain)
     _, fit = logfit.fit_vehicle(load_vehicle("matrice100"), plain)
     _, campaign_fit = fresh_fit
-    assert fit["left"] == {} and set(fit["values"]) == set(campaign_fit["values"])
+    assert list(fit["left"]) == ["propeller.thrust_coefficient"]  # no ESC telemetry in the dataset
+    assert set(fit["values"]) == set(campaign_fit["values"])
     for name, value in campaign_fit["values"].items():
         assert abs(fit["values"][name] - value) <= campaign_fit["standard_errors"][name], name
 
@@ -335,8 +342,9 @@ def test_plain_logs_without_an_airspeed_leave_the_frontal_area_saying_why(tmp_pa
     hovers = [r for r in recordings if r.route == "H"][:4]
     folder = _plain_campaign(tmp_path / "hovers", hovers, airspeed=False)
     fitted, fit = logfit.fit_vehicle(load_vehicle("matrice100"), campaign.read_campaign(folder))
-    assert list(fit["left"]) == ["vehicle.frontal_area"]
+    assert list(fit["left"]) == ["vehicle.frontal_area", "propeller.thrust_coefficient"]
     assert fit["left"]["vehicle.frontal_area"].startswith("no airspeed column in 4 of the 4 logs")
+    assert fit["left"]["propeller.thrust_coefficient"].startswith("no rotor speed in the logs (ESC telemetry)")
     assert "vehicle.frontal_area" not in fit["values"] and "propeller.power_coefficient" in fit["values"]
     assert fitted.all_parameters()["vehicle.frontal_area"] == load_vehicle("matrice100").all_parameters()[
         "vehicle.frontal_area"]

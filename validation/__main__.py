@@ -158,28 +158,35 @@ def parser():
                              f"{shown_path(DEFAULT_NATIVE)}, in the project)")
     fl = sub.add_parser("flight-log", parents=[native],
                         help="replay one flight log through the FMU: measured against predicted power and energy")
-    fl.add_argument("log", help="a recording in the CMU dataset's form or the plain CSV form (.csv or .csv.gz)")
+    fl.add_argument("log", help="a recording: an ArduPilot DataFlash log (.bin), a PX4 ULog (.ulg), or a CSV file in "
+                                "the CMU dataset's form or the plain form (.csv or .csv.gz)")
     fl.add_argument("--vehicle", required=True, help="a vehicle TOML file, or the stem of a shipped one")
     fl.add_argument("--payload", type=positive("kg", unit_option("kg"), low=0.0), default=0.0, metavar="KG",
                     help="payload carried [kg, or with a unit] (default: %(default)s)")
     fl.add_argument("--json", action="store_true", help="print the comparison as JSON")
     fl.add_argument("--plot", metavar="FILE", help="write the measured and predicted power against time")
-    fl.set_defaults(run=commands.flight_log, read=lambda a: (load_vehicle(a.vehicle), read_log(a.log)))
+    fl.add_argument("--battery", type=count(0), metavar="N", help=BATTERY_HELP)
+    fl.set_defaults(run=commands.flight_log, read=lambda a: (load_vehicle(a.vehicle), read_log(a.log, a.battery)))
 
     fs = sub.add_parser("flights", parents=[native],
                         help="replay a campaign of recordings (the CMU dataset's layout) and report the energy error")
-    fs.add_argument("directory", help="parameters.csv and flights/<flight>.csv[.gz] (or the shipped flights.npz)")
+    fs.add_argument("directory", help="a directory of logs (.bin, .ulg, .csv, .csv.gz; or flights/ with them, or the "
+                                      "shipped flights.npz), with parameters.csv naming each log's flight (its file "
+                                      "stem) and payload [g] where they carry payloads")
     fs.add_argument("--vehicle", required=True, help="a vehicle TOML file, or the stem of a shipped one")
     fs.add_argument("--json", action="store_true", help='print {"flights": [...], "summary": {...}}')
     fs.add_argument("--plot", metavar="FILE", help="write the parity plot: predicted against measured energy")
     fs.add_argument("--out", metavar="FILE", help="write one row per recording to FILE.csv")
-    fs.set_defaults(run=commands.flights, read=lambda a: (load_vehicle(a.vehicle), read_campaign(a.directory)))
+    fs.add_argument("--battery", type=count(0), metavar="N", help=BATTERY_HELP)
+    fs.set_defaults(run=commands.flights,
+                    read=lambda a: (load_vehicle(a.vehicle), read_campaign(a.directory, battery=a.battery)))
 
     fv = sub.add_parser("fit-vehicle", help="fit a vehicle's FMU parameters to its flight logs and write a vehicle file")
     fv.add_argument("vehicle", help="the vehicle from its specifications: a TOML file or a shipped stem")
-    fv.add_argument("--logs", required=True, help="a campaign directory (as `flights` takes): parameters.csv with "
-                                                  "each log's flight and payload [g], and flights/<flight>.csv in the "
-                                                  "dataset's or the plain form")
+    fv.add_argument("--logs", required=True, help="a campaign directory, as `flights` takes it: the logs (.bin, .ulg, "
+                                                  ".csv, .csv.gz), and parameters.csv with each log's flight and "
+                                                  "payload [g] where they carry payloads")
+    fv.add_argument("--battery", type=count(0), metavar="N", help=BATTERY_HELP)
     fv.add_argument("--out", required=True, metavar="FILE", help="the vehicle file to write (.toml)")
     fv.add_argument("--check", metavar="SHIPPED", help="exit 1 unless the fit reproduces this vehicle file's fitted "
                                                        "parameters")
@@ -188,7 +195,8 @@ def parser():
                          "flight)")
     fv.add_argument("--cross-validate", action="store_true",
                     help="also fit on parts of the logs and predict the rest: by payload, by date")
-    fv.set_defaults(run=commands.fit_vehicle, read=lambda a: (load_vehicle(a.vehicle), read_campaign(a.logs)),
+    fv.set_defaults(run=commands.fit_vehicle,
+                    read=lambda a: (load_vehicle(a.vehicle), read_campaign(a.logs, battery=a.battery)),
                     needs_fmu=lambda a: False)
 
     fa = sub.add_parser("fit-area", parents=[common],
@@ -198,6 +206,10 @@ def parser():
                     help="the published V_max [m/s, or with a unit]; its last digit sets the fit's uncertainty")
     fa.set_defaults(run=commands.fit_area, read=lambda a: load_vehicle(a.vehicle))
     return p
+
+
+BATTERY_HELP = ("an autopilot log's battery monitor instance (BAT Inst, battery_status instance; default: the first "
+                "that measures a current)")
 
 
 def published(parse):

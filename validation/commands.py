@@ -236,11 +236,23 @@ def flight_log(args, read):
     return 0, {"vehicle": vehicle, "log": log, "report": replayed.report(), "written": written}
 
 
+def _no_recordings(directory, recordings):
+    """The answer of a campaign command with no log to work on: every log's reason."""
+    return {"error": f"{directory}: no log could be replayed ({len(recordings.left_out)} left out)",
+            "left_out": recordings.left_out, "written": []}
+
+
 def flights(args, read):
     from . import replay
 
     vehicle, recordings = read
+    if not recordings:
+        return 2, _no_recordings(args.directory, recordings)
     rows = replay.flight_rows(replay.fly_campaign(recordings, vehicle, args.fmu))
+    if not rows:
+        return 2, _no_recordings(args.directory, recordings)
+    if vehicle.baseline:
+        rows = replay.with_baseline(rows, vehicle.baseline)
     written = []
     if args.out:
         Path(args.out).parent.mkdir(parents=True, exist_ok=True)
@@ -253,7 +265,9 @@ def flights(args, read):
         from .plots import parity_plot
 
         written.append(parity_plot(rows, args.plot, vehicle.name))
-    return 0, {"vehicle": vehicle, "rows": rows, "summary": replay.error_summary(rows), "written": written}
+    summary = replay.error_summary(rows, recordings.left_out, vehicle.baseline)
+    summary["notes"] = {r.flight: list(r.log.notes) for r in recordings if r.log.notes}
+    return 0, {"vehicle": vehicle, "rows": rows, "summary": summary, "written": written}
 
 
 def fit_vehicle(args, read):
@@ -261,15 +275,29 @@ def fit_vehicle(args, read):
     from .readers.campaign import flies
     from .readers.vehicles import load_vehicle, vehicle_from_dict
 
+    from .readers.campaign import SHIPPED
+
+    from .log_inputs import unit_problem
+    from .readers.campaign import Campaign
+
     vehicle, recordings = read
+    parameters = vehicle.all_parameters()
+    problems = {r.flight: unit_problem(r.log, parameters) for r in recordings}
+    recordings = Campaign([r for r in recordings if not problems[r.flight]],
+                          recordings.left_out + [(f, why) for f, why in problems.items() if why])
+    if not recordings:
+        return 2, _no_recordings(args.logs, recordings)
     extensions = logfit.EXTENSIONS + (("forward_inflow",) if args.forward_inflow else ())
     fitted, fit = logfit.fit_vehicle(vehicle, recordings, extensions=extensions)
-    text = logfit.vehicle_toml(fitted, vehicle.path or Path(vehicle.key), fit)
+    logs = "the CMU Matrice 100 recordings" if Path(args.logs).resolve() == SHIPPED else \
+        f"the logs of {Path(args.logs).resolve().name}"
+    text = logfit.vehicle_toml(fitted, vehicle.path or Path(vehicle.key), fit, logs)
     fitted = vehicle_from_dict(tomllib.loads(text), args.out)  # what the written file reads back as
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(text)
     flying = [r for r in recordings if flies(r.route)]
     answer = {"vehicle": vehicle, "fitted": fitted, "fit": fit, "written": [args.out],
+              "left_out": recordings.left_out,
               "energy_errors": {label: list(logfit.energy_errors(flying, v).values())
                                 for label, v in (("specifications", vehicle), ("calibrated", fitted))},
               "cross_validation": None, "check": None}
@@ -277,7 +305,7 @@ def fit_vehicle(args, read):
     if args.cross_validate:
         cv = logfit.cross_validation(vehicle, recordings, extensions=extensions, start=fit["values"])
         answer["cross_validation"] = cv
-        status = 0 if logfit.goal_met(cv) else 1
+        status = 0 if logfit.goal_met(cv) and all(c["beats_baseline"] for c in cv.values()) else 1
     if args.check:
         answer["check"] = logfit.fit_check(fitted, fit, load_vehicle(args.check), recordings)
         status = 1 if answer["check"][0] else status

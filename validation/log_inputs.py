@@ -6,12 +6,8 @@ import numpy as np
 from multicopter import airframe, atmosphere, constants, interface
 from multicopter.constants import G
 
-from .readers.log_record import LogError
+from .readers.log_record import MOTORS_ON_CURRENT, LogError
 
-# The dataset records no arming state. Its current sensor reads under 1 A with the motors off, 3-5 A with them idling
-# on the ground just after a touchdown, and about 20 A in a hover: the motors are taken as flying the vehicle where
-# the measured current exceeds this (README, "Flight logs": the one thing the replay takes from the measured current).
-MOTORS_ON_CURRENT = 5.0  # [A]
 # A log's current and voltage as its vehicle can have them: the current at most CURRENT_FACTOR times the pack's rating
 # (or the motors' ratings together, for a pack without one), the voltage within CELL_VOLTS a cell of the pack's cell
 # count (a LiPo cell is 4.2 V full, 4.35 V for LiHV, and sags to about 3 V under load; 2.5 V is empty). Beyond them

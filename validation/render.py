@@ -4,6 +4,8 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
+
 from multicopter import interface
 from multicopter.problems import UNITS, contradictions, rating_rows
 
@@ -147,14 +149,42 @@ def energy_summary_text(summary):
         why.setdefault(reason, []).append(route)
     lines += [f"  not counted: route{'s' if len(routes) > 1 else ''} {', '.join(routes)} ({reason})"
               for reason, routes in why.items()]
+    lines += [f"  not counted: log {left['flight']}: {left['why']}" for left in summary.get("left_out", [])]
+    # what a reader chose for a log beyond its battery instance and airborne source (`flight-log` shows those)
+    lines += [f"  note: log {flight}: {note}" for flight, notes in summary.get("notes", {}).items() for note in notes
+              if not note.startswith(("battery: ", "airborne: "))]
+    speed = summary.get("rotor_speed")
+    if speed:
+        lines.append(f"  rotor speed (ESC telemetry, mean over the airborne time) in {speed['recordings']} recordings: "
+                     f"measured {speed['measured_rpm']:.0f} rpm, predicted {speed['predicted_rpm']:.0f} rpm; mean "
+                     f"error {percent(speed['mean_error'])}, worst {percent(speed['worst_error'])}")
+    base = summary.get("baseline")
+    if base:
+        model, naive = base["model"], base["baseline"]
+        where = (f"on the {model['recordings']} flights it was not fitted to" if base["held_out"] else
+                 f"on these {model['recordings']} flights, all of which it was fitted to (no held-out flight here)")
+        lines.append(f"  naive baseline ({base['mean_power_W']:.1f} W, the fit's mean power with the motors on, times "
+                     f"each flight's motors-on time) {where}: mean |energy error| "
+                     f"{100 * naive['mean_abs_energy_error']:.1f} %, worst {percent(naive['worst_energy_error'])}; "
+                     f"the calibrated vehicle {100 * model['mean_abs_energy_error']:.1f} %, worst "
+                     f"{percent(model['worst_energy_error'])}: "
+                     + ("it beats the baseline" if base["beats"] else
+                        "it does NOT beat the baseline on the mean and the worst flight"))
     return "\n".join(lines)
 
 
 def cross_validation_text(cv):
     """One line per split of ``logfit.cross_validation``, and whether the goal is met."""
-    lines = [f"  cross-validated {split} ({c['folds']} folds, each recording predicted by a fit without it): mean "
-             f"|energy error| {100 * c['mean_abs']:.1f} % (mean {percent(c['mean'])}), worst {percent(c['worst'])} "
-             f"(flight {c['worst_flight']})" for split, c in cv.items()]
+    lines = []
+    for split, c in cv.items():
+        b = c["baseline"]
+        lines += [f"  cross-validated {split} ({c['folds']} folds, each recording predicted by a fit without it): mean "
+                  f"|energy error| {100 * c['mean_abs']:.1f} % (mean {percent(c['mean'])}), worst {percent(c['worst'])} "
+                  f"(flight {c['worst_flight']})",
+                  f"    naive baseline (each fold's mean power with the motors on times a flight's motors-on time): "
+                  f"mean |energy error| {100 * b['mean_abs']:.1f} %, worst {percent(b['worst'])} (flight "
+                  f"{b['worst_flight']}): the calibrated vehicle "
+                  + ("beats it" if c["beats_baseline"] else "does NOT beat it on the mean and the worst flight")]
     lines.append(f"  goal (mean |energy error| <= {100 * logfit.GOAL_MEAN:g} %, none above "
                  f"{100 * logfit.GOAL_WORST:g} %, on recordings not fitted to): "
                  f"{'met' if logfit.goal_met(cv) else 'NOT met'}")
@@ -355,8 +385,8 @@ def fit_area(answer, args):
 def flight_log(answer, args):
     vehicle, log, report = answer["vehicle"], answer["log"], answer["report"]
     if args.json:
-        return [_json({"log": str(args.log), "vehicle": vehicle.key, "payload_kg": args.payload, **report})], \
-            _written(answer)
+        return [_json({"log": str(args.log), "vehicle": vehicle.key, "payload_kg": args.payload, **report,
+                       "notes": list(log.notes)})], _written(answer)
     out = [f"{args.log}: {len(log.time)} rows over {report['duration_s']:.1f} s, motors on for "
            f"{report['motors_on_s']:.1f} s; {vehicle.name} with {args.payload:g} kg, through {Path(args.fmu).name}",
            f"  {'':32s}{'measured':>12s}{'predicted':>12s}{'error':>10s}"]
@@ -365,24 +395,40 @@ def flight_log(answer, args):
                              ("charge", "charge_mAh", "mAh"), ("energy", "energy_Wh", "Wh")):
         m, p = report[f"measured_{key}"], report[f"predicted_{key}"]
         out.append(f"  {label + ' [' + unit + ']':32s}{m:12.4g}{p:12.4g}{percent((p - m) / m if m else None):>10s}")
+    m, p = report["measured_rotor_speed_rpm"], report["predicted_rotor_speed_rpm"]
+    if m == m:
+        out.append(f"  {'rotor speed, airborne [rpm]':32s}{m:12.4g}{p:12.4g}{percent((p - m) / m if m else None):>10s}")
     out.append(f"  power RMS error {report['power_rms_error_W']:.1f} W")
+    out += [f"  note: {note}" for note in log.notes]
     return out, _written(answer)
 
 
 def flights(answer, args):
+    from .readers.campaign import CRUISE_ROUTES
     from .replay import error_table
 
+    if "error" in answer:
+        return [], _no_recordings(answer)
     vehicle, rows, summary = answer["vehicle"], answer["rows"], answer["summary"]
     if args.json:
         return [_json({"vehicle": vehicle.key, "fmu": str(args.fmu), "flights": rows, "summary": summary})], \
             _written(answer)
-    return [f"{args.directory}: {len(rows)} recordings replayed through {Path(args.fmu).name} with {vehicle.name}",
-            energy_summary_text(summary), "",
-            "mean energy error (predicted - measured) / measured, by payload and commanded speed (recordings):",
-            error_table(rows)], _written(answer)
+    head = [f"{args.directory}: {len(rows)} recordings replayed through {Path(args.fmu).name} with {vehicle.name}",
+            energy_summary_text(summary)]
+    if not any(r["route"] in CRUISE_ROUTES + ("H",) for r in rows):  # a user's logs: no routes, no speeds
+        return head, _written(answer)
+    return head + ["", "mean energy error (predicted - measured) / measured, by payload and commanded speed "
+                       "(recordings):", error_table(rows)], _written(answer)
+
+
+def _no_recordings(answer):
+    """The error lines of a campaign with no log to work on: what is wrong, and each log's reason."""
+    return [f"error: {answer['error']}"] + [f"  {flight}: {why}" for flight, why in answer["left_out"]]
 
 
 def fit_vehicle(answer, args):
+    if "error" in answer:
+        return [], _no_recordings(answer)
     vehicle, fitted, fit = answer["vehicle"], answer["fitted"], answer["fit"]
     out = [f"{vehicle.name} fitted to {fit['rows']} rows of {args.logs} ({fit['motors_on_rows']} with the motors on, "
            f"{fit['cruise_rows']} cruise rows); power RMS error {fit['power_rms_W']:.1f} W"]
@@ -391,9 +437,13 @@ def fit_vehicle(answer, args):
         before = vehicle.all_parameters()[name]
         was = f"the {vehicle.propeller_model_name} model's" if name.startswith("propeller.") and before == 0 else \
             (f"{before:g}" if name in vehicle.parameters else f"{before:g}, the FMU's default")
-        out.append(f"  {name:32s} {fitted.parameters[name]:10.6g} +- {fit['standard_errors'][name]:<8.2g}"
+        error = fit["standard_errors"][name]
+        known = f"+- {error:<8.2g}" if np.isfinite(error) else ("at a bound " if name in fit["at_bound"] else
+                                                                "not pinned ")
+        out.append(f"  {name:32s} {fitted.parameters[name]:10.6g} {known}"
                    f"{var.unit_suffix:4s}  (specifications: {was}; {fitted.fitted[name]})")
     out += [f"  {name:32s} left at the specifications: {why}" for name, why in fit["left"].items()]
+    out += [f"  not fitted to log {flight}: {why}" for flight, why in answer["left_out"]]
     for label, errors in answer["energy_errors"].items():
         out.append(f"  energy error of the {label:14s} vehicle on the {len(errors)} recordings it is fitted to: mean "
                    f"|error| {100 * sum(map(abs, errors)) / len(errors):.1f} %, worst {percent(max(errors, key=abs))}")

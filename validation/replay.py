@@ -6,14 +6,16 @@ from dataclasses import dataclass
 import numpy as np
 from fmpy import extract
 
+from multicopter.atmosphere import altitude_at_pressure
 from multicopter.battery import fraction_drawn_at
-from multicopter.constants import MAH
+from multicopter.constants import MAH, RPM
 
 from .fmu import PropulsionFmu
 from .readers.campaign import CRUISE_ROUTES, GROUND_REASON, flies
 from .log_inputs import fmu_inputs, motors_on, vehicle_weight
+from .readers.log_record import LogError
 
-OUTPUTS = ("battery_current", "esc_voltage", "battery_voltage")
+OUTPUTS = ("battery_current", "esc_voltage", "battery_voltage", "motor_speed")
 WH = 3600.0  # [J] per Wh
 
 
@@ -27,6 +29,8 @@ class Replay:
     measured_current: np.ndarray  # [A]
     predicted_current: np.ndarray  # [A]
     motors_on: np.ndarray  # bool
+    measured_rotor_speed: np.ndarray = None  # [rad/s]: the ESCs' mean, where the log has their telemetry
+    predicted_rotor_speed: np.ndarray = None  # [rad/s]
 
     @property
     def duration(self):
@@ -53,7 +57,7 @@ class Replay:
         on = self.motors_on
 
         def mean(x, where):
-            return float(np.mean(x[where])) if np.any(where) else float("nan")
+            return float(np.mean(x[where])) if np.any(where) and x is not None else float("nan")
         return {"duration_s": self.duration, "motors_on_s": float(np.sum(np.gradient(self.time)[on])),
                 "measured_mean_current_A": float(q_m / self.duration),
                 "predicted_mean_current_A": float(q_p / self.duration),
@@ -62,7 +66,9 @@ class Replay:
                 "measured_charge_mAh": q_m / MAH, "predicted_charge_mAh": q_p / MAH,
                 "measured_energy_Wh": e_m / WH, "predicted_energy_Wh": e_p / WH,
                 "energy_error": (e_p - e_m) / e_m if e_m > 0 else float("nan"),
-                "power_rms_error_W": self.power_rms_error()}
+                "power_rms_error_W": self.power_rms_error(),
+                "measured_rotor_speed_rpm": mean(self.measured_rotor_speed, on) / RPM,
+                "predicted_rotor_speed_rpm": mean(self.predicted_rotor_speed, on) / RPM}
 
 
 OPENING = 1.0  # [s]: the start of a recording whose voltage gives the pack's state of charge
@@ -71,13 +77,17 @@ OPENING = 1.0  # [s]: the start of a recording whose voltage gives the pack's st
 def replay_parameters(vehicle, log):
     """The vehicle's FMU parameters for one log, with what the log says of the flight's conditions.
 
-    The altitude above sea level where the log has it (the median of the rows with the motors on: the air
-    density); with the discharge curve, the state of charge at the start, from the voltage over the log's first
+    The air density at the log's static pressure where it has one (its median with the motors on, at the vehicle
+    file's temperature: a barometer's own temperature is its board's, not the air's), else at the altitude above sea
+    level where the log has it (the median of the rows with the motors on); with the discharge curve, the state of charge at the start, from the voltage over the log's first
     ``OPENING`` seconds (U + I R_b: the pack at rest) on the vehicle's curve.
     """
     parameters = vehicle.all_parameters()
     on = motors_on(log)
-    if log.altitude is not None and np.any(on):
+    if log.pressure is not None and np.any(on):  # the air at the barometer's pressure and the vehicle's temperature
+        parameters["environment.altitude"] = float(altitude_at_pressure(np.median(log.pressure[on]),
+                                                                        parameters["environment.temperature"]))
+    elif log.altitude is not None and log.altitude_above_sea_level and np.any(on):
         parameters["environment.altitude"] = float(np.median(log.altitude[on]))
     if parameters["battery.discharge_curve"]:
         parameters["battery.initial_state_of_charge"] = opening_state_of_charge(log, parameters)
@@ -126,14 +136,25 @@ def replay(log, vehicle, payload=0.0, fmu=None, unzipdir=None):
     return Replay(time=log.time, measured_power=log.measured_power(),
                   predicted_power=out["esc_voltage"] * out["battery_current"],
                   measured_current=log.battery_current, predicted_current=out["battery_current"],
-                  motors_on=inputs["trim"])
+                  motors_on=inputs["trim"], measured_rotor_speed=log.rotor_speed,
+                  predicted_rotor_speed=out["motor_speed"] * RPM if log.rotor_speed is not None else None)
 
 
 def fly_campaign(recordings, vehicle, fmu):
-    """Replay every recording through one FMU (extracted once): (recording, Replay) pairs."""
+    """Replay every recording through one FMU (extracted once): (recording, Replay) pairs. A campaign's log that its
+    vehicle cannot fly (``log_inputs.fmu_inputs``' LogError) is left out, with why, in its ``left_out`` where it has
+    one (``readers.campaign.Campaign``); elsewhere the error is raised."""
     unzipdir = extract(str(fmu))
+    pairs = []
     try:
-        return [(r, replay(r.log, vehicle, r.payload_g / 1000, fmu, unzipdir)) for r in recordings]
+        for r in recordings:
+            try:
+                pairs.append((r, replay(r.log, vehicle, r.payload_g / 1000, fmu, unzipdir)))
+            except LogError as exc:
+                if not hasattr(recordings, "left_out"):
+                    raise
+                recordings.left_out.append((r.flight, str(exc)))
+        return pairs
     finally:
         shutil.rmtree(unzipdir, ignore_errors=True)
 
@@ -145,23 +166,40 @@ def flight_rows(results):
         report = rep.report()
         rows.append({"flight": r.flight, "route": r.route, "payload_g": r.payload_g, "speed_m_s": r.speed,
                      "altitude_m": r.cruise_altitude, "date": r.date, "duration_s": report["duration_s"],
+                     "motors_on_s": report["motors_on_s"],
                      "measured_energy_Wh": report["measured_energy_Wh"],
                      "predicted_energy_Wh": report["predicted_energy_Wh"],
                      "energy_error": report["energy_error"],
                      "measured_charge_mAh": report["measured_charge_mAh"],
                      "predicted_charge_mAh": report["predicted_charge_mAh"],
-                     "power_rms_error_W": report["power_rms_error_W"]})
+                     "power_rms_error_W": report["power_rms_error_W"],
+                     "measured_rotor_speed_rpm": report["measured_rotor_speed_rpm"],
+                     "predicted_rotor_speed_rpm": report["predicted_rotor_speed_rpm"]})
     return rows
 
 
-def error_summary(rows):
-    """Mean |energy error|, mean signed error and the worst, over the flying recordings, all and by payload."""
+def with_baseline(rows, baseline):
+    """The rows with the naive baseline's energy error beside the model's (a calibrated vehicle's ``baseline``: its
+    fit's mean power with the motors on, times each flight's motors-on time) and whether the fit saw the flight."""
+    fitted_to = set(baseline["recordings"])
+    out = []
+    for row in rows:
+        measured = row["measured_energy_Wh"] * WH
+        out.append({**row, "baseline_energy_error": (baseline["mean_power"] * row["motors_on_s"] - measured) / measured
+                    if measured > 0 else float("nan"), "fitted_to": row["flight"] in fitted_to})
+    return out
+
+
+def error_summary(rows, left_out=(), baseline=None):
+    """Mean |energy error|, mean signed error and the worst, over the flying recordings, all and by payload; the
+    logs left out and why; the rotor speed where measured; beside a calibrated vehicle's figures its naive baseline's
+    (``with_baseline``), on the flights it was not fitted to where there are any."""
     flying = [r for r in rows if flies(r["route"])]
 
-    def stats(group):
+    def stats(group, key="energy_error"):
         if not group:
             return {"recordings": 0}
-        errors = np.array([r["energy_error"] for r in group])
+        errors = np.array([r[key] for r in group])
         charge = np.array([(r["predicted_charge_mAh"] - r["measured_charge_mAh"]) / r["measured_charge_mAh"]
                            for r in group])
         worst = int(np.argmax(np.abs(errors)))
@@ -172,9 +210,27 @@ def error_summary(rows):
     by_payload = {f"{p:g} g": stats([r for r in flying if r["payload_g"] == p])
                   for p in sorted({r["payload_g"] for r in flying})}
     not_counted = sorted({r["route"] for r in rows if not flies(r["route"])})
-    return {"flying": stats(flying), "by_payload": by_payload, "not_counted": not_counted,
-            "not_counted_why": {route: GROUND_REASON if route in ("A1", "A2", "A3") else "not a route of the dataset"
-                                for route in not_counted}}
+    summary = {"flying": stats(flying), "by_payload": by_payload, "not_counted": not_counted,
+               "not_counted_why": {route: GROUND_REASON if route in ("A1", "A2", "A3") else "not a route of the dataset"
+                                   for route in not_counted},
+               "left_out": [{"flight": f, "why": why} for f, why in left_out]}
+    measured = [r for r in flying if np.isfinite(r.get("measured_rotor_speed_rpm", float("nan")))]
+    if measured:
+        errors = np.array([(r["predicted_rotor_speed_rpm"] - r["measured_rotor_speed_rpm"]) /
+                           r["measured_rotor_speed_rpm"] for r in measured])
+        summary["rotor_speed"] = {"recordings": len(measured), "mean_error": float(np.mean(errors)),
+                                  "worst_error": float(errors[np.argmax(np.abs(errors))]),
+                                  "measured_rpm": float(np.mean([r["measured_rotor_speed_rpm"] for r in measured])),
+                                  "predicted_rpm": float(np.mean([r["predicted_rotor_speed_rpm"] for r in measured]))}
+    if baseline:
+        held = [r for r in flying if not r["fitted_to"]]
+        group = held or flying
+        model, naive = stats(group), stats(group, "baseline_energy_error")
+        summary["baseline"] = {"held_out": bool(held), "mean_power_W": baseline["mean_power"], "model": model,
+                               "baseline": naive, "beats": bool(group) and
+                               model["mean_abs_energy_error"] < naive["mean_abs_energy_error"] and
+                               abs(model["worst_energy_error"]) < abs(naive["worst_energy_error"])}
+    return summary
 
 
 SPEEDS = (4.0, 6.0, 8.0, 10.0, 12.0)  # [m/s]: the campaign's commanded cruise speeds

@@ -1,6 +1,8 @@
 """A flight log as every reader gives it (``FlightLog``, in SI units, one element per row), the error every reader
 raises (``LogError``), and the parsing the CSV forms share (``read_columns``, ``check_time``). Each form has its
-reader (``cmu_dataset``, ``plain_csv``); ``flightlog.read_log`` picks the one a file needs."""
+reader (``cmu_dataset``, ``plain_csv``, ``dataflash``, ``ulog``); ``flightlog.read_log`` picks the one a file needs. An
+autopilot's log records each quantity at its own rate: ``on_time`` and ``held`` put them on the battery record's time
+line, which ``battery_record`` checks."""
 import csv
 import gzip
 import io
@@ -19,8 +21,10 @@ class LogError(ValueError):
 class FlightLog:
     """One recording, in SI units, one element per row.
 
-    ``tilt`` [rad], ``airspeed``, ``ground_speed`` [m/s], ``altitude`` [m] and ``airborne`` are None where the log
-    has no such column (where it has no ``airborne``, ``validation.log_inputs.motors_on`` says when the motors ran).
+    ``tilt`` [rad], ``airspeed``, ``ground_speed`` [m/s], ``altitude`` [m], ``airborne``, ``rotor_speed`` and
+    ``pressure`` are None where the log has no such column (where it has no ``airborne``,
+    ``validation.log_inputs.motors_on`` says when the motors ran). ``notes`` says what a reader chose or left out
+    (the battery instance, the source of ``airborne``, a record cut short), one line each.
     """
 
     path: str
@@ -33,6 +37,10 @@ class FlightLog:
     ground_speed: np.ndarray = None  # [m/s], horizontal
     altitude: np.ndarray = None  # [m]
     airborne: np.ndarray = None  # bool
+    rotor_speed: np.ndarray = None  # [rad/s]: the mean of the motors' speeds as their ESCs report them
+    pressure: np.ndarray = None  # [Pa]: the static pressure (the barometer's)
+    altitude_above_sea_level: bool = True  # False: ``altitude`` is above the take-off point (an autopilot's)
+    notes: tuple = ()
 
     def measured_power(self):
         """Battery voltage times current, at the pack's terminals. [W]"""
@@ -120,3 +128,94 @@ def check_time(path, time):
         raise LogError(f"{path}: row {k + 1}, column time: {float(time[k])!r} s after {float(time[k - 1])!r} s at "
                        f"row {k}: the time "
                        f"must rise from row to row")
+
+
+# The dataset records no arming state. Its current sensor reads under 1 A with the motors off, 3-5 A with them idling
+# on the ground just after a touchdown, and about 20 A in a hover: the motors are taken as flying the vehicle where
+# the measured current exceeds this, in a log with no land detector (README, "Flight logs": the one thing the replay
+# takes from the measured current).
+MOTORS_ON_CURRENT = 5.0  # [A]
+# A battery record's samples may come unevenly; a gap longer than GAP_FACTOR times their median interval (and
+# GAP_MIN at least) leaves the energy over it unknown. The replay takes the continuous part of the record that holds
+# all of the flight (the rest left out, said in the notes); a gap while airborne leaves the log out.
+GAP_FACTOR = 5.0
+GAP_MIN = 1.0  # [s]
+
+
+def battery_record(path, what, time, voltage, current, flying=None):
+    """A battery record as the replay takes it: drop-outs (non-finite samples) left out, the time rising, a current
+    measured, and the continuous part that holds the flight.
+
+    ``flying(time)`` says where the vehicle is airborne (default: the current above MOTORS_ON_CURRENT). Returns
+    (time [s], voltage [V], current [A], notes); LogError naming ``what`` where the log cannot be replayed.
+    """
+    time, voltage, current = (np.asarray(x, dtype=float) for x in (time, voltage, current))
+    good = np.isfinite(time) & np.isfinite(voltage) & np.isfinite(current)
+    notes = []
+    if not np.all(good):
+        notes.append(f"{what}: {int(np.sum(~good))} of {len(good)} samples not finite (drop-outs), left out")
+    order = np.argsort(time[good], kind="stable")
+    time, voltage, current = time[good][order], voltage[good][order], current[good][order]
+    keep = np.concatenate([[True], np.diff(time) > 0]) if len(time) else np.zeros(0, bool)  # a repeated stamp: once
+    time, voltage, current = time[keep], voltage[keep], current[keep]
+    if len(time) < 2:
+        raise LogError(f"{path}: {what}: {len(time)} usable sample{'s' if len(time) != 1 else ''}: a replay needs "
+                       f"two at least")
+    if not np.any(np.abs(current) > NO_CURRENT):
+        raise LogError(f"{path}: {what}: no battery current (|current| <= {NO_CURRENT:g} A throughout: a monitor of "
+                       f"the voltage only?): the replay compares the energy, which needs the current")
+    step = np.diff(time)
+    typical = float(np.median(step))
+    allowed = max(GAP_MIN, GAP_FACTOR * typical)
+    gaps = np.flatnonzero(step > allowed)
+    if not gaps.size:
+        return time, voltage, current, notes
+    part = np.concatenate([[0], np.cumsum(step > allowed)])  # the continuous part of each sample
+    airborne = flying(time) if flying is not None else current > MOTORS_ON_CURRENT
+    parts = np.unique(part[airborne])
+    if len(parts) > 1:
+        k = gaps[np.searchsorted(gaps, np.flatnonzero(airborne)[0])]
+        raise LogError(f"{path}: {what} has a gap of {step[k]:.1f} s at {time[k] - time[0]:.1f} s while airborne "
+                       f"(its samples come every {typical:.2g} s; a gap is over {allowed:.2g} s): the energy over "
+                       f"it is unknown, so the log is left out")
+    chosen = part == (parts[0] if len(parts) else np.argmax(np.bincount(part)))
+    described = ", ".join(f"{step[k]:.1f} s at {time[k] - time[0]:.1f} s" for k in gaps)
+    notes.append(f"{what}: gap{'s' if len(gaps) > 1 else ''} of {described} (samples every {typical:.2g} s); "
+                 f"replayed {time[chosen][0] - time[0]:.1f} to {time[chosen][-1] - time[0]:.1f} s, the continuous "
+                 f"part that holds the flight ({int(np.sum(~chosen))} samples outside it left out)")
+    return time[chosen], voltage[chosen], current[chosen], notes
+
+
+NO_CURRENT = 0.01  # [A]: a current monitor's reading where there is none
+
+
+def on_time(path, what, time, source_time, values):
+    """A signal's samples (``source_time`` [s], ``values``) on the time line ``time``, linearly interpolated;
+    drop-outs (non-finite samples) left out. LogError where fewer than two samples are usable."""
+    source_time, values = np.asarray(source_time, dtype=float), np.asarray(values, dtype=float)
+    good = np.isfinite(source_time) & np.isfinite(values)
+    if np.sum(good) < 2:
+        raise LogError(f"{path}: {what}: {int(np.sum(good))} usable samples: two at least are needed")
+    order = np.argsort(source_time[good], kind="stable")
+    return np.interp(time, source_time[good][order], values[good][order])
+
+
+def held(time, event_time, state, initial):
+    """A state set at events (``event_time`` [s], rising, ``state``), held until the next one: its value at ``time``
+    (``initial`` before the first)."""
+    k = np.searchsorted(np.asarray(event_time, dtype=float), time, side="right") - 1
+    return np.where(k >= 0, np.asarray(state)[np.maximum(k, 0)], initial) if len(event_time) else \
+        np.full(len(time), initial)
+
+
+def tilt_from_roll_pitch(roll, pitch):
+    """The angle between the body's z axis and the vertical from Euler roll and pitch [rad]: cos = cos(phi) cos(theta).
+    [rad]"""
+    return np.arccos(np.clip(np.cos(roll) * np.cos(pitch), -1.0, 1.0))
+
+
+def check_airborne(path, airborne, source):
+    """A log whose land detector never says airborne is a ground run, which the model does not describe."""
+    if airborne is not None and not np.any(airborne):
+        raise LogError(f"{path}: never airborne ({source} says landed throughout): a ground run, which the model does "
+                       f"not describe")

@@ -46,7 +46,7 @@ for _v in interface.PARAMETERS:
     _section, _key = _v.name.split(".", 1)
     KEYS.setdefault(_section, []).append(_key)
 SECTIONS = tuple(KEYS)
-TOP_LEVEL = ("name", "source", "weight", "fitted", "standard_error", "uncertainty")
+TOP_LEVEL = ("name", "source", "weight", "fitted", "standard_error", "uncertainty", "baseline")
 # The parts' masses [kg], which no FMU takes: summed into the take-off weight where ``weight`` is left out, as eCalc
 # sums them (G = g (frame + n_r (propeller + motor + ESC) + battery): a sweep's weight, catalogues.py), and checked
 # against it where it is given; the propeller's also gives the rotor's inertia (``rotor_inertia``).
@@ -82,6 +82,17 @@ PLAUSIBLE = {"propeller.diameter": (0.02, 2.0, ("in", "cm", "mm")), "propeller.p
              "esc.resistance": (1e-5, 0.5, ("mOhm",)), "battery.capacity": (100.0, 100000.0, ("Ah",)),
              "battery.voltage": (3.0, 105.0, ("mV",)), "battery.resistance": (1e-4, 1.0, ("mOhm",)),
              "battery.max_discharge_rate": (1.0, 200.0, ()), "vehicle.frontal_area": (1e-3, 4.0, ("cm2", "dm2"))}
+# A pack's chemistry ([battery] chemistry): the discharge curve's points of one cell (V_full, V_exp, f_exp, V_nom,
+# f_nom; ``multicopter.battery.cell_voltage``), where the file gives none of its own (a datasheet's full voltage,
+# battery.cell_full_voltage, is taken over the chemistry's). LiPo: the FMU's defaults, fitted to a LiPo cell's
+# measured curve (validation/data/lipo_cell_voltage.csv). The others are starting points for the fit of a pack's
+# voltage (``logfit.fit_battery``), not measured curves: LiHV (4.35 V full) the LiPo curve 0.15 V higher; Li-ion
+# (NMC, 4.2 V full, 3.6 V nominal) and LiFePO4 (3.6 V full, 3.2 V nominal) their cells' typical datasheet curves at
+# 0.2 C, rounded.
+CHEMISTRIES = {"LiPo": (4.173, 4.085, 0.0769, 3.462, 0.7692), "LiHV": (4.323, 4.235, 0.0769, 3.612, 0.7692),
+               "Li-ion": (4.15, 4.0, 0.08, 3.35, 0.77), "LiFePO4": (3.45, 3.3, 0.08, 3.2, 0.77)}
+CURVE = ("battery.cell_full_voltage", "battery.cell_exponential_voltage", "battery.cell_exponential_charge",
+         "battery.cell_nominal_voltage", "battery.cell_nominal_charge")
 CELL_VOLTAGE = 3.7  # [V]: a lithium cell's nominal voltage, for the cell count a pack voltage stands for
 CELL_RANGE = (3.0, 4.35)  # [V]: the nominal cell voltages of lithium chemistries (LiFePO4 3.2 to LiHV 3.85)
 
@@ -108,6 +119,8 @@ class Vehicle:
     propeller_model_name: str = "paper"  # [propeller] model: "paper", DATABASE or a family; "measured" for a table
     model_values: dict = field(default_factory=dict)  # the FMU parameters the propeller model set (not the file)
     masses: dict = field(default_factory=dict)  # MASSES the file gives [kg]
+    chemistry: str = ""  # [battery] chemistry, a key of CHEMISTRIES ("" where the file names none)
+    baseline: dict = field(default_factory=dict)  # [baseline] of a calibrated file: the fit's naive baseline
     rotor: dict = field(default_factory=dict)  # the rotor-level FMU's own parameters the file gives ([rotor])
     weighed: str = ""  # how the weight was summed from the parts' masses, where the file gives no weight
 
@@ -391,6 +404,12 @@ def vehicle_from_dict(data, path=None):
     model = data["propeller"].pop("model", None) if isinstance(data.get("propeller"), dict) else None
     masses = _masses(data, problems)
     rotor = _rotor(data.pop("rotor", None), problems)
+    chemistry = data["battery"].pop("chemistry", "") if isinstance(data.get("battery"), dict) else ""
+    if chemistry and chemistry not in CHEMISTRIES:
+        close = difflib.get_close_matches(str(chemistry), CHEMISTRIES, n=1)
+        problems.append(f"battery.chemistry = {chemistry!r}: not a chemistry this project knows"
+                        + (f" (did you mean {close[0]!r}?)" if close else "") + f"; allowed: {', '.join(CHEMISTRIES)}")
+        chemistry = ""
     for key, value in data.items():
         if key in TOP_LEVEL:
             continue
@@ -428,6 +447,8 @@ def vehicle_from_dict(data, path=None):
     model, model_values, model_source = _propeller_model(model, given, bool(table), problems)
     parameters = {**model_values, **parameters}  # what the file gives (a fitted C_P) over the model's
     source = source or model_source
+    if chemistry:
+        parameters.update({n: v for n, v in zip(CURVE, CHEMISTRIES[chemistry]) if n not in parameters})
     defaults = {n: interface.BY_NAME[n].start for n in MAY_DEFAULT if n not in parameters}
     problems += battery_problems(parameters, defaults)
     if problems:
@@ -438,7 +459,20 @@ def vehicle_from_dict(data, path=None):
                    standard_errors={k: float(v) for k, v in data.get("standard_error", {}).items()}, path=Path(path) if path else None, uncertainty=uncertainty,
                    propeller_source=source, defaults=defaults, warnings=tuple(w for w in warnings if w),
                    propeller_model_name=model, model_values=model_values, masses=masses, rotor=rotor,
-                   weighed=weighed)
+                   weighed=weighed, chemistry=chemistry, baseline=_baseline(data.get("baseline", {}), problems))
+
+
+def _baseline(table, problems):
+    """A calibrated file's [baseline]: ``mean_power`` [W] (with the motors on, over the fit's recordings) and
+    ``recordings`` (their flights' names)."""
+    if not table:
+        return {}
+    power, names = table.get("mean_power"), table.get("recordings", [])
+    if not isinstance(power, (int, float)) or not power > 0 or not isinstance(names, list):
+        problems.append(f"[baseline]: mean_power = {power!r} [W] > 0 and recordings = a list of flight names are "
+                        f"required")
+        return {}
+    return {"mean_power": float(power), "recordings": [str(n) for n in names]}
 
 
 def _not_a_table(key, value):
