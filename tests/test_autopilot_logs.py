@@ -121,7 +121,8 @@ def test_a_cmu_flight_as_dataflash_and_as_ulog_replays_as_its_csv(tmp_path, nati
     vehicle = load_vehicle("matrice100_calibrated")
     forms = {"csv": _write_plain(tmp_path / "f.csv", s), "bin": _write_dataflash(tmp_path / "f.bin", s),
              "ulg": _write_ulog(tmp_path / "f.ulg", s)}
-    reports = {k: replay.replay(read_log(p), vehicle, r.payload_g / 1000, native_fmu).report() for k, p in forms.items()}
+    reports = {k: replay.replay(read_log(p), vehicle, r.payload_g / 1000, native_fmu).report()
+               for k, p in forms.items()}
     csv = reports["csv"]
     assert csv["motors_on_s"] > 60 and csv["measured_energy_Wh"] > 5
     for form in ("bin", "ulg"):
@@ -210,7 +211,8 @@ def _hover_campaign(folder, vehicle, payloads=(0.0, 0.3, 0.6), chemistry=None, n
     for k, payload in enumerate(payloads):
         us = 1_000_000 + np.arange(n) * 100_000
         air = (np.arange(n) > 50) & (np.arange(n) < n - 50)
-        hover, off = powertrain.trim_point(spec, truth.weight + payload * 9.8), powertrain.throttle_point(spec, 0.0, 1.0)
+        hover = powertrain.trim_point(spec, truth.weight + payload * 9.8)
+        off = powertrain.throttle_point(spec, 0.0, 1.0)
         current = np.where(air, float(hover.battery_current), float(off.battery_current))
         voltage = np.where(air, float(hover.esc_voltage), float(off.esc_voltage))
         if chemistry:

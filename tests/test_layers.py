@@ -145,6 +145,16 @@ def test_every_module_is_in_a_layer(graph):
     assert placed("validation.design.newcomer") == placed("validation.design")
 
 
+def test_every_package_is_installed():
+    """A package left out of pyproject.toml's list imports from a checkout (the editable install maps the folder) and
+    is missing from a wheel: every folder with an __init__.py is in the list."""
+    import tomllib
+
+    listed = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    packages = {name for name, path in modules().items() if path.name == "__init__.py"}
+    assert packages - listed == set(), "add to [tool.setuptools] packages"
+
+
 def test_the_layers_point_one_way(graph):
     assert problems(graph) == []
 

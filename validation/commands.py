@@ -272,15 +272,11 @@ def flights(args, read):
 
 def fit_vehicle(args, read):
     from . import logfit
-    from .readers.campaign import flies
+    from .log_inputs import unit_problem
+    from .readers.campaign import SHIPPED, Campaign, flies
     from .readers.vehicles import load_vehicle, vehicle_from_dict
 
-    from .readers.campaign import SHIPPED
-
-    from .log_inputs import unit_problem
-    from .readers.campaign import Campaign
-
-    vehicle, recordings = read
+    vehicle, recordings = read  # a log its vehicle cannot have (a unit, the pack) is left out, as `flights` does
     parameters = vehicle.all_parameters()
     problems = {r.flight: unit_problem(r.log, parameters) for r in recordings}
     recordings = Campaign([r for r in recordings if not problems[r.flight]],

@@ -482,8 +482,8 @@ def vehicle_toml(vehicle, spec_path, fit, logs="the CMU Matrice 100 recordings")
     lines += ["", "# each fitted parameter's standard error (validation/fitting.py), what a refit is held to; one on a",
               "# bound has none (its [fitted] line says so)", "[standard_error]"]
     lines += [f'"{k}" = {v!r}' for k, v in fit["standard_errors"].items() if np.isfinite(v)]
-    lines += ["", "# the naive baseline `flights` sets beside this vehicle's figures: the mean power with the motors on",
-              "# of the recordings fitted to, times a flight's motors-on time", "[baseline]",
+    lines += ["", "# the naive baseline `flights` sets beside this vehicle's figures: the mean power with the motors",
+              "# on of the recordings fitted to, times a flight's motors-on time", "[baseline]",
               f"mean_power = {fit['baseline']['mean_power']!r}  # [W]",
               "recordings = [" + ", ".join(f'"{n}"' for n in fit["baseline"]["recordings"]) + "]"]
     for section in vehicle_sections(sections):

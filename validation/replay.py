@@ -79,8 +79,9 @@ def replay_parameters(vehicle, log):
 
     The air density at the log's static pressure where it has one (its median with the motors on, at the vehicle
     file's temperature: a barometer's own temperature is its board's, not the air's), else at the altitude above sea
-    level where the log has it (the median of the rows with the motors on); with the discharge curve, the state of charge at the start, from the voltage over the log's first
-    ``OPENING`` seconds (U + I R_b: the pack at rest) on the vehicle's curve.
+    level where the log has it (the median of the rows with the motors on); with the discharge curve, the state of
+    charge at the start, from the voltage over the log's first ``OPENING`` seconds (U + I R_b: the pack at rest) on
+    the vehicle's curve.
     """
     parameters = vehicle.all_parameters()
     on = motors_on(log)

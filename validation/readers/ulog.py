@@ -55,8 +55,8 @@ def read_ulog(path, battery=None):
                   for k in range(4))
     norm = w * w + x * x + y * y + z * z
     tilt = np.arccos(np.clip(1 - 2 * (x * x + y * y) / np.where(norm > 0, norm, 1.0), -1.0, 1.0))
-    position = {f: on_time(path, f"vehicle_local_position {f}", time, *_field(path, topics, "vehicle_local_position", f))
-                for f in ("z", "vz", "vx", "vy")}
+    position = {f: on_time(path, f"vehicle_local_position {f}", time,
+                           *_field(path, topics, "vehicle_local_position", f)) for f in ("z", "vz", "vx", "vy")}
     pressure = on_time(path, "vehicle_air_data baro_pressure_pa", time,
                        *_field(path, topics, "vehicle_air_data", "baro_pressure_pa")) \
         if "vehicle_air_data" in topics else None
