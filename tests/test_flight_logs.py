@@ -229,17 +229,17 @@ def test_a_bad_log_is_one_line_naming_the_file_row_and_column(tmp_path, capsys, 
     assert err.startswith(f"error: {path}: ") and says in err and "\n" not in err, err
 
 
-def test_a_bad_gzip_log_and_a_campaign_without_parameters(tmp_path, capsys):
+def test_a_bad_gzip_log_and_a_campaign_without_parameters(tmp_path, capsys, native_fmu):
     (tmp_path / "bad.csv.gz").write_bytes(b"not gzip")
     assert main(["flight-log", str(tmp_path / "bad.csv.gz"), "--vehicle", "table2"]) == 2
     assert "not a gzip file" in capsys.readouterr().err
     # a directory of logs without parameters.csv is a campaign; with no log that reads, it says each one's reason
-    assert main(["flights", str(tmp_path), "--vehicle", "table2"]) == 2
+    assert main(["flights", str(tmp_path), "--vehicle", "table2", "--fmu", str(native_fmu)]) == 2
     err = capsys.readouterr().err.splitlines()
     assert err[0] == f"error: {tmp_path}: no log could be replayed (1 left out)", err
     assert err[1].startswith(f"  bad: {tmp_path / 'bad.csv.gz'}: not a gzip file") and len(err) == 2, err
     (tmp_path / "bad.csv.gz").unlink()
-    assert main(["flights", str(tmp_path), "--vehicle", "table2"]) == 2
+    assert main(["flights", str(tmp_path), "--vehicle", "table2", "--fmu", str(native_fmu)]) == 2
     assert "no parameters.csv and no logs" in capsys.readouterr().err
     with pytest.raises(LogError, match="no such file"):
         read_log(tmp_path / "none.csv")

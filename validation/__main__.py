@@ -199,6 +199,13 @@ def parser():
                     read=lambda a: (load_vehicle(a.vehicle), read_campaign(a.logs, battery=a.battery)),
                     needs_fmu=lambda a: False)
 
+    pt = sub.add_parser("propulsion-test", help="what a vehicle's thrust-stand or manufacturer's table pins down: C_T, "
+                                               "C_P and the motor's constants, with standard errors and residuals")
+    pt.add_argument("vehicle", help="a vehicle file with [propulsion] test = \"FILE.csv\"")
+    pt.add_argument("--json", action="store_true")
+    pt.add_argument("--plot", metavar="FILE", help="write the table's points against the fitted curves")
+    pt.set_defaults(run=commands.propulsion_test, read=lambda a: load_vehicle(a.vehicle), needs_fmu=lambda a: False)
+
     fa = sub.add_parser("fit-area", parents=[common],
                         help="fit vehicle.frontal_area S to a published maximum speed")
     fa.add_argument("vehicle", help="a vehicle TOML file, or the stem of a shipped one")

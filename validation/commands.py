@@ -215,6 +215,17 @@ def system(args, _):
                "messages": messages, "written": written}
 
 
+def propulsion_test(args, vehicle):
+    if not vehicle.propulsion_test:
+        raise ValueError(f"{vehicle.path or vehicle.key}: no [propulsion] test = \"FILE.csv\" to show")
+    written = []
+    if args.plot:
+        from .plots import propulsion_test_plot
+
+        written.append(propulsion_test_plot(vehicle, args.plot))
+    return 0, {"vehicle": vehicle, "test": vehicle.propulsion_test, "written": written}
+
+
 def fit_area(args, vehicle):
     from .paper.fmu_problems import fit_frontal_area
 

@@ -113,3 +113,43 @@ def power_plot(replayed, path, title):
     ax.set(xlabel="time [s]", ylabel="battery power [W]", title=title)
     ax.legend(fontsize=8)
     return save(fig, path)
+
+
+def propulsion_test_plot(vehicle, path):
+    """A test table's points against the fitted curves: C_T and C_P against the speed (the table's own points,
+    C_T = T / (rho n^2 D^4) and C_P = 2 pi M / (rho n^2 D^5), M the torque or the motor's from the current), and the
+    lines the FMU flies, held beyond the table's speeds."""
+    from .readers.propulsion_test import read_test
+
+    test = vehicle.propulsion_test
+    table = read_test(test["path"])
+    fit, density = test["fit"], test["density"]
+    diameter = vehicle.all_parameters()["propeller.diameter"]
+    n = table.speed / (2 * np.pi)
+    rpm = table.speed * 60 / (2 * np.pi)
+    torque = table.torque if table.torque is not None else None
+    if torque is None:
+        k_e = vehicle.all_parameters()["motor.kv"]  # the fitted K_V0 gives K_E back at the datasheet's U_m0
+        p = vehicle.all_parameters()
+        k_e = (p["motor.no_load_voltage"] - p["motor.no_load_current"] * p["motor.resistance"]) / (
+            k_e * 2 * np.pi / 60 * p["motor.no_load_voltage"])
+        torque = k_e * (table.current / table.throttle - p["motor.no_load_current"])
+    points = {"C_T": table.thrust / (density * n ** 2 * diameter ** 4),
+              "C_P": 2 * np.pi * torque / (density * n ** 2 * diameter ** 5)}
+    low, high = fit["speeds"]
+    span = np.array([min(low, rpm.min()) * 0.8, low, high, max(high, rpm.max()) * 1.2])
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
+    for ax, (name, key) in zip(axes, (("C_T", "thrust_coefficient"), ("C_P", "power_coefficient"))):
+        ends = [fit["parameters"][f"propeller.table[{k}].{key}"] for k in (1, 2)]
+        errors = [fit["constants"][f"propeller.table[{k}].{key}"][1] for k in (1, 2)]
+        ax.scatter(rpm, points[name], s=10, color="tab:blue", label=f"the table ({len(rpm)} points)", zorder=3)
+        ax.plot(span, [ends[0], ends[0], ends[1], ends[1]], "k-", lw=1.0, label="fitted: the FMU's table")
+        ax.fill_between([low, high], np.subtract(ends, 2 * np.array(errors)), np.add(ends, 2 * np.array(errors)),
+                        color="0.85", label="+- 2 standard errors", zorder=0)
+        ax.axvspan(span[0], low, color="0.95", zorder=-1)
+        ax.axvspan(high, span[-1], color="0.95", zorder=-1)
+        title = name if name == "C_T" else f"C_P (from the {fit['power_from']})"
+        ax.set(xlabel="speed [rpm]", ylabel=name, title=title)
+        ax.legend(fontsize=7)
+    fig.suptitle(f"{Path(test['path']).name}: held beyond the table's speeds (shaded)", fontsize=9)
+    return save(fig, path)

@@ -375,6 +375,32 @@ def _quadrotor(answer, args):
     return out + messages, _written(answer)
 
 
+def propulsion_test(answer, args):
+    test, vehicle = answer["test"], answer["vehicle"]
+    fit = test["fit"]
+    if args.json:
+        return [_json({"vehicle": vehicle.key, "table": test["path"], "form": test["form"], "points": fit["points"],
+                       "density_kg_m3": test["density"], "density_from": test["density_from"],
+                       "speeds_rpm": list(fit["speeds"]), "power_from": fit["power_from"],
+                       "constants": {n: {"value": v, "standard_error": e, "unit": u, "how": h}
+                                     for n, (v, e, u, h) in fit["constants"].items()},
+                       "left": fit["left"], "residuals": fit["residuals"], "notes": fit["notes"],
+                       "datasheet": test["datasheet"]})], _written(answer)
+    out = [f"{test['path']}: {test['form']}, {fit['points']} points with the motor running, "
+           f"{fit['speeds'][0]:.0f} to {fit['speeds'][1]:.0f} rpm; air {test['density']:.4g} kg/m3 from "
+           f"{test['density_from']}"]
+    for name, (value, error, unit, how) in fit["constants"].items():
+        sheet = test["datasheet"].get(name)
+        against = f"; datasheet {sheet:g}" if sheet is not None else ""
+        out.append(f"  {name:40s} {value:10.6g} +- {error:<8.2g} {unit if unit != '1' else '':5s} ({how}{against})")
+    out += [f"  {name:40s} left at the datasheet's: {why}" for name, why in fit["left"].items()]
+    out.append("  residuals (RMS): " + ", ".join(f"{k} {v:.3g}" for k, v in fit["residuals"].items()))
+    out += [f"  note: {note}" for note in fit["notes"]]
+    out.append(f"  the FMU flies C_T and C_P linear between {fit['speeds'][0]:.0f} and {fit['speeds'][1]:.0f} rpm, "
+               f"held beyond (and propeller_extrapolated there)")
+    return out, _written(answer)
+
+
 def fit_area(answer, args):
     area, speed, relative = answer["area"], answer["speed"], answer["relative"]
     # S ~ V_max^-2 ([1] eq. (37)): one figure fits S exactly, to twice the figure's relative rounding error

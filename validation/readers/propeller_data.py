@@ -207,6 +207,32 @@ def family_parameters(family, path=CALIBRATION):
 
 
 @lru_cache(maxsize=None)  # of the shipped data: the same for every vehicle file that flies the model
+def geometry_span(family):
+    """The diameters [in] and pitch ratios H/D of a calibrated model's propellers (DATABASE: every one), and the
+    propellers as (family, diameter [in], pitch [in])."""
+    props = propellers_of(family)
+    d = np.array([p.diameter_in for p in props])
+    ratio = np.array([p.pitch_in / p.diameter_in for p in props])
+    return (float(d.min()), float(d.max())), (float(ratio.min()), float(ratio.max())), \
+        tuple((p.family, p.diameter_in, p.pitch_in) for p in props)
+
+
+def outside_data(family, diameter, pitch):
+    """One line where a propeller [m] lies outside a calibrated model's data (its diameters or pitch ratios), naming
+    the nearest propeller of that data; None inside. The model's coefficients are then extrapolated."""
+    (d_low, d_high), (r_low, r_high), props = geometry_span(family)
+    d, ratio = diameter / INCH, pitch / diameter
+    outside = [f"diameter {d:.3g} in (its {d_low:g} to {d_high:g} in)" for _ in [0] if not d_low <= d <= d_high] + \
+        [f"pitch ratio {ratio:.2f} (its {r_low:.2f} to {r_high:.2f})" for _ in [0] if not r_low <= ratio <= r_high]
+    if not outside:
+        return None
+    # nearest in the log of the diameter and the pitch ratio, the two the model's coefficients follow
+    nearest = min(props, key=lambda p: (np.log(p[1] / d)) ** 2 + (p[2] / p[1] - ratio) ** 2)
+    return (f"the propeller lies outside the data of the {family} propeller model: {' and '.join(outside)}; its "
+            f"C_T and C_P are extrapolated (nearest in the data: {nearest[0]} {nearest[1]:g} x {nearest[2]:g} in)")
+
+
+@lru_cache(maxsize=None)  # of the shipped data: the same for every vehicle file that flies the model
 def _family_rpm_span(family):
     rpm = np.concatenate([p.rpm for p in propellers_of(family)])
     return float(rpm.min()), float(rpm.max())

@@ -34,8 +34,10 @@ from pathlib import Path
 from multicopter import constants, interface
 from multicopter.propeller import rotor_inertia
 
-from .propeller_data import DATABASE, PropellerDataError, family_parameters, read_calibration, read_static, \
-    table_parameters
+from .propeller_data import DATABASE, PropellerDataError, family_parameters, outside_data, read_calibration, \
+    read_static, table_parameters
+from .propulsion_test import PropulsionTestError, read_test
+from .propulsion_fit import datasheet_differences, fit_table, table_density
 from ..units import NUMBER, in_unit
 import MulticopterRotors
 
@@ -46,7 +48,7 @@ for _v in interface.PARAMETERS:
     _section, _key = _v.name.split(".", 1)
     KEYS.setdefault(_section, []).append(_key)
 SECTIONS = tuple(KEYS)
-TOP_LEVEL = ("name", "source", "weight", "fitted", "standard_error", "uncertainty", "baseline")
+TOP_LEVEL = ("name", "source", "weight", "fitted", "standard_error", "uncertainty", "baseline", "propulsion")
 # The parts' masses [kg], which no FMU takes: summed into the take-off weight where ``weight`` is left out, as eCalc
 # sums them (G = g (frame + n_r (propeller + motor + ESC) + battery): a sweep's weight, catalogues.py), and checked
 # against it where it is given; the propeller's also gives the rotor's inertia (``rotor_inertia``).
@@ -121,6 +123,7 @@ class Vehicle:
     masses: dict = field(default_factory=dict)  # MASSES the file gives [kg]
     chemistry: str = ""  # [battery] chemistry, a key of CHEMISTRIES ("" where the file names none)
     baseline: dict = field(default_factory=dict)  # [baseline] of a calibrated file: the fit's naive baseline
+    propulsion_test: dict = field(default_factory=dict)  # [propulsion] test: its fit (propulsion_fit.fit_table), path
     rotor: dict = field(default_factory=dict)  # the rotor-level FMU's own parameters the file gives ([rotor])
     weighed: str = ""  # how the weight was summed from the parts' masses, where the file gives no weight
 
@@ -404,6 +407,7 @@ def vehicle_from_dict(data, path=None):
     model = data["propeller"].pop("model", None) if isinstance(data.get("propeller"), dict) else None
     masses = _masses(data, problems)
     rotor = _rotor(data.pop("rotor", None), problems)
+    propulsion = data.pop("propulsion", None)
     chemistry = data["battery"].pop("chemistry", "") if isinstance(data.get("battery"), dict) else ""
     if chemistry and chemistry not in CHEMISTRIES:
         close = difflib.get_close_matches(str(chemistry), CHEMISTRIES, n=1)
@@ -440,11 +444,19 @@ def vehicle_from_dict(data, path=None):
                            + ", ".join(f"[{n.split('.')[0]}] {n.split('.', 1)[1]}" if "." in n else n for n in missing)
                            + _typical_resistance(parameters, missing))
     uncertainty = _uncertainty(data.get("uncertainty", {}), problems)
+    test = _propulsion_test(propulsion, path, parameters, problems, warnings) if propulsion is not None else {}
+    if test:
+        if table:
+            problems.append("[propeller] data and [propulsion] test: give the propeller's coefficients one way")
+        table, source = test["propeller"], f"thrust-stand test ({Path(test['path']).name})"
+        parameters.update(test["motor"])
     clash = sorted(set(table) & set(parameters))
     if clash:
         problems.append(f"[propeller] data and {', '.join(clash)}: give the measured table one way")
     parameters.update(table)
     model, model_values, model_source = _propeller_model(model, given, bool(table), problems)
+    if model_values and "propeller.diameter" in parameters and "propeller.pitch" in parameters:
+        warnings.append(outside_data(model, parameters["propeller.diameter"], parameters["propeller.pitch"]))
     parameters = {**model_values, **parameters}  # what the file gives (a fitted C_P) over the model's
     source = source or model_source
     if chemistry:
@@ -459,7 +471,44 @@ def vehicle_from_dict(data, path=None):
                    standard_errors={k: float(v) for k, v in data.get("standard_error", {}).items()}, path=Path(path) if path else None, uncertainty=uncertainty,
                    propeller_source=source, defaults=defaults, warnings=tuple(w for w in warnings if w),
                    propeller_model_name=model, model_values=model_values, masses=masses, rotor=rotor,
-                   weighed=weighed, chemistry=chemistry, baseline=_baseline(data.get("baseline", {}), problems))
+                   weighed=weighed, chemistry=chemistry, baseline=_baseline(data.get("baseline", {}), problems),
+                   propulsion_test=test)
+
+
+def _propulsion_test(table, path, parameters, problems, warnings):
+    """[propulsion] test = "FILE.csv": the test table (relative to the vehicle file) read and fitted
+    (``propulsion_fit``): {"path", "fit", "density", "density_from", "datasheet", "propeller": the measured table's
+    FMU parameters, "motor": the fitted motor constants}; {} with a problem where it cannot be used."""
+    if not isinstance(table, dict) or set(table) - {"test"} or not isinstance(table.get("test"), str):
+        problems.append(f"[propulsion] = {table!r}: test = \"FILE.csv\" (a thrust-stand export or a "
+                        f"manufacturer's table, relative to the vehicle file) is its one key")
+        return {}
+    name = table["test"]
+    file = Path(path).parent / name if path else Path(name)
+    p = {v.name: v.start for v in interface.PARAMETERS} | parameters
+    datasheet = {n: p[n] for n in ("motor.kv", "motor.resistance", "motor.no_load_current", "motor.no_load_voltage")}
+    try:
+        test = read_test(file)
+        density, density_from = table_density(test, p["environment.altitude"], p["environment.temperature"])
+        fit = fit_table(test, p["propeller.diameter"], density, p["esc.resistance"], datasheet)
+    except PropulsionTestError as exc:
+        problems.append(f"[propulsion] test: {exc}")
+        return {}
+    warnings += datasheet_differences(fit, datasheet)
+    motor = {n: fit["constants"][n][0] for n in ("motor.kv", "motor.resistance", "motor.no_load_current")
+             if n in fit["constants"]}
+    propeller = {k: v for k, v in fit["parameters"].items() if k.startswith("propeller.")}
+    return {"path": str(file), "fit": fit, "density": density, "density_from": density_from, "datasheet": datasheet,
+            "propeller": table_parameters_of(propeller), "motor": motor, "form": test.form}
+
+
+def table_parameters_of(values):
+    """A measured table's FMU parameters with every point past its own zeroed (as ``table_parameters`` writes
+    them)."""
+    out = dict(values)
+    for k in range(values["propeller.table_points"] + 1, interface.TABLE_POINTS + 1):
+        out.update({f"propeller.table[{k}].{n}": 0.0 for n in ("speed", "thrust_coefficient", "power_coefficient")})
+    return out
 
 
 def _baseline(table, problems):
@@ -598,7 +647,8 @@ def _propeller_model(model, given, measured, problems):
     constants = sorted(n for n in PAPER_CONSTANTS if n in given)
     if measured:
         if model is not None:
-            problems.append(f"[propeller] model = {model!r} and data: give the propeller one way")
+            problems.append(f"[propeller] model = {model!r} and a measured table ([propeller] data or [propulsion] "
+                            f"test): give the propeller one way")
         return "measured", {}, ""
     if model is None:
         model = "paper" if constants else DATABASE
