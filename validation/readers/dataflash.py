@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .log_record import (FlightLog, LogError, battery_record, check_airborne, held, on_time,
+from .log_record import (FlightLog, LogError, check_airborne, check_start, chosen_battery, held, on_time,
                          tilt_from_roll_pitch)
 
 # The unit labels of ``UNIT`` records with the pymavlink prefixes of ``MULT`` (DFReader.MULT_TO_PREFIX): the factor to
@@ -114,11 +114,7 @@ def _messages(path):
     """The messages of TYPES by type, and a note where the file ends mid-record."""
     from pymavlink import DFReader
 
-    with open(path, "rb") as f:
-        start = f.read(len(MAGIC))
-    if start != MAGIC:
-        raise LogError(f"{path}: not an ArduPilot DataFlash log (it starts with {start.hex(' ') or 'nothing'}, a "
-                       f"DataFlash log with {MAGIC.hex(' ')})")
+    check_start(path, MAGIC, "an ArduPilot DataFlash log")
     try:
         with _quiet():
             log = DFReader.DFReader_binary(str(path), zero_time_base=True)
@@ -195,37 +191,18 @@ def _first_instance(msgs):
 
 
 def _battery(path, messages, asked, flying):
-    """The battery record: (time, voltage, current, which, notes)."""
+    """The battery record: (time, voltage, current, which, notes) of ``log_record.chosen_battery``."""
     packs = {}
     for kind, base in (("BAT", 0), ("BAT2", 1), ("CURR", 0), ("CURR2", 1)):
         if kind.startswith("CURR") and any(v[0].startswith("BAT") for v in packs.values()):
             break
         for m in messages.get(kind, []):
-            k = base + _instance(m)
-            packs.setdefault(k, (kind, []))[1].append(m)
-    packs = {k: v for k, v in packs.items() if v[1]}
-    if not packs:
-        raise LogError(f"{path}: no battery record (BAT or CURR): the replay needs the battery's voltage and current")
-    if asked is not None and asked not in packs:
-        raise LogError(f"{path}: battery instance {asked} is not in the log (it has {', '.join(map(str, packs))})")
-    order = [asked] if asked is not None else sorted(packs)
-    last = None
-    for k in order:
-        kind, msgs = packs[k]
-        what = f"{kind} instance {k}"
-        t, volt = _column(path, msgs, "Volt", "voltage")
-        _, curr = _column(path, msgs, "Curr", "current")
-        try:
-            time, voltage, current, notes = battery_record(path, what, t, volt, curr, flying)
-        except LogError as exc:
-            if asked is not None or len(order) == 1 or "no battery current" not in str(exc):
-                raise
-            last = exc
-            continue
-        which = f"{what} (of {len(packs)}: {', '.join(map(str, sorted(packs)))}; --battery N takes another)" \
-            if len(packs) > 1 else what
-        return time, voltage, current, which, notes
-    raise last
+            packs.setdefault(base + _instance(m), (kind, []))[1].append(m)
+
+    def samples(msgs):
+        return lambda: (*_column(path, msgs, "Volt", "voltage"), _column(path, msgs, "Curr", "current")[1])
+    return chosen_battery(path, {k: (f"{kind} instance {k}", samples(msgs)) for k, (kind, msgs) in packs.items()},
+                          asked, flying, "BAT or CURR")
 
 
 def _land_detector(messages):

@@ -219,3 +219,38 @@ def check_airborne(path, airborne, source):
     if airborne is not None and not np.any(airborne):
         raise LogError(f"{path}: never airborne ({source} says landed throughout): a ground run, which the model does "
                        f"not describe")
+
+
+def check_start(path, magic, form):
+    """LogError unless the file starts with its form's first bytes (``form``: "an ArduPilot DataFlash log")."""
+    with open(path, "rb") as f:
+        start = f.read(len(magic))
+    if start != magic:
+        raise LogError(f"{path}: not {form} (it starts with {start.hex(' ') or 'nothing'}, such a file with "
+                       f"{magic.hex(' ')})")
+
+
+def chosen_battery(path, packs, asked, flying, records):
+    """The battery record of the instance asked for, else of the first that measures a current.
+
+    ``packs``: {instance: (its name, a function giving its (time [s], voltage [V], current [A]))}. Returns (time,
+    voltage, current, which: the instance and the others to be had, notes) of ``battery_record``; ``records``: the
+    form's battery records, named where the log has none.
+    """
+    if not packs:
+        raise LogError(f"{path}: no battery record ({records}): the replay needs the battery's voltage and current")
+    if asked is not None and asked not in packs:
+        raise LogError(f"{path}: battery instance {asked} is not in the log (it has {', '.join(map(str, packs))})")
+    order = [asked] if asked is not None else sorted(packs)
+    for k in order:
+        what, samples = packs[k]
+        try:
+            time, voltage, current, notes = battery_record(path, what, *samples(), flying)
+        except LogError as exc:
+            unmeasured = "no battery current" in str(exc) or "usable sample" in str(exc)
+            if asked is not None or k == order[-1] or not unmeasured:
+                raise
+            continue
+        which = f"{what} (of {len(packs)}: {', '.join(map(str, sorted(packs)))}; --battery N takes another)" \
+            if len(packs) > 1 else what
+        return time, voltage, current, which, notes

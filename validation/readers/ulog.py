@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .log_record import FlightLog, LogError, battery_record, check_airborne, held, on_time
+from .log_record import FlightLog, LogError, check_airborne, check_start, chosen_battery, held, on_time
 
 MAGIC = b"ULog\x01\x12\x35"  # a ULog file's first bytes
 RPM = 2 * np.pi / 60  # [rad/s] per rpm
@@ -75,11 +75,7 @@ def _topics(path):
     """{topic: {instance: data}} of TOPICS, and a note where pyulog found the file damaged."""
     from pyulog import ULog
 
-    with open(path, "rb") as f:
-        start = f.read(len(MAGIC))
-    if start != MAGIC:
-        raise LogError(f"{path}: not a PX4 ULog file (it starts with {start.hex(' ') or 'nothing'}, a ULog file "
-                       f"with {MAGIC.hex(' ')})")
+    check_start(path, MAGIC, "a PX4 ULog file")
     try:
         ulog = ULog(str(path), list(TOPICS))
     except Exception as exc:  # pyulog raises what its parsing meets; the user gets the file and the reason
@@ -103,31 +99,15 @@ def _field(path, topics, topic, field, instance=None):
 
 
 def _battery(path, topics, asked, flying):
-    """The battery record: (time, voltage, current, which, notes)."""
-    packs = topics.get("battery_status", {})
-    if not packs:
-        raise LogError(f"{path}: no battery_status topic: the replay needs the battery's voltage and current")
-    if asked is not None and asked not in packs:
-        raise LogError(f"{path}: battery instance {asked} is not in the log (it has {', '.join(map(str, packs))})")
-    order = [asked] if asked is not None else sorted(packs)
-    last = None
-    for k in order:
-        what = f"battery_status instance {k}"
-        t, volt = _field(path, topics, "battery_status", "voltage_v", k)
-        _, curr = _field(path, topics, "battery_status", "current_a", k)
-        curr = np.where(curr == -1, np.nan, curr)  # PX4 writes -1 where it measures no current
-        try:
-            time, voltage, current, notes = battery_record(path, what, t, volt, curr, flying)
-        except LogError as exc:
-            if asked is not None or len(order) == 1 or "no battery current" not in str(exc) and \
-                    "usable sample" not in str(exc):
-                raise
-            last = exc
-            continue
-        which = f"{what} (of {len(packs)}: {', '.join(map(str, sorted(packs)))}; --battery N takes another)" \
-            if len(packs) > 1 else what
-        return time, voltage, current, which, notes
-    raise last
+    """The battery record: (time, voltage, current, which, notes) of ``log_record.chosen_battery``."""
+    def samples(k):
+        def read():
+            t, volt = _field(path, topics, "battery_status", "voltage_v", k)
+            current = _field(path, topics, "battery_status", "current_a", k)[1]
+            return t, volt, np.where(current == -1, np.nan, current)  # PX4 writes -1 where it measures no current
+        return read
+    return chosen_battery(path, {k: (f"battery_status instance {k}", samples(k))
+                                 for k in topics.get("battery_status", {})}, asked, flying, "battery_status")
 
 
 def _land_detector(topics):
