@@ -264,3 +264,19 @@ def test_the_shipped_example_table_is_what_its_writer_writes_and_its_fit_holds_t
     for name in ("motor.kv", "motor.resistance", "motor.no_load_current"):
         value, error, _, _ = fit["constants"][name]
         assert abs(value - truth[name]) <= 3 * error, name  # 1 % noise: within 3 standard errors
+
+
+def test_a_calibrated_file_of_a_tested_vehicle_reads_back(tmp_path):
+    """fit-vehicle writes a measured table's FMU parameters by name: "table[1].speed" is no bare TOML key."""
+    import tomllib
+    from dataclasses import replace
+    from pathlib import Path
+
+    from validation import logfit
+    from validation.readers.vehicles import vehicle_from_dict
+
+    vehicle = load_vehicle("measured/table2_tested")
+    fit = {"rows": 1, "standard_errors": {}, "baseline": {"mean_power": 1.0, "recordings": ["a"]}}
+    back = vehicle_from_dict(tomllib.loads(logfit.vehicle_toml(replace(vehicle, fitted={}), Path("x.toml"), fit)))
+    for name in ("propeller.table_points", "propeller.table[2].thrust_coefficient", "motor.kv"):
+        assert back.parameters[name] == vehicle.parameters[name], name

@@ -26,6 +26,7 @@ a log (tests/test_flight_logs.py).
 
 One piece: the fit of a vehicle to its logs, its figures and the check of a refit against a shipped file.
 """
+import re
 from dataclasses import replace
 
 import numpy as np
@@ -498,7 +499,8 @@ def vehicle_toml(vehicle, spec_path, fit, logs="the CMU Matrice 100 recordings")
             var = interface.BY_NAME[f"{section}.{key}"]
             text = str(value).lower() if isinstance(value, bool) else (str(value) if var.type == "Integer"
                                                                       else repr(float(value)))
-            lines.append(f"{key} = {text}" + (f"  # [{var.unit}]" if var.unit not in ("", "1") else ""))
+            bare = key if re.fullmatch(r"[A-Za-z0-9_-]+", key) else f'"{key}"'  # a table's "table[1].speed"
+            lines.append(f"{bare} = {text}" + (f"  # [{var.unit}]" if var.unit not in ("", "1") else ""))
     return "\n".join(lines) + "\n"
 
 
