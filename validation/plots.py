@@ -117,25 +117,11 @@ def power_plot(replayed, path, title):
 
 def propulsion_test_plot(vehicle, path):
     """A test table's points against the fitted curves: C_T and C_P against the speed (the table's own points,
-    C_T = T / (rho n^2 D^4) and C_P = 2 pi M / (rho n^2 D^5), M the torque or the motor's from the current), and the
-    lines the FMU flies, held beyond the table's speeds."""
-    from .readers.propulsion_test import read_test
-
+    C_T = T / (rho n^2 D^4) and C_P = 2 pi M / (rho n^2 D^5), M the torque or the motor's from the current, as the
+    fit took them), and the lines the FMU flies, held beyond the table's speeds."""
     test = vehicle.propulsion_test
-    table = read_test(test["path"])
-    fit, density = test["fit"], test["density"]
-    diameter = vehicle.all_parameters()["propeller.diameter"]
-    n = table.speed / (2 * np.pi)
-    rpm = table.speed * 60 / (2 * np.pi)
-    torque = table.torque if table.torque is not None else None
-    if torque is None:
-        k_e = vehicle.all_parameters()["motor.kv"]  # the fitted K_V0 gives K_E back at the datasheet's U_m0
-        p = vehicle.all_parameters()
-        k_e = (p["motor.no_load_voltage"] - p["motor.no_load_current"] * p["motor.resistance"]) / (
-            k_e * 2 * np.pi / 60 * p["motor.no_load_voltage"])
-        torque = k_e * (table.current / table.throttle - p["motor.no_load_current"])
-    points = {"C_T": table.thrust / (density * n ** 2 * diameter ** 4),
-              "C_P": 2 * np.pi * torque / (density * n ** 2 * diameter ** 5)}
+    fit = test["fit"]
+    rpm, points = fit["table"]["rpm"], fit["table"]
     low, high = fit["speeds"]
     span = np.array([min(low, rpm.min()) * 0.8, low, high, max(high, rpm.max()) * 1.2])
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))

@@ -22,6 +22,7 @@ import numpy as np
 from multicopter.atmosphere import air_density, altitude_at_pressure
 from multicopter.constants import RPM
 
+from .propeller_data import StaticData, table_parameters
 from .propulsion_test import PropulsionTestError
 
 # What a propeller's coefficients plausibly are (the UIUC database's span 0.03 to 0.25 for C_T, 0.01 to 0.2 for
@@ -103,6 +104,7 @@ def fit_table(test, diameter, density, esc_resistance, datasheet):
     -------
     dict
         "parameters": the FMU parameters the table gives (the measured table; the motor's fitted constants);
+        "table": the table's own points, {"rpm", "C_T", "C_P"};
         "constants": {name: (value, standard error, unit, how)}; "left": {name: why}; "residuals": {name: RMS};
         "speeds" [rpm]: the table's span; "power_from": "torque" or "current"; "notes".
 
@@ -141,10 +143,11 @@ def fit_table(test, diameter, density, esc_resistance, datasheet):
                                                                      f"C_T at {at:.0f} rpm")
         constants[f"propeller.table[{k + 1}].power_coefficient"] = (power[k], power_err[k], "1",
                                                                     f"C_P at {at:.0f} rpm, from the {power_from}")
-    parameters = {"propeller.table_points": 2, **{f"propeller.table[{k + 1}].speed": at for k, at in enumerate(speeds)},
-                  **{name: value for name, (value, *_rest) in constants.items()}}
+    parameters = {**table_parameters(StaticData(np.array(speeds), np.array(thrust), np.array(power))),
+                  **{name: value for name, (value, *_rest) in constants.items() if name.startswith("motor.")}}
     return {"parameters": parameters, "constants": constants, "left": left, "residuals": residuals,
-            "speeds": speeds, "power_from": power_from, "notes": notes, "points": len(test.speed)}
+            "speeds": speeds, "power_from": power_from, "notes": notes, "points": len(test.speed),
+            "table": {"rpm": test.speed / RPM, "C_T": ct_rows, "C_P": cp_rows}}
 
 
 def _plausible(test, column, name, rows, span):

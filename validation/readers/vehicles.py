@@ -497,18 +497,10 @@ def _propulsion_test(table, path, parameters, problems, warnings):
     warnings += datasheet_differences(fit, datasheet)
     motor = {n: fit["constants"][n][0] for n in ("motor.kv", "motor.resistance", "motor.no_load_current")
              if n in fit["constants"]}
-    propeller = {k: v for k, v in fit["parameters"].items() if k.startswith("propeller.")}
+    propeller = {k: v for k, v in fit["parameters"].items() if k.startswith("propeller.")}  # all TABLE_POINTS
     return {"path": str(file), "fit": fit, "density": density, "density_from": density_from, "datasheet": datasheet,
-            "propeller": table_parameters_of(propeller), "motor": motor, "form": test.form}
+            "propeller": propeller, "motor": motor, "form": test.form}
 
-
-def table_parameters_of(values):
-    """A measured table's FMU parameters with every point past its own zeroed (as ``table_parameters`` writes
-    them)."""
-    out = dict(values)
-    for k in range(values["propeller.table_points"] + 1, interface.TABLE_POINTS + 1):
-        out.update({f"propeller.table[{k}].{n}": 0.0 for n in ("speed", "thrust_coefficient", "power_coefficient")})
-    return out
 
 
 def _baseline(table, problems):
