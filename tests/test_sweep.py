@@ -165,8 +165,8 @@ def test_cli_sweep(fmu, tmp_path, capsys):
 
 def test_uncertainty_band_brackets_the_nominal(fmu):
     v = load_vehicle("table2")
-    summary, draws, drawn = uncertainty.band(v, 4000, seed=1)
-    assert drawn == uncertainty.PAPER_RANGES
+    summary, draws, drawn, spread = uncertainty.band(v, 4000, seed=1)
+    assert drawn == uncertainty.PAPER_RANGES and spread is None
     hover = summary["hover_endurance"]
     assert hover["nominal"] == pytest.approx(fmu_problems.hover(v, fmu)["hover_endurance"], rel=1e-9)  # the FMU's
     assert hover["p5"] < hover["nominal"] < hover["p95"] and hover["p5"] < hover["p50"] < hover["p95"]
@@ -227,9 +227,12 @@ def test_the_band_of_a_calibrated_propeller_is_its_held_out_spread(capsys):
     vehicle = load_vehicle("matrice100")  # names no propeller model: the database model
     assert uncertainty.ranges(vehicle) == {} and uncertainty.ranges(load_vehicle("table2")) == uncertainty.PAPER_RANGES
     shipped = read_calibration()[DATABASE]
-    assert uncertainty.held_out_spread(vehicle) == pytest.approx(
+    summary, draws, _, spread = uncertainty.band(vehicle, 4000, seed=0)
+    # inside the data (a 13 in propeller, hover and full throttle in its Reynolds numbers): the held-out spread as it
+    # was, not widened
+    assert (spread.thrust, spread.power) == spread.inside == pytest.approx(
         (shipped["held_out_thrust_error"] * math.sqrt(math.pi / 2), shipped["held_out_power_error"] * math.sqrt(math.pi / 2)))
-    summary, draws, _ = uncertainty.band(vehicle, 4000, seed=0)
+    assert not spread.widened and spread.line() == ""
     # draws centred on the model and the current monotone in C_P: the nominal at p50, give or take the sampling of
     # 4000 draws (a percentile's standard error is 100 sqrt(0.25 / 4000) = 0.8 points; 10 allowed)
     assert 40 <= summary["hover_battery_current"]["nominal_percentile"] <= 60
@@ -237,9 +240,9 @@ def test_the_band_of_a_calibrated_propeller_is_its_held_out_spread(capsys):
         summary["hover_battery_current"]["p95"]
     # a family asked for on the command line is the model drawn around, with its own spread
     apcsf = load_vehicle("table2").with_propeller_family("apcsf")
-    assert uncertainty.ranges(apcsf) == {} and uncertainty.held_out_spread(apcsf)[0] == pytest.approx(
-        read_calibration()["apcsf"]["held_out_thrust_error"] * math.sqrt(math.pi / 2))
+    assert uncertainty.ranges(apcsf) == {} and uncertainty.propeller_spread(apcsf, [5000.0]).inside[0] == \
+        pytest.approx(read_calibration()["apcsf"]["held_out_thrust_error"] * math.sqrt(math.pi / 2))
     assert main(["uncertainty", "matrice100", "--samples", "500", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["ranges"] == {} and out["log_sigma"]["propeller.power_coefficient"] == pytest.approx(
-        uncertainty.held_out_spread(vehicle)[1])
+    assert out["ranges"] == {} and out["log_sigma"]["propeller.power_coefficient"] == pytest.approx(spread.power)
+    assert out["reach"] is None and out["outside_data"] == {"diameter": 0.0, "pitch_ratio": 0.0, "reynolds": 0.0}

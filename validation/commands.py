@@ -90,17 +90,17 @@ def mission(args, mission):
 
 
 def uncertainty(args, vehicle):
-    from .design.uncertainty import band, held_out_spread, histogram_plot
+    from .design.uncertainty import band, histogram_plot
 
     if args.state_of_charge is not None:
         vehicle = _with_state_of_charge(vehicle, args.state_of_charge)
-    summary, draws, drawn = band(vehicle, args.samples, args.seed, args.head_wind)
+    summary, draws, drawn, spread = band(vehicle, args.samples, args.seed, args.head_wind)
     written = []
     if args.plot:
         written.append(histogram_plot(vehicle, draws, summary,
                                       Path(args.out) / "plots" / f"{vehicle.key}uncertainty.png"))
     return 0, {"vehicle": vehicle, "summary": summary, "drawn": drawn,
-               "spread": None if drawn else held_out_spread(vehicle), "written": written}
+               "spread": spread, "written": written}
 
 
 def sweep(args, sweep):
@@ -126,13 +126,15 @@ def calibrate(args, _):
 
     reports = propellers.calibrate()
     database = propellers.database_report()
-    answer = {"reports": reports, "database": database, "written": list(calibration.write_report(reports, args.out)),
-              "shipped": None, "check": None}
+    reach = propellers.reach_slopes(propellers.reach_study())
+    answer = {"reports": reports, "database": database, "reach": reach,
+              "written": list(calibration.write_report(reports, args.out)), "shipped": None, "check": None}
     if args.write:
-        answer["shipped"] = propellers.write_calibration(reports + [database])
+        answer["shipped"] = propellers.write_calibration(reports + [database], reach)
         return 0, answer
     answer["check"] = propellers.calibration_check(reports + [database])
-    return (1 if answer["check"][0] else 0), answer
+    answer["reach_check"] = propellers.reach_check(reach)
+    return (1 if answer["check"][0] or answer["reach_check"][0] else 0), answer
 
 
 def propeller(args, _):

@@ -10,7 +10,8 @@ from multicopter import interface
 from multicopter.problems import UNITS, contradictions, rating_rows
 
 from . import logfit
-from .design.uncertainty import held_out_spread, nominal_position
+from .design.uncertainty import nominal_position
+from .readers.propeller_data import reynolds_outside
 from .tables import fixed_width
 
 
@@ -67,7 +68,31 @@ def notes(vehicle, result, head_wind, speed):
                          + (f"{vehicle.propeller_source}: its nearest end is held there" if
                             vehicle.propeller_source.startswith("measured") else
                             f"{vehicle.propeller_source or 'the propeller model'} is extrapolated there"))
+    if vehicle.propeller_model_name not in ("paper", "measured"):
+        speeds = [result[k] for k in ("hover_motor_speed", "full_throttle_motor_speed") if result.get(k) == result.get(k)]
+        values = vehicle.all_parameters()
+        line = speeds and reynolds_outside(vehicle.propeller_model_name, values["propeller.diameter"],
+                                           values["propeller.pitch"], speeds)
+        notes += [line] if line else []
+    notes += supply_voltage_notes(vehicle, result)
     return notes
+
+
+# A supply voltage within 2 % of a test table's span counts as inside it: the bench's voltmeter, and the sag of a
+# supply between one reading and the next, move its readings by about that much.
+VOLTAGE_MARGIN = 0.02
+
+
+def supply_voltage_notes(vehicle, result):
+    """A line for each case whose ESC supply voltage [V] lies outside the voltages a test table was measured at
+    (the motor's constants fitted there then work beyond them); none without a test table or its voltages."""
+    span = vehicle.propulsion_test.get("voltages")
+    if not span:
+        return []
+    low, high = span[0] * (1 - VOLTAGE_MARGIN), span[1] * (1 + VOLTAGE_MARGIN)
+    return [f"for {case.replace('_', ' ')} the ESC's supply is {result[f'{case}_esc_voltage']:.3g} V, outside the {span[0]:.3g} to "
+            f"{span[1]:.3g} V the test table was measured at: the motor's constants fitted there work beyond it"
+            for case in ("hover", "full_throttle") if not low <= result.get(f"{case}_esc_voltage", low) <= high]
 
 
 def defaults_notes(vehicle):
@@ -102,18 +127,19 @@ def json_value(x):
     return None if x != x else x
 
 
-def band_text(vehicle, summary, drawn, samples):
+def band_text(vehicle, summary, drawn, spread, samples):
     """The band's table, each quantity's nominal with the percentile it sits at, and why it sits there: where the
-    vehicle's own constants lie in the ranges drawn."""
+    vehicle's own constants lie in the ranges drawn, or the spread drawn with and how far outside its data the
+    propeller model works."""
     rows = [(k, UNITS.get(k, ""), f"{s['nominal']:.5g}", f"p{s['nominal_percentile']:.0f}", f"{s['p5']:.5g}",
              f"{s['p50']:.5g}", f"{s['p95']:.5g}", f"{s['mean']:.5g}") for k, s in summary.items()]
     table = fixed_width(("quantity", "unit", "nominal", "nominal at", "p5", "p50", "p95", "mean"), rows)
     if not drawn:
-        spread = held_out_spread(vehicle)
         return (f"{vehicle.name}: {samples} draws of C_T and C_P around its propeller model's ({vehicle.propeller_model}), "
-                f"log-normal with sigma {spread[0]:.3g} and {spread[1]:.3g}: the spread of the model's held-out "
-                "errors\n" + table + "\nwhy the nominal sits there: the draws are centred on the model, so it sits "
-                "near the middle of each band")
+                f"log-normal with sigma {spread.thrust:.3g} and {spread.power:.3g}: {spread.basis}"
+                + (f"\n{spread.line()}" if spread.widened else "") + "\n" + table
+                + "\nwhy the nominal sits there: the draws are centred on the model, so it sits near the middle of "
+                  "each band")
     ends = [f"{name.split('.')[1]} {value:g} (its {'low' if at <= 0.1 else 'high'} end)"
             for name, (value, at) in nominal_position(vehicle, drawn).items() if at <= 0.1 or at >= 0.9]
     why = ("why the nominal sits there: " + ("the vehicle's own constants are at an end of the ranges drawn: "
@@ -233,9 +259,9 @@ def problems(answer, args):
     out.append("\n".join(rating_report(result)))
     out += [f"NOTE: {note}" for note in found]
     if band:
-        summary, _, drawn = band
+        summary, _, drawn, spread = band
         out += ["uncertainty band over the propeller constants (the FMU's answer is 'nominal'):",
-                band_text(vehicle, summary, drawn, args.uncertainty)]
+                band_text(vehicle, summary, drawn, spread, args.uncertainty)]
     return out, _written(answer)
 
 
@@ -256,10 +282,14 @@ def uncertainty(answer, args):
         out = [_json({**summary, "vehicle": vehicle.name, "propeller_model": vehicle.propeller_model,
                       "samples": args.samples, "seed": args.seed, "state_of_charge": args.state_of_charge,
                       "head_wind": args.head_wind, "ranges": {k: list(v) for k, v in drawn.items()},
-                      **({"log_sigma": {"propeller.thrust_coefficient": spread[0],
-                                        "propeller.power_coefficient": spread[1]}} if spread else {})})]
+                      **({"log_sigma": {"propeller.thrust_coefficient": spread.thrust,
+                                        "propeller.power_coefficient": spread.power},
+                          "log_sigma_inside_data": dict(zip(("propeller.thrust_coefficient",
+                                                             "propeller.power_coefficient"), spread.inside)),
+                          "outside_data": spread.distance, "spread_basis": spread.basis,
+                          "reach": spread.line() or None} if spread else {})})]
     else:
-        out = [band_text(vehicle, summary, drawn, args.samples)]
+        out = [band_text(vehicle, summary, drawn, spread, args.samples)]
     return out, _written(answer)
 
 
@@ -279,16 +309,30 @@ def sweep(answer, args):
 def calibrate(answer, args):
     from .design import calibration, propellers
 
-    out = [calibration.text(answer["reports"]), calibration.database_line(answer["database"])]
+    out = [calibration.text(answer["reports"]), calibration.database_line(answer["database"]),
+           reach_text(answer["reach"])]
     err = ["written: " + ", ".join(str(p) for p in answer["written"])]
     if answer["shipped"]:
         return out + [f"written: {answer['shipped']}"], err
     problems_found, prediction, constant = answer["check"]
-    out.append(f"the shipped calibration ({propellers.CALIBRATION.name}) is {'NOT ' if problems_found else ''}"
-               f"reproduced: C_T, C_P at the data within {prediction:.2g} of the refit tolerance (sqrt(ftol) |r|), "
-               f"every constant within {constant:.2g} of its standard error (docs/validation.md)")
-    out += [f"  {problem}" for problem in problems_found]
+    reach_problems, reach_worst = answer["reach_check"]
+    out.append(f"the shipped calibration ({propellers.CALIBRATION.name}) is "
+               f"{'NOT ' if problems_found or reach_problems else ''}reproduced: C_T, C_P at the data within "
+               f"{prediction:.2g} of the refit tolerance (sqrt(ftol) |r|), every constant within {constant:.2g} of "
+               f"its standard error, every reach slope within {reach_worst:.2g} of its (docs/validation.md)")
+    out += [f"  {problem}" for problem in problems_found + reach_problems]
     return out, err
+
+
+def reach_text(reach):
+    """The database model's reach slopes, one line per axis."""
+    lines = ["outside its data the database model's mean |error| grows, per e-fold beyond (the reach study: "
+             "fitted up to a quantile of each axis, predicting beyond):"]
+    for axis, slopes in reach.items():
+        lines.append(f"  {axis.replace('_', ' '):12s} " + ", ".join(
+            f"{'C_T' if name == 'thrust' else 'C_P'} {100 * v:+.1f} +- {100 * e:.1f} %" for name, (v, e) in
+            slopes.items()))
+    return "\n".join(lines)
 
 
 def propeller(answer, args):

@@ -364,7 +364,7 @@ def tabulated(speed, points, table_speed, table_values):
     table_speed : array_like
         The table's speeds, rising over the points in use; last axis the points. [rad/s]
     table_values : array_like
-        The coefficient at each of them, same shape. [1]
+        The coefficient at each of them, on the same points (the other axes broadcast with the speeds'). [1]
 
     Returns
     -------
@@ -379,7 +379,7 @@ def tabulated(speed, points, table_speed, table_values):
     """
     xs, ys = np.asarray(table_speed, dtype=float), np.asarray(table_values, dtype=float)
     n = np.asarray(points)
-    shape = np.broadcast_shapes(np.shape(speed), xs.shape[:-1], n.shape)
+    shape = np.broadcast_shapes(np.shape(speed), xs.shape[:-1], ys.shape[:-1], n.shape)
     xs, ys = np.broadcast_to(xs, shape + xs.shape[-1:]), np.broadcast_to(ys, shape + ys.shape[-1:])
     n = np.broadcast_to(n, shape)
     low, high = table_span(n, xs)

@@ -7,6 +7,7 @@ cross-validates it leaving whole families out; ``write_calibration`` writes
 ``validation/data/propeller_calibration.toml``, which ``propeller_data`` reads, and ``calibration_check`` holds a
 fresh fit to it (docs/validation.md).
 """
+import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -15,8 +16,8 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from .. import fitting
-from ..readers.propeller_data import CALIBRATION, DATABASE, DIAMETER_REF, FITTED, FIXED, INCH, RPM_REF, load_database, \
-    predict, propellers_of, read_calibration
+from ..readers.propeller_data import CALIBRATION, DATABASE, DIAMETER_REF, FITTED, FIXED, INCH, REACH_AXES, RPM_REF, \
+    load_database, predict, propellers_of, reach_coordinates, read_calibration
 
 BAND = (3000.0, 6000.0)  # [rpm]: the speeds a multicopter's propellers mostly turn at
 MIN_PROPELLERS = 3  # a family is calibrated, and cross-validated, from this many propellers on
@@ -172,6 +173,66 @@ def database_report():
                         {level: tuple(np.concatenate(parts) for parts in zip(*runs)) for level, runs in held.items()})
 
 
+REACH_SHARES = (0.6, 0.7, 0.8, 0.9)  # the share of the points the reach study fits on, from either end of an axis
+
+
+def reach_study(database=None):
+    """How the database model's errors grow outside its data: along each of REACH_AXES and from either end, the
+    model is fitted on the points up to a quantile (REACH_SHARES) and predicts the points beyond.
+
+    Returns
+    -------
+    dict
+        {axis: (split, distance, |C_T error|, |C_P error|)}, arrays over the predicted points: the split's number,
+        the point's distance beyond the fitted points along the axis (in the log, e-folds; ``reach_coordinates``)
+        and its errors |predicted / measured - 1|. Along the geometry axes only points in BAND count (the speeds
+        the held-out errors are taken at), along the Reynolds axis every point beyond.
+    """
+    props = propellers_of(DATABASE, database)
+    coordinates = [reach_coordinates(p.diameter_in * INCH, p.pitch_in * INCH, p.rpm) for p in props]
+    study = {}
+    for a, axis in enumerate(REACH_AXES):
+        x = np.concatenate([c[a] for c in coordinates])
+        rows, split = [], 0
+        for share in REACH_SHARES:
+            for side in (1.0, -1.0):  # fitted on the low end, predicting the high end; and the other way
+                cut = np.quantile(side * x, share)
+                train = _points_where(props, [side * c[a] <= cut for c in coordinates])
+                test = _points_where(props, [side * c[a] > cut for c in coordinates])
+                edge = max(side * c[a][side * c[a] <= cut].max() for c in coordinates if np.any(side * c[a] <= cut))
+                rpm, ct, pct, cp, pcp = predictions(fit(train).constants, test)
+                beyond = np.concatenate([side * reach_coordinates(p.diameter_in * INCH, p.pitch_in * INCH, p.rpm)[a]
+                                         for p in test]) - edge
+                keep = (rpm >= BAND[0]) & (rpm <= BAND[1]) if axis != "reynolds" else np.ones(len(rpm), bool)
+                rows.append((np.full(keep.sum(), split), beyond[keep], np.abs(pct / ct - 1)[keep],
+                             np.abs(pcp / cp - 1)[keep]))
+                split += 1
+        study[axis] = tuple(np.concatenate(c) for c in zip(*rows))
+    return study
+
+
+def _points_where(props, masks):
+    """The propellers cut to the points of their masks, those with none left out."""
+    return [dataclasses.replace(p, rpm=p.rpm[m], ct=p.ct[m], cp=p.cp[m]) for p, m in zip(props, masks) if m.any()]
+
+
+def reach_slopes(study):
+    """{axis: {"thrust": (slope, standard error), "power": (...)}}: how much the mean |error| grows per e-fold
+    beyond the data, the slope of a straight line (intercept free) through the study's points; its standard error
+    is clustered by split (the points of one split share one fit, so they are not independent draws)."""
+    slopes = {}
+    for axis, (split, d, ect, ecp) in study.items():
+        x = np.column_stack([np.ones(len(d)), d])
+        bread = np.linalg.inv(x.T @ x)
+        slopes[axis] = {}
+        for name, e in (("thrust", ect), ("power", ecp)):
+            beta = bread @ x.T @ e
+            residual = e - x @ beta
+            meat = sum(np.outer(g, g) for g in (x[split == k].T @ residual[split == k] for k in np.unique(split)))
+            slopes[axis][name] = (float(beta[1]), float(math.sqrt((bread @ meat @ bread)[1, 1])))
+    return slopes
+
+
 def pooled(reports, level, band=None):
     """The figures of a level over every left-out point of every family."""
     joined = tuple(np.concatenate(x) for x in zip(*(r.held_out[level] for r in reports)))
@@ -179,9 +240,10 @@ def pooled(reports, level, band=None):
                         {level: joined}).figures(level, band)
 
 
-def write_calibration(reports, path=CALIBRATION):
+def write_calibration(reports, reach=None, path=CALIBRATION):
     """The fitted constants per family (and of the database model, ``database_report``), as the TOML file the
-    harness reads, with their standard errors and held-out errors."""
+    harness reads, with their standard errors and held-out errors; ``reach`` (``reach_slopes``) as the database
+    model's [database.reach]."""
     lines = ["# The paper's propeller model calibrated per family on the UIUC static database (validation/data/uiuc/).",
              "# Generated by `python -m validation calibrate --write`: do not edit. C_T and C_P are [1] eq. (6) with",
              "# these constants (the others fixed at " + ", ".join(f"{k} = {v:g}" for k, v in FIXED.items()) + "),",
@@ -200,8 +262,31 @@ def write_calibration(reports, path=CALIBRATION):
                   f"mean |error| {BAND[0]:g}-{BAND[1]:g} rpm", f"held_out_thrust_error = {ct!r}",
                   f"held_out_power_error = {cp!r}"]
         lines += ["", f"[{r.family}.standard_error]"] + [f"{k} = {v!r}" for k, v in r.fit.errors.items()] + [""]
+        if r.family == DATABASE and reach:
+            lines += ["# how the mean |error| grows per e-fold outside the data along each axis, and its standard",
+                      "# error (design/propellers.py reach_study, docs/model.md \"How far a propeller model reaches\")"]
+            for axis, slopes in reach.items():
+                lines += [f"[{r.family}.reach.{axis}]"] + [f"{name}_slope = {v!r}\n{name}_slope_error = {e!r}"
+                                                           for name, (v, e) in slopes.items()] + [""]
     Path(path).write_text("\n".join(lines))
     return Path(path)
+
+
+def reach_check(reach, path=CALIBRATION):
+    """Every shipped reach slope a fresh study does not give back within its standard error, as a line each; and
+    the largest difference as a fraction of the standard error."""
+    shipped = read_calibration(path)[DATABASE].get("reach", {})
+    problems, worst = [], 0.0
+    for axis, slopes in reach.items():
+        for name, (value, _) in slopes.items():
+            if axis not in shipped:
+                problems.append(f"database.reach.{axis} is not in the shipped calibration")
+                break
+            old, error = shipped[axis][f"{name}_slope"], shipped[axis][f"{name}_slope_error"]
+            worst = max(worst, abs(value - old) / error)
+            if abs(value - old) > error:
+                problems.append(f"database.reach.{axis}.{name}_slope: fresh {value!r}, shipped {old!r} +- {error:.3g}")
+    return problems, worst
 
 
 def calibration_check(reports, path=CALIBRATION):

@@ -16,7 +16,7 @@ import numpy as np
 from multicopter import interface, problems
 from multicopter.problems import G
 
-from ..readers.catalogues import GROUPS, Sweep, design_values
+from ..readers.catalogues import GROUPS, TESTED, Sweep, design_values
 from ..tables import fixed_width
 from .results import Writer, to_table
 
@@ -204,7 +204,8 @@ def propeller_model_line(sweep):
     catalogue = sweep.catalogues["propeller"]
     if not catalogue.models:
         return f"propeller model: {sweep.base.propeller_model} (the base vehicle's propeller)"
-    shown = {m: model_source(m) or "[1] eq. (6) from the geometry" for m in catalogue.models}
+    shown = {m: f"thrust-stand test ({m.removeprefix(TESTED)})" if m.startswith(TESTED) else
+             model_source(m) or "[1] eq. (6) from the geometry" for m in catalogue.models}
     if len(shown) == 1:
         return f"propeller model: {next(iter(shown.values()))} (every propeller of the catalogue)"
     return "propeller models: " + "; ".join(f"{name}: {model}" for name, model in

@@ -26,10 +26,14 @@ G = g (frame + n_r (propeller + motor + ESC) + battery + payload).
 A propeller catalogue gives each design its own propeller, flown with the base
 vehicle's propeller model ([1] eq. (6), the database model or a family:
 ``[propeller] model``), or with its own where the row has a ``model`` column
-("paper", "database" or a family); a measured table does not carry over to
-another propeller, so a base that has one flies the catalogue with the database
-model, the default of a vehicle file that names none. The summary names the
-model of each.
+("paper", "database" or a family), or its own test table where the row has a
+``test`` column (a thrust-stand export or a manufacturer's table, relative to
+the catalogue, as a vehicle file's ``[propulsion] test``; fitted with the base
+vehicle's air, ESC and motor datasheet; only the propeller's C_T and C_P are
+taken from it, the motor being the motor catalogue's); a measured table does
+not carry over to another propeller, so a base that has one flies the
+catalogue with the database model, the default of a vehicle file that names
+none. The summary names the model of each.
 """
 import csv
 import math
@@ -44,8 +48,9 @@ from multicopter.problems import G
 
 from ..units import in_unit
 from .propeller_data import DATABASE, family_parameters, read_calibration
-from .vehicles import KEYS, VehicleFileError, battery_problems, load_vehicle, parameter_value, vehicle_path, \
-    wrong_kind
+from .propulsion_test import PropulsionTestError
+from .vehicles import KEYS, VehicleFileError, battery_problems, fit_test_file, load_vehicle, parameter_value, \
+    vehicle_path, wrong_kind
 
 GROUPS = ("propeller", "motor", "esc", "battery")
 REQUIRED = {"propeller": ("diameter", "pitch", "blade_count"),
@@ -92,10 +97,11 @@ class Sweep:
         return math.prod(self.shape)
 
 
-def read_catalogue(path, group, problems, base_model="paper"):
+def read_catalogue(path, group, problems, base_model="paper", base_values=None):
     """A Catalogue from a CSV file; problems (file, row, column) are appended to ``problems``. A propeller's row flies
-    ``base_model`` unless its ``model`` column names its own."""
-    allowed = ["name", "mass", "source", *KEYS[group], *(["model"] if group == "propeller" else [])]
+    ``base_model`` unless its ``model`` column names its own, or its ``test`` column a test table (fitted with the
+    base vehicle's ``base_values``: its air, ESC and motor datasheet)."""
+    allowed = ["name", "mass", "source", *KEYS[group], *(["model", "test"] if group == "propeller" else [])]
     try:
         with open(path, newline="") as f:
             rows = list(csv.DictReader(line for line in f if not line.lstrip().startswith("#")))
@@ -114,7 +120,7 @@ def read_catalogue(path, group, problems, base_model="paper"):
         problems.append(f"{path}: missing column(s) {', '.join(missing)}")
     if unknown or missing:
         return None
-    values = {c: [] for c in columns if c not in ("name", "source", "model")}
+    values = {c: [] for c in columns if c not in ("name", "source", "model", "test")}
     derived = []  # cell counts that follow from the pack voltages, where the catalogue has none
     for number, row in enumerate(rows, 2):  # line 1 is the header
         for c in values:
@@ -146,14 +152,39 @@ def read_catalogue(path, group, problems, base_model="paper"):
             problems.append(f"{path}: row {number} ({names[number - 2]}): model = {model!r}: allowed paper, "
                             f"{DATABASE} or a calibrated family (`multicopter calibrate`)")
             return None
-    return Catalogue(group, names, mass, row_model(parameters, models), models)
+    tested = {}
+    for number, row in enumerate(rows, 2):
+        name = (row.get("test") or "").strip()
+        if not name:
+            continue
+        if (row.get("model") or "").strip():
+            problems.append(f"{path}: row {number} ({row['name']}): model and test: give the propeller's "
+                            f"coefficients one way")
+            continue
+        try:
+            fitted, _ = fit_test_file(Path(path).parent / name, {
+                **(base_values or {}), "propeller.diameter": float(parameters["propeller.diameter"][number - 2])})
+        except PropulsionTestError as exc:
+            problems.append(f"{path}: row {number} ({row['name']}): test: {exc}")
+            continue
+        tested[number - 2] = fitted["propeller"]
+    if len(tested) < sum(bool((r.get("test") or "").strip()) for r in rows):
+        return None
+    models = tuple(f"{TESTED}{Path(rows[k]['test'].strip()).name}" if k in tested else m
+                   for k, m in enumerate(models))
+    return Catalogue(group, names, mass, row_model(parameters, models, tested), models)
 
 
-def row_model(parameters, models):
+TESTED = "test: "  # how a catalogue's model names a propeller that flies its test table ("test: FILE.csv")
+
+
+def row_model(parameters, models, tested=None):
     """Every propeller parameter of a catalogue's rows (arrays): the row's own column, else its model's value
-    (``family_parameters``; none for the paper's), else the start value."""
-    by_model = {m: {} if m == "paper" else family_parameters(m) for m in set(models)}
-    own = [by_model[m] for m in models]
+    (``family_parameters``; none for the paper's; a tested row's measured table, ``tested`` {row: parameters}),
+    else the start value."""
+    tested = tested or {}
+    by_model = {m: {} if m == "paper" else family_parameters(m) for m in set(models) if not m.startswith(TESTED)}
+    own = [tested[k] if k in tested else by_model[m] for k, m in enumerate(models)]
     return {name: parameters[name] if name in parameters else
             np.array([o.get(name, interface.BY_NAME[name].start) for o in own])
             for name in sorted(OWN_PROPELLER, key=list(interface.BY_NAME).index)}
@@ -247,7 +278,8 @@ def load_sweep(path):
     base_model = DATABASE if base is None or base.propeller_model_name == "measured" else base.propeller_model_name
     for group in GROUPS:
         if group in files:
-            catalogues[group] = read_catalogue(path.parent / files[group], group, problems, base_model)
+            catalogues[group] = read_catalogue(path.parent / files[group], group, problems, base_model,
+                                               base.all_parameters() if base is not None else None)
         elif base is not None:  # the base vehicle's part, as one component
             mass = kg(base_mass.get(group, 0.0)) or 0.0
             params = {k: np.array([v]) for k, v in base.all_parameters().items() if k.startswith(group + ".")}

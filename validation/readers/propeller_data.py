@@ -226,10 +226,70 @@ def outside_data(family, diameter, pitch):
         [f"pitch ratio {ratio:.2f} (its {r_low:.2f} to {r_high:.2f})" for _ in [0] if not r_low <= ratio <= r_high]
     if not outside:
         return None
-    # nearest in the log of the diameter and the pitch ratio, the two the model's coefficients follow
-    nearest = min(props, key=lambda p: (np.log(p[1] / d)) ** 2 + (p[2] / p[1] - ratio) ** 2)
     return (f"the propeller lies outside the data of the {family} propeller model: {' and '.join(outside)}; its "
-            f"C_T and C_P are extrapolated (nearest in the data: {nearest[0]} {nearest[1]:g} x {nearest[2]:g} in)")
+            f"C_T and C_P are extrapolated ({nearest_propeller(family, diameter, pitch)})")
+
+
+def nearest_propeller(family, diameter, pitch):
+    """"nearest in the data: F D x H in", the propeller of a calibrated model's data nearest to one of diameter
+    and pitch [m], in the log of the diameter and of the pitch ratio (``reach_coordinates``)."""
+    d, ratio = diameter / INCH, pitch / diameter
+    nearest = min(geometry_span(family)[2], key=lambda p: np.log(p[1] / d) ** 2 + np.log(p[2] / p[1] / ratio) ** 2)
+    return f"nearest in the data: {nearest[0]} {nearest[1]:g} x {nearest[2]:g} in"
+
+
+REACH_AXES = ("diameter", "pitch_ratio", "reynolds")  # the axes along which a propeller can lie outside data
+
+
+def reach_coordinates(diameter, pitch, rpm):
+    """Where a propeller at a speed lies along REACH_AXES: ln D, ln (H / D) and ln (n D^2 / n_ref D_ref^2), the
+    log of the Reynolds factor's ratio (the calibrated models' ``predict``).
+
+    Parameters
+    ----------
+    diameter, pitch : float or array_like
+        D_p, H_p. [m]
+    rpm : float or array_like
+        Speed. [rpm]
+
+    Returns
+    -------
+    tuple of ndarray
+        The three coordinates, broadcast together. [1]
+    """
+    d, h, n = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (diameter, pitch, rpm)))
+    return np.log(d), np.log(h / d), np.log((n / RPM_REF) * (d / DIAMETER_REF) ** 2)
+
+
+@lru_cache(maxsize=None)  # of the shipped data: the same for every vehicle file that flies the model
+def data_reach(family):
+    """{axis: (low, high)} of a calibrated model's data along REACH_AXES: over its propellers for the geometry,
+    over every measured point for the Reynolds axis."""
+    props = propellers_of(family)
+    coordinates = [np.concatenate(c) for c in zip(*(reach_coordinates(p.diameter_in * INCH, p.pitch_in * INCH, p.rpm)
+                                                    for p in props))]
+    return {axis: (float(c.min()), float(c.max())) for axis, c in zip(REACH_AXES, coordinates)}
+
+
+def distance_outside(span, coordinates):
+    """{axis: how far [1] (in the log, e-folds) coordinates lie outside ``span`` ({axis: (low, high)}), 0 inside};
+    for each axis the farthest of its coordinates."""
+    return {axis: float(np.max(np.maximum(0.0, np.maximum(np.asarray(x) - span[axis][1],
+                                                          span[axis][0] - np.asarray(x)))))
+            for axis, x in zip(REACH_AXES, coordinates) if axis in span}
+
+
+def reynolds_outside(family, diameter, pitch, rpm):
+    """One line where a propeller [m] of a calibrated model turns, at speeds ``rpm`` [rpm], at Reynolds numbers
+    (n D^2) outside its data's, naming the data's span; None inside. Inside the data's diameters and speeds it can
+    still be: the largest propellers were measured at the lowest speeds."""
+    (low, high), here = data_reach(family)["reynolds"], reach_coordinates(diameter, pitch, rpm)[2]
+    if np.all((here >= low) & (here <= high)):
+        return None
+    ratio = np.exp(here)
+    return (f"the propeller turns at n D^2 {ratio.min():.3g} to {ratio.max():.3g} times 4000 rpm on a 10 in propeller, "
+            f"outside the {np.exp(low):.3g} to {np.exp(high):.3g} of the {family} propeller model's data: its C_T and "
+            f"C_P are extrapolated in the Reynolds number")
 
 
 @lru_cache(maxsize=None)  # of the shipped data: the same for every vehicle file that flies the model

@@ -485,22 +485,32 @@ def _propulsion_test(table, path, parameters, problems, warnings):
         return {}
     name = table["test"]
     file = Path(path).parent / name if path else Path(name)
-    p = {v.name: v.start for v in interface.PARAMETERS} | parameters
-    datasheet = {n: p[n] for n in ("motor.kv", "motor.resistance", "motor.no_load_current", "motor.no_load_voltage")}
     try:
-        test = read_test(file)
-        density, density_from = table_density(test, p["environment.altitude"], p["environment.temperature"])
-        fit = fit_table(test, p["propeller.diameter"], density, p["esc.resistance"], datasheet)
+        test, found = fit_test_file(file, parameters)
     except PropulsionTestError as exc:
         problems.append(f"[propulsion] test: {exc}")
         return {}
-    warnings += datasheet_differences(fit, datasheet)
+    warnings += found
+    return test
+
+
+def fit_test_file(file, parameters):
+    """A test table read and fitted for a vehicle's (or a sweep's design's) FMU ``parameters`` (its diameter, air,
+    ESC and datasheet): ({"path", "fit", "density", "density_from", "datasheet", "propeller": the measured table's
+    FMU parameters, "motor": the fitted motor constants, "form", "voltages": the table's supply span [V] or None},
+    the warnings: the datasheet's differences). Raises PropulsionTestError."""
+    p = {v.name: v.start for v in interface.PARAMETERS} | parameters
+    datasheet = {n: p[n] for n in ("motor.kv", "motor.resistance", "motor.no_load_current", "motor.no_load_voltage")}
+    test = read_test(file)
+    density, density_from = table_density(test, p["environment.altitude"], p["environment.temperature"])
+    fit = fit_table(test, p["propeller.diameter"], density, p["esc.resistance"], datasheet)
+    warnings = datasheet_differences(fit, datasheet)
     motor = {n: fit["constants"][n][0] for n in ("motor.kv", "motor.resistance", "motor.no_load_current")
              if n in fit["constants"]}
     propeller = {k: v for k, v in fit["parameters"].items() if k.startswith("propeller.")}  # all TABLE_POINTS
+    voltages = None if test.voltage is None else (float(test.voltage.min()), float(test.voltage.max()))
     return {"path": str(file), "fit": fit, "density": density, "density_from": density_from, "datasheet": datasheet,
-            "propeller": propeller, "motor": motor, "form": test.form}
-
+            "propeller": propeller, "motor": motor, "form": test.form, "voltages": voltages}, warnings
 
 
 def _baseline(table, problems):
