@@ -38,7 +38,7 @@ from multicopter.battery import cell_voltage
 from multicopter.constants import MAH, RPM
 
 from . import fitting
-from .replay import opening_state_of_charge, opening_voltage, replay_parameters
+from .replay import opening_states_of_charge, opening_voltage, replay_parameters
 from .readers.campaign import FLYING_ROUTES, flies
 from .log_inputs import fmu_inputs, motors_on, vehicle_weight
 
@@ -352,7 +352,7 @@ def fit_battery(vehicle, recordings, start=None):
 
     The curve's voltages V_full, V_exp, V_nom (``battery.cell_voltage``; its charges f_exp, f_nom kept) and R_b,
     by least squares on the measured voltage of every row: U = n_s E(q) - I R_b, the charge drawn q from the
-    state of charge at the start (``replay.opening_state_of_charge`` on the trial curve) and the measured
+    state of charge at the start (``replay.opening_states_of_charge`` on the trial curve) and the measured
     current's integral. Each row is weighted by its time.
 
     The fit starts from the vehicle's curve (its chemistry's or its datasheet's, ``vehicles.CHEMISTRIES``) and keeps
@@ -377,7 +377,8 @@ def fit_battery(vehicle, recordings, start=None):
 
     def residuals(x):
         p = trial(x)
-        x_drawn = np.concatenate([1 - opening_state_of_charge(r.log, p) + d for r, d in zip(recordings, drawn)])
+        opening = opening_states_of_charge([r.log for r in recordings], p)
+        x_drawn = np.concatenate([1 - s + d for s, d in zip(opening, drawn)])
         e = cell_voltage(x_drawn, p["battery.cell_full_voltage"], p["battery.cell_exponential_voltage"],
                          p["battery.cell_exponential_charge"], p["battery.cell_nominal_voltage"],
                          p["battery.cell_nominal_charge"])

@@ -104,10 +104,17 @@ def opening_voltage(log, resistance):
 def opening_state_of_charge(log, parameters):
     """The state of charge at the start of a log, on the curve of the FMU parameters (kept within the FMU's
     (0, 1]). [1]"""
-    cell = opening_voltage(log, parameters["battery.resistance"]) / parameters["battery.cell_count"]
+    return float(opening_states_of_charge([log], parameters)[0])
+
+
+def opening_states_of_charge(logs, parameters):
+    """``opening_state_of_charge`` of each log, the curve inverted for all of them in one bisection (a fit asks it
+    of every recording at every trial). [1]"""
+    cell = np.array([opening_voltage(log, parameters["battery.resistance"]) for log in logs]) \
+        / parameters["battery.cell_count"]
     drawn = fraction_drawn_at(cell, *(parameters[f"battery.cell_{k}"] for k in (
         "full_voltage", "exponential_voltage", "exponential_charge", "nominal_voltage", "nominal_charge")))
-    return float(min(max(1.0 - drawn, 1e-6), 1.0))
+    return np.clip(1.0 - drawn, 1e-6, 1.0)
 
 
 def replay(log, vehicle, payload=0.0, fmu=None, unzipdir=None):

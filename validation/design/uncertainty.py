@@ -93,9 +93,10 @@ def propeller_spread(vehicle, rpm):
     if name == "measured":
         speed, ct, cp, degree, what = _table_points(vehicle)
         inside = tuple(_log_scatter(speed, c, degree) for c in (ct, cp))
-        span = {"reynolds": tuple(float(x) for x in propeller_data.reach_coordinates(d, h, speed[[0, -1]])[2])}
+        ends = np.array([speed.min(), speed.max()])  # a thrust stand's points come in the order it ran them
+        span = {"reynolds": tuple(float(x) for x in propeller_data.reach_coordinates(d, h, ends)[2])}
         basis = f"the RMS of its {what}"
-        nearest = f"the table's {speed[0]:.0f} to {speed[-1]:.0f} rpm"
+        nearest = f"the table's {ends[0]:.0f} to {ends[1]:.0f} rpm"
     else:
         entry = calibration[name]
         inside = tuple(entry[f"held_out_{k}_error"] * math.sqrt(math.pi / 2) for k in ("thrust", "power"))
