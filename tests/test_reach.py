@@ -33,6 +33,18 @@ def test_the_reach_slopes_give_back_a_known_growth():
     assert 0 < error < 0.01 and abs(value - 0.2) <= 3 * error
 
 
+def test_the_reach_study_measures_each_point_from_the_edge_of_the_fitted_ones():
+    """Every predicted point lies beyond the fitted ones (distance > 0); along the Reynolds axis, where every point of
+    3605 counts and they lie dense, each split's nearest one lies within 0.01 e-folds of the edge, from either end
+    (an edge taken from the wrong end of each propeller's points put it 0.03 to 0.06 away when fitted on the high end)."""
+    study = propellers.reach_study()
+    for axis, (split, distance, _, _) in study.items():
+        assert np.all(distance > 0), axis
+    split, distance, _, _ = study["reynolds"]
+    nearest = [distance[split == k].min() for k in np.unique(split)]
+    assert len(nearest) == 2 * len(propellers.REACH_SHARES) and max(nearest) < 0.01
+
+
 def test_the_shipped_reach_is_pinned_down_where_the_band_uses_it():
     """The two slopes that widen the most (C_P along the diameter and the Reynolds number) are each more than
     three standard errors above zero; the shipped file has a slope and its error for every axis."""

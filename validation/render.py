@@ -69,7 +69,8 @@ def notes(vehicle, result, head_wind, speed):
                             vehicle.propeller_source.startswith("measured") else
                             f"{vehicle.propeller_source or 'the propeller model'} is extrapolated there"))
     if vehicle.propeller_model_name not in ("paper", "measured"):
-        speeds = [result[k] for k in ("hover_motor_speed", "full_throttle_motor_speed") if result.get(k) == result.get(k)]
+        speeds = [result[k] for k in ("hover_motor_speed", "full_throttle_motor_speed")
+                  if k in result and not math.isnan(result[k])]
         values = vehicle.all_parameters()
         line = speeds and reynolds_outside(vehicle.propeller_model_name, values["propeller.diameter"],
                                            values["propeller.pitch"], speeds)
@@ -90,8 +91,9 @@ def supply_voltage_notes(vehicle, result):
     if not span:
         return []
     low, high = span[0] * (1 - VOLTAGE_MARGIN), span[1] * (1 + VOLTAGE_MARGIN)
-    return [f"for {case.replace('_', ' ')} the ESC's supply is {result[f'{case}_esc_voltage']:.3g} V, outside the {span[0]:.3g} to "
-            f"{span[1]:.3g} V the test table was measured at: the motor's constants fitted there work beyond it"
+    return [f"for {case.replace('_', ' ')} the ESC's supply is {result[f'{case}_esc_voltage']:.3g} V, outside the "
+            f"{span[0]:.3g} to {span[1]:.3g} V the test table was measured at: the motor's constants fitted there "
+            f"work beyond it"
             for case in ("hover", "full_throttle") if not low <= result.get(f"{case}_esc_voltage", low) <= high]
 
 

@@ -199,10 +199,11 @@ def reach_study(database=None):
                 cut = np.quantile(side * x, share)
                 train = _points_where(props, [side * c[a] <= cut for c in coordinates])
                 test = _points_where(props, [side * c[a] > cut for c in coordinates])
-                edge = max(side * c[a][side * c[a] <= cut].max() for c in coordinates if np.any(side * c[a] <= cut))
                 rpm, ct, pct, cp, pcp = predictions(fit(train).constants, test)
+                # each predicted point's coordinate from the points as predictions orders them, beyond the edge of
+                # the fitted ones
                 beyond = np.concatenate([side * reach_coordinates(p.diameter_in * INCH, p.pitch_in * INCH, p.rpm)[a]
-                                         for p in test]) - edge
+                                         for p in test]) - (side * x[side * x <= cut]).max()
                 keep = (rpm >= BAND[0]) & (rpm <= BAND[1]) if axis != "reynolds" else np.ones(len(rpm), bool)
                 rows.append((np.full(keep.sum(), split), beyond[keep], np.abs(pct / ct - 1)[keep],
                              np.abs(pcp / cp - 1)[keep]))
@@ -278,10 +279,10 @@ def reach_check(reach, path=CALIBRATION):
     shipped = read_calibration(path)[DATABASE].get("reach", {})
     problems, worst = [], 0.0
     for axis, slopes in reach.items():
+        if axis not in shipped:
+            problems.append(f"database.reach.{axis} is not in the shipped calibration")
+            continue
         for name, (value, _) in slopes.items():
-            if axis not in shipped:
-                problems.append(f"database.reach.{axis} is not in the shipped calibration")
-                break
             old, error = shipped[axis][f"{name}_slope"], shipped[axis][f"{name}_slope_error"]
             worst = max(worst, abs(value - old) / error)
             if abs(value - old) > error:

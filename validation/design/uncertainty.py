@@ -91,7 +91,7 @@ def propeller_spread(vehicle, rpm):
     reach = calibration[DATABASE].get("reach", {})
     here = propeller_data.reach_coordinates(d, h, rpm)
     if name == "measured":
-        speed, ct, cp, degree, what = _table_points(vehicle)
+        speed, ct, cp, degree, what = _table_points(vehicle, values)
         inside = tuple(_log_scatter(speed, c, degree) for c in (ct, cp))
         ends = np.array([speed.min(), speed.max()])  # a thrust stand's points come in the order it ran them
         span = {"reynolds": tuple(float(x) for x in propeller_data.reach_coordinates(d, h, ends)[2])}
@@ -111,15 +111,15 @@ def propeller_spread(vehicle, rpm):
     return Spread(sigma[0], sigma[1], inside, distance, basis, nearest)
 
 
-def _table_points(vehicle):
+def _table_points(vehicle, v):
     """(speed [rpm], C_T, C_P, degree, what) of a measured propeller's table: a test table's own points (its FMU
-    table is the fitted line, degree 1), else the FMU's table (flown point by point, degree 2)."""
+    table is the fitted line, degree 1), else the FMU's table in the vehicle's FMU parameters ``v`` (flown point by
+    point, degree 2)."""
     fit = vehicle.propulsion_test.get("fit")
     if fit:
         t = fit["table"]
         return (np.asarray(t["rpm"], float), np.asarray(t["C_T"], float), np.asarray(t["C_P"], float), 1,
                 "test table's points about its fitted line")
-    v = vehicle.all_parameters()
     k = range(1, int(v["propeller.table_points"]) + 1)
     rows = np.array([[v[f"propeller.table[{i}].{c}"] for c in ("speed", "thrust_coefficient", "power_coefficient")]
                      for i in k])

@@ -152,7 +152,7 @@ def read_catalogue(path, group, problems, base_model="paper", base_values=None):
             problems.append(f"{path}: row {number} ({names[number - 2]}): model = {model!r}: allowed paper, "
                             f"{DATABASE} or a calibrated family (`multicopter calibrate`)")
             return None
-    tested = {}
+    tested, bad = {}, False
     for number, row in enumerate(rows, 2):
         name = (row.get("test") or "").strip()
         if not name:
@@ -160,15 +160,17 @@ def read_catalogue(path, group, problems, base_model="paper", base_values=None):
         if (row.get("model") or "").strip():
             problems.append(f"{path}: row {number} ({row['name']}): model and test: give the propeller's "
                             f"coefficients one way")
+            bad = True
             continue
         try:
             fitted, _ = fit_test_file(Path(path).parent / name, {
                 **(base_values or {}), "propeller.diameter": float(parameters["propeller.diameter"][number - 2])})
         except PropulsionTestError as exc:
             problems.append(f"{path}: row {number} ({row['name']}): test: {exc}")
+            bad = True
             continue
         tested[number - 2] = fitted["propeller"]
-    if len(tested) < sum(bool((r.get("test") or "").strip()) for r in rows):
+    if bad:
         return None
     models = tuple(f"{TESTED}{Path(rows[k]['test'].strip()).name}" if k in tested else m
                    for k, m in enumerate(models))
