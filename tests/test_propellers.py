@@ -165,7 +165,10 @@ def test_calibrated_beats_generic_on_propellers_left_out(calibration):
     assert better >= len(calibration) - 2
 
 
-def test_the_report_prints_its_own_numbers(calibration, tmp_path, capsys):
+def test_the_report_prints_its_own_numbers(calibration, database, tmp_path, capsys, monkeypatch):
+    # the command on this module's fits (the same functions; a third calibration would add half a minute)
+    monkeypatch.setattr(propellers, "calibrate", lambda: calibration)
+    monkeypatch.setattr(propellers, "database_report", lambda: database)
     assert main(["calibrate", "--out", str(tmp_path)]) == 0
     text = capsys.readouterr().out
     for level, label in (("generic", "generic model"), ("calibrated", "(calibrated)")):

@@ -127,7 +127,8 @@ def test_a_throttle_step_settles_with_the_derived_time_constant(native_fmu, roto
     fraction = (speed - point["motor_speed"]) / (after["motor_speed"] - point["motor_speed"])
     assert np.all(np.diff(speed) >= 0)  # continuous and monotonic: no jump at the step
     measured = np.interp(1 - math.exp(-1), fraction, t)
-    # seen: 93.55 ms against the derived 93.50 ms (the 1 % step's nonlinearity and RK4's sub-steps); held to 0.5 %
+    # seen: 93.55 ms against the derived 93.50 ms (the 1 % step's nonlinearity and the 1 ms sub-steps: midpoint or
+    # RK4, the same to these digits); held to 0.5 %
     assert abs(measured - tau) <= 0.005 * tau, (measured, tau)
     assert 0.05 < tau < 0.15  # the default rotor: 94 ms at hover by docs/hosts.md's hand figures
 
@@ -212,7 +213,7 @@ def test_the_modelDescription_is_the_writers(rotors_fmu, rotors3_fmu):
 
 def test_model_exchange_meets_co_simulation_at_the_reserve(rotors_fmu, rotors3_fmu):
     """On a small pack on its discharge curve the reserve is a state event in Model Exchange (CVode) and a crossing
-    inside a Co-Simulation step (RK4 sub-steps): both put it at the same time and the rotors at the same speed."""
+    inside a Co-Simulation step (midpoint sub-steps): both put it at the same time and the rotors at the same speed."""
     start = {"battery.capacity": 120.0, "battery.discharge_curve": True,
              **{f"rotor[{k}].throttle": 0.6 for k in range(1, 5)}}
     runs = {}
@@ -223,7 +224,8 @@ def test_model_exchange_meets_co_simulation_at_the_reserve(rotors_fmu, rotors3_f
                                                                      "charge_drawn"], **options)
             runs[fmu, kind] = result
     # seen: the event at 18.6292 s, the Co-Simulation flag at the next communication point (18.63 s); the speed and
-    # the charge at 20 s 4e-9 and 1.3e-9 apart (CVode's 1e-10 against RK4's 1 ms sub-steps); held to a step and 1e-7
+    # the charge at 20 s 4.6e-8 and 2.8e-8 apart (CVode's 1e-10 against the midpoint rule's 1 ms sub-steps; RK4's
+    # were 4e-9 and 1.3e-9); held to a step and 1e-7
     reference = runs[rotors_fmu, "CoSimulation"]
     for result in runs.values():
         rose = result["time"][np.flatnonzero(result["reserve_reached"])[0]]

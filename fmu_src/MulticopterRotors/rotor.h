@@ -24,12 +24,11 @@ typedef struct {
     double motor_overcurrent[ROTORS], esc_overcurrent[ROTORS];
     double total_thrust, yaw_torque, battery_current, battery_voltage, esc_voltage; /* [N], [N.m], [A], [V], [V] */
     double battery_overcurrent, propeller_extrapolated;
+    double time_constant[ROTORS]; /* [s]: each rotor's, J over the damping of its speed's equation */
 } RotorsPoint;
 
 /* the rotors at speeds (rad/s) on a pack at the voltage u_b [V] */
 RotorsPoint rotors_point(const Propulsion *spec, const Derived *d, const Rotors *rotors, const RotorInputs *inputs,
                          const double *speed, double u_b);
-/* a rotor's time constant at a speed [s]: J over the damping of its speed's equation */
-double rotor_time_constant(const Propulsion *spec, const Derived *d, const Rotors *rotors, double speed);
 
 #endif

@@ -4,12 +4,16 @@
  * rotors' point evaluated at the present speeds, a Co-Simulation step integrated, and the states, derivatives and
  * events of Model Exchange.
  *
- * A Co-Simulation step is integrated by the classical Runge-Kutta method (RK4) in equal sub-steps, none longer than
- * MAX_SUBSTEP nor than TAU_FRACTION of the fastest rotor's time constant at the step's start (rotor_time_constant):
- * the step is stable and accurate for any host step, and its error does not grow with it.
+ * A Co-Simulation step is integrated by the explicit midpoint method (RK2) in equal sub-steps, none longer than
+ * MAX_SUBSTEP nor than TAU_FRACTION of the fastest rotor's time constant at the step's start
+ * (RotorsPoint.time_constant): the step is stable and accurate for any host step, and its error does not grow with
+ * it. Two evaluations of the rotors a sub-step, the first the point the FMU holds at the step's start, which also
+ * gives the time constants. RK4, before, cost twice the evaluations for the same time constant to the printed digits
+ * at the default rotor's 1 ms steps; the tests' tolerances hold either (docs/hosts.md, issue 34).
  * One piece: the rotor-level FMU's model and policy, from its checks to its states; its model mirrors no Python module
  * (the tests hold it to the propulsion FMU's chain at a steady state). */
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -25,9 +29,10 @@
  * descent), and with forward_inflow the change Glauert's inflow makes of the edgewise speed, times k_f (at the axial
  * speed, held at 0 in a descent). */
 static void rotor_load(const Propulsion *s, const Derived *d, double speed, double axial, double edgewise,
-                       double *t, double *m) {
+                       double *t, double *m, double *cm_out) {
     double ct, cm, extra;
     coefficients(s, d, speed, &ct, &cm);
+    *cm_out = cm;
     *t = thrust(ct, d->density, speed, d->diameter4);
     extra = *t > 0 ? climb_power(*t, axial, d->density, s->diameter) : 0.0;
     if (s->forward_inflow != 0 && edgewise > 0 && *t > 0) {
@@ -36,6 +41,13 @@ static void rotor_load(const Propulsion *s, const Derived *d, double speed, doub
                                             - inflow_power(*t, 0.0, through, d->density, s->diameter));
     }
     *m = torque(cm, d->density, speed, d->diameter5) + (speed > 0 ? extra / speed : 0.0);
+}
+
+/* the time constant of a rotor [s] at a speed where the torque coefficient is cm */
+static double time_constant_at(const Propulsion *s, const Derived *d, const Rotors *r, double cm, double speed) {
+    double k = cm * d->density * d->diameter5 / square(2 * PI); /* M = k w^2 */
+    /* -d(dw/dt)/dw = (K_T K_E / (R_m + R_e) + 2 k w) / J, the battery's share left out (it only slows the rotor) */
+    return r->inertia / (square(d->back_emf_constant) / (s->motor_resistance + s->esc_resistance) + 2 * k * speed);
 }
 
 /* The motor currents of the rotors at their speeds w and duty cycles sigma, all on one pack at U_b: each motor's
@@ -81,8 +93,9 @@ RotorsPoint rotors_point(const Propulsion *s, const Derived *d, const Rotors *r,
     memset(&p, 0, sizeof p);
     motor_currents(s, d, n, in->throttle, speed, u_b, current);
     for (k = 0; k < n; k++) {
-        double t, m, drive;
-        rotor_load(s, d, speed[k], in->axial_speed[k], in->edgewise_speed[k], &t, &m);
+        double t, m, drive, cm;
+        rotor_load(s, d, speed[k], in->axial_speed[k], in->edgewise_speed[k], &t, &m, &cm);
+        p.time_constant[k] = time_constant_at(s, d, r, cm, speed[k]);
         drive = ke * (current[k] - s->no_load_current); /* K_T (I_m - I_m0): the motor's torque on the rotor */
         /* At rest the friction K_T I_m0 only holds: it meets a drive below it and no more, so a stopped rotor
          * puts no torque on the body; it acts as K_T I_m0 only while the rotor turns. */
@@ -110,17 +123,10 @@ RotorsPoint rotors_point(const Propulsion *s, const Derived *d, const Rotors *r,
     return p;
 }
 
-double rotor_time_constant(const Propulsion *s, const Derived *d, const Rotors *r, double speed) {
-    double ct, cm, k;
-    coefficients(s, d, speed, &ct, &cm);
-    k = cm * d->density * d->diameter5 / square(2 * PI); /* M = k w^2 */
-    /* -d(dw/dt)/dw = (K_T K_E / (R_m + R_e) + 2 k w) / J, the battery's share left out (it only slows the rotor) */
-    return r->inertia / (square(d->back_emf_constant) / (s->motor_resistance + s->esc_resistance) + 2 * k * speed);
-}
 
 /* ---- the policy (the cache's invalidate: chain.c) ----------------------------------------- */
 #define MAX_SUBSTEP 1e-3   /* [s] */
-#define TAU_FRACTION 0.25  /* of the fastest rotor's time constant */
+#define TAU_FRACTION 0.05  /* of the fastest rotor's time constant: the midpoint rule's error in it is x^2 / 6, 4e-4 */
 
 /* an empty battery ends the flight */
 int terminated(const Model *m) { return m->s.state.flight.empty != 0; }
@@ -129,10 +135,12 @@ static int rotor_count(const Propulsion *spec) {
     return (int)spec->rotor_count < ROTORS ? (int)spec->rotor_count : ROTORS;
 }
 
-/* the values that are fields of a struct (source) into it: the rotors' parameters, the inputs */
-static void from_values(const double *values, int source, char *into) {
+/* the values of variables first to last - 1 that are fields of a struct (source) into it: the rotors' parameters
+ * (among the parameters, before FIRST_INPUT), the inputs (FIRST_INPUT to FIRST_OUTPUT: evaluated at every step, so
+ * the loop keeps to them) */
+static void from_values(const double *values, int source, char *into, int first, int last) {
     int i;
-    for (i = 0; i < N_VARIABLES; i++)
+    for (i = first; i < last; i++)
         if (VARIABLES[i].source == source) *(double *)(into + VARIABLES[i].offset) = values[i] * VARIABLES[i].to_si;
 }
 
@@ -154,7 +162,7 @@ void check_own_parameters(Model *m, int log_all) {
             note_problem(m, log_all, text);
         }
     if (!(v[VR_MOTOR__RESISTANCE] + v[VR_ESC__RESISTANCE] > 0)) note_problem(m, log_all, MSG_NO_RESISTANCE);
-    from_values(v, SOURCE_ROTORS, (char *)&m->cache.rotors);
+    from_values(v, SOURCE_ROTORS, (char *)&m->cache.rotors, 0, FIRST_INPUT);
 }
 
 /* the point at the present speeds and charge */
@@ -164,22 +172,35 @@ static RotorsPoint point_now(const Propulsion *spec, const Derived *d, const Rot
     return rotors_point(spec, d, r, in, speed, battery_voltage(spec, &flight));
 }
 
+/* the index, among the point's doubles, of its first field that is not finite; -1 where all are. The rotors above
+ * the count are zeros (rotors_point), so only the count's are looked at, in the order of the fields. */
+static int first_not_finite(const RotorsPoint *p, int n) {
+    const double *field = (const double *)p;
+    const int arrays = (int)(offsetof(RotorsPoint, total_thrust) / sizeof(double)) / ROTORS;
+    const int scalars = (int)((offsetof(RotorsPoint, time_constant) - offsetof(RotorsPoint, total_thrust))
+                              / sizeof(double));
+    int a, k, i;
+    for (a = 0; a < arrays; a++)
+        for (k = 0; k < n; k++)
+            if (!isfinite(field[a * ROTORS + k])) return a * ROTORS + k;
+    for (i = arrays * ROTORS; i < arrays * ROTORS + scalars; i++)
+        if (!isfinite(field[i])) return i;
+    for (k = 0; k < n; k++)
+        if (!isfinite(p->time_constant[k])) return arrays * ROTORS + scalars + k;
+    return -1;
+}
+
 void evaluate(Model *m, int log_all) {
-    char text[MESSAGE_SIZE], names[512] = "", a[64];
-    const double *field;
+    char text[MESSAGE_SIZE], names[512], a[64];
     RotorsPoint point;
     int i;
     if (!inputs_checked(m, log_all)) return;
-    from_values(m->s.values, SOURCE_INPUTS, (char *)&m->cache.inputs);
+    from_values(m->s.values, SOURCE_INPUTS, (char *)&m->cache.inputs, FIRST_INPUT, FIRST_OUTPUT);
     point = point_now(&m->cache.chain.spec, &m->cache.chain.derived, &m->cache.rotors, &m->cache.inputs, m->s.state.speed,
                       m->s.state.flight.used_charge, m->s.state.flight);
-    field = (const double *)&point;
-    for (i = 0; i < (int)(sizeof point / sizeof(double)); i++)
-        if (!isfinite(field[i])) {
-            snprintf(names, sizeof names, "field %d", i);
-            break;
-        }
-    if (names[0]) {
+    i = first_not_finite(&point, rotor_count(&m->cache.chain.spec));
+    if (i >= 0) {
+        snprintf(names, sizeof names, "field %d", i);
         snprintf(text, sizeof text, MSG_ROTORS_NOT_FINITE, names, repr(a, sizeof a, point.battery_voltage));
         note_problem(m, log_all, text);
         return;
@@ -210,61 +231,62 @@ Status initialize(Model *m) {
     return STATUS_OK;
 }
 
-/* ---- Co-Simulation: RK4 in sub-steps ------------------------------------------------------- */
-/* d(speeds)/dt and the battery current at speeds w (held at 0 or above) and the charge drawn */
-static double rates(const Model *m, const double *w, double used, double *dw) {
+/* ---- Co-Simulation: RK2 in sub-steps ------------------------------------------------------- */
+/* d(speeds)/dt and the battery current at speeds w (held at 0 or above) and the charge drawn; the point in *at */
+static double rates(const Model *m, const double *w, double used, double *dw, RotorsPoint *at) {
     const Cache *c = &m->cache;
     double held[ROTORS];
-    RotorsPoint p;
     int k, n = rotor_count(&c->chain.good_spec);
     for (k = 0; k < ROTORS; k++) held[k] = w[k] > 0 ? w[k] : 0.0;
-    p = point_now(&c->chain.good_spec, &c->chain.good_derived, &c->good_rotors, &c->inputs, held, used, m->s.state.flight);
-    for (k = 0; k < ROTORS; k++) dw[k] = k < n ? p.acceleration[k] : 0.0;
-    return p.battery_current;
+    *at = point_now(&c->chain.good_spec, &c->chain.good_derived, &c->good_rotors, &c->inputs, held, used,
+                    m->s.state.flight);
+    for (k = 0; k < ROTORS; k++) dw[k] = k < n ? at->acceleration[k] : 0.0;
+    return at->battery_current;
 }
 
-static void rk4(const Model *m, double *w, double *used, double h) {
-    double k1[ROTORS], k2[ROTORS], k3[ROTORS], k4[ROTORS], y[ROTORS], q1, q2, q3, q4;
+/* one midpoint sub-step of h from w and the charge drawn, given their rates k1, q1 there */
+static void rk2(const Model *m, double *w, double *used, double h, const double *k1, double q1) {
+    double k2[ROTORS], y[ROTORS], q2;
+    RotorsPoint at;
     int k;
-    q1 = rates(m, w, *used, k1);
     for (k = 0; k < ROTORS; k++) y[k] = w[k] + 0.5 * h * k1[k];
-    q2 = rates(m, y, *used + 0.5 * h * q1, k2);
-    for (k = 0; k < ROTORS; k++) y[k] = w[k] + 0.5 * h * k2[k];
-    q3 = rates(m, y, *used + 0.5 * h * q2, k3);
-    for (k = 0; k < ROTORS; k++) y[k] = w[k] + h * k3[k];
-    q4 = rates(m, y, *used + h * q3, k4);
+    q2 = rates(m, y, *used + 0.5 * h * q1, k2, &at);
     for (k = 0; k < ROTORS; k++) {
-        w[k] = w[k] + h / 6 * (k1[k] + 2 * k2[k] + 2 * k3[k] + k4[k]);
+        w[k] = w[k] + h * k2[k];
         if (w[k] < 0) w[k] = 0.0;
     }
-    *used = *used + h / 6 * (q1 + 2 * q2 + 2 * q3 + q4);
+    *used = *used + h * q2;
 }
 
-/* the sub-steps of a step of h: equal, none longer than MAX_SUBSTEP nor TAU_FRACTION of a time constant */
-static int substeps(const Model *m, double h) {
-    const Cache *c = &m->cache;
+/* the sub-steps of a step of h: equal, none longer than MAX_SUBSTEP nor TAU_FRACTION of a time constant of the rotors
+ * at the point (the step's start) */
+static int substeps(const Model *m, const RotorsPoint *start, double h) {
     double longest = MAX_SUBSTEP;
-    int k, n = rotor_count(&c->chain.good_spec);
-    for (k = 0; k < n; k++) {
-        double tau = rotor_time_constant(&c->chain.good_spec, &c->chain.good_derived, &c->good_rotors, m->s.state.speed[k]);
-        if (TAU_FRACTION * tau < longest) longest = TAU_FRACTION * tau;
-    }
+    int k, n = rotor_count(&m->cache.chain.good_spec);
+    for (k = 0; k < n; k++)
+        if (TAU_FRACTION * start->time_constant[k] < longest) longest = TAU_FRACTION * start->time_constant[k];
     return (int)ceil(h / longest);
 }
 
 /* refused (STATUS_DISCARD) on bad inputs or an empty battery, stopped (STATUS_DISCARD) where the battery empties */
 Status step(Model *m, double time, double step_size) {
     FlightState *f = &m->s.state.flight;
-    double initial, reserve, h;
+    double initial, reserve, h, k1[ROTORS], q1;
+    RotorsPoint later; /* the first stage of the sub-steps after the first */
     int n, j;
     if (step_allowed(m, f, time) != STATUS_OK) return STATUS_DISCARD;
     initial = initial_charge(&m->cache.chain.good_spec);
     reserve = reserve_charge(&m->cache.chain.good_spec);
-    n = substeps(m, step_size);
+    /* the first stage is the point step_allowed left evaluated at the step's start (the speeds, the charge and
+     * the inputs as they are): what rates would compute there */
+    for (j = 0; j < ROTORS; j++) k1[j] = m->cache.point.acceleration[j];
+    q1 = m->cache.point.battery_current;
+    n = substeps(m, &m->cache.point, step_size);
     h = step_size / n;
     for (j = 0; j < n; j++) {
         double before = f->used_charge, at;
-        rk4(m, m->s.state.speed, &f->used_charge, h);
+        if (j > 0) q1 = rates(m, m->s.state.speed, f->used_charge, k1, &later);
+        rk2(m, m->s.state.speed, &f->used_charge, h, k1, q1);
         at = time + j * h;
         if (f->used_charge >= initial && f->used_charge > before) { /* empty within this sub-step */
             double when = at + h * (initial - before) / (f->used_charge - before);

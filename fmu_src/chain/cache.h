@@ -8,6 +8,7 @@
 
 typedef struct {
     int spec_stale;            /* a parameter changed since the spec was built */
+    int spec_new;              /* the spec was built since good_spec was kept */
     Propulsion spec;
     Derived derived;
     int dirty;                 /* a value (or a state) changed since the point was evaluated */

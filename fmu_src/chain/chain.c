@@ -130,17 +130,23 @@ int inputs_checked(Model *m, int log_all) {
         check_parameters(m, log_all);
         check_own_parameters(m, log_all);
         c->spec_stale = c->problems > 0;
+        c->spec_new = 1;
     }
     for (i = FIRST_INPUT; i < FIRST_OUTPUT; i++)
-        if (range_problem(text, sizeof text, &VARIABLES[i], m->s.values[i])) note_problem(m, log_all, text);
+        if (outside_range(&VARIABLES[i], m->s.values[i]) &&
+            range_problem(text, sizeof text, &VARIABLES[i], m->s.values[i]))
+            note_problem(m, log_all, text);
     return c->problems == 0;
 }
 
 void keep_good(Model *m) {
     ChainCache *c = &m->cache.chain;
+    if (!c->good || c->spec_new) { /* an input alone leaves the spec as it was kept: no copy at every step */
+        c->good_spec = c->spec;
+        c->good_derived = c->derived;
+    }
     c->good = 1;
-    c->good_spec = c->spec;
-    c->good_derived = c->derived;
+    c->spec_new = 0;
 }
 
 int outputs_due(Model *m) {

@@ -87,11 +87,7 @@ void allowed(char *buffer, size_t size, const Variable *v) {
 /* interface.Variable.problem(): 1 and the message when the value is out of range */
 int range_problem(char *buffer, size_t size, const Variable *v, double x) {
     char value[64], range[160];
-    if (v->type == TYPE_BOOLEAN) return 0;
-    if (!(x != x || (v->has_low && (x < v->low || (v->low_open && x == v->low)))
-          || (v->has_high && (x > v->high || (v->high_open && x == v->high)))
-          || (v->least_nonzero > 0 && 0 < x && x < v->least_nonzero)))
-        return 0;
+    if (!outside_range(v, x)) return 0;
     allowed(range, sizeof range, v);
     snprintf(buffer, size, MSG_OUT_OF_RANGE, v->name, value_text(value, sizeof value, v, x), v->unit_suffix, range);
     return 1;
@@ -160,7 +156,7 @@ Status get_value(Model *m, const char *call, uint32_t vr, VariableType type, dou
     const Variable *v = lookup(m, call, vr, type);
     if (!v) return STATUS_ERROR;
     if (v->causality == CAUSALITY_OUTPUT) {
-        refresh_outputs(m);
+        if (!m->outputs_fresh) refresh_outputs(m); /* a host reads every output after a step: one test each */
         *out = m->outputs[vr];
     } else {
         *out = m->s.values[vr];

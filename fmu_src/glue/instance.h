@@ -89,6 +89,12 @@ const char *repr(char *buffer, size_t size, double x);
 const char *g(char *buffer, size_t size, double x);
 void allowed(char *buffer, size_t size, const Variable *v);
 int range_problem(char *buffer, size_t size, const Variable *v, double x);
+/* 1 where x lies outside v's range (range_problem's test, inline: the inputs are checked at every evaluation) */
+static inline int outside_range(const Variable *v, double x) {
+    return v->type != TYPE_BOOLEAN && (x != x || (v->has_low && (x < v->low || (v->low_open && x == v->low)))
+                                       || (v->has_high && (x > v->high || (v->high_open && x == v->high)))
+                                       || (v->least_nonzero > 0 && 0 < x && x < v->least_nonzero));
+}
 double clamped_input(Model *m, const Variable *v, double value);
 void start_values(Model *m);
 void init_instance(Model *m, const char *instance_name, int model_exchange, int logging, Emit emit);

@@ -136,7 +136,7 @@ HOST = Path(__file__).resolve().parent / "bench_host.c"
 HOST_STEPS = {"native": 1_000_000, "pythonfmu": 20_000, "rotors": 200_000}  # each run lasts about a second
 # The rotor-level FMU in the C host: the host's three inputs are rotor 1's axial speed (new every step, 0 to 0.5 m/s),
 # its edgewise speed (14.7 m/s; unused: the default vehicle has no forward inflow) and its throttle (0.5); rotors 2-4
-# at 0.5 from initialization. Each 1 ms step is one RK4 sub-step of the four rotors and the pack.
+# at 0.5 from initialization. Each 1 ms step is one midpoint (RK2) sub-step of the four rotors and the pack.
 ROTOR_INPUTS = ("rotor[1].axial_speed", "rotor[1].edgewise_speed", "rotor[1].throttle")
 ROTOR_PARAMETERS = {f"rotor[{k}].throttle": 0.5 for k in range(2, 5)}
 HOST_STEP = 1e-3  # [s]: a million steps stay above the reserve of the Table II battery
@@ -295,7 +295,7 @@ def main(argv=None):
     print(f"  pythonfmu FMU   {per_step['pythonfmu'] * us:9.3f} us   ({HOST_STEPS['pythonfmu']} steps)")
     print(f"  ratio pythonfmu / native {per_step['pythonfmu'] / per_step['native']:9.0f}")
     print(f"  rotor-level FMU {per_step['rotors'] * us:9.3f} us   ({HOST_STEPS['rotors']} steps of {HOST_STEP:g} s: four "
-          f"rotors' RK4 and the pack; rotor 1's axial speed new every step)")
+          f"rotors' RK2 and the pack; rotor 1's axial speed new every step)")
     print(f"  ratio rotor-level / native (collective) {per_step['rotors'] / per_step['native']:9.1f}")
     print(f"per step in fmpy (the same loop from Python, {FMPY_STEPS} steps), fastest of 3:")
     for k, label in (("trivial", "trivial pythonfmu FMU"), ("pythonfmu", "pythonfmu FMU"), ("native", "native FMU")):
