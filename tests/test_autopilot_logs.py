@@ -77,6 +77,21 @@ def test_the_real_ardupilot_log_replays_through_flight_log(native_fmu, capsys):
     assert -0.5 < out["energy_error"] < 0.5  # a vehicle from its class's specifications, not calibrated
 
 
+def test_a_log_that_holds_no_flight_of_the_vehicle_is_said(native_fmu, capsys):
+    """The PX4 sample's 6 s of battery record draw 0.28 A while its land detector says airborne (a VTOL on a bench, or
+    gliding): its power is a 79th of what a Matrice 100 would draw, which no model error explains. The real ArduPilot
+    flight (+7 % in energy) and a factor inside MISMATCH_FACTOR get no such line."""
+    assert main(["flight-log", str(PX4), "--vehicle", "matrice100", "--fmu", str(native_fmu)]) == 0
+    out = capsys.readouterr().out
+    assert "  WARNING: the measured power with the motors on (5.267 W) is 1/79.3 of what the vehicle would draw " \
+           "flying so (417.8 W): no model error is that large;" in out
+    assert main(["flight-log", str(ARDUPILOT), "--vehicle", str(SOLO), "--fmu", str(native_fmu), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["mismatch"] is None
+    assert replay.power_mismatch(100.0, 299.0) is None and replay.power_mismatch(299.0, 100.0) is None
+    assert replay.power_mismatch(300.0, 100.0).startswith("the measured power with the motors on (300 W) is 3 times ")
+    assert replay.power_mismatch(float("nan"), 100.0) is None
+
+
 def _cmu_flight(flight="77"):
     """A shipped CMU recording as an autopilot would store it: time in whole microseconds, float32 values."""
     r = campaign.read_campaign(campaign.SHIPPED, flights=[flight])[0]

@@ -246,7 +246,10 @@ def flight_log(args, read):
         from .plots import power_plot
 
         written.append(power_plot(replayed, args.plot, f"{Path(args.log).name}: {vehicle.name}"))
-    return 0, {"vehicle": vehicle, "log": log, "report": replayed.report(), "written": written}
+    report = replayed.report()
+    return 0, {"vehicle": vehicle, "log": log, "report": report, "written": written,
+               "mismatch": replay.power_mismatch(report["measured_mean_power_motors_on_W"],
+                                                 report["predicted_mean_power_motors_on_W"])}
 
 
 def _no_recordings(directory, recordings):

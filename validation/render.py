@@ -458,7 +458,7 @@ def flight_log(answer, args):
     vehicle, log, report = answer["vehicle"], answer["log"], answer["report"]
     if args.json:
         return [_json({"log": str(args.log), "vehicle": vehicle.key, "payload_kg": args.payload, **report,
-                       "notes": list(log.notes)})], _written(answer)
+                       "mismatch": answer["mismatch"], "notes": list(log.notes)})], _written(answer)
     out = [f"{args.log}: {len(log.time)} rows over {report['duration_s']:.1f} s, motors on for "
            f"{report['motors_on_s']:.1f} s; {vehicle.name} with {args.payload:g} kg, through {Path(args.fmu).name}",
            f"  {'':32s}{'measured':>12s}{'predicted':>12s}{'error':>10s}"]
@@ -471,6 +471,7 @@ def flight_log(answer, args):
     if m == m:
         out.append(f"  {'rotor speed, airborne [rpm]':32s}{m:12.4g}{p:12.4g}{percent((p - m) / m if m else None):>10s}")
     out.append(f"  power RMS error {report['power_rms_error_W']:.1f} W")
+    out += [f"  WARNING: {answer['mismatch']}"] if answer["mismatch"] else []
     out += [f"  note: {note}" for note in log.notes]
     return out, _written(answer)
 

@@ -71,6 +71,25 @@ class Replay:
                 "predicted_rotor_speed_rpm": mean(self.predicted_rotor_speed, on) / RPM}
 
 
+# A log whose power with the motors on is off the model's by this factor or more is no model error: on the 125 flying
+# Matrice 100 recordings the energy errors lie within -14 to -2 % from the specifications and -6 to +7 % calibrated
+# (make validate's flights), issue 31's 20 kg quadrotor was 37 % off from its specifications; its 9 ground
+# recordings (A1-A3) are off by up to 9 times.
+MISMATCH_FACTOR = 3.0
+
+
+def power_mismatch(measured, predicted):
+    """One line where the measured mean power with the motors on [W] is MISMATCH_FACTOR or more off the predicted:
+    the log may not hold a flight of this vehicle; None otherwise."""
+    if not (measured > 0 and predicted > 0) or 1 / MISMATCH_FACTOR < measured / predicted < MISMATCH_FACTOR:
+        return None
+    ratio = measured / predicted
+    said = f"{ratio:.3g} times" if ratio >= 1 else f"1/{1 / ratio:.3g} of"
+    return (f"the measured power with the motors on ({measured:.4g} W) is {said} what the vehicle would draw flying "
+            f"so ({predicted:.4g} W): no model error is that large; the log may not hold a flight of this vehicle (a "
+            f"bench test, a glide, another vehicle) or its current may be in another unit")
+
+
 OPENING = 1.0  # [s]: the start of a recording whose voltage gives the pack's state of charge
 
 
