@@ -71,7 +71,7 @@ $(OLD_VENV)/.installed: pyproject.toml $(OLDEST)
 	touch $@
 
 test-oldest: $(OLD_VENV)/.installed
-	$(OLD_VENV)/bin/python -m pytest -p no:cacheprovider
+	$(OLD_VENV)/bin/python -m pytest -p no:cacheprovider $(PARALLEL)
 
 $(FMU): $(VENV)/.installed $(SOURCES)
 	$(PY) -m fmu_build.slave $@
@@ -149,11 +149,14 @@ validate: $(FMU) $(NATIVE) $(FMI3) $(ROTORS) $(ROTORS3) $(SSP) $(QUAD) $(REFS)
 	$(PY) -m validation fit-vehicle matrice100 --logs $(M100) --out build/matrice100_calibrated.toml \
 	  --check validation/vehicles/matrice100_calibrated.toml --cross-validate
 
+# The suite on every core (pytest-xdist), a test file per worker at a time: a file's module fixtures (a campaign read,
+# a fit) are made once. The same tests, and the same results, on any number of cores.
+PARALLEL := -n auto --dist loadfile
 test: $(VENV)/.installed
 	$(call apt_if_root,gcc-mingw-w64-x86-64)
 	$(call apt_if_root,valgrind)
 	$(call apt_if_root,wine64)
-	$(PY) -m pytest
+	$(PY) -m pytest $(PARALLEL)
 
 # The fits, their reproduction checks and the goldens (pytest -m kernels) as other CPUs compute them: OpenBLAS's
 # Prescott (SSE3) and Sandybridge (AVX) kernels in place of this CPU's, and numpy's loops with every dispatched

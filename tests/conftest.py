@@ -23,6 +23,21 @@ README = (ROOT / "README.md").read_text()
 KINDS = ("pythonfmu", "native")
 
 
+# The files whose tests take longest, longest first: make test's workers (pytest-xdist, a file at a time) are handed
+# these before the rest, so that the short files fill in at the end and no worker finishes long after the other.
+LONGEST_FIRST = ("test_flight_logs.py", "test_propellers.py", "test_quadrotor.py", "test_autopilot_logs.py",
+                 "test_native.py", "test_sweep.py", "test_properties.py", "test_reach.py")
+
+
+def pytest_collection_modifyitems(items):
+    """The longest files' tests first (LONGEST_FIRST), every file's tests in their own order."""
+    def rank(item):
+        name = item.path.name
+        return LONGEST_FIRST.index(name) if name in LONGEST_FIRST else len(LONGEST_FIRST)
+
+    items.sort(key=rank)  # stable: the rest stay in the order pytest collected them
+
+
 @pytest.fixture(autouse=True)
 def _logger_proxy_reclaimed():
     """After each test, fmpy's one logger proxy hands messages to validation.fmu's logger again: a test that gave

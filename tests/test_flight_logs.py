@@ -265,12 +265,12 @@ def test_a_dataset_recording_replays_from_its_csv(tmp_path, recordings, capsys, 
     assert (tmp_path / "p.png").stat().st_size > 10000
 
 
-def test_the_documents_show_the_matrice100_results_as_rendered(native_fmu):
+def test_the_documents_show_the_matrice100_results_as_rendered(native_fmu, recordings, fresh_fit):
     # the README's energy errors and mission budgets, docs/flights.md's fitted parameters and extensions table;
     # the cross-validation block (18 fits) is rendered by make docs and printed by make validate
     from validation.dev import docs, readme
 
-    stale = readme.stale(docs.m100_blocks(native_fmu, cross_validate=False))
+    stale = readme.stale(docs.m100_blocks(native_fmu, cross_validate=False, recordings=recordings, fitted=fresh_fit))
     assert stale is None, stale
 
 

@@ -15,7 +15,7 @@ LAYERS = (
     ("each FMU's folder: its variables, the pythonfmu slave", ("MulticopterPropulsion.*", "MulticopterRotors.*",
                                                                "fmu_examples.*")),
     ("FMU builders", ("fmu_build.*",)),
-    ("FMU driver", ("validation.fmu", "validation.backend")),
+    ("FMU driver and the native batch", ("validation.fmu", "validation.backend", "validation.batch")),
     ("readers and shared helpers", ("validation.readers.*", "validation.units", "validation.tables",
                                     "validation.fitting")),
     ("SSP packages: writing and running them", ("validation.ssp.*",)),

@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 from . import commands, render
+from fmu_build.batch import BuildError
 from .commands import VERIFY_TOLERANCE
 from .readers.catalogues import load_sweep
 from .readers.campaign import read_campaign
@@ -56,6 +57,7 @@ def parser():
     pr.add_argument("--uncertainty", type=count(0), default=0, metavar="N",
                     help="add the 5-95 %% band of Problems 1-3 over N draws of the propeller constants")
     pr.add_argument("--seed", type=int, default=0, help="the draws of --uncertainty (default: %(default)s)")
+    backend_option(pr, "the draws of --uncertainty")
     pr.set_defaults(run=commands.problems, read=lambda a: load_vehicle(a.vehicle))
 
     un = sub.add_parser("uncertainty", parents=[common],
@@ -70,6 +72,7 @@ def parser():
                     help="head wind [m/s] for Problem 4, as `problems` takes it (where the vehicle has a frontal area)")
     un.add_argument("--plot", action="store_true", help="write the histograms as PNG under OUTDIR/plots")
     un.add_argument("--out", metavar="OUTDIR", default="build", help="folder for plots (default: %(default)s)")
+    backend_option(un, "the draws")
     un.set_defaults(run=commands.uncertainty, read=lambda a: load_vehicle(a.vehicle), needs_fmu=lambda a: False)
 
     mi = sub.add_parser("mission", parents=[common], help="fly a mission file through the FMU: energy budget")
@@ -97,6 +100,7 @@ def parser():
     sw.add_argument("--seed", type=int, default=0, help="the random designs of --verify (default: %(default)s)")
     sw.add_argument("--plot", action="store_true", help="write the Pareto plot under PLOT_DIR")
     sw.add_argument("--plot-dir", default="build/plots", help="folder for the plot (default: %(default)s)")
+    backend_option(sw, "the designs")
     sw.set_defaults(run=commands.sweep, read=lambda a: load_sweep(a.file), needs_fmu=lambda a: bool(a.verify))
 
     ca = sub.add_parser("calibrate", parents=[common],
@@ -235,6 +239,16 @@ def published(parse):
     return figure
 
 
+def backend_option(parser, what):
+    """--backend: what evaluates ``what``, the native chain (batch.NativeModel) or the vectorised Python model."""
+    from .batch import BACKENDS
+
+    parser.add_argument("--backend", choices=BACKENDS, default=BACKENDS[0],
+                        help=f"what evaluates {what}: the vectorised Python model (multicopter.problems.Model, the "
+                             "default) or the native FMU's chain on whole arrays, bit for bit the native FMU's (it "
+                             "needs a C compiler the first time)")
+
+
 def count(low):
     """An argparse type: a whole number >= low."""
     def parse(text):
@@ -310,7 +324,7 @@ def main(argv=None):
         print(f"error: {where}{exc.strerror or exc}", file=sys.stderr)
         return 2
     # sweep and propeller errors are ValueErrors too
-    except (VehicleFileError, MissionFileError, FmuError, LogError, KeyError, ValueError) as exc:
+    except (VehicleFileError, MissionFileError, FmuError, LogError, KeyError, ValueError, BuildError) as exc:
         print(f"error: {exc}".splitlines()[0] if isinstance(exc, KeyError) else f"error: {exc}", file=sys.stderr)
         return 2
 

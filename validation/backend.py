@@ -37,7 +37,7 @@ class FmuBackend:
         open_ = next((p for key, p in self._instances.items() if name not in dict(key)), None)
         return (open_ or self._instance({})).get([name])[name]
 
-    def start(self, settings, inputs):
+    def start(self, settings, inputs, names=None):
         p = self._instance(settings)
         shape = np.broadcast_shapes(*(np.shape(x) for x in inputs.values()))
         if not shape:

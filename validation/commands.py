@@ -53,7 +53,7 @@ def problems(args, vehicle):
     if args.uncertainty:
         from .design.uncertainty import band as uncertainty_band
 
-        band = uncertainty_band(vehicle, args.uncertainty, args.seed, args.head_wind)
+        band = uncertainty_band(vehicle, args.uncertainty, args.seed, args.head_wind, args.backend)
     written = []
     if args.csv:
         with open(args.csv, "w") as f:
@@ -94,7 +94,7 @@ def uncertainty(args, vehicle):
 
     if args.state_of_charge is not None:
         vehicle = _with_state_of_charge(vehicle, args.state_of_charge)
-    summary, draws, drawn, spread = band(vehicle, args.samples, args.seed, args.head_wind)
+    summary, draws, drawn, spread = band(vehicle, args.samples, args.seed, args.head_wind, args.backend)
     written = []
     if args.plot:
         written.append(histogram_plot(vehicle, draws, summary,
@@ -108,14 +108,14 @@ def sweep(args, sweep):
 
     if args.problem4 and sweep.base.frontal_area_missing("--problem4"):
         raise ValueError(sweep.base.frontal_area_missing("--problem4", "the base vehicle "))
-    summary = run(sweep, args.out, args.problem4, args.workers, args.scheduler)
+    summary = run(sweep, args.out, args.problem4, args.workers, args.scheduler, backend=args.backend)
     written = [args.out] if args.out else []
     if args.plot:
         written.append(pareto_plot(summary, Path(args.plot_dir) / f"sweep_{Path(args.file).stem}.png"))
     answer = {"summary": summary, "written": written, "verified": None}
     if not args.verify:
         return 0, answer
-    worst, quantity, design, flags = verify(sweep, args.verify, args.fmu, args.problem4, args.seed)
+    worst, quantity, design, flags = verify(sweep, args.verify, args.fmu, args.problem4, args.seed, args.backend)
     answer["verified"] = {"designs": min(args.verify, sweep.size), "worst": worst, "quantity": quantity,
                           "design": design, "flags": flags}
     return (1 if worst > VERIFY_TOLERANCE or flags else 0), answer

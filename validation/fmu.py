@@ -5,6 +5,7 @@ curve); ``make bench`` keeps its own bare loop, which is what it measures.
 
 One piece: the driver every FMU run of the harness goes through, its instance and the callbacks it needs.
 """
+import functools
 import itertools
 import os
 import shutil
@@ -123,6 +124,17 @@ BUILT_BY = {DEFAULT_FMU: "make fmu", DEFAULT_NATIVE: "make native",
 DRIVEN = ("build/native/MulticopterPropulsion.fmu (`make native`) or build/MulticopterPropulsion.fmu (`make fmu`)")
 
 
+def _model_description(path):
+    """The FMU's modelDescription, read once per FMU file as it is (a campaign opens one instance per recording)."""
+    stat = os.stat(path)
+    return _read_description(str(path), stat.st_mtime_ns, stat.st_size)
+
+
+@functools.lru_cache(maxsize=16)
+def _read_description(path, mtime_ns, size):
+    return read_model_description(path)
+
+
 def shown_path(path):
     """A path as a user reads it: relative to the project where it is inside it, e.g. build/MulticopterPropulsion.fmu."""
     path = Path(path)
@@ -189,7 +201,7 @@ class PropulsionFmu:
     def __init__(self, parameters=None, fmu=DEFAULT_FMU, instance_name="propulsion", unzipdir=None,
                  refuse_logged_errors=True):
         self.fmu_path = Path(fmu)
-        self.model_description = read_model_description(str(self.fmu_path))
+        self.model_description = _model_description(self.fmu_path)
         self.variables = {v.name: v for v in self.model_description.modelVariables}
         self.messages = []
         self._own_unzipdir = unzipdir is None
@@ -337,25 +349,50 @@ class PropulsionFmu:
         -----
         Beside ``fly``, which steps at inputs a caller changes now and then: here the inputs change at every step,
         taken from a log, and each type's inputs go in one FMI call per row (a flight log has thousands of rows).
+        The rows go straight from arrays to the FMU's own fmi2SetReal, fmi2SetBoolean, fmi2GetReal and fmi2DoStep
+        (ctypes, each status checked here), not through fmpy's per-call wrappers, which build ctypes arrays of every
+        value at every call.
         """
+        import ctypes
+
         import numpy as np
 
-        names = {kind: [n for n in inputs if self.variables[n].type == kind] for kind in ("Real", "Boolean")}
-        vrs = {kind: [self.variables[n].valueReference for n in group] for kind, group in names.items()}
-        columns = {kind: np.column_stack([np.asarray(inputs[n], dtype=float if kind == "Real" else bool)
-                                          for n in group]).tolist() if group else None
-                   for kind, group in names.items()}
-        setters = {"Real": self._fmu.setReal, "Boolean": self._fmu.setBoolean}
-        out_vrs = [self.variables[n].valueReference for n in outputs]
-        recorded = np.empty((len(time), len(outputs)))
         time = np.asarray(time, dtype=float)
-        for k in range(len(time)):
-            for kind, rows in columns.items():
-                if rows is not None:
-                    self._call(f"set{kind}(row {k})", setters[kind], vrs[kind], rows[k])
-            recorded[k] = self._call(f"getReal(row {k})", self._fmu.getReal, out_vrs)
-            if k + 1 < len(time):
-                self.step(time[k + 1] - time[k])
+        rows = len(time)
+        dll, component = self._fmu.dll, self._fmu.component
+        names = {kind: [n for n in inputs if self.variables[n].type == kind] for kind in ("Real", "Boolean")}
+        recorded = np.empty((rows, len(outputs)))
+        calls = [(f"set{kind}", f"fmi2Set{kind}", names[kind], np.ascontiguousarray(np.column_stack(
+            [np.asarray(inputs[n]).astype(dtype) for n in names[kind]]).reshape(rows, -1)), ctype)
+            for kind, dtype, ctype in (("Real", float, ctypes.c_double), ("Boolean", np.int32, ctypes.c_int))
+            if names[kind]]
+        calls.append(("getReal", "fmi2GetReal", outputs, recorded, ctypes.c_double))
+        plans = []  # (label, FMI function, value references, their count, the row pointer, its address, row 0, bytes)
+        for label, function, group, values, ctype in calls:
+            vrs = (ctypes.c_uint * len(group))(*(self.variables[n].valueReference for n in group))
+            pointer = ctypes.POINTER(ctype)()
+            plans.append((label, function, getattr(dll, function), vrs, len(group), pointer,
+                          ctypes.c_void_p.from_buffer(pointer), values.ctypes.data, values.strides[0]))
+        do_step = dll.fmi2DoStep
+
+        def failed(status, label, function, start):  # above fmi2Warning, where fmpy's own wrappers raise
+            said = STATUS[status].lower() if 0 <= status < len(STATUS) else status
+            return FmuError(f"{label} failed: {function} failed with status {status} ({said}).", self.messages[start:],
+                            status)
+
+        for k in range(rows):
+            start = len(self.messages)
+            for label, function, call, vrs, n, pointer, address, first, stride in plans:
+                address.value = first + k * stride  # the pointer at row k
+                status = call(component, vrs, n, pointer)
+                if status > 1:
+                    raise failed(status, f"{label}(row {k})", function, start)
+            if k + 1 < rows:
+                step = time[k + 1] - time[k]
+                status = do_step(component, self.time, step, 1)
+                if status > 1:
+                    raise failed(status, f"doStep(t={self.time:g})", "fmi2DoStep", start)
+                self.time += step
         return {n: recorded[:, j] for j, n in enumerate(outputs)}
 
     def save_state(self):

@@ -3,16 +3,18 @@
 A back end answers two questions about a vehicle given as FMU parameter
 values (names and units of ``interface.py``):
 
-* ``start(settings, inputs)``: every FMU output at the start of a flight,
-  with some parameters replaced by ``settings`` and at the FMU inputs
-  ``inputs`` (values or arrays, one evaluation per element);
+* ``start(settings, inputs, names=None)``: every FMU output (or those
+  ``names`` lists, at least) at the start of a flight, with some parameters
+  replaced by ``settings`` and at the FMU inputs ``inputs`` (values or
+  arrays, one evaluation per element);
 * ``hover_to_reserve(settings, inputs, step)``: the time [min] to the reserve,
   flying at those inputs with steps of ``step`` seconds (the battery voltage
   follows the charge on the discharge curve);
 
 and ``parameter(name)`` gives a parameter's value. :class:`Model` is the
 vectorised model (many vehicles at once, for sweeps and uncertainty bands);
-``validation.backend.FmuBackend`` drives either FMU through fmpy. Both run
+``validation.backend.FmuBackend`` drives either FMU through fmpy, and
+``validation.batch.NativeModel`` runs the native FMU's chain on whole arrays. All run
 the code of :mod:`.flight`, so the functions below give the same numbers
 through either, and a back end that could not do what a vehicle asks would
 say so rather than approximate it.
@@ -121,7 +123,7 @@ class Model:
             self._flights[key] = spec, flight.initial_state(spec)
         return self._flights[key]
 
-    def start(self, settings, inputs):
+    def start(self, settings, inputs, names=None):
         spec, state = self._flight(settings)
         with np.errstate(all="ignore"):
             return flight.outputs(spec, state, flight.operating_point(spec, state, inputs))
@@ -269,7 +271,8 @@ def _number(x):
 def flight_curve(backend, weight, pitch, head_wind=0.0):
     """V(theta) [m/s] and Z(theta) [m] (over the ground in a head wind [m/s]) at pitches [rad], Problem 4's
     settings ([1] eqs. (37)-(41))."""
-    out = backend.start(*flown("max_speed", weight, pitch, head_wind))
+    out = backend.start(*flown("max_speed", weight, pitch, head_wind),
+                        names=("forward_speed", "ground_speed", "remaining_endurance"))
     return out["forward_speed"], airframe.flight_distance(out["ground_speed"],
                                                           constants.MINUTE * out["remaining_endurance"])
 

@@ -53,8 +53,11 @@ class Fit:
     tolerance: float  # refit_tolerance: how far a refit's log C_T, log C_P at the data may move [1]
 
 
-def fit(props, names=tuple(FITTED)):
+def fit(props, names=tuple(FITTED), start=None):
     """The constants ``names`` fitted to ``props`` (least squares on log C_T and log C_P); the rest nominal.
+
+    ``start``: constants to start from (a fit of nearly the same data: a leave-one-out refit starts from its family's
+    fit); by default, and for a constant it leaves out, [1]'s nominal values.
 
     A constant the data do not determine (``fitting.undetermined``: its standard error at least its size, or along
     a direction the data cannot see, FIX_ORDER) is held at [1]'s nominal value and the rest fitted again, the least
@@ -76,7 +79,8 @@ def fit(props, names=tuple(FITTED)):
 
     while True:
         low, high = (np.array([FITTED[n][k] for n in free]) for k in (1, 2))
-        result = least_squares(residuals, np.array([FITTED[n][0] for n in free]), bounds=(low, high),
+        x0 = np.clip([(start or {}).get(n, FITTED[n][0]) for n in free], low, high)
+        result = least_squares(residuals, x0, bounds=(low, high),
                                x_scale="jac", xtol=FTOL, ftol=FTOL, gtol=FTOL, jac="3-point")
         errors = fitting.standard_errors(result)
         loose = np.flatnonzero(fitting.undetermined(result.x, errors))
@@ -137,20 +141,22 @@ def calibrate(families=None, progress=None):
     -------
     list of FamilyReport
     """
-    database, names = load_database()
+    database, titles = load_database()
     chosen = [f for f in sorted(database) if len(database[f]) >= MIN_PROPELLERS and (families is None or f in families)]
     reports = []
     for family in chosen:
         props = database[family]
         held = {level: [] for level in LEVELS}
+        names = {"paper_constants": tuple(FITTED)[:5], "calibrated": tuple(FITTED)}
+        whole = {level: fit(props, n) for level, n in names.items()}  # each refit without one starts from these
         for k, left_out in enumerate(props):
             rest = props[:k] + props[k + 1:]
-            fits = {"generic": {}, "paper_constants": fit(rest, tuple(FITTED)[:5]).constants,
-                    "calibrated": fit(rest).constants}
+            fits = {"generic": {}, **{level: fit(rest, n, whole[level].constants).constants
+                                      for level, n in names.items()}}
             for level, constants in fits.items():
                 held[level].append(predictions(constants, [left_out]))
-        reports.append(FamilyReport(family, names.get(family, family), len(props), sum(len(p.rpm) for p in props),
-                                    fit(props), {level: tuple(np.concatenate(parts) for parts in zip(*runs))
+        reports.append(FamilyReport(family, titles.get(family, family), len(props), sum(len(p.rpm) for p in props),
+                                    whole["calibrated"], {level: tuple(np.concatenate(parts) for parts in zip(*runs))
                                                  for level, runs in held.items()}))
         if progress:
             progress(family)
@@ -162,14 +168,15 @@ def database_report():
     fit on the others (leave-family-out), the generic model beside it; a FamilyReport."""
     database, _ = load_database()
     families = sorted(database)
+    everything = propellers_of(DATABASE, database)
+    whole = fit(everything)  # each fit without a family starts from it
     held = {"generic": [], "calibrated": []}
     for family in families:
         rest = [p for f in families if f != family for p in database[f]]
         held["generic"].append(predictions({}, database[family]))
-        held["calibrated"].append(predictions(fit(rest).constants, database[family]))
-    everything = propellers_of(DATABASE, database)
+        held["calibrated"].append(predictions(fit(rest, start=whole.constants).constants, database[family]))
     return FamilyReport(DATABASE, f"every UIUC propeller the project holds ({len(families)} families)",
-                        len(everything), sum(len(p.rpm) for p in everything), fit(everything),
+                        len(everything), sum(len(p.rpm) for p in everything), whole,
                         {level: tuple(np.concatenate(parts) for parts in zip(*runs)) for level, runs in held.items()})
 
 
@@ -190,6 +197,7 @@ def reach_study(database=None):
     """
     props = propellers_of(DATABASE, database)
     coordinates = [reach_coordinates(p.diameter_in * INCH, p.pitch_in * INCH, p.rpm) for p in props]
+    whole = fit(props).constants  # each fit on a part starts from the fit on all
     study = {}
     for a, axis in enumerate(REACH_AXES):
         x = np.concatenate([c[a] for c in coordinates])
@@ -199,7 +207,7 @@ def reach_study(database=None):
                 cut = np.quantile(side * x, share)
                 train = _points_where(props, [side * c[a] <= cut for c in coordinates])
                 test = _points_where(props, [side * c[a] > cut for c in coordinates])
-                rpm, ct, pct, cp, pcp = predictions(fit(train).constants, test)
+                rpm, ct, pct, cp, pcp = predictions(fit(train, start=whole).constants, test)
                 # each predicted point's coordinate from the points as predictions orders them, beyond the edge of
                 # the fitted ones
                 beyond = np.concatenate([side * reach_coordinates(p.diameter_in * INCH, p.pitch_in * INCH, p.rpm)[a]

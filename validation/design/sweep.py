@@ -1,9 +1,10 @@
 """Sweeps: every design of a sweep (``catalogues.py``) through the problems at once, summarised.
 
 The numbers are the FMU's: the one problem layer (``multicopter.problems``) on
-its vectorised back end, the code the FMU runs, in chunks, in this process or
-on a Dask cluster; ``--verify N`` asks the same problems of N random designs
-through the FMU with fmpy, each design's every parameter included (a measured
+the vectorised Python model (the default) or on the native FMU's chain over
+whole arrays (``backend="native"``, ``validation.batch``), in chunks, in this
+process or on a Dask cluster; ``--verify N`` asks the same problems of N random
+designs through the FMU with fmpy, each design's every parameter included (a measured
 propeller, the discharge curve), and gives the largest deviation.
 """
 import math
@@ -16,6 +17,7 @@ import numpy as np
 from multicopter import interface, problems
 from multicopter.problems import G
 
+from ..batch import backend as make_backend
 from ..readers.catalogues import GROUPS, TESTED, Sweep, design_values
 from ..tables import fixed_width
 from .results import Writer, to_table
@@ -34,17 +36,19 @@ FLAGS = ("hover_throttle_saturated", "hover_motor_overcurrent", "hover_esc_overc
 
 
 UNITS = {"payload": "kg", "weight": "N", **QUANTITIES, **PROBLEM4}  # of the result's columns
+BACKEND_WORDS = {"native": "the native chain", "python": "the vectorised Python model"}
 
 
-def evaluate(sweep, start, stop, problem4=False):
+def evaluate(sweep, start, stop, problem4=False, backend="python"):
     """The result's columns (dict of arrays) for designs [start, stop) of the sweep."""
-    return evaluate_designs(sweep, np.arange(start, stop), problem4)
+    return evaluate_designs(sweep, np.arange(start, stop), problem4, backend)
 
 
-def evaluate_designs(sweep, indices, problem4=False):
-    """The result's columns (dict of arrays) for the designs at flat ``indices``."""
+def evaluate_designs(sweep, indices, problem4=False, backend="python"):
+    """The result's columns (dict of arrays) for the designs at flat ``indices``, on the back end of that name
+    (``batch.BACKENDS``)."""
     values, weight, idx = design_values(sweep, indices)
-    result = problems.all_problems(problems.Model(values), weight, problem4)
+    result = problems.all_problems(make_backend(backend, values), weight, problem4)
     columns = {"design": indices}
     columns.update({g: idx[k] for k, g in enumerate(GROUPS)})  # catalogue rows: names are attached on writing
     columns.update({"rotor_count": sweep.rotor_counts[idx[4]].astype(np.int64), "payload": sweep.payloads[idx[5]],
@@ -63,12 +67,12 @@ def chunks(size, chunk=CHUNK):
     return [(a, min(a + chunk, size)) for a in range(0, size, chunk)]
 
 
-def _in_process(sweep, ranges, problem4):
+def _in_process(sweep, ranges, problem4, backend):
     for a, b in ranges:
-        yield evaluate(sweep, a, b, problem4)
+        yield evaluate(sweep, a, b, problem4, backend)
 
 
-def _on_dask(sweep, ranges, problem4, workers, scheduler):
+def _on_dask(sweep, ranges, problem4, backend, workers, scheduler):
     """The chunks' columns in order, computed on a Dask cluster, a bounded number in flight."""
     from dask.distributed import Client, LocalCluster
 
@@ -79,7 +83,7 @@ def _on_dask(sweep, ranges, problem4, workers, scheduler):
             shared = client.scatter(sweep, broadcast=True)
             window = 2 * max(sum(client.nthreads().values()), 1)  # in flight: memory stays bounded
             todo = iter(ranges)
-            pending = deque(client.submit(evaluate, shared, a, b, problem4, pure=False)
+            pending = deque(client.submit(evaluate, shared, a, b, problem4, backend, pure=False)
                             for a, b in islice(todo, window))
             while pending:
                 future = pending.popleft()
@@ -87,7 +91,7 @@ def _on_dask(sweep, ranges, problem4, workers, scheduler):
                 future.release()
                 more = next(todo, None)
                 if more is not None:
-                    pending.append(client.submit(evaluate, shared, *more, problem4, pure=False))
+                    pending.append(client.submit(evaluate, shared, *more, problem4, backend, pure=False))
     finally:
         if cluster is not None:
             cluster.close()
@@ -104,6 +108,7 @@ class Summary:
     front: dict = field(default_factory=dict)  # (hover endurance, max load, design) of the Pareto front
     sample: list = field(default_factory=list)  # (hover endurance, max load) of feasible designs, for the plot
     seconds: float = 0.0
+    backend: str = "python"
 
     def add(self, columns, sample_size):
         ok = columns["feasible"]
@@ -130,7 +135,8 @@ def pareto_front(endurance, load, design):
     return e[keep], m[keep], d[keep]
 
 
-def run(sweep, out=None, problem4=False, workers=None, scheduler=None, chunk=CHUNK, sample=20000, progress=None):
+def run(sweep, out=None, problem4=False, workers=None, scheduler=None, chunk=CHUNK, sample=20000, progress=None,
+        backend="python"):
     """Evaluate every design of ``sweep``, stream the rows to ``out``, and summarise.
 
     Parameters
@@ -143,6 +149,8 @@ def run(sweep, out=None, problem4=False, workers=None, scheduler=None, chunk=CHU
         Run them on the existing Dask cluster at this address.
     progress : bool, optional
         A tqdm progress bar; by default when stderr is a terminal.
+    backend : str, optional
+        What evaluates the designs (``batch.BACKENDS``): the vectorised Python model (default) or the native chain.
 
     Returns
     -------
@@ -153,10 +161,10 @@ def run(sweep, out=None, problem4=False, workers=None, scheduler=None, chunk=CHU
     from tqdm import tqdm
 
     ranges = chunks(sweep.size, chunk)
-    results = (_on_dask(sweep, ranges, problem4, workers, scheduler) if workers or scheduler
-               else _in_process(sweep, ranges, problem4))
+    results = (_on_dask(sweep, ranges, problem4, backend, workers, scheduler) if workers or scheduler
+               else _in_process(sweep, ranges, problem4, backend))
     writer = Writer(out) if out else None
-    summary = Summary(sweep)
+    summary = Summary(sweep, backend=backend)
     start = time.perf_counter()
     per_chunk = max(1, sample * chunk // max(sweep.size, 1))
     with tqdm(total=sweep.size, unit="design", unit_scale=True, disable=None if progress is None else not progress,
@@ -180,7 +188,7 @@ def summary_text(summary):
     lines = [f"Sweep: {s.sweep.name} ({' x '.join(map(str, s.sweep.shape))} = {s.evaluated} designs: propellers x "
              f"motors x ESCs x batteries x rotor counts x payloads)",
              f"evaluated {s.evaluated} designs in {s.seconds:.2f} s ({s.evaluated / max(s.seconds, 1e-9):.3g} "
-             f"designs/s); feasible {s.feasible} (hovers, carries the payload with the throttle at "
+             f"designs/s, {BACKEND_WORDS[s.backend]}); feasible {s.feasible} (hovers, carries the payload with the throttle at "
              f"{problems.MAX_LOAD_DUTY_CYCLE:g}, every rating respected at hover and full throttle)"]
     lines.append(propeller_model_line(s.sweep))
     if not s.feasible:
@@ -228,7 +236,7 @@ def pareto_plot(summary, path):
     return save(fig, path)
 
 
-def verify(sweep, n, fmu, problem4=False, seed=0):
+def verify(sweep, n, fmu, problem4=False, seed=0, backend="python"):
     """Ask the problems of ``n`` random designs through the FMU and compare with the sweep's numbers.
 
     Returns
@@ -243,7 +251,7 @@ def verify(sweep, n, fmu, problem4=False, seed=0):
 
     rng = np.random.default_rng(seed)
     picks = np.sort(rng.choice(sweep.size, size=min(n, sweep.size), replace=False))
-    ours = evaluate_designs(sweep, picks, problem4)
+    ours = evaluate_designs(sweep, picks, problem4, backend)
     values, weight, _ = design_values(sweep, picks)
     worst, where, flags = 0.0, ("", -1), 0
     for k, design in enumerate(picks):

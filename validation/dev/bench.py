@@ -142,6 +142,15 @@ ROTOR_PARAMETERS = {f"rotor[{k}].throttle": 0.5 for k in range(2, 5)}
 HOST_STEP = 1e-3  # [s]: a million steps stay above the reserve of the Table II battery
 FMPY_STEPS = 20_000
 SCALAR_DESIGNS = 2000  # designs the scalar loop evaluates one by one
+BAND_DRAWS = 100_000  # the uncertainty band's draws (the Table II-V vehicle: Problems 1-4)
+# The streamed sweeps whose peak memory is compared: the bench sweep with 2 payloads (2^20 designs) and with 20
+# (10 x 2^20); each runs in a process of its own.
+MEMORY_PAYLOADS = (2, 20)
+DASK_WORKERS = 2
+DASK_PAYLOADS = 8  # 2^22 designs on Dask: long enough that the workers' start is a small part of the run
+BATCH_SIZES = tuple(4 ** k for k in range(3, 11))  # designs per chunk of the batch-size curve: 64 ... 2^20
+BATCH_DESIGNS = 1 << 17  # at least this many designs timed at each batch size
+BACKEND_LABELS = {"python": "vectorised Python model", "native": "native batch (C)"}
 
 
 def build_host(directory):
@@ -190,8 +199,9 @@ def fmpy_per_step(instance, steps=FMPY_STEPS):
     return (time.perf_counter() - start) / steps
 
 
-def bench_sweep():
-    """A synthetic sweep of 2^20 designs: its catalogues spread over the ranges of real components."""
+def bench_sweep(payloads=2):
+    """A synthetic sweep of 2^19 x ``payloads`` designs (2^20 by default): its catalogues spread over the ranges of
+    real components."""
     import numpy as np
 
     from ..readers.catalogues import Catalogue, Sweep
@@ -213,42 +223,153 @@ def bench_sweep():
                              voltage=np.where(k64 < 0.5, 12.0, 22.2), resistance=0.02 - 0.01 * k64,
                              max_discharge_rate=np.full(64, 35.0)),
     }
-    return Sweep("bench", load_vehicle("table2"), catalogues, np.array([4.0, 6.0]), np.array([0.0, 0.5]),
+    return Sweep("bench", load_vehicle("table2"), catalogues, np.array([4.0, 6.0]), np.linspace(0.0, 0.5, payloads),
                  np.array([0.45, 0.7]))
 
 
-def sweep_figures(tmp):
-    """(designs/s evaluating, designs/s end to end with Parquet, designs/s of a scalar loop, peak traced memory)."""
-    import numpy as np
+def sweep_rates(sweep, backend, tmp, workers=None):
+    """(designs/s evaluating, designs/s end to end with Parquet) on ``backend``, fastest of REPEATS; with ``workers``
+    the end to end on a Dask LocalCluster of that many (its start included) and no evaluation figure."""
+    from ..design.sweep import chunks, evaluate, run
 
-    from ..design.sweep import chunks, evaluate, evaluate_designs, run
+    evaluate(sweep, 0, 1000, backend=backend)  # warm-up: imports, the native library
 
-    sweep = bench_sweep()
-    evaluate(sweep, 0, 1000)  # warm-up
-
-    def evaluation_rate():
+    def evaluation():
         start = time.perf_counter()
         for a, b in chunks(sweep.size):
-            evaluate(sweep, a, b)
+            evaluate(sweep, a, b, backend=backend)
         return sweep.size / (time.perf_counter() - start)
 
-    def end_to_end_rate():
+    def end_to_end():
         start = time.perf_counter()
-        run(sweep, Path(tmp) / "bench.parquet", progress=False)
+        run(sweep, Path(tmp) / "bench.parquet", progress=False, backend=backend, workers=workers)
         return sweep.size / (time.perf_counter() - start)
 
-    evaluation = max(evaluation_rate() for _ in range(REPEATS))
-    end_to_end = max(end_to_end_rate() for _ in range(REPEATS))
-    tracemalloc.start()  # a run of its own: tracing slows it
-    run(sweep, Path(tmp) / "bench.parquet", progress=False)
-    peak = tracemalloc.get_traced_memory()[1]
-    tracemalloc.stop()
+    return (None if workers else max(evaluation() for _ in range(REPEATS))), max(end_to_end() for _ in range(REPEATS))
+
+
+def scalar_rate(sweep):
+    """Designs/s of SCALAR_DESIGNS of the sweep's designs evaluated one at a time (the Python model)."""
+    import numpy as np
+
+    from ..design.sweep import evaluate_designs
+
     picks = np.arange(0, sweep.size, sweep.size // SCALAR_DESIGNS)[:SCALAR_DESIGNS]
     start = time.perf_counter()
     for design in picks:
         evaluate_designs(sweep, np.array([design]))
-    scalar = len(picks) / (time.perf_counter() - start)
-    return sweep.size, evaluation, end_to_end, scalar, peak
+    return len(picks) / (time.perf_counter() - start)
+
+
+def streamed_peak(payloads, path):
+    """In this process: the bench sweep with ``payloads`` payloads streamed to Parquet at ``path``; prints the
+    designs and the process's peak resident set [KiB] (Linux's ru_maxrss)."""
+    import resource
+
+    from ..design.sweep import run
+
+    sweep = bench_sweep(payloads)
+    run(sweep, path, progress=False)
+    print(sweep.size, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
+
+
+def streamed_memory(tmp):
+    """[(designs, peak resident set [bytes])] of the streamed sweep at each of MEMORY_PAYLOADS, each run in a fresh
+    process (a process's peak never falls, so one process per size)."""
+    rows = []
+    for payloads in MEMORY_PAYLOADS:
+        path = Path(tmp) / f"memory{payloads}.parquet"
+        done = subprocess.run([sys.executable, "-c", "import sys; from validation.dev.bench import streamed_peak; "
+                               "streamed_peak(int(sys.argv[1]), sys.argv[2])", str(payloads), str(path)],
+                              capture_output=True, text=True, check=True)
+        designs, kib = map(int, done.stdout.split())
+        rows.append((designs, kib * 1024))
+        path.unlink()
+    return rows
+
+
+def batch_size_curve(path):
+    """Designs/s of the sweep's evaluation (Problems 1-3) against the designs per chunk, both back ends; the plot at
+    ``path``: [(size, {backend: designs/s})]."""
+    from ..batch import BACKENDS
+    from ..design.sweep import evaluate
+    from ..plots import plt, save
+
+    sweep = bench_sweep()
+    rows = []
+    for size in BATCH_SIZES:
+        rates = {}
+        for backend in BACKENDS:
+            evaluate(sweep, 0, size, backend=backend)  # warm-up
+            count, start = max(1, BATCH_DESIGNS // size), time.perf_counter()
+            for k in range(count):
+                a = (k * size) % (sweep.size - size + 1)
+                evaluate(sweep, a, a + size, backend=backend)
+            rates[backend] = count * size / (time.perf_counter() - start)
+        rows.append((size, rates))
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for backend in BACKENDS:
+        ax.loglog([r[0] for r in rows], [r[1][backend] for r in rows], "o-", label=BACKEND_LABELS[backend])
+    ax.set(xlabel="designs per chunk", ylabel="designs per second (Problems 1-3, one core)",
+           title="sweep evaluation against the batch size")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    save(fig, path)
+    return rows
+
+
+def band_seconds(backend, draws=BAND_DRAWS):
+    """Seconds of an uncertainty band of ``draws`` draws on the Table II-V vehicle (Problems 1-4), fastest of
+    REPEATS."""
+    from ..design.uncertainty import band
+
+    vehicle = load_vehicle("table2")
+    band(vehicle, 100, backend=backend)  # warm-up
+
+    def once():
+        start = time.perf_counter()
+        band(vehicle, draws, backend=backend)
+        return time.perf_counter() - start
+
+    return min(once() for _ in range(REPEATS))
+
+
+def print_design_figures(plot):
+    """The sweep's and the band's figures, each back end against the vectorised Python model in the same run."""
+    from ..batch import BACKENDS
+
+    sweep = bench_sweep()
+    with tempfile.TemporaryDirectory(prefix="benchsweep_") as tmp:
+        rates = {backend: sweep_rates(sweep, backend, tmp) for backend in BACKENDS}
+        scalar = scalar_rate(sweep)
+        big = bench_sweep(DASK_PAYLOADS)
+        alone = sweep_rates(big, "python", tmp)[1]
+        dask = sweep_rates(big, "python", tmp, workers=DASK_WORKERS)[1]
+        memory = streamed_memory(tmp)
+    print(f"design sweep of {sweep.size} designs (Problems 1-3, one core, chunks of {CHUNK}), fastest of {REPEATS}:")
+    for backend in BACKENDS:
+        evaluation, end_to_end = rates[backend]
+        print(f"  {BACKEND_LABELS[backend]:24s} evaluation {evaluation:10.3g} designs/s, end to end with Parquet "
+              f"{end_to_end:10.3g} designs/s; ratios to the vectorised model {evaluation / rates['python'][0]:5.2f}, "
+              f"{end_to_end / rates['python'][1]:5.2f}")
+    print(f"  scalar loop              {scalar:21.3g} designs/s ({SCALAR_DESIGNS} designs one at a time); the vectorised "
+          f"model {rates['python'][0] / scalar:.0f} times it")
+    print(f"  on Dask, {DASK_WORKERS} workers, {big.size} designs end to end (the cluster's start included): "
+          f"{dask:.3g} designs/s, {dask / alone:.2f} times one core's {alone:.3g}")
+    (small, small_peak), (large, large_peak) = memory
+    print(f"  peak resident memory streamed to Parquet: {small_peak / 2**20:.0f} MiB at {small} designs, "
+          f"{large_peak / 2**20:.0f} MiB at {large} ({large_peak / small_peak:.2f} times, for {large / small:.0f} "
+          "times the designs)")
+    if plot:
+        rows = batch_size_curve(plot)
+        best = {backend: max(rows, key=lambda r: r[1][backend]) for backend in BACKENDS}
+        print(f"  designs/s against the designs per chunk ({BATCH_SIZES[0]} to {BATCH_SIZES[-1]}): {plot}; fastest "
+              + ", ".join(f"{BACKEND_LABELS[b]} {best[b][1][b]:.3g} at {best[b][0]}" for b in BACKENDS))
+    seconds = {backend: band_seconds(backend) for backend in BACKENDS}
+    print(f"uncertainty band of {BAND_DRAWS} draws (the Table II-V vehicle, Problems 1-4), fastest of {REPEATS}:")
+    for backend in BACKENDS:
+        print(f"  {BACKEND_LABELS[backend]:24s} {seconds[backend]:7.2f} s   ratio to the vectorised model "
+              f"{seconds[backend] / seconds['python']:5.2f}")
 
 
 def main(argv=None):
@@ -257,6 +378,8 @@ def main(argv=None):
     parser.add_argument("--native", default=str(DEFAULT_NATIVE), help="the native FMU (default: %(default)s)")
     parser.add_argument("--rotors", default=str(Path(DEFAULT_NATIVE).parent / "MulticopterRotors.fmu"),
                         help="the rotor-level FMU (default: %(default)s)")
+    parser.add_argument("--plot", default=str(Path("build") / "plots" / "bench_batch_size.png"),
+                        help="the plot of designs/s against the designs per chunk (default: %(default)s; '' for none)")
     args = parser.parse_args(argv)
     fmus = {"native": args.native, "pythonfmu": args.fmu}
     vehicle = load_vehicle("table2")
@@ -307,13 +430,7 @@ def main(argv=None):
               f"trivial FMU: time {seconds / best['trivial'][0]:5.2f}, memory {memory / max(best['trivial'][1], 1):5.2f}")
     print(f"  the mission runner (records every output, budget per segment) on the pythonfmu FMU: {runner_s:.3f} s, "
           f"{len(result.records)} records; {result.verdict}")
-    with tempfile.TemporaryDirectory(prefix="benchsweep_") as tmp:
-        designs, evaluation, end_to_end, scalar, peak = sweep_figures(tmp)
-    print(f"design sweep of {designs} designs (Problems 1-3, one core, chunks of {CHUNK}), fastest of {REPEATS}:")
-    print(f"  vectorised evaluation   {evaluation:12.3g} designs/s")
-    print(f"  end to end with Parquet {end_to_end:12.3g} designs/s   peak traced memory {peak / 2**20:7.1f} MiB")
-    print(f"  scalar loop             {scalar:12.3g} designs/s   ({SCALAR_DESIGNS} designs one at a time)")
-    print(f"  ratio vectorised / scalar loop {evaluation / scalar:9.0f}")
+    print_design_figures(args.plot)
     return 0
 
 

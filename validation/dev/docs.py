@@ -131,15 +131,16 @@ def m100_mission_block(native):
     return fenced("\n\n".join(text))
 
 
-def m100_results(native):
-    """What the Matrice 100 blocks need: the campaign, the fits, the replays."""
+def m100_results(native, recordings=None, fitted=None):
+    """What the Matrice 100 blocks need: the campaign, the fits, the replays; ``recordings`` (the shipped campaign)
+    and ``fitted`` (``logfit.fit_vehicle``'s answer on them) where already at hand."""
     from .. import logfit, replay
     from ..readers.campaign import SHIPPED, read_campaign
     from ..readers.vehicles import load_vehicle
 
-    recordings = read_campaign(SHIPPED)
+    recordings = recordings or read_campaign(SHIPPED)
     specs = load_vehicle("matrice100")
-    fitted, fit = logfit.fit_vehicle(specs, recordings)
+    fitted, fit = fitted or logfit.fit_vehicle(specs, recordings)
     replays = {key: replay.fly_campaign(recordings, v, native) for key, v in (
         ("matrice100", specs), ("matrice100_calibrated", load_vehicle("matrice100_calibrated")))}
     refits = {label: replays["matrice100_calibrated"] if extensions == logfit.EXTENSIONS else replay.fly_campaign(
@@ -217,12 +218,13 @@ def render(fmu=DEFAULT_FMU, native=DEFAULT_NATIVE):
     }
 
 
-def m100_blocks(native, cross_validate=True):
-    """The Matrice 100 blocks; the cross-validation (18 fits, minutes) where asked."""
+def m100_blocks(native, cross_validate=True, recordings=None, fitted=None):
+    """The Matrice 100 blocks; the cross-validation (18 fits, minutes) where asked; ``recordings`` and ``fitted`` as
+    ``m100_results`` takes them."""
     from .. import logfit
     from ..render import cross_validation_text
 
-    recordings, specs, fitted, fit, replays, refits = m100_results(native)
+    recordings, specs, fitted, fit, replays, refits = m100_results(native, recordings, fitted)
     blocks = {"m100-flights": m100_flights_block({k: replays[k] for k in ("matrice100", "matrice100_calibrated")}),
               "m100-fit": m100_fit_block(specs, fitted, fit),
               "m100-extensions": m100_extensions_block(refits),
