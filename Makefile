@@ -17,7 +17,7 @@ CHAIN_SOURCES := $(wildcard fmu_src/glue/* fmu_src/model/* fmu_src/chain/* fmu_s
 NATIVE_SOURCES := $(CHAIN_SOURCES) $(wildcard fmu_src/MulticopterPropulsion/*)
 EXAMPLE_SOURCES := $(wildcard fmu_src/glue/* fmu_src/fmu_examples/*) fmu_src/fmu_build/system.py
 
-.PHONY: all validate test test-oldest kernels lock fuzz fmu native fmi3 rotors ssp bench interop docs clean
+.PHONY: all validate validate-stages mingw test test-oldest kernels lock fuzz fmu native fmi3 rotors ssp bench interop docs clean
 
 # $(call apt,PACKAGE): a Debian package the target needs. Installed when missing where we may (as root,
 # as on CI); elsewhere the build stops with the line to run.
@@ -78,16 +78,19 @@ $(FMU): $(VENV)/.installed $(SOURCES)
 
 fmu: $(FMU)
 
-# The native FMU: linux64, win64 where the cross-compiler is (installed as root), and the sources.
-$(NATIVE): $(VENV)/.installed $(NATIVE_SOURCES)
+# The win64 cross-compiler, installed where we may, once before the native builds (which make -j runs at once): an
+# order-only prerequisite of each, so that it rebuilds none.
+mingw:
 	$(call apt_if_root,gcc-mingw-w64-x86-64)
+
+# The native FMU: linux64, win64 where the cross-compiler is (installed as root), and the sources.
+$(NATIVE): $(VENV)/.installed $(NATIVE_SOURCES) | mingw
 	$(PY) -m fmu_build.native $@
 
 native: $(NATIVE)
 
 # The same model as an FMI 3.0 FMU (Co-Simulation and Model Exchange): fmi3.c in place of fmi2.c.
-$(FMI3): $(VENV)/.installed $(NATIVE_SOURCES)
-	$(call apt_if_root,gcc-mingw-w64-x86-64)
+$(FMI3): $(VENV)/.installed $(NATIVE_SOURCES) | mingw
 	$(PY) -m fmu_build.native $@ --fmi3
 
 fmi3: $(FMI3)
@@ -95,12 +98,10 @@ fmi3: $(FMI3)
 # The rotor-level FMU (a command per rotor, rotor dynamics, one battery) from the same C model: FMI 2.0 and FMI 3.0,
 # Co-Simulation and Model Exchange.
 ROTOR_SOURCES := $(CHAIN_SOURCES) $(wildcard fmu_src/MulticopterRotors/*)
-$(ROTORS): $(VENV)/.installed $(ROTOR_SOURCES)
-	$(call apt_if_root,gcc-mingw-w64-x86-64)
+$(ROTORS): $(VENV)/.installed $(ROTOR_SOURCES) | mingw
 	$(PY) -m fmu_build.rotors $@
 
-$(ROTORS3): $(VENV)/.installed $(ROTOR_SOURCES)
-	$(call apt_if_root,gcc-mingw-w64-x86-64)
+$(ROTORS3): $(VENV)/.installed $(ROTOR_SOURCES) | mingw
 	$(PY) -m fmu_build.rotors $@ --fmi3
 
 rotors: $(ROTORS) $(ROTORS3)
@@ -131,23 +132,42 @@ REFS := $(FMU:.fmu=_ref.csv) $(NATIVE:.fmu=_ref.csv) $(FMI3:.fmu=_ref.csv) $(ROT
 # recordings with the vehicle from its specifications and the calibrated one (parity plots in build/), refit the
 # calibrated one, check that it reproduces the shipped file, and cross-validate it.
 M100 := validation/data/cmu-m100
-validate: $(FMU) $(NATIVE) $(FMI3) $(ROTORS) $(ROTORS3) $(SSP) $(QUAD) $(REFS)
+# Each stage a target of its own, run on every core (make -j) with each stage's output kept together: the builds as
+# they come free, then the checks, the longest (the vehicle fit) first; the same commands, and the same results, as
+# one after the other.
+JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+STAGES := fit-vehicle calibrate fmus altitude-hold quadrotor problems-pythonfmu problems-native flights-specs flights-calibrated
+validate:
+	$(MAKE) --no-print-directory -j$(JOBS) --output-sync=target validate-stages
+
+validate-stages: $(addprefix validate-,$(STAGES))
+
+validate-fmus: $(FMU) $(NATIVE) $(FMI3) $(ROTORS) $(ROTORS3) $(REFS)
 	$(VENV)/bin/fmpy validate $(FMU)
 	$(VENV)/bin/fmpy validate $(NATIVE)
 	$(VENV)/bin/fmpy validate $(FMI3)
 	$(VENV)/bin/fmpy validate $(ROTORS)
 	$(VENV)/bin/fmpy validate $(ROTORS3)
+validate-altitude-hold: $(SSP)
 	$(PY) -m validation system $(SSP) --plot build/altitude_hold.png
+validate-quadrotor: $(QUAD) $(NATIVE)
 	$(PY) -m validation system $(QUAD) --plot build/quadrotor.png --propulsion-fmu $(NATIVE)
+validate-problems-pythonfmu: $(FMU)
 	$(PY) -m validation validate --fmu $(FMU) --out build
+validate-problems-native: $(NATIVE)
 	$(PY) -m validation validate --fmu $(NATIVE) --out build/native
+validate-calibrate: $(VENV)/.installed
 	$(PY) -m validation calibrate --out build
+validate-flights-specs: $(NATIVE)
 	$(PY) -m validation flights $(M100) --vehicle matrice100 --fmu $(NATIVE) --plot build/flights_matrice100.png \
 	  --out build/flights_matrice100.csv
+validate-flights-calibrated: $(NATIVE)
 	$(PY) -m validation flights $(M100) --vehicle matrice100_calibrated --fmu $(NATIVE) \
 	  --plot build/flights_matrice100_calibrated.png --out build/flights_matrice100_calibrated.csv
+validate-fit-vehicle: $(VENV)/.installed
 	$(PY) -m validation fit-vehicle matrice100 --logs $(M100) --out build/matrice100_calibrated.toml \
 	  --check validation/vehicles/matrice100_calibrated.toml --cross-validate
+.PHONY: $(addprefix validate-,$(STAGES))
 
 # The suite on every core (pytest-xdist), a test file per worker at a time: a file's module fixtures (a campaign read,
 # a fit) are made once. The same tests, and the same results, on any number of cores.
