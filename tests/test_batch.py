@@ -9,7 +9,7 @@ from fmu_build import batch as batch_build
 from multicopter import interface, problems
 from test_native import NATIVE_TOLERANCE
 from validation.backend import FmuBackend
-from validation.batch import NativeModel, backend
+from validation.batch import NativeModel, backend, faster_backend
 from validation.readers.vehicles import Vehicle, shipped_vehicles
 
 SEED = 34  # the random designs: the same every run
@@ -121,6 +121,8 @@ def test_a_hover_flown_to_the_reserve_is_the_python_models():
 
 
 def test_the_back_ends_are_named_and_an_unknown_one_is_refused():
+    assert faster_backend(shipped_vehicles()["table2"].all_parameters()) == "python"
+    assert faster_backend({"battery.discharge_curve": np.array([False, True])}) == "native"
     assert isinstance(backend("native", {}), NativeModel)
     assert isinstance(backend("python", {}), problems.Model)
     with pytest.raises(ValueError, match="backend 'numba': allowed python, native"):

@@ -100,7 +100,7 @@ def parser():
     sw.add_argument("--seed", type=int, default=0, help="the random designs of --verify (default: %(default)s)")
     sw.add_argument("--plot", action="store_true", help="write the Pareto plot under PLOT_DIR")
     sw.add_argument("--plot-dir", default="build/plots", help="folder for the plot (default: %(default)s)")
-    backend_option(sw, "the designs")
+    backend_option(sw, "the designs", "python")
     sw.set_defaults(run=commands.sweep, read=lambda a: load_sweep(a.file), needs_fmu=lambda a: bool(a.verify))
 
     ca = sub.add_parser("calibrate", parents=[common],
@@ -239,14 +239,17 @@ def published(parse):
     return figure
 
 
-def backend_option(parser, what):
-    """--backend: what evaluates ``what``, the native chain (batch.NativeModel) or the vectorised Python model."""
+def backend_option(parser, what, default=None):
+    """--backend: what evaluates ``what``, the native chain (batch.NativeModel) or the vectorised Python model; by
+    default ``default``, or (None) the faster for the vehicle (batch.faster_backend)."""
     from .batch import BACKENDS
 
-    parser.add_argument("--backend", choices=BACKENDS, default=BACKENDS[0],
-                        help=f"what evaluates {what}: the vectorised Python model (multicopter.problems.Model, the "
-                             "default) or the native FMU's chain on whole arrays, bit for bit the native FMU's (it "
-                             "needs a C compiler the first time)")
+    said = (f"default: {default}" if default else "default: the faster for the vehicle, native where the hover is "
+            "flown to the reserve (the discharge curve), python elsewhere")
+    parser.add_argument("--backend", choices=BACKENDS, default=default,
+                        help=f"what evaluates {what}: python, the vectorised Python model (multicopter.problems.Model), "
+                             "or native, the native FMU's chain on whole arrays, bit for bit the native FMU's (it "
+                             f"needs a C compiler the first time); {said}")
 
 
 def count(low):

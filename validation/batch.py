@@ -4,10 +4,11 @@ arrays, one C call per question (``fmu_src/batch/batch.c``, built by ``fmu_build
 :class:`NativeModel` answers as :class:`multicopter.problems.Model` does (the same values in, the same outputs by
 name out) and evaluates what the native FMU evaluates, element by element, with no Python per element: the same
 numbers as the FMU to the last bit (tests/test_batch.py: the native FMU, this back end and the Python model over the
-paper's vehicles and random designs). Sweeps and bands take it with ``--backend native``. It is not their default:
-each element of a batch is a vehicle of its own, whose derived constants (the air density, eq. (6)'s coefficients,
-the powers of the diameter) cost scalar libm calls, where numpy's loops over the whole batch use the CPU's vector
-units; a hover flown to the reserve (the discharge curve), a loop over time, is where it is the faster.
+paper's vehicles and random designs). Bands take it where the hover is flown to the reserve (the discharge curve), a
+loop over time that the Python model takes a numpy call per step for; sweeps and other bands stay on the Python model
+unless asked (``--backend native``): each element of a batch is a vehicle of its own, whose derived constants (the
+air density, eq. (6)'s coefficients, the powers of the diameter) cost scalar libm calls here, where numpy's loops
+over the whole batch use the CPU's vector units (``faster_backend``; ``make bench`` measures both).
 """
 import ctypes
 import functools
@@ -21,8 +22,7 @@ PARAMETERS = tuple(v.name for v in interface.PARAMETERS)
 INPUTS = tuple(v.name for v in interface.INPUTS)
 OUTPUTS = tuple(v.name for v in interface.OUTPUTS)
 BOOLEAN = frozenset(v.name for v in interface.OUTPUTS if v.type == "Boolean")
-# What a sweep or a band runs on: problems.Model (the default: numpy's SIMD loops make it the faster one for batches of
-# distinct vehicles, docs/development.md "The native batch back end"), or this module's.
+# What a sweep or a band runs on: problems.Model, or this module's (faster_backend: which is the faster for a vehicle).
 BACKENDS = ("python", "native")
 
 _DOUBLES = ctypes.POINTER(ctypes.c_double)
@@ -127,6 +127,14 @@ class NativeModel:
         self.lib.batch_hover_to_reserve(*layout.arguments(), float(step), minutes.ctypes.data_as(_DOUBLES))
         result = layout.shaped(minutes)
         return float(result) if np.ndim(result) == 0 else result
+
+
+def faster_backend(values):
+    """The back end that answers the problems of these parameter values the faster (``make bench``, docs/development.md
+    "The native batch back end"): the native chain where the hover is flown to the reserve (the discharge curve: a
+    loop over time, in C rather than a numpy call per step), else the vectorised Python model (each element a vehicle
+    of its own, where numpy's loops use the CPU's vector units and the C chain scalar libm calls)."""
+    return "native" if np.any(np.asarray(values.get("battery.discharge_curve", False))) else "python"
 
 
 def backend(name, values):

@@ -21,7 +21,7 @@ import numpy as np
 
 from multicopter import problems
 
-from ..batch import backend as make_backend
+from ..batch import backend as make_backend, faster_backend
 from ..readers import propeller_data
 from ..readers.propeller_data import DATABASE, read_calibration
 
@@ -154,7 +154,7 @@ def _held_out_draws(values, spread, samples, rng):
             "propeller.oswald_factor": values["propeller.oswald_factor"] / s}
 
 
-def band(vehicle, samples, seed=0, head_wind=0.0, backend="native"):
+def band(vehicle, samples, seed=0, head_wind=0.0, backend=None):
     """Problems 1-3 (and 4 in ``head_wind`` [m/s], with a frontal area) over ``samples`` draws of the propeller
     constants.
 
@@ -164,12 +164,14 @@ def band(vehicle, samples, seed=0, head_wind=0.0, backend="native"):
         {quantity: {"p5", "p50", "p95", "mean", "nominal", "nominal_percentile"}}, the samples {quantity: array},
         the ranges drawn from, and the log-normal spread drawn with (``propeller_spread`` at the nominal hover and
         full-throttle speeds). Percentiles and means leave out the draws where a quantity has no value (nan).
-        ``backend`` names what evaluates them (``batch.BACKENDS``): the native chain (the default: the faster here, most
-        where the hover is flown to the reserve), or the vectorised Python model.
+        ``backend`` names what evaluates them (``batch.BACKENDS``); by default the faster for the vehicle
+        (``batch.faster_backend``): the native chain where the hover is flown to the reserve, else the vectorised
+        Python model.
     """
     drawn = ranges(vehicle)
     rng = np.random.default_rng(seed)
     values = vehicle.all_parameters()
+    backend = backend or faster_backend(values)
     problem4 = "vehicle.frontal_area" in vehicle.parameters
     nominal = problems.all_problems(make_backend(backend, values), vehicle.weight, problem4, head_wind)
     spread = None if vehicle.uncertainty else propeller_spread(
