@@ -112,6 +112,9 @@ class NativeModel:
 
     def start(self, settings, inputs, names=None):
         """Every FMU output (or those in ``names``) at the start of a flight, by name, in the FMU's units."""
+        unknown = set(names or ()) - set(OUTPUTS)
+        if unknown:
+            raise KeyError(f"no FMU output {', '.join(sorted(unknown))}")
         layout = _Layout({**self.values, **settings}, inputs)
         size = layout.outer * layout.inner
         wanted = {n: np.empty(size) for n in (OUTPUTS if names is None else names)}

@@ -1,5 +1,5 @@
-/* The propulsion chain on whole arrays: the back end of sweeps, uncertainty bands and fits (validation/batch.py loads
- * it). Each element is what the native propulsion FMU would output at the start of a flight with those parameters
+/* The propulsion chain on whole arrays: a back end the sweeps and the uncertainty bands can take (validation/batch.py
+ * loads it). Each element is what the native propulsion FMU would output at the start of a flight with those parameters
  * and inputs: the same model.c, the same variable table (variables.c, from interface.py) and its units, compiled with
  * the FMU's flags, so that the two agree to the last bit. No FMI, no checks of the values: like the vectorised model
  * (multicopter.problems.Model) it evaluates what it is given, and a value it cannot evaluate comes out NaN.
@@ -25,9 +25,7 @@
 #define N_INPUTS (FIRST_OUTPUT - FIRST_INPUT)
 #define N_OUTPUTS (N_VARIABLES - FIRST_OUTPUT)
 
-EXPORT int batch_parameters(void) { return N_PARAMETERS; }
-EXPORT int batch_inputs(void) { return N_INPUTS; }
-EXPORT int batch_outputs(void) { return N_OUTPUTS; }
+/* a variable's name by value reference (NULL past the table): the loader checks the table against interface.py */
 EXPORT const char *batch_name(int vr) { return vr >= 0 && vr < N_VARIABLES ? VARIABLES[vr].name : NULL; }
 
 /* The parameters that vary from group to group, by value reference: the others are copied once (constants). */

@@ -188,8 +188,8 @@ def summary_text(summary):
     lines = [f"Sweep: {s.sweep.name} ({' x '.join(map(str, s.sweep.shape))} = {s.evaluated} designs: propellers x "
              f"motors x ESCs x batteries x rotor counts x payloads)",
              f"evaluated {s.evaluated} designs in {s.seconds:.2f} s ({s.evaluated / max(s.seconds, 1e-9):.3g} "
-             f"designs/s, {BACKEND_WORDS[s.backend]}); feasible {s.feasible} (hovers, carries the payload with the throttle at "
-             f"{problems.MAX_LOAD_DUTY_CYCLE:g}, every rating respected at hover and full throttle)"]
+             f"designs/s, {BACKEND_WORDS[s.backend]}); feasible {s.feasible} (hovers, carries the payload with the "
+             f"throttle at {problems.MAX_LOAD_DUTY_CYCLE:g}, every rating respected at hover and full throttle)"]
     lines.append(propeller_model_line(s.sweep))
     if not s.feasible:
         return "\n".join(lines + ["no feasible design"])
