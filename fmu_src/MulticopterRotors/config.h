@@ -19,7 +19,8 @@ typedef struct {
     ChainCache chain;          /* the vehicle and the problems (chain.c) */
     Rotors rotors, good_rotors; /* the rotors' parameters: present, and at the last good values */
     RotorInputs inputs;
-    RotorsPoint point;         /* at the last good values */
+    RotorsPoint points[2];     /* points[held]: at the last good values; the other the next evaluation's */
+    int held;
 } Cache;
 
 #endif

@@ -27,8 +27,8 @@ typedef struct {
     double time_constant[ROTORS]; /* [s]: each rotor's, J over the damping of its speed's equation */
 } RotorsPoint;
 
-/* the rotors at speeds (rad/s) on a pack at the voltage u_b [V] */
-RotorsPoint rotors_point(const Propulsion *spec, const Derived *d, const Rotors *rotors, const RotorInputs *inputs,
-                         const double *speed, double u_b);
+/* the rotors at speeds (rad/s) on a pack at the voltage u_b [V], into *p */
+void rotors_point(const Propulsion *spec, const Derived *d, const Rotors *rotors, const RotorInputs *inputs,
+                  const double *speed, double u_b, RotorsPoint *p);
 
 #endif

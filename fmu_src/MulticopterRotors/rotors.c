@@ -8,7 +8,9 @@
  * MAX_SUBSTEP nor than TAU_FRACTION of the fastest rotor's time constant at the step's start
  * (RotorsPoint.time_constant): the step is stable and accurate for any host step, and its error does not grow with
  * it. Two evaluations of the rotors a sub-step, the first the point the FMU holds at the step's start, which also
- * gives the time constants. RK4, before, cost twice the evaluations for the same time constant to the printed digits
+ * gives the time constants; the midpoint stage computes only the accelerations and the pack's current
+ * (rotors_rates). The FMU holds two points and flips between them (Cache.points, held), so that an evaluation
+ * writes in place and the last good point stays where a new one is not finite. RK4, before, cost twice the evaluations for the same time constant to the printed digits
  * at the default rotor's 1 ms steps; the tests' tolerances hold either (docs/hosts.md, issue 34).
  * One piece: the rotor-level FMU's model and policy, from its checks to its states; its model mirrors no Python module
  * (the tests hold it to the propulsion FMU's chain at a steady state). */
@@ -85,42 +87,72 @@ static double motor_currents(const Propulsion *s, const Derived *d, int n, const
     return u_e;
 }
 
-RotorsPoint rotors_point(const Propulsion *s, const Derived *d, const Rotors *r, const RotorInputs *in,
-                         const double *speed, double u_b) {
-    RotorsPoint p;
-    double current[ROTORS], ke = d->back_emf_constant, esc_sum = 0.0, i_b_max;
-    int n = (int)s->rotor_count < ROTORS ? (int)s->rotor_count : ROTORS, k, extrapolated_any = 0;
-    memset(&p, 0, sizeof p);
+/* the rotors in use: the vehicle's count, at most ROTORS */
+static int rotor_count(const Propulsion *spec) {
+    return (int)spec->rotor_count < ROTORS ? (int)spec->rotor_count : ROTORS;
+}
+
+/* rotor k's acceleration [rad/s2] at its speed and motor current, with its thrust, torque coefficient and the motor's
+ * drive on it */
+static double rotor_acceleration(const Propulsion *s, const Derived *d, const Rotors *r, const RotorInputs *in, int k,
+                                 double speed, double current, double *t, double *cm, double *drive_out) {
+    double m, drive, acceleration;
+    rotor_load(s, d, speed, in->axial_speed[k], in->edgewise_speed[k], t, &m, cm);
+    drive = d->back_emf_constant * (current - s->no_load_current); /* K_T (I_m - I_m0): the motor's torque */
+    /* At rest the friction K_T I_m0 only holds: it meets a drive below it and no more, so a stopped rotor puts no
+     * torque on the body; it acts as K_T I_m0 only while the rotor turns. */
+    if (speed <= 0 && drive < 0) drive = 0.0;
+    acceleration = (drive - m) / r->inertia;
+    if (speed <= 0 && acceleration < 0) acceleration = 0.0; /* nor is a rotor at rest turned back */
+    *drive_out = drive;
+    return acceleration;
+}
+
+/* A sub-step's stage: the rotors' accelerations (into dw, 0 above the count) and the pack's current [A] at speeds w,
+ * the same arithmetic as rotors_point's, without what a stage does not need (time constants, flags, torques). */
+static double rotors_rates(const Propulsion *s, const Derived *d, const Rotors *r, const RotorInputs *in,
+                           const double *speed, double u_b, double *dw) {
+    double current[ROTORS], esc_sum = 0.0;
+    int n = rotor_count(s), k;
+    motor_currents(s, d, n, in->throttle, speed, u_b, current);
+    for (k = 0; k < ROTORS; k++) dw[k] = 0.0;
+    for (k = 0; k < n; k++) {
+        double t, cm, drive;
+        dw[k] = rotor_acceleration(s, d, r, in, k, speed[k], current[k], &t, &cm, &drive);
+        esc_sum += esc_current(in->throttle[k], current[k]);
+    }
+    return esc_sum + s->controller_current; /* [1] eq. (17), rotor by rotor */
+}
+
+void rotors_point(const Propulsion *s, const Derived *d, const Rotors *r, const RotorInputs *in, const double *speed,
+                  double u_b, RotorsPoint *out) {
+    RotorsPoint *const p = out; /* written in place: the FMU keeps two and flips between them (evaluate) */
+    double current[ROTORS], esc_sum = 0.0, i_b_max;
+    int n = rotor_count(s), k, extrapolated_any = 0;
+    memset(p, 0, sizeof *p);
     motor_currents(s, d, n, in->throttle, speed, u_b, current);
     for (k = 0; k < n; k++) {
-        double t, m, drive, cm;
-        rotor_load(s, d, speed[k], in->axial_speed[k], in->edgewise_speed[k], &t, &m, &cm);
-        p.time_constant[k] = time_constant_at(s, d, r, cm, speed[k]);
-        drive = ke * (current[k] - s->no_load_current); /* K_T (I_m - I_m0): the motor's torque on the rotor */
-        /* At rest the friction K_T I_m0 only holds: it meets a drive below it and no more, so a stopped rotor
-         * puts no torque on the body; it acts as K_T I_m0 only while the rotor turns. */
-        if (speed[k] <= 0 && drive < 0) drive = 0.0;
-        p.speed[k] = speed[k];
-        p.acceleration[k] = (drive - m) / r->inertia;
-        if (speed[k] <= 0 && p.acceleration[k] < 0) p.acceleration[k] = 0.0; /* nor is a rotor at rest turned back */
-        p.thrust[k] = t;
-        p.torque[k] = drive != 0 ? -r->direction[k] * drive : 0.0; /* no -0 from a rotor at rest */
-        p.motor_current[k] = current[k];
-        p.esc_current[k] = esc_current(in->throttle[k], current[k]);
-        p.motor_overcurrent[k] = current[k] > s->motor_max_current;
-        p.esc_overcurrent[k] = p.esc_current[k] > s->esc_max_current;
-        p.total_thrust += t;
-        p.yaw_torque += p.torque[k];
-        esc_sum += p.esc_current[k];
+        double t, drive, cm;
+        p->acceleration[k] = rotor_acceleration(s, d, r, in, k, speed[k], current[k], &t, &cm, &drive);
+        p->time_constant[k] = time_constant_at(s, d, r, cm, speed[k]);
+        p->speed[k] = speed[k];
+        p->thrust[k] = t;
+        p->torque[k] = drive != 0 ? -r->direction[k] * drive : 0.0; /* no -0 from a rotor at rest */
+        p->motor_current[k] = current[k];
+        p->esc_current[k] = esc_current(in->throttle[k], current[k]);
+        p->motor_overcurrent[k] = current[k] > s->motor_max_current;
+        p->esc_overcurrent[k] = p->esc_current[k] > s->esc_max_current;
+        p->total_thrust += t;
+        p->yaw_torque += p->torque[k];
+        esc_sum += p->esc_current[k];
         extrapolated_any |= d->speed_dependent && extrapolated(s, speed[k]);
     }
-    p.battery_current = esc_sum + s->controller_current; /* [1] eq. (17), rotor by rotor */
-    p.battery_voltage = u_b;
-    p.esc_voltage = esc_input_voltage(u_b, p.battery_current, s->battery_resistance);
+    p->battery_current = esc_sum + s->controller_current; /* [1] eq. (17), rotor by rotor */
+    p->battery_voltage = u_b;
+    p->esc_voltage = esc_input_voltage(u_b, p->battery_current, s->battery_resistance);
     i_b_max = max_battery_current(s->capacity, s->max_discharge_rate);
-    p.battery_overcurrent = s->max_discharge_rate > 0 && p.battery_current > i_b_max;
-    p.propeller_extrapolated = extrapolated_any;
-    return p;
+    p->battery_overcurrent = s->max_discharge_rate > 0 && p->battery_current > i_b_max;
+    p->propeller_extrapolated = extrapolated_any;
 }
 
 
@@ -130,10 +162,6 @@ RotorsPoint rotors_point(const Propulsion *s, const Derived *d, const Rotors *r,
 
 /* an empty battery ends the flight */
 int terminated(const Model *m) { return m->s.state.flight.empty != 0; }
-
-static int rotor_count(const Propulsion *spec) {
-    return (int)spec->rotor_count < ROTORS ? (int)spec->rotor_count : ROTORS;
-}
 
 /* the values of variables first to last - 1 that are fields of a struct (source) into it: the rotors' parameters
  * (among the parameters, before FIRST_INPUT), the inputs (FIRST_INPUT to FIRST_OUTPUT: evaluated at every step, so
@@ -165,12 +193,8 @@ void check_own_parameters(Model *m, int log_all) {
     from_values(v, SOURCE_ROTORS, (char *)&m->cache.rotors, 0, FIRST_INPUT);
 }
 
-/* the point at the present speeds and charge */
-static RotorsPoint point_now(const Propulsion *spec, const Derived *d, const Rotors *r, const RotorInputs *in,
-                             const double *speed, double used_charge, FlightState flight) {
-    flight.used_charge = used_charge;
-    return rotors_point(spec, d, r, in, speed, battery_voltage(spec, &flight));
-}
+/* the point the FMU holds: at the last good values */
+static const RotorsPoint *held(const Model *m) { return &m->cache.points[m->cache.held]; }
 
 /* the index, among the point's doubles, of its first field that is not finite; -1 where all are. The rotors above
  * the count are zeros (rotors_point), so only the count's are looked at, in the order of the fields. */
@@ -179,7 +203,10 @@ static int first_not_finite(const RotorsPoint *p, int n) {
     const int arrays = (int)(offsetof(RotorsPoint, total_thrust) / sizeof(double)) / ROTORS;
     const int scalars = (int)((offsetof(RotorsPoint, time_constant) - offsetof(RotorsPoint, total_thrust))
                               / sizeof(double));
+    double sum = 0.0;
     int a, k, i;
+    for (i = 0; i < (int)(sizeof *p / sizeof(double)); i++) sum += 0.5 * field[i]; /* halved: no overflow to inf */
+    if (isfinite(sum)) return -1; /* NaN and inf carry through a sum: the fields one by one only where it is not */
     for (a = 0; a < arrays; a++)
         for (k = 0; k < n; k++)
             if (!isfinite(field[a * ROTORS + k])) return a * ROTORS + k;
@@ -192,29 +219,31 @@ static int first_not_finite(const RotorsPoint *p, int n) {
 
 void evaluate(Model *m, int log_all) {
     char text[MESSAGE_SIZE], names[512], a[64];
-    RotorsPoint point;
+    RotorsPoint *next = &m->cache.points[1 - m->cache.held]; /* the held point stays until this one is good */
     int i;
+    /* the inputs as set (checked next): copied only where a value was set since, not at a step's own evaluation */
+    if (m->cache.chain.inputs_new)
+        from_values(m->s.values, SOURCE_INPUTS, (char *)&m->cache.inputs, FIRST_INPUT, FIRST_OUTPUT);
     if (!inputs_checked(m, log_all)) return;
-    from_values(m->s.values, SOURCE_INPUTS, (char *)&m->cache.inputs, FIRST_INPUT, FIRST_OUTPUT);
-    point = point_now(&m->cache.chain.spec, &m->cache.chain.derived, &m->cache.rotors, &m->cache.inputs, m->s.state.speed,
-                      m->s.state.flight.used_charge, m->s.state.flight);
-    i = first_not_finite(&point, rotor_count(&m->cache.chain.spec));
+    rotors_point(&m->cache.chain.spec, &m->cache.chain.derived, &m->cache.rotors, &m->cache.inputs, m->s.state.speed,
+                 battery_voltage(&m->cache.chain.spec, &m->s.state.flight), next);
+    i = first_not_finite(next, rotor_count(&m->cache.chain.spec));
     if (i >= 0) {
         snprintf(names, sizeof names, "field %d", i);
-        snprintf(text, sizeof text, MSG_ROTORS_NOT_FINITE, names, repr(a, sizeof a, point.battery_voltage));
+        snprintf(text, sizeof text, MSG_ROTORS_NOT_FINITE, names, repr(a, sizeof a, next->battery_voltage));
         note_problem(m, log_all, text);
         return;
     }
     keep_good(m);
     m->cache.good_rotors = m->cache.rotors;
-    m->cache.point = point;
+    m->cache.held = 1 - m->cache.held;
 }
 
 void refresh_outputs(Model *m) {
     FlightOutputs flight;
     if (!outputs_due(m)) return;
-    flight = pack_outputs(&m->cache.chain.good_spec, &m->s.state.flight, m->cache.point.battery_current);
-    write_outputs(m, &m->cache.point, &flight);
+    flight = pack_outputs(&m->cache.chain.good_spec, &m->s.state.flight, held(m)->battery_current);
+    write_outputs(m, held(m), &flight);
 }
 
 /* initialization ends: every problem of the parameters logged (STATUS_ERROR); the pack full to its initial state of
@@ -232,25 +261,24 @@ Status initialize(Model *m) {
 }
 
 /* ---- Co-Simulation: RK2 in sub-steps ------------------------------------------------------- */
-/* d(speeds)/dt and the battery current at speeds w (held at 0 or above) and the charge drawn; the point in *at */
-static double rates(const Model *m, const double *w, double used, double *dw, RotorsPoint *at) {
+/* d(speeds)/dt and the battery current at speeds w (held at 0 or above) and the charge drawn */
+static double rates(const Model *m, const double *w, double used, double *dw) {
     const Cache *c = &m->cache;
+    FlightState flight = m->s.state.flight;
     double held[ROTORS];
-    int k, n = rotor_count(&c->chain.good_spec);
+    int k;
     for (k = 0; k < ROTORS; k++) held[k] = w[k] > 0 ? w[k] : 0.0;
-    *at = point_now(&c->chain.good_spec, &c->chain.good_derived, &c->good_rotors, &c->inputs, held, used,
-                    m->s.state.flight);
-    for (k = 0; k < ROTORS; k++) dw[k] = k < n ? at->acceleration[k] : 0.0;
-    return at->battery_current;
+    flight.used_charge = used;
+    return rotors_rates(&c->chain.good_spec, &c->chain.good_derived, &c->good_rotors, &c->inputs, held,
+                        battery_voltage(&c->chain.good_spec, &flight), dw);
 }
 
 /* one midpoint sub-step of h from w and the charge drawn, given their rates k1, q1 there */
 static void rk2(const Model *m, double *w, double *used, double h, const double *k1, double q1) {
     double k2[ROTORS], y[ROTORS], q2;
-    RotorsPoint at;
     int k;
     for (k = 0; k < ROTORS; k++) y[k] = w[k] + 0.5 * h * k1[k];
-    q2 = rates(m, y, *used + 0.5 * h * q1, k2, &at);
+    q2 = rates(m, y, *used + 0.5 * h * q1, k2);
     for (k = 0; k < ROTORS; k++) {
         w[k] = w[k] + h * k2[k];
         if (w[k] < 0) w[k] = 0.0;
@@ -272,20 +300,19 @@ static int substeps(const Model *m, const RotorsPoint *start, double h) {
 Status step(Model *m, double time, double step_size) {
     FlightState *f = &m->s.state.flight;
     double initial, reserve, h, k1[ROTORS], q1;
-    RotorsPoint later; /* the first stage of the sub-steps after the first */
     int n, j;
     if (step_allowed(m, f, time) != STATUS_OK) return STATUS_DISCARD;
     initial = initial_charge(&m->cache.chain.good_spec);
     reserve = reserve_charge(&m->cache.chain.good_spec);
     /* the first stage is the point step_allowed left evaluated at the step's start (the speeds, the charge and
      * the inputs as they are): what rates would compute there */
-    for (j = 0; j < ROTORS; j++) k1[j] = m->cache.point.acceleration[j];
-    q1 = m->cache.point.battery_current;
-    n = substeps(m, &m->cache.point, step_size);
+    for (j = 0; j < ROTORS; j++) k1[j] = held(m)->acceleration[j];
+    q1 = held(m)->battery_current;
+    n = substeps(m, held(m), step_size);
     h = step_size / n;
     for (j = 0; j < n; j++) {
         double before = f->used_charge, at;
-        if (j > 0) q1 = rates(m, m->s.state.speed, f->used_charge, k1, &later);
+        if (j > 0) q1 = rates(m, m->s.state.speed, f->used_charge, k1);
         rk2(m, m->s.state.speed, &f->used_charge, h, k1, q1);
         at = time + j * h;
         if (f->used_charge >= initial && f->used_charge > before) { /* empty within this sub-step */
@@ -293,7 +320,7 @@ Status step(Model *m, double time, double step_size) {
             f->used_charge = initial;
             f->empty = f->reserve_reached = 1;
             m->cache.chain.dirty = 1;
-            return emptied(m, when, m->cache.point.battery_current);
+            return emptied(m, when, held(m)->battery_current);
         }
         if (!f->reserve_reached && initial - f->used_charge <= reserve && f->used_charge > before) {
             f->reserve_reached = 1;
@@ -312,8 +339,8 @@ Status derivatives(Model *m, double *dx) {
     int k, empty = m->s.state.flight.empty;
     Status status = derivatives_allowed(m);
     if (status != STATUS_OK) return status;
-    for (k = 0; k < ROTORS; k++) dx[k] = empty ? 0.0 : m->cache.point.acceleration[k] / rpm();
-    dx[ROTORS] = empty ? 0.0 : m->cache.point.battery_current;
+    for (k = 0; k < ROTORS; k++) dx[k] = empty ? 0.0 : held(m)->acceleration[k] / rpm();
+    dx[ROTORS] = empty ? 0.0 : held(m)->battery_current;
     return STATUS_OK;
 }
 
@@ -342,7 +369,7 @@ void state_nominals(const Model *m, double *nominal) {
 }
 
 int event_update(Model *m, int *changed) {
-    int empty = charge_event_update(m, &m->s.state.flight, m->cache.chain.good ? m->cache.point.battery_current : 0.0,
+    int empty = charge_event_update(m, &m->s.state.flight, m->cache.chain.good ? held(m)->battery_current : 0.0,
                                     changed);
     m->cache.chain.dirty = 1;
     return empty;

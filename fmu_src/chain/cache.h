@@ -5,6 +5,7 @@
 
 #include "messages.h"
 #include "model.h"
+#include "variables.h" /* FIRST_INPUT, FIRST_OUTPUT */
 
 typedef struct {
     int spec_stale;            /* a parameter changed since the spec was built */
@@ -12,6 +13,9 @@ typedef struct {
     Propulsion spec;
     Derived derived;
     int dirty;                 /* a value (or a state) changed since the point was evaluated */
+    int inputs_new;            /* a value was set since the inputs' ranges were last found good */
+    int inputs_good;           /* checked_inputs holds inputs found in range */
+    double checked_inputs[FIRST_OUTPUT - FIRST_INPUT]; /* the inputs as last found in range */
     int good;                  /* good_* hold the spec and point at the last good values */
     Propulsion good_spec;
     Derived good_derived;

@@ -14,8 +14,9 @@
 
 /* what changed, for the cache: an input only re-evaluates the point; a parameter rebuilds the spec */
 void invalidate(Model *m, Change change) {
-    m->cache.chain.dirty = 1;
+    m->cache.chain.dirty = m->cache.chain.inputs_new = 1;
     if (change == CHANGED_INPUT) return;
+    m->cache.chain.inputs_good = 0;
     m->cache.chain.spec_stale = 1;
     if (change == CHANGED_ALL) m->cache.chain.good = m->cache.chain.problems = 0;
 }
@@ -132,10 +133,20 @@ int inputs_checked(Model *m, int log_all) {
         c->spec_stale = c->problems > 0;
         c->spec_new = 1;
     }
-    for (i = FIRST_INPUT; i < FIRST_OUTPUT; i++)
-        if (outside_range(&VARIABLES[i], m->s.values[i]) &&
-            range_problem(text, sizeof text, &VARIABLES[i], m->s.values[i]))
-            note_problem(m, log_all, text);
+    /* The inputs' ranges: where a value was set since they were found good (a step's own evaluation, after it, sets
+     * none), and of those only the inputs whose value is not the one found good (a host sets a few a step). */
+    if (c->inputs_new) {
+        int before = c->problems;
+        for (i = FIRST_INPUT; i < FIRST_OUTPUT; i++) {
+            double x = m->s.values[i];
+            if (c->inputs_good && x == c->checked_inputs[i - FIRST_INPUT]) continue;
+            if (outside_range(&VARIABLES[i], x) && range_problem(text, sizeof text, &VARIABLES[i], x))
+                note_problem(m, log_all, text);
+        }
+        c->inputs_new = c->problems > before; /* an input out of range is said again at every evaluation */
+        c->inputs_good = !c->inputs_new;
+        if (c->inputs_good) memcpy(c->checked_inputs, m->s.values + FIRST_INPUT, sizeof c->checked_inputs);
+    }
     return c->problems == 0;
 }
 

@@ -17,8 +17,8 @@ void write_outputs(Model *m, const void *point, const FlightOutputs *flight);
 /* a problem of the present values: counted, the first kept; with log_all logged as an error and added to why every
  * step is refused (s.refusal) */
 void note_problem(Model *m, int log_all, const char *text);
-/* evaluate's beginning: the vehicle rebuilt and checked where a parameter changed, the inputs checked; 1 when the
- * present values have no problem */
+/* evaluate's beginning: the vehicle rebuilt and checked where a parameter changed, the inputs checked where a value
+ * was set since they were last found in range; 1 when the present values have no problem */
 int inputs_checked(Model *m, int log_all);
 /* evaluate's end: the present spec kept as the last good one */
 void keep_good(Model *m);

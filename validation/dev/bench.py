@@ -386,10 +386,15 @@ def main(argv=None):
     parameters = vehicle.start_values(HOVER, PARAMETERS)
     with tempfile.TemporaryDirectory(prefix="bench_") as tmp:
         host = build_host(tmp)
-        per_step = {k: min(host_per_step(host, f, HOST_STEPS[k])[0] for _ in range(REPEATS))
-                    for k, f in fmus.items()}
-        per_step["rotors"] = min(host_per_step(host, args.rotors, HOST_STEPS["rotors"], ROTOR_PARAMETERS,
-                                               ROTOR_INPUTS)[0] for _ in range(REPEATS))
+        # each FMU in turn, REPEATS rounds, the fastest of each: a slow spell of a shared machine falls on all alike
+        runs = {"native": (args.native, HOST_STEPS["native"], None, None),
+                "pythonfmu": (args.fmu, HOST_STEPS["pythonfmu"], None, None),
+                "rotors": (args.rotors, HOST_STEPS["rotors"], ROTOR_PARAMETERS, ROTOR_INPUTS)}
+        times = {k: [] for k in runs}
+        for _ in range(REPEATS):
+            for k, (f, steps, parameters, inputs) in runs.items():
+                times[k].append(host_per_step(host, f, steps, parameters, *([inputs] if inputs else []))[0])
+        per_step = {k: min(v) for k, v in times.items()}
         trivial = build_trivial(tmp)
         per_step_fmpy = {"trivial": [], "pythonfmu": [], "native": []}
         for _ in range(REPEATS):
