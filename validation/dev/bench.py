@@ -392,8 +392,8 @@ def main(argv=None):
                 "rotors": (args.rotors, HOST_STEPS["rotors"], ROTOR_PARAMETERS, ROTOR_INPUTS)}
         times = {k: [] for k in runs}
         for _ in range(REPEATS):
-            for k, (f, steps, parameters, inputs) in runs.items():
-                times[k].append(host_per_step(host, f, steps, parameters, *([inputs] if inputs else []))[0])
+            for k, (f, steps, settings, inputs) in runs.items():
+                times[k].append(host_per_step(host, f, steps, settings, *([inputs] if inputs else []))[0])
         per_step = {k: min(v) for k, v in times.items()}
         trivial = build_trivial(tmp)
         per_step_fmpy = {"trivial": [], "pythonfmu": [], "native": []}
