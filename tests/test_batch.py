@@ -91,7 +91,7 @@ def test_the_native_batch_gives_the_fmus_numbers_for_random_designs(native_fmu):
                         alone=True)
         assert_same(mine, {name: (x[k] if np.ndim(x) else x) for name, x in python.items()},
                     f"design {k} against the Python model")
-    assert np.any(np.isnan(ours["max_distance"])) or np.all(np.isfinite(ours["max_distance"]))
+    assert np.isfinite(ours["max_distance"]).sum() >= DESIGNS // 2  # most fly Problem 4: its comparison is not empty
 
 
 def test_a_grid_of_inputs_over_many_vehicles_is_each_element_alone():
@@ -117,7 +117,8 @@ def test_a_hover_flown_to_the_reserve_is_the_python_models():
     python = problems.Model(values).hover_to_reserve(settings, inputs, problems.HOVER_STEP)
     assert native.shape == (DESIGNS,)
     assert native == pytest.approx(python, rel=NATIVE_TOLERANCE, abs=0)
-    assert np.all(native > 5)  # minutes: the Table II vehicle hovers for about 10
+    # minutes: Problem 1 gives the Table II vehicle 15.7; the designs' capacity, weight and charge spread it (8 to 24)
+    assert np.all((native > 5) & (native < 40))
 
 
 def test_the_back_ends_are_named_and_an_unknown_one_is_refused():

@@ -24,6 +24,7 @@ OUTPUTS = tuple(v.name for v in interface.OUTPUTS)
 BOOLEAN = frozenset(v.name for v in interface.OUTPUTS if v.type == "Boolean")
 # What a sweep or a band runs on: problems.Model, or this module's (faster_backend: which is the faster for a vehicle).
 BACKENDS = ("python", "native")
+DESCRIBED = {"python": "the vectorised Python model", "native": "the native batch"}  # each back end, in words
 
 _DOUBLES = ctypes.POINTER(ctypes.c_double)
 

@@ -46,12 +46,7 @@ void evaluate(Model *m, int log_all) {
     OperatingPoint point;
     Inputs inputs;
     if (!inputs_checked(m, log_all)) return;
-    inputs.trim = v[VR_TRIM] != 0;
-    inputs.throttle = v[VR_THROTTLE];
-    inputs.weight = v[VR_WEIGHT];
-    inputs.pitch = v[VR_PITCH];
-    inputs.climb_rate = v[VR_CLIMB_RATE];
-    inputs.head_wind = v[VR_HEAD_WIND];
+    inputs_from_values(v, &inputs);
     point = operating_point(&m->cache.chain.spec, &m->cache.chain.derived, &m->s.state, &inputs);
     if (point_problem(text, sizeof text, &point, v)) {
         note_problem(m, log_all, text);

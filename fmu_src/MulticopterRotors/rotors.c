@@ -10,8 +10,9 @@
  * it. Two evaluations of the rotors a sub-step, the first the point the FMU holds at the step's start, which also
  * gives the time constants; the midpoint stage computes only the accelerations and the pack's current
  * (rotors_rates). The FMU holds two points and flips between them (Cache.points, held), so that an evaluation
- * writes in place and the last good point stays where a new one is not finite. RK4, before, cost twice the evaluations for the same time constant to the printed digits
- * at the default rotor's 1 ms steps; the tests' tolerances hold either (docs/hosts.md, issue 34).
+ * writes in place and the last good point stays where a new one is not finite. RK4, before, cost twice the
+ * evaluations for the same time constant to the printed digits at the default rotor's 1 ms steps; the tests'
+ * tolerances hold either (docs/hosts.md, issue 34).
  * One piece: the rotor-level FMU's model and policy, from its checks to its states; its model mirrors no Python module
  * (the tests hold it to the propulsion FMU's chain at a steady state). */
 #include <math.h>
@@ -125,8 +126,7 @@ static double rotors_rates(const Propulsion *s, const Derived *d, const Rotors *
 }
 
 void rotors_point(const Propulsion *s, const Derived *d, const Rotors *r, const RotorInputs *in, const double *speed,
-                  double u_b, RotorsPoint *out) {
-    RotorsPoint *const p = out; /* written in place: the FMU keeps two and flips between them (evaluate) */
+                  double u_b, RotorsPoint *p) {
     double current[ROTORS], esc_sum = 0.0, i_b_max;
     int n = rotor_count(s), k, extrapolated_any = 0;
     memset(p, 0, sizeof *p);

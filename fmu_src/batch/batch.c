@@ -53,17 +53,12 @@ static void vehicle_of(size_t g, const double *const *parameters, const Varying 
     *d = derived(spec);
 }
 
-/* element e's inputs (the FMU's mapping, as policy.c's evaluate makes it) */
+/* element e's inputs, mapped as the FMU's evaluate maps them (inputs_from_values, generated) */
 static Inputs inputs_of(size_t e, const double *const *inputs, const unsigned char *varies, double *values) {
     Inputs in;
     int j;
     for (j = 0; j < N_INPUTS; j++) values[FIRST_INPUT + j] = inputs[j][varies[j] ? e : 0];
-    in.trim = values[VR_TRIM] != 0;
-    in.throttle = values[VR_THROTTLE];
-    in.weight = values[VR_WEIGHT];
-    in.pitch = values[VR_PITCH];
-    in.climb_rate = values[VR_CLIMB_RATE];
-    in.head_wind = values[VR_HEAD_WIND];
+    inputs_from_values(values, &in);
     return in;
 }
 

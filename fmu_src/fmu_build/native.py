@@ -219,6 +219,12 @@ def propulsion_variables(guid):
     fmu = native_description()
     head, body = chain_variables(fmu)
     point_fields = list(powertrain.OperatingPoint.__dataclass_fields__)
+    head += ["/* flight.operating_point's mapping of the FMU's inputs: the Inputs of their values, in SI units */",
+             "void inputs_from_values(const double *values, Inputs *in);", ""]
+    body += ["void inputs_from_values(const double *values, Inputs *in) {"]
+    body += [f"    in->{v.name} = values[{_c_identifier(v.name)}] != 0;" if v.type == "Boolean" else
+             f"    in->{v.name} = values[{_c_identifier(v.name)}] * {_c_double(v.to_si)};" for v in interface.INPUTS]
+    body += ["}", ""]
     head += [f"#define OPERATING_POINT_FIELDS {len(point_fields)}",
              "/* powertrain.OperatingPoint's fields, in order: the names of flight.point_problem */",
              "extern const char *const OPERATING_POINT_NAMES[OPERATING_POINT_FIELDS];", ""]

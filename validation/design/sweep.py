@@ -17,6 +17,7 @@ import numpy as np
 from multicopter import interface, problems
 from multicopter.problems import G
 
+from ..batch import DESCRIBED
 from ..batch import backend as make_backend
 from ..readers.catalogues import GROUPS, TESTED, Sweep, design_values
 from ..tables import fixed_width
@@ -36,7 +37,6 @@ FLAGS = ("hover_throttle_saturated", "hover_motor_overcurrent", "hover_esc_overc
 
 
 UNITS = {"payload": "kg", "weight": "N", **QUANTITIES, **PROBLEM4}  # of the result's columns
-BACKEND_WORDS = {"native": "the native chain", "python": "the vectorised Python model"}
 
 
 def evaluate(sweep, start, stop, problem4=False, backend="python"):
@@ -188,7 +188,7 @@ def summary_text(summary):
     lines = [f"Sweep: {s.sweep.name} ({' x '.join(map(str, s.sweep.shape))} = {s.evaluated} designs: propellers x "
              f"motors x ESCs x batteries x rotor counts x payloads)",
              f"evaluated {s.evaluated} designs in {s.seconds:.2f} s ({s.evaluated / max(s.seconds, 1e-9):.3g} "
-             f"designs/s, {BACKEND_WORDS[s.backend]}); feasible {s.feasible} (hovers, carries the payload with the "
+             f"designs/s, {DESCRIBED[s.backend]}); feasible {s.feasible} (hovers, carries the payload with the "
              f"throttle at {problems.MAX_LOAD_DUTY_CYCLE:g}, every rating respected at hover and full throttle)"]
     lines.append(propeller_model_line(s.sweep))
     if not s.feasible:

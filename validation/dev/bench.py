@@ -150,7 +150,6 @@ DASK_WORKERS = 2
 DASK_PAYLOADS = 8  # 2^22 designs on Dask: long enough that the workers' start is a small part of the run
 BATCH_SIZES = tuple(4 ** k for k in range(3, 11))  # designs per chunk of the batch-size curve: 64 ... 2^20
 BATCH_DESIGNS = 1 << 17  # at least this many designs timed at each batch size
-BACKEND_LABELS = {"python": "vectorised Python model", "native": "native batch (C)"}
 
 
 def build_host(directory):
@@ -291,7 +290,7 @@ def streamed_memory(tmp):
 def batch_size_curve(path):
     """Designs/s of the sweep's evaluation (Problems 1-3) against the designs per chunk, both back ends; the plot at
     ``path``: [(size, {backend: designs/s})]."""
-    from ..batch import BACKENDS
+    from ..batch import BACKENDS, DESCRIBED
     from ..design.sweep import evaluate
     from ..plots import plt, save
 
@@ -309,7 +308,7 @@ def batch_size_curve(path):
         rows.append((size, rates))
     fig, ax = plt.subplots(figsize=(6, 4))
     for backend in BACKENDS:
-        ax.loglog([r[0] for r in rows], [r[1][backend] for r in rows], "o-", label=BACKEND_LABELS[backend])
+        ax.loglog([r[0] for r in rows], [r[1][backend] for r in rows], "o-", label=DESCRIBED[backend])
     ax.set(xlabel="designs per chunk", ylabel="designs per second (Problems 1-3, one core)",
            title="sweep evaluation against the batch size")
     ax.grid(alpha=0.3, which="both")
@@ -336,7 +335,7 @@ def band_seconds(backend, draws=BAND_DRAWS):
 
 def print_design_figures(plot):
     """The sweep's and the band's figures, each back end against the vectorised Python model in the same run."""
-    from ..batch import BACKENDS
+    from ..batch import BACKENDS, DESCRIBED
 
     sweep = bench_sweep()
     with tempfile.TemporaryDirectory(prefix="benchsweep_") as tmp:
@@ -349,10 +348,10 @@ def print_design_figures(plot):
     print(f"design sweep of {sweep.size} designs (Problems 1-3, one core, chunks of {CHUNK}), fastest of {REPEATS}:")
     for backend in BACKENDS:
         evaluation, end_to_end = rates[backend]
-        print(f"  {BACKEND_LABELS[backend]:24s} evaluation {evaluation:10.3g} designs/s, end to end with Parquet "
+        print(f"  {DESCRIBED[backend]:28s} evaluation {evaluation:10.3g} designs/s, end to end with Parquet "
               f"{end_to_end:10.3g} designs/s; ratios to the vectorised model {evaluation / rates['python'][0]:5.2f}, "
               f"{end_to_end / rates['python'][1]:5.2f}")
-    print(f"  scalar loop              {scalar:21.3g} designs/s ({SCALAR_DESIGNS} designs one at a time); the vectorised "
+    print(f"  scalar loop                  {scalar:21.3g} designs/s ({SCALAR_DESIGNS} designs one at a time); the vectorised "
           f"model {rates['python'][0] / scalar:.0f} times it")
     print(f"  on Dask, {DASK_WORKERS} workers, {big.size} designs end to end (the cluster's start included): "
           f"{dask:.3g} designs/s, {dask / alone:.2f} times one core's {alone:.3g}")
@@ -364,11 +363,11 @@ def print_design_figures(plot):
         rows = batch_size_curve(plot)
         best = {backend: max(rows, key=lambda r: r[1][backend]) for backend in BACKENDS}
         print(f"  designs/s against the designs per chunk ({BATCH_SIZES[0]} to {BATCH_SIZES[-1]}): {plot}; fastest "
-              + ", ".join(f"{BACKEND_LABELS[b]} {best[b][1][b]:.3g} at {best[b][0]}" for b in BACKENDS))
+              + ", ".join(f"{DESCRIBED[b]} {best[b][1][b]:.3g} at {best[b][0]}" for b in BACKENDS))
     seconds = {backend: band_seconds(backend) for backend in BACKENDS}
     print(f"uncertainty band of {BAND_DRAWS} draws (the Table II-V vehicle, Problems 1-4), fastest of {REPEATS}:")
     for backend in BACKENDS:
-        print(f"  {BACKEND_LABELS[backend]:24s} {seconds[backend]:7.2f} s   ratio to the vectorised model "
+        print(f"  {DESCRIBED[backend]:28s} {seconds[backend]:7.2f} s   ratio to the vectorised model "
               f"{seconds[backend] / seconds['python']:5.2f}")
 
 
