@@ -15,15 +15,21 @@ from validation.readers.vehicles import Vehicle, shipped_vehicles
 SEED = 34  # the random designs: the same every run
 DESIGNS = 12
 SPREAD = 0.3  # each random design's specifications: up to 30 % either side of the Table II vehicle's
+# The pitch of the largest distance between two back ends that do not share their arithmetic (the C and numpy, whose
+# sin and cos differ in the last bits, and differ by CPU: numpy's AVX-512 kernels against libm): Z is flat at its
+# maximum, Z* - k (theta - theta*)^2 / 2, so distances that agree to NATIVE_TOLERANCE relative place the maximum only to
+# about its square root, relative. (Seen on an AVX-512 machine: 1.35e-8.)
+PITCH_AT_MAXIMUM = math.sqrt(NATIVE_TOLERANCE)
 
 
 def assert_same(ours, theirs, where, alone=False):
     """Every quantity of two ``all_problems`` answers equal to NATIVE_TOLERANCE relative (flags, None, nan, inf and
     zeros exactly); Problem 4's, which one vehicle that cannot fly leaves out, nan or False in a batch.
 
-    ``alone``: ``theirs`` is one vehicle asked alone, ``ours`` the same in a batch. Problem 4's golden-section search
-    refines the batch until its slowest vehicle's bracket is below PITCH_TOLERANCE, so the pitch of the largest
-    distance is held to that (the distance, at its maximum, is flat there)."""
+    ``alone``: ``theirs`` is one vehicle asked alone, ``ours`` the same in a batch, on the same arithmetic. Problem 4's
+    golden-section search refines the batch until its slowest vehicle's bracket is below PITCH_TOLERANCE, so the pitch
+    of the largest distance is held to that (the distance, at its maximum, is flat there). Otherwise (the other back
+    end's arithmetic) that pitch is held to PITCH_AT_MAXIMUM relative."""
     for name in ours.keys() - theirs.keys():
         assert name in problems.UNITS or name == "max_distance_no_headway", f"{where}: {name}"
         assert np.isnan(ours[name]) if name in problems.UNITS else not ours[name], f"{where}: {name}"
@@ -36,8 +42,9 @@ def assert_same(ours, theirs, where, alone=False):
         x, y = float(x), float(y)
         if x == y or (math.isnan(x) and math.isnan(y)):
             continue
-        if alone and name == "max_distance_pitch":
-            assert abs(x - y) <= math.degrees(problems.PITCH_TOLERANCE), f"{where}: {name} {y!r} vs {x!r}"
+        if name == "max_distance_pitch":
+            bound = math.degrees(problems.PITCH_TOLERANCE) if alone else PITCH_AT_MAXIMUM * max(abs(x), abs(y))
+            assert abs(x - y) <= bound, f"{where}: {name} {y!r} vs {x!r}"
             continue
         assert abs(x - y) <= NATIVE_TOLERANCE * max(abs(x), abs(y)), f"{where}: {name} {y!r} vs {x!r}"
 
