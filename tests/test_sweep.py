@@ -101,23 +101,82 @@ def test_run_writes_parquet_and_csv_and_summarises(example, tmp_path):
     assert len(lines) == 769 and lines[0].startswith('"design","propeller","motor"')
 
 
+def assert_same_rows(a, b, where):
+    assert a.schema == b.schema, where
+    for name in a.column_names:
+        x, y = a.column(name), b.column(name)
+        if name in catalogues.GROUPS:
+            assert x.to_pylist() == y.to_pylist(), (where, name)
+        else:
+            assert np.array_equal(x.to_numpy(), y.to_numpy(), equal_nan=x.type == "double"), (where, name)
+
+
+def assert_same_summary(a, b, where):
+    assert (a.evaluated, a.feasible) == (b.evaluated, b.feasible), where
+    for k in ("best", "front"):
+        x, y = getattr(a, k), getattr(b, k)
+        assert x.keys() == y.keys() and all(np.array_equal(x[n], y[n]) for n in x), (where, k)
+
+
 def test_dask_workers_and_an_existing_cluster_give_identical_rows(example, tmp_path):
+    """One file written by the client, or a dataset (a directory) whose files the workers write: the in-process
+    run's rows and summary either way."""
     from dask.distributed import LocalCluster
 
-    sweeps.run(example, tmp_path / "local.parquet", chunk=200)
-    sweeps.run(example, tmp_path / "workers.parquet", chunk=200, workers=2)
+    local = sweeps.run(example, tmp_path / "local.parquet", chunk=200)
+    runs = {out: sweeps.run(example, tmp_path / out, chunk=200, workers=2) for out in ("workers.parquet", "workers")}
     with LocalCluster(n_workers=1, threads_per_worker=1, dashboard_address=None) as cluster:
-        sweeps.run(example, tmp_path / "cluster.parquet", chunk=200, scheduler=cluster.scheduler_address)
+        runs.update({out: sweeps.run(example, tmp_path / out, chunk=200, scheduler=cluster.scheduler_address)
+                     for out in ("cluster.parquet", "cluster")})
     a = pq.read_table(tmp_path / "local.parquet")
-    for other in ("workers.parquet", "cluster.parquet"):
-        b = pq.read_table(tmp_path / other)
-        assert a.schema == b.schema
-        for name in a.column_names:
-            x, y = a.column(name), b.column(name)
-            if name in catalogues.GROUPS:
-                assert x.to_pylist() == y.to_pylist(), name
-            else:
-                assert np.array_equal(x.to_numpy(), y.to_numpy(), equal_nan=x.type == "double"), (other, name)
+    for out, summary in runs.items():
+        assert_same_rows(a, pq.read_table(tmp_path / out), out)
+        assert_same_summary(local, summary, out)
+    assert sorted(p.name for p in (tmp_path / "workers").iterdir()) == [f"part-0000{k}.parquet" for k in range(4)]
+
+
+def test_a_dataset_is_the_files_rows_and_replaces_an_earlier_sweeps_parts(example, tmp_path):
+    one = sweeps.run(example, tmp_path / "r.parquet", chunk=100)
+    (tmp_path / "r").mkdir()
+    for name in ("part-00099.parquet", "notes.txt"):  # a longer sweep's last part; a file of the user's own
+        (tmp_path / "r" / name).write_text("x")
+    parts = sweeps.run(example, tmp_path / "r", chunk=100)  # eight chunks, eight files
+    assert sorted(p.name for p in (tmp_path / "r").iterdir()) == ["notes.txt"] + [f"part-0000{k}.parquet"
+                                                                                  for k in range(8)]
+    assert_same_rows(pq.read_table(tmp_path / "r.parquet"), pq.read_table(tmp_path / "r", ignore_prefixes=["notes"]),
+                     "dataset")
+    assert_same_summary(one, parts, "dataset")
+    (tmp_path / "plain").write_text("x")
+    with pytest.raises(catalogues.SweepFileError, match="--out .*plain: a file; a path without a suffix is a dataset"):
+        sweeps.run(example, tmp_path / "plain")
+
+
+def test_the_summary_does_not_depend_on_the_chunks(example):
+    """The best designs and the front, merged chunk by chunk, are those of every row at once, ties in order."""
+    whole = sweeps.run(example, chunk=example.size)
+    for chunk in (1, 7, 100):
+        assert_same_summary(whole, sweeps.run(example, chunk=chunk), chunk)
+    rows = sweeps.evaluate(example, 0, example.size)
+    ok = rows["feasible"]
+    assert list(whole.best["design"]) == list(rows["design"][ok][np.argsort(-rows["hover_endurance"][ok],
+                                                                            kind="stable")[:sweeps.BEST]])
+
+
+def test_the_pivots_drop_only_designs_off_the_front():
+    """The front with its pivots' shortcut is the plain one (sort by endurance then load, keep each load above all
+    before it), on ties, repeats and nans."""
+    rng = np.random.default_rng(5)
+    for trial in range(200):
+        n = int(rng.integers(1, 2000))
+        e = rng.integers(0, 15, n).astype(float) if trial % 2 else rng.uniform(0, 1, n)
+        m = rng.integers(0, 15, n).astype(float) if trial % 3 else rng.uniform(0, 1, n)
+        if trial % 5 == 0:
+            m[rng.integers(0, n, 3)] = np.nan
+        order = np.lexsort((-m, -e))
+        running = np.maximum.accumulate(np.concatenate([[-np.inf], m[order][:-1]]))
+        plain = order[m[order] > running]
+        e_front, m_front, d_front = sweeps.pareto_front(e, m, np.arange(n))
+        assert list(d_front) == list(plain), trial
 
 
 def test_pareto_front():

@@ -90,7 +90,10 @@ def parser():
     sw = sub.add_parser("sweep", parents=[common],
                         help="evaluate every design of component catalogues at once (vectorised model)")
     sw.add_argument("file", help="a sweep TOML file (see validation/sweeps/)")
-    sw.add_argument("--out", metavar="RESULT", help="write one row per design to RESULT.parquet or RESULT.csv")
+    sw.add_argument("--out", metavar="RESULT",
+                    help="write one row per design to RESULT.parquet or RESULT.csv, or, for a RESULT without a "
+                         "suffix, to a Parquet dataset: the directory RESULT, one file per chunk (on Dask each "
+                         "worker writes its own)")
     sw.add_argument("--problem4", action="store_true", help="add Problem 4: max_speed [m/s], max_distance [m]")
     sw.add_argument("--workers", type=count(1), metavar="N", help="run on a dask.distributed LocalCluster of N workers")
     sw.add_argument("--scheduler", metavar="ADDRESS", help="run on the Dask cluster at ADDRESS")

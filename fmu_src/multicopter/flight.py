@@ -49,8 +49,11 @@ def propulsion(values):
         An indexed parameter's elements (``propeller.table[k].speed``, ...)
         make one array, the elements on its last axis.
     """
-    def si(v, x):
-        return np.asarray(x, dtype=np.float64) * v.to_si if v.type == "Real" else x
+    def si(v, x):  # x * 1.0 is x to the bit: an array already in SI is not copied, a number becomes a numpy float
+        if v.type != "Real":
+            return x
+        x = np.asarray(x, dtype=np.float64)
+        return x * v.to_si if v.to_si != 1.0 else x[()]
 
     fields = {v.field: si(v, values[v.name]) for v in interface.PARAMETERS if v.index is None and v.name in values}
     for field, elements in INDEXED.items():
@@ -326,22 +329,27 @@ def advance(spec, state, point, step, time=0.0):
                         state.empty | empties, state.saturated), events)
 
 
-def point_outputs(point):
+def point_outputs(point, names=None):
     """The FMU outputs that the operating point gives, by variable name, in the FMU's units.
 
     Parameters
     ----------
     point : powertrain.OperatingPoint
         The present operating point.
+    names : collection of str, optional
+        Only these outputs (the others are left out): on a search's grid of millions of points the conversion of
+        every output would cost as much as the point.
 
     Returns
     -------
     dict
         Reals as numpy floats (or arrays), flags as booleans.
     """
+    # x / 1.0 is x to the bit: an output already in SI is given as it is, not copied (a sweep's chunk is megabytes)
     with np.errstate(over="ignore"):  # values near the float range overflow to inf in the FMU's units, quietly
-        return {v.name: (getattr(point, v.field) / v.to_si if v.type == "Real" else getattr(point, v.field))
-                for v in POINT_OUTPUTS}
+        return {v.name: (getattr(point, v.field) / v.to_si if v.type == "Real" and v.to_si != 1.0
+                         else getattr(point, v.field))
+                for v in POINT_OUTPUTS if names is None or v.name in names}
 
 
 def state_outputs(spec, state, point):
@@ -376,7 +384,7 @@ def state_outputs(spec, state, point):
             "charge_drawn": state.used_charge, "reserve_reached": state.reserve_reached}
 
 
-def outputs(spec, state, point):
+def outputs(spec, state, point, names=None):
     """Every FMU output, by variable name, in the FMU's units (``interface.py``).
 
     Parameters
@@ -387,10 +395,12 @@ def outputs(spec, state, point):
         The flight so far.
     point : powertrain.OperatingPoint
         The present operating point.
+    names : collection of str, optional
+        The operating point's outputs to give (:func:`point_outputs`); every one by default.
 
     Returns
     -------
     dict
         :func:`point_outputs` and :func:`state_outputs`.
     """
-    return {**point_outputs(point), **state_outputs(spec, state, point)}
+    return {**point_outputs(point, names), **state_outputs(spec, state, point)}

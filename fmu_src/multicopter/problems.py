@@ -126,7 +126,7 @@ class Model:
     def start(self, settings, inputs, names=None):
         spec, state = self._flight(settings)
         with np.errstate(all="ignore"):
-            return flight.outputs(spec, state, flight.operating_point(spec, state, inputs))
+            return flight.outputs(spec, state, flight.operating_point(spec, state, inputs), names)
 
     def hover_to_reserve(self, settings, inputs, step):
         """Explicit Euler at ``step``, as the FMU integrates: each flight until the reserve is within its next

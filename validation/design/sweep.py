@@ -21,7 +21,7 @@ from ..batch import DESCRIBED
 from ..batch import backend as make_backend
 from ..readers.catalogues import GROUPS, TESTED, Sweep, design_values
 from ..tables import fixed_width
-from .results import Writer, to_table
+from .results import Writer, empty_dataset, is_dataset, to_table, write_part
 
 CHUNK = 1 << 17  # designs per chunk: what is evaluated, and written, at once
 # The result's columns after the design's own, with their units (problems' names); flags are booleans.
@@ -67,31 +67,55 @@ def chunks(size, chunk=CHUNK):
     return [(a, min(a + chunk, size)) for a in range(0, size, chunk)]
 
 
-def _in_process(sweep, ranges, problem4, backend):
-    for a, b in ranges:
-        yield evaluate(sweep, a, b, problem4, backend)
+def chunk_result(sweep, part, start, stop, problem4, backend, sample_size, parts=None):
+    """Chunk ``part`` (designs [start, stop)) evaluated: (its digest, its columns); with ``parts``, a dataset
+    directory, the rows are written there as the chunk's own file and the columns are None (what a Dask worker
+    sends back is then the digest alone)."""
+    columns = evaluate(sweep, start, stop, problem4, backend)
+    summary = digest(columns, sample_size)
+    if parts is None:
+        return summary, columns
+    write_part(parts, part, to_table(sweep, columns, UNITS))
+    return summary, None
 
 
-def _on_dask(sweep, ranges, problem4, backend, workers, scheduler):
-    """The chunks' columns in order, computed on a Dask cluster, a bounded number in flight."""
+def _in_process(sweep, ranges, *task):
+    for k, (a, b) in enumerate(ranges):
+        yield chunk_result(sweep, k, a, b, *task)
+
+
+# The LocalCluster's workers keep glibc's own malloc thresholds: Dask sets MALLOC_TRIM_THRESHOLD_ for long-lived workers,
+# which fixes the mmap threshold at 128 kiB, so that each of the model's megabyte temporaries is mapped and unmapped
+# afresh, page by page (a chunk took 2.6 times as long as in a process of its own).
+DASK_WORKER_ENVIRONMENT = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
+
+
+def _on_dask(sweep, ranges, task, workers, scheduler):
+    """The chunks' results in order (``chunk_result``), computed on a Dask cluster, a bounded number in flight."""
+    import dask
     from dask.distributed import Client, LocalCluster
 
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, dashboard_address=None) if scheduler is None \
-        else None
+    cluster = None
+    if scheduler is None:
+        with dask.config.set(DASK_WORKER_ENVIRONMENT):
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, dashboard_address=None)
     try:
         with Client(scheduler or cluster) as client:
             shared = client.scatter(sweep, broadcast=True)
             window = 2 * max(sum(client.nthreads().values()), 1)  # in flight: memory stays bounded
-            todo = iter(ranges)
-            pending = deque(client.submit(evaluate, shared, a, b, problem4, backend, pure=False)
-                            for a, b in islice(todo, window))
+            todo = iter(enumerate(ranges))
+
+            def submit(k, a, b):
+                return client.submit(chunk_result, shared, k, a, b, *task, pure=False)
+
+            pending = deque(submit(k, a, b) for k, (a, b) in islice(todo, window))
             while pending:
                 future = pending.popleft()
                 yield future.result()
                 future.release()
                 more = next(todo, None)
                 if more is not None:
-                    pending.append(client.submit(evaluate, shared, *more, problem4, backend, pure=False))
+                    pending.append(submit(more[0], *more[1]))
     finally:
         if cluster is not None:
             cluster.close()
@@ -110,29 +134,90 @@ class Summary:
     seconds: float = 0.0
     backend: str = "python"
 
-    def add(self, columns, sample_size):
-        ok = columns["feasible"]
-        self.evaluated += len(ok)
-        self.feasible += int(ok.sum())
-        pool = {k: np.concatenate([self.best.get(k, v[:0]), v[ok]]) for k, v in columns.items()}
-        top = np.argsort(-pool["hover_endurance"], kind="stable")[:10]
+    def add(self, part):
+        """Take in a chunk's ``digest``, the chunks in their order: the same summary as from every row at once."""
+        self.evaluated += part["evaluated"]
+        self.feasible += part["feasible"]
+        pool = {k: np.concatenate([self.best.get(k, v[:0]), v]) for k, v in part["best"].items()}
+        top = longest(pool["hover_endurance"], BEST)
         self.best = {k: v[top] for k, v in pool.items()}
-        e, m, d = (np.concatenate([self.front.get(k, np.empty(0)), columns[c][ok]])
-                   for k, c in (("hover_endurance", "hover_endurance"), ("max_load", "max_load"), ("design", "design")))
-        self.front = dict(zip(("hover_endurance", "max_load", "design"), pareto_front(e, m, d)))
-        if ok.any():
-            rng = np.random.default_rng(int(columns["design"][0]))
-            keep = rng.choice(int(ok.sum()), size=min(int(ok.sum()), sample_size), replace=False)
-            self.sample.append(np.column_stack([columns["hover_endurance"][ok][keep], columns["max_load"][ok][keep]]))
+        e, m, d = (np.concatenate([self.front.get(k, np.empty(0)), x]) for k, x in zip(FRONT, part["front"]))
+        self.front = dict(zip(FRONT, pareto_front(e, m, d)))
+        if len(part["sample"]):
+            self.sample.append(part["sample"])
+
+
+BEST = 10  # the summary's longest hovers
+FRONT = ("hover_endurance", "max_load", "design")
+
+
+def digest(columns, sample_size):
+    """What the summary keeps of a chunk's rows: its counts, its BEST longest feasible hovers (every column), its
+    Pareto front and a sample to plot: a few rows, however large the chunk.
+
+    Notes
+    -----
+    The best of the best of each chunk, and the front of the fronts, are the best and the front of every row at
+    once, ties kept in the rows' order, so that the summary does not depend on the chunks.
+    """
+    rows = np.flatnonzero(columns["feasible"])
+    endurance = columns["hover_endurance"][rows]  # finite: a feasible design hovers
+    best = rows[longest(endurance, BEST)]
+    sample = np.empty((0, 2))
+    if len(rows):
+        rng = np.random.default_rng(int(columns["design"][0]))
+        keep = rows[rng.choice(len(rows), size=min(len(rows), sample_size), replace=False)]
+        sample = np.column_stack([columns["hover_endurance"][keep], columns["max_load"][keep]])
+    return {"evaluated": len(columns["feasible"]), "feasible": len(rows),
+            "best": {k: v[best] for k, v in columns.items()},
+            "front": pareto_front(endurance, columns["max_load"][rows], columns["design"][rows]), "sample": sample}
+
+
+def longest(endurance, n):
+    """Indices of the ``n`` largest of ``endurance`` (no nan), largest first, equal values in their order: what a
+    stable sort of all of them gives, sorting only those at or above the n-th largest."""
+    if len(endurance) > n:
+        candidates = np.flatnonzero(endurance >= np.partition(endurance, len(endurance) - n)[len(endurance) - n])
+    else:
+        candidates = np.arange(len(endurance))
+    return candidates[np.argsort(-endurance[candidates], kind="stable")[:n]]
+
+
+FRONT_PIVOTS = 64  # every 64th design a pivot: the designs a pivot beats are dropped before the front's sort
 
 
 def pareto_front(endurance, load, design):
-    """The designs no other beats on both hover endurance and maximum load, by endurance, longest first."""
-    order = np.lexsort((-load, -endurance))
+    """The designs no other beats on both hover endurance and maximum load, by endurance, longest first.
+
+    Notes
+    -----
+    Sorted by endurance, then load, a design is on the front where its load exceeds every load before it. A design
+    that a pivot (every FRONT_PIVOTS-th design) beats, with a longer hover and at least its load, is off the front
+    whatever else comes; it is dropped before the sort, which then sees the pivots and the designs no pivot beats.
+    The front is the same, and equal designs keep their order.
+    """
+    candidates = _not_beaten_by_pivots(endurance, load)
+    order = candidates[np.lexsort((-load[candidates], -endurance[candidates]))]
     e, m, d = endurance[order], load[order], design[order]
     best_load = np.maximum.accumulate(np.concatenate([[-np.inf], m[:-1]]))
     keep = m > best_load
     return e[keep], m[keep], d[keep]
+
+
+def _not_beaten_by_pivots(endurance, load):
+    """Indices, in order, of the pivots and of the designs that no finite pivot beats (a longer hover, at least the
+    load); a design with a nan is kept for the sort to place."""
+    pivot = np.zeros(len(endurance), bool)
+    pivot[::FRONT_PIVOTS] = True
+    finite = pivot & np.isfinite(endurance) & np.isfinite(load)
+    order = np.argsort(endurance[finite], kind="stable")
+    e = endurance[finite][order]
+    # most[i]: the largest load of the pivots from the i-th shortest hover on, -inf past the last; searchsorted gives
+    # each design the first pivot with a longer hover
+    most = np.concatenate([np.maximum.accumulate(load[finite][order][::-1])[::-1], [-np.inf]])
+    with np.errstate(invalid="ignore"):
+        beaten = most[np.searchsorted(e, endurance, side="right")] >= load
+    return np.flatnonzero(pivot | ~beaten)
 
 
 def run(sweep, out=None, problem4=False, workers=None, scheduler=None, chunk=CHUNK, sample=20000, progress=None,
@@ -142,7 +227,10 @@ def run(sweep, out=None, problem4=False, workers=None, scheduler=None, chunk=CHU
     Parameters
     ----------
     out : path, optional
-        A .parquet or .csv file for one row per design.
+        Where the rows go, one per design: a .parquet or .csv file, written here chunk by chunk; or a directory (a
+        path without a suffix), a Parquet dataset of one file per chunk (pyarrow, pandas and Dask read it as one
+        table, in the designs' order), each file written where its chunk is evaluated: on Dask, by the worker, so
+        that the rows do not travel (on a cluster, a directory every worker can write).
     workers : int, optional
         Run the chunks on a dask.distributed LocalCluster of this many worker processes.
     scheduler : str, optional
@@ -161,20 +249,21 @@ def run(sweep, out=None, problem4=False, workers=None, scheduler=None, chunk=CHU
     from tqdm import tqdm
 
     ranges = chunks(sweep.size, chunk)
-    results = (_on_dask(sweep, ranges, problem4, backend, workers, scheduler) if workers or scheduler
-               else _in_process(sweep, ranges, problem4, backend))
-    writer = Writer(out) if out else None
+    parts = empty_dataset(out) if out and is_dataset(out) else None
+    writer = Writer(out) if out and parts is None else None
+    task = (problem4, backend, max(1, sample * chunk // max(sweep.size, 1)), parts)
+    results = (_on_dask(sweep, ranges, task, workers, scheduler) if workers or scheduler
+               else _in_process(sweep, ranges, *task))
     summary = Summary(sweep, backend=backend)
     start = time.perf_counter()
-    per_chunk = max(1, sample * chunk // max(sweep.size, 1))
     with tqdm(total=sweep.size, unit="design", unit_scale=True, disable=None if progress is None else not progress,
               desc=sweep.name) as bar:
         try:
-            for columns in results:
+            for part, columns in results:
                 if writer:
                     writer.write(to_table(sweep, columns, UNITS))
-                summary.add(columns, per_chunk)
-                bar.update(len(columns["design"]))
+                summary.add(part)
+                bar.update(part["evaluated"])
         finally:
             if writer:
                 writer.close()

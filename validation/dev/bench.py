@@ -226,9 +226,10 @@ def bench_sweep(payloads=2):
                  np.array([0.45, 0.7]))
 
 
-def sweep_rates(sweep, backend, tmp, workers=None):
-    """(designs/s evaluating, designs/s end to end with Parquet) on ``backend``, fastest of REPEATS; with ``workers``
-    the end to end on a Dask LocalCluster of that many (its start included) and no evaluation figure."""
+def sweep_rates(sweep, backend, tmp, workers=None, out="bench.parquet", scheduler=None):
+    """(designs/s evaluating, designs/s end to end with Parquet to ``out`` in ``tmp``: a file, or a directory for a
+    dataset) on ``backend``, fastest of REPEATS; with ``workers`` (or ``scheduler``) the end to end on a Dask
+    LocalCluster of that many (its start included; or on that started cluster) and no evaluation figure."""
     from ..design.sweep import chunks, evaluate, run
 
     evaluate(sweep, 0, 1000, backend=backend)  # warm-up: imports, the native library
@@ -241,10 +242,49 @@ def sweep_rates(sweep, backend, tmp, workers=None):
 
     def end_to_end():
         start = time.perf_counter()
-        run(sweep, Path(tmp) / "bench.parquet", progress=False, backend=backend, workers=workers)
+        run(sweep, Path(tmp) / out, progress=False, backend=backend, workers=workers, scheduler=scheduler)
         return sweep.size / (time.perf_counter() - start)
 
-    return (None if workers else max(evaluation() for _ in range(REPEATS))), max(end_to_end() for _ in range(REPEATS))
+    on_dask = workers or scheduler
+    return (None if on_dask else max(evaluation() for _ in range(REPEATS))), max(end_to_end() for _ in range(REPEATS))
+
+
+def dask_rates(sweep, tmp):
+    """Designs/s of the sweep on DASK_WORKERS Dask workers: {(output, started): rate} for output "dataset" (each
+    worker writes its chunks' files) and "file" (the client writes every row), started False with the LocalCluster's
+    start, True on a cluster started before; and "alone": one process to a dataset, the baseline."""
+    import dask
+    from dask.distributed import LocalCluster
+
+    from ..design.sweep import DASK_WORKER_ENVIRONMENT
+
+    rates = {"alone": sweep_rates(sweep, "python", tmp, out="alone")[1]}
+    for output, out in (("dataset", "dask"), ("file", "dask.parquet")):
+        rates[output, False] = sweep_rates(sweep, "python", tmp, workers=DASK_WORKERS, out=out)[1]
+    with dask.config.set(DASK_WORKER_ENVIRONMENT), LocalCluster(
+            n_workers=DASK_WORKERS, threads_per_worker=1, dashboard_address=None) as cluster:
+        for output, out in (("dataset", "dask"), ("file", "dask.parquet")):
+            rates[output, True] = sweep_rates(sweep, "python", tmp, out=out, scheduler=cluster.scheduler_address)[1]
+    return rates
+
+
+def write_rate(sweep, tmp):
+    """Designs/s of the Parquet writer alone on the sweep's rows (every chunk's table made beforehand), fastest of
+    REPEATS: the ceiling of the end to end in one process."""
+    from ..design.results import Writer, to_table
+    from ..design.sweep import UNITS, chunks, evaluate
+
+    tables = [to_table(sweep, evaluate(sweep, a, b), UNITS) for a, b in chunks(sweep.size)]
+
+    def once():
+        start = time.perf_counter()
+        writer = Writer(Path(tmp) / "written.parquet")
+        for table in tables:
+            writer.write(table)
+        writer.close()
+        return sweep.size / (time.perf_counter() - start)
+
+    return max(once() for _ in range(REPEATS)), tables[0].num_columns
 
 
 def scalar_rate(sweep):
@@ -340,10 +380,10 @@ def print_design_figures(plot):
     sweep = bench_sweep()
     with tempfile.TemporaryDirectory(prefix="benchsweep_") as tmp:
         rates = {backend: sweep_rates(sweep, backend, tmp) for backend in BACKENDS}
+        written, columns = write_rate(sweep, tmp)
         scalar = scalar_rate(sweep)
         big = bench_sweep(DASK_PAYLOADS)
-        alone = sweep_rates(big, "python", tmp)[1]
-        dask = sweep_rates(big, "python", tmp, workers=DASK_WORKERS)[1]
+        dask = dask_rates(big, tmp)
         memory = streamed_memory(tmp)
     print(f"design sweep of {sweep.size} designs (Problems 1-3, one core, chunks of {CHUNK}), fastest of {REPEATS}:")
     for backend in BACKENDS:
@@ -353,8 +393,16 @@ def print_design_figures(plot):
               f"{end_to_end / rates['python'][1]:5.2f}")
     print(f"  scalar loop                  {scalar:21.3g} designs/s ({SCALAR_DESIGNS} designs one at a time); the vectorised "
           f"model {rates['python'][0] / scalar:.0f} times it")
-    print(f"  on Dask, {DASK_WORKERS} workers, {big.size} designs end to end (the cluster's start included): "
-          f"{dask:.3g} designs/s, {dask / alone:.2f} times one core's {alone:.3g}")
+    print(f"  the Parquet writer alone ({columns} columns, every table made beforehand) {written:10.3g} designs/s: the "
+          f"ceiling of the end to end on one core")
+    alone = dask["alone"]
+    print(f"  on Dask, {DASK_WORKERS} workers, {big.size} designs; one process to a Parquet dataset {alone:.3g} "
+          "designs/s, the baseline:")
+    for output, how in (("dataset", "to a Parquet dataset, each worker writing its chunks' files"),
+                        ("file", "to one Parquet file, the client writing every row")):
+        start, started = dask[output, False], dask[output, True]
+        print(f"    {how}: {start:.3g} designs/s with the cluster's start ({start / alone:.2f} times), {started:.3g} "
+              f"on a started cluster ({started / alone:.2f} times)")
     (small, small_peak), (large, large_peak) = memory
     print(f"  peak resident memory streamed to Parquet: {small_peak / 2**20:.0f} MiB at {small} designs, "
           f"{large_peak / 2**20:.0f} MiB at {large} ({large_peak / small_peak:.2f} times, for {large / small:.0f} "
