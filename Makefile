@@ -178,7 +178,8 @@ test: $(VENV)/.installed
 	$(call apt_if_root,wine64)
 	$(PY) -m pytest $(PARALLEL)
 
-# The fits, their reproduction checks and the goldens (pytest -m kernels) as other CPUs compute them: OpenBLAS's
+# The fits, their reproduction checks, the goldens and the native batch against the Python model (pytest -m kernels)
+# as other CPUs compute them: OpenBLAS's
 # Prescott (SSE3) and Sandybridge (AVX) kernels in place of this CPU's, and numpy's loops with every dispatched
 # target (AVX2, AVX-512 ...) turned off, down to its baseline.
 NPY_DISPATCH = $(shell $(PY) -c "from numpy._core._multiarray_umath import __cpu_dispatch__; print(' '.join(__cpu_dispatch__))" 2>/dev/null)

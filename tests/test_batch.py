@@ -12,6 +12,9 @@ from validation.backend import FmuBackend
 from validation.batch import NativeModel, backend, faster_backend
 from validation.readers.vehicles import Vehicle, shipped_vehicles
 
+# make kernels runs these as other CPUs compute: the Python model's side is numpy's, whose sin, cos and exp follow the
+# CPU's vector units (an AVX-512 machine's results made the Problem 4 pitch bound below necessary)
+pytestmark = pytest.mark.kernels
 SEED = 34  # the random designs: the same every run
 DESIGNS = 12
 SPREAD = 0.3  # each random design's specifications: up to 30 % either side of the Table II vehicle's
