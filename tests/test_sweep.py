@@ -172,6 +172,8 @@ def test_the_pivots_drop_only_designs_off_the_front():
         m = rng.integers(0, 15, n).astype(float) if trial % 3 else rng.uniform(0, 1, n)
         if trial % 5 == 0:
             m[rng.integers(0, n, 3)] = np.nan
+        if trial % 7 == 0:
+            e[rng.integers(0, n, 3)] = np.nan
         order = np.lexsort((-m, -e))
         running = np.maximum.accumulate(np.concatenate([[-np.inf], m[order][:-1]]))
         plain = order[m[order] > running]

@@ -72,11 +72,11 @@ def chunk_result(sweep, part, start, stop, problem4, backend, sample_size, parts
     directory, the rows are written there as the chunk's own file and the columns are None (what a Dask worker
     sends back is then the digest alone)."""
     columns = evaluate(sweep, start, stop, problem4, backend)
-    summary = digest(columns, sample_size)
+    kept = digest(columns, sample_size)
     if parts is None:
-        return summary, columns
+        return kept, columns
     write_part(parts, part, to_table(sweep, columns, UNITS))
-    return summary, None
+    return kept, None
 
 
 def _in_process(sweep, ranges, *task):
