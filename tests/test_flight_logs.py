@@ -83,6 +83,25 @@ def test_motors_off_draw_the_controller_current_only(tmp_path, native_fmu):
     assert np.all(replayed.predicted_current == vehicle.all_parameters()["vehicle.controller_current"])
 
 
+def test_a_log_the_vehicle_cannot_fly_is_left_out_once_however_often_flown(recordings, native_fmu, monkeypatch):
+    """A campaign flown by two vehicles (the specifications', the calibrated) names a log it leaves out once."""
+    class Campaign(list):  # a campaign's recordings and its left_out
+        pass
+
+    def replay_or_refuse(log, vehicle, payload, fmu, unzipdir):
+        if log is first.log:
+            raise LogError("the pack's cells do not match the vehicle's")
+        return "replayed"
+
+    first, second = recordings[0], recordings[1]
+    campaign_ = Campaign([first, second])
+    campaign_.left_out = []
+    monkeypatch.setattr(replay, "replay", replay_or_refuse)
+    for vehicle in ("matrice100", "matrice100_calibrated"):
+        assert replay.fly_campaign(campaign_, load_vehicle(vehicle), native_fmu) == [(second, "replayed")]
+    assert campaign_.left_out == [(first.flight, "the pack's cells do not match the vehicle's")]
+
+
 def test_pitch_from_airspeed_inverts_eq_37():
     speed = np.array([0.0, 2.0, 7.670686, 12.0])
     pitch = airframe.pitch_for_speed(speed, 14.7, 1.1831695, 0.1, 3, 1.5)

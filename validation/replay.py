@@ -170,7 +170,8 @@ def replay(log, vehicle, payload=0.0, fmu=None, unzipdir=None):
 def fly_campaign(recordings, vehicle, fmu):
     """Replay every recording through one FMU (extracted once): (recording, Replay) pairs. A campaign's log that its
     vehicle cannot fly (``log_inputs.fmu_inputs``' LogError) is left out, with why, in its ``left_out`` where it has
-    one (``readers.campaign.Campaign``); elsewhere the error is raised."""
+    one (``readers.campaign.Campaign``), once however often the campaign is flown (by two vehicles, say); elsewhere
+    the error is raised."""
     unzipdir = extract(str(fmu))
     pairs = []
     try:
@@ -180,7 +181,8 @@ def fly_campaign(recordings, vehicle, fmu):
             except LogError as exc:
                 if not hasattr(recordings, "left_out"):
                     raise
-                recordings.left_out.append((r.flight, str(exc)))
+                if (r.flight, str(exc)) not in recordings.left_out:
+                    recordings.left_out.append((r.flight, str(exc)))
         return pairs
     finally:
         shutil.rmtree(unzipdir, ignore_errors=True)
