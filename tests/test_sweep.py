@@ -151,6 +151,17 @@ def test_a_dataset_is_the_files_rows_and_replaces_an_earlier_sweeps_parts(exampl
         sweeps.run(example, tmp_path / "plain")
 
 
+def test_an_error_writing_on_the_writers_thread_reaches_the_caller(example, tmp_path, monkeypatch):
+    from validation.design import results
+
+    def full(self, table):
+        raise OSError("No space left on device")
+
+    monkeypatch.setattr(results.Writer, "write", full)
+    with pytest.raises(OSError, match="No space left on device"):
+        sweeps.run(example, tmp_path / "r.parquet", chunk=100)
+
+
 def test_the_summary_does_not_depend_on_the_chunks(example):
     """The best designs and the front, merged chunk by chunk, are those of every row at once, ties in order."""
     whole = sweeps.run(example, chunk=example.size)

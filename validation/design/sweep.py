@@ -9,6 +9,7 @@ propeller, the discharge curve), and gives the largest deviation.
 """
 import math
 from collections import deque
+from concurrent.futures import ThreadPoolExecutor, wait
 from dataclasses import dataclass, field
 from itertools import islice
 
@@ -70,7 +71,7 @@ def chunks(size, chunk=CHUNK):
 def chunk_result(sweep, part, start, stop, problem4, backend, sample_size, parts=None):
     """Chunk ``part`` (designs [start, stop)) evaluated: (its digest, its columns); with ``parts``, a dataset
     directory, the rows are written there as the chunk's own file and the columns are None (what a Dask worker
-    sends back is then the digest alone)."""
+    sends back is then the digest alone; in one process ``run`` writes them, beside the next chunk's evaluation)."""
     columns = evaluate(sweep, start, stop, problem4, backend)
     kept = digest(columns, sample_size)
     if parts is None:
@@ -251,21 +252,31 @@ def run(sweep, out=None, problem4=False, workers=None, scheduler=None, chunk=CHU
     ranges = chunks(sweep.size, chunk)
     parts = empty_dataset(out) if out and is_dataset(out) else None
     writer = Writer(out) if out and parts is None else None
-    task = (problem4, backend, max(1, sample * chunk // max(sweep.size, 1)), parts)
-    results = (_on_dask(sweep, ranges, task, workers, scheduler) if workers or scheduler
-               else _in_process(sweep, ranges, *task))
+    task = (problem4, backend, max(1, sample * chunk // max(sweep.size, 1)))
+    results = (_on_dask(sweep, ranges, (*task, parts), workers, scheduler) if workers or scheduler
+               else _in_process(sweep, ranges, *task))  # in this process the rows come back to be written
     summary = Summary(sweep, backend=backend)
     start = time.perf_counter()
+    # A thread writes a chunk's rows while the next is evaluated: pyarrow writes without the GIL, so that on a
+    # second core the writing overlaps the model; one chunk waits at most (memory stays one chunk more).
     with tqdm(total=sweep.size, unit="design", unit_scale=True, disable=None if progress is None else not progress,
-              desc=sweep.name) as bar:
+              desc=sweep.name) as bar, ThreadPoolExecutor(1, thread_name_prefix="sweep-writer") as writing:
+        written = None
         try:
-            for part, columns in results:
-                if writer:
-                    writer.write(to_table(sweep, columns, UNITS))
+            for k, (part, columns) in enumerate(results):
+                if columns is not None and out:
+                    table = to_table(sweep, columns, UNITS)
+                    if written:
+                        written.result()
+                    written = (writing.submit(writer.write, table) if writer else
+                               writing.submit(write_part, parts, k, table))
                 summary.add(part)
                 bar.update(part["evaluated"])
+            if written:
+                written.result()
         finally:
             if writer:
+                wait([written] if written else [])
                 writer.close()
     summary.seconds = time.perf_counter() - start
     return summary

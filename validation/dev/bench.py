@@ -22,6 +22,7 @@ import sys
 import tempfile
 import time
 import tracemalloc
+from contextlib import contextmanager
 from pathlib import Path
 
 from fmpy import extract, read_model_description
@@ -226,10 +227,25 @@ def bench_sweep(payloads=2):
                  np.array([0.45, 0.7]))
 
 
+@contextmanager
+def one_core():
+    """This thread, and the threads it starts, on one core (Linux's affinity): the sweep's writer thread then shares
+    the core with the model."""
+    if not hasattr(os, "sched_setaffinity"):
+        raise RuntimeError("make bench pins the one-core sweep with os.sched_setaffinity, which this system lacks")
+    cores = os.sched_getaffinity(0)
+    os.sched_setaffinity(0, {min(cores)})
+    try:
+        yield
+    finally:
+        os.sched_setaffinity(0, cores)
+
+
 def sweep_rates(sweep, backend, tmp, workers=None, out="bench.parquet", scheduler=None):
-    """(designs/s evaluating, designs/s end to end with Parquet to ``out`` in ``tmp``: a file, or a directory for a
-    dataset) on ``backend``, fastest of REPEATS; with ``workers`` (or ``scheduler``) the end to end on a Dask
-    LocalCluster of that many (its start included; or on that started cluster) and no evaluation figure."""
+    """(designs/s evaluating, designs/s end to end with Parquet to ``out`` in ``tmp`` on one core, the same on every
+    core: the rows written on a thread beside the model) on ``backend``, fastest of REPEATS; ``out`` a file, or a
+    directory for a dataset. With ``workers`` (or ``scheduler``) only the end to end on a Dask LocalCluster of that
+    many (its start included; or on that started cluster)."""
     from ..design.sweep import chunks, evaluate, run
 
     evaluate(sweep, 0, 1000, backend=backend)  # warm-up: imports, the native library
@@ -245,26 +261,31 @@ def sweep_rates(sweep, backend, tmp, workers=None, out="bench.parquet", schedule
         run(sweep, Path(tmp) / out, progress=False, backend=backend, workers=workers, scheduler=scheduler)
         return sweep.size / (time.perf_counter() - start)
 
-    on_dask = workers or scheduler
-    return (None if on_dask else max(evaluation() for _ in range(REPEATS))), max(end_to_end() for _ in range(REPEATS))
+    if workers or scheduler:
+        return None, None, max(end_to_end() for _ in range(REPEATS))
+    with one_core():
+        alone = max(end_to_end() for _ in range(REPEATS))
+        fastest = max(evaluation() for _ in range(REPEATS))
+    return fastest, alone, max(end_to_end() for _ in range(REPEATS))
 
 
 def dask_rates(sweep, tmp):
     """Designs/s of the sweep on DASK_WORKERS Dask workers: {(output, started): rate} for output "dataset" (each
     worker writes its chunks' files) and "file" (the client writes every row), started False with the LocalCluster's
-    start, True on a cluster started before; and "alone": one process to a dataset, the baseline."""
+    start, True on a cluster started before; and "alone": one process to a dataset (its writer thread on another
+    core), the baseline."""
     import dask
     from dask.distributed import LocalCluster
 
     from ..design.sweep import DASK_WORKER_ENVIRONMENT
 
-    rates = {"alone": sweep_rates(sweep, "python", tmp, out="alone")[1]}
+    rates = {"alone": sweep_rates(sweep, "python", tmp, out="alone")[2]}
     for output, out in (("dataset", "dask"), ("file", "dask.parquet")):
-        rates[output, False] = sweep_rates(sweep, "python", tmp, workers=DASK_WORKERS, out=out)[1]
+        rates[output, False] = sweep_rates(sweep, "python", tmp, workers=DASK_WORKERS, out=out)[2]
     with dask.config.set(DASK_WORKER_ENVIRONMENT), LocalCluster(
             n_workers=DASK_WORKERS, threads_per_worker=1, dashboard_address=None) as cluster:
         for output, out in (("dataset", "dask"), ("file", "dask.parquet")):
-            rates[output, True] = sweep_rates(sweep, "python", tmp, out=out, scheduler=cluster.scheduler_address)[1]
+            rates[output, True] = sweep_rates(sweep, "python", tmp, out=out, scheduler=cluster.scheduler_address)[2]
     return rates
 
 
@@ -385,19 +406,23 @@ def print_design_figures(plot):
         big = bench_sweep(DASK_PAYLOADS)
         dask = dask_rates(big, tmp)
         memory = streamed_memory(tmp)
-    print(f"design sweep of {sweep.size} designs (Problems 1-3, one core, chunks of {CHUNK}), fastest of {REPEATS}:")
+    print(f"design sweep of {sweep.size} designs (Problems 1-3, chunks of {CHUNK}; one core where not said: the "
+          f"process pinned to it), fastest of {REPEATS}:")
     for backend in BACKENDS:
-        evaluation, end_to_end = rates[backend]
+        evaluation, alone, every = rates[backend]
+        base = rates["python"]
         print(f"  {DESCRIBED[backend]:28s} evaluation {evaluation:10.3g} designs/s, end to end with Parquet "
-              f"{end_to_end:10.3g} designs/s; ratios to the vectorised model {evaluation / rates['python'][0]:5.2f}, "
-              f"{end_to_end / rates['python'][1]:5.2f}")
+              f"{alone:10.3g} designs/s; ratios to the vectorised model {evaluation / base[0]:5.2f}, "
+              f"{alone / base[1]:5.2f}")
+        print(f"  {'':28s} end to end on every core ({os.cpu_count()}: the rows written on a thread beside the model) "
+              f"{every:10.3g} designs/s, {every / alone:5.2f} times one core's")
     print(f"  scalar loop                  {scalar:21.3g} designs/s ({SCALAR_DESIGNS} designs one at a time); the vectorised "
           f"model {rates['python'][0] / scalar:.0f} times it")
     print(f"  the Parquet writer alone ({columns} columns, every table made beforehand) {written:10.3g} designs/s: the "
           f"ceiling of the end to end on one core")
     alone = dask["alone"]
-    print(f"  on Dask, {DASK_WORKERS} workers, {big.size} designs; one process to a Parquet dataset {alone:.3g} "
-          "designs/s, the baseline:")
+    print(f"  on Dask, {DASK_WORKERS} workers, {big.size} designs; one process to a Parquet dataset on every core "
+          f"{alone:.3g} designs/s, the baseline:")
     for output, how in (("dataset", "to a Parquet dataset, each worker writing its chunks' files"),
                         ("file", "to one Parquet file, the client writing every row")):
         start, started = dask[output, False], dask[output, True]
