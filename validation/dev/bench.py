@@ -227,12 +227,16 @@ def bench_sweep(payloads=2):
                  np.array([0.45, 0.7]))
 
 
+PINNED = hasattr(os, "sched_setaffinity")  # Linux: the one-core figures on one core
+
+
 @contextmanager
 def one_core():
     """This thread, and the threads it starts, on one core (Linux's affinity): the sweep's writer thread then shares
-    the core with the model."""
-    if not hasattr(os, "sched_setaffinity"):
-        raise RuntimeError("make bench pins the one-core sweep with os.sched_setaffinity, which this system lacks")
+    the core with the model. Elsewhere nothing is pinned, and the figures say so."""
+    if not PINNED:
+        yield
+        return
     cores = os.sched_getaffinity(0)
     os.sched_setaffinity(0, {min(cores)})
     try:
@@ -406,8 +410,9 @@ def print_design_figures(plot):
         big = bench_sweep(DASK_PAYLOADS)
         dask = dask_rates(big, tmp)
         memory = streamed_memory(tmp)
-    print(f"design sweep of {sweep.size} designs (Problems 1-3, chunks of {CHUNK}; one core where not said: the "
-          f"process pinned to it), fastest of {REPEATS}:")
+    pinned = "one core where not said: the process pinned to it" if PINNED else \
+        "NOT pinned to one core: this system has no affinity call, so the one-core figures may use more"
+    print(f"design sweep of {sweep.size} designs (Problems 1-3, chunks of {CHUNK}; {pinned}), fastest of {REPEATS}:")
     for backend in BACKENDS:
         evaluation, alone, every = rates[backend]
         base = rates["python"]
