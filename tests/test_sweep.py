@@ -132,6 +132,7 @@ def test_dask_workers_and_an_existing_cluster_give_identical_rows(example, tmp_p
     for out, summary in runs.items():
         assert_same_rows(a, pq.read_table(tmp_path / out), out)
         assert_same_summary(local, summary, out)
+    # 768 designs in chunks of 200: four chunks, four files
     assert sorted(p.name for p in (tmp_path / "workers").iterdir()) == [f"part-0000{k}.parquet" for k in range(4)]
 
 

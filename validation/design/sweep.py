@@ -212,10 +212,10 @@ def _not_beaten_by_pivots(endurance, load):
     pivot[::FRONT_PIVOTS] = True
     finite = pivot & np.isfinite(endurance) & np.isfinite(load)
     order = np.argsort(endurance[finite], kind="stable")
-    e = endurance[finite][order]
+    e, m = endurance[finite][order], load[finite][order]
     # most[i]: the largest load of the pivots from the i-th shortest hover on, -inf past the last; searchsorted gives
     # each design the first pivot with a longer hover
-    most = np.concatenate([np.maximum.accumulate(load[finite][order][::-1])[::-1], [-np.inf]])
+    most = np.concatenate([np.maximum.accumulate(m[::-1])[::-1], [-np.inf]])
     with np.errstate(invalid="ignore"):
         beaten = most[np.searchsorted(e, endurance, side="right")] >= load
     return np.flatnonzero(pivot | ~beaten)
